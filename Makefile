@@ -1,0 +1,34 @@
+# Two commands: `make demo` and `make test`.  Both create .venv if missing and install into it.
+PY      ?= python3
+VENV    := .venv
+BIN     := $(VENV)/bin
+STAMP   := $(VENV)/.installed
+export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
+export MPLBACKEND := Agg
+
+.PHONY: install demo test bench clean
+
+$(BIN)/python:
+	$(PY) -m venv $(VENV)
+	$(BIN)/pip install --quiet --upgrade pip
+
+$(STAMP): $(BIN)/python requirements.txt pyproject.toml
+	$(BIN)/pip install --quiet -r requirements.txt
+	$(BIN)/pip install --quiet --no-deps -e .
+	touch $(STAMP)
+
+install: $(STAMP)
+
+demo: install
+	@mkdir -p out
+	$(BIN)/hdrl episode --scenario 1 --policy greedy --seed 0
+	$(BIN)/hdrl plot-episode --scenario 1 --policy greedy --seed 0 --out out/demo_episode.png
+
+test: install
+	$(BIN)/python -m pytest -q
+
+bench: install
+	$(BIN)/python benchmarks/sim_throughput.py
+
+clean:
+	rm -rf build install log ros2_ws/build ros2_ws/install ros2_ws/log out .pytest_cache

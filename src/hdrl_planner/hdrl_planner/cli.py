@@ -1,0 +1,167 @@
+"""The ``hdrl`` command line.
+
+Subcommands are registered by modules listed in :data:`COMMAND_MODULES`; each has
+``register(subparsers)`` that adds its parsers with ``set_defaults(func=...)``.  User mistakes
+(bad files, bad values) end with a one-line-per-problem message and exit status 2 (1 for
+``validate``), never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from .config import Config, ConfigError, load_config, read_yaml
+from .mission import ActionError
+
+COMMAND_MODULES = ["hdrl_planner.cli"]  # later: ROS, training, evaluation commands
+
+
+class UsageError(Exception):
+    """A user mistake that is not a config problem (e.g. a missing run directory)."""
+
+
+# ---- shared arguments ------------------------------------------------------------------------
+def add_common(p: argparse.ArgumentParser, policy: bool = True, seed: bool = True) -> None:
+    p.add_argument("--scenario", default="1", help="1, 2, 3 (built-in) or a scenario YAML path (default 1)")
+    p.add_argument("--config", default=None, help="config YAML (default: the packaged default.yaml)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a config value, e.g. --set channel.bandwidth_hz=350000 (repeatable)")
+    if seed:
+        p.add_argument("--seed", type=int, default=0, help="episode seed (default 0)")
+    if policy:
+        from .policies import POLICIES
+
+        p.add_argument("--policy", default="greedy", choices=POLICIES, help="reference policy (default greedy)")
+
+
+def config_from_args(args) -> Config:
+    return load_config(args.config, args.overrides)
+
+
+def sim_from_args(args, backend: str = "direct"):
+    from .envs import make_sim
+
+    cfg = config_from_args(args)
+    return make_sim(args.scenario, cfg, backend)
+
+
+def fmt_summary(s: dict[str, Any]) -> str:
+    per_node = ", ".join(f"{v:.1f}" for v in s["per_node_collected_mb"])
+    outcome = "landed" if s["landed"] else ("CRASHED (battery empty)" if s["crashed"] else "running")
+    return "\n".join([
+        f"mission summary: {s['scenario']} seed {s['seed']}",
+        f"  outcome        {outcome} after {s['flight_periods']} flight periods ({s['slots']} slots), "
+        f"{s['collisions']} collisions, energy left {s['energy_left']:.2f}",
+        f"  reward         {s['reward']:.2f}",
+        f"  data (Mb)      collected {s['collected_mb']:.2f}, lost {s['lost_mb']:.2f}, "
+        f"remaining {s['remaining_mb']:.2f} (initial {s['initial_mb']:.1f} + generated {s['generated_mb']:.1f})",
+        f"  per node (Mb)  {per_node}",
+    ])
+
+
+# ---- episode, validate, plot-episode ------------------------------------------------------------
+def cmd_episode(args) -> int:
+    from .policies import make_policy
+    from .runner import run_episode
+
+    sim = sim_from_args(args, getattr(args, "backend", "direct"))
+    try:
+        summary = run_episode(sim, make_policy(args.policy), args.seed)
+    finally:
+        close = getattr(sim, "close", None)
+        if close:
+            close()
+    print(json.dumps(summary) if args.json else fmt_summary(summary))
+    return 0
+
+
+def cmd_validate(args) -> int:
+    from .scenario import scenario_from_dict
+
+    path = Path(args.file)
+    try:
+        data = read_yaml(path)
+        if isinstance(data, dict) and "map" in data:
+            cfg = load_config(args.config) if args.config else Config()
+            scenario_from_dict(data, str(path), cfg)
+        else:
+            from .config import config_from_dict
+
+            config_from_dict(data, str(path))
+    except ConfigError as exc:
+        for p in exc.problems:
+            print(p)
+        return 1
+    print("ok")
+    return 0
+
+
+def cmd_plot_episode(args) -> int:
+    from .plotting import plot_episode
+    from .policies import make_policy
+    from .runner import EpisodeTrace, run_episode
+
+    sim = sim_from_args(args)
+    trace = EpisodeTrace()
+    summary = run_episode(sim, make_policy(args.policy), args.seed, trace)
+    a = trace.arrays()
+    sc = sim.scenario
+    title = (f"{sc.name}, policy {args.policy}, seed {args.seed}: reward {summary['reward']:.1f}, "
+             f"collected {summary['collected_mb']:.1f} Mb")
+    out = plot_episode(sc.world, sc.node_cells, sc.jammer_cells, a["cells"], a["cumulative_collected_mb"],
+                       a["bandwidth_ratio"], args.out, title)
+    print(f"wrote {out}")
+    return 0
+
+
+def register(sub) -> None:
+    p = sub.add_parser("episode", help="run one episode and print its summary")
+    add_common(p)
+    p.add_argument("--backend", default="direct", choices=("direct", "ros"),
+                   help="direct: in-process cores; ros: the ROS 2 nodes in lockstep")
+    p.add_argument("--json", action="store_true", help="print exactly one JSON object")
+    p.set_defaults(func=cmd_episode)
+
+    p = sub.add_parser("validate", help="check a scenario or config YAML file")
+    p.add_argument("file")
+    p.add_argument("--config", default=None, help="config to validate a scenario against (energy, D_max)")
+    p.set_defaults(func=cmd_validate)
+
+    p = sub.add_parser("plot-episode", help="run one episode and draw the Fig. 7 row (PNG)")
+    add_common(p)
+    p.add_argument("--out", required=True, help="output PNG path")
+    p.set_defaults(func=cmd_plot_episode)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="hdrl", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    for name in COMMAND_MODULES:
+        importlib.import_module(name).register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except ConfigError as exc:
+        for p in exc.problems:
+            print(f"error: {p}", file=sys.stderr)
+        return 2
+    except (ActionError, UsageError, FileNotFoundError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,121 @@
+"""Actor and critic networks (section 3.3.1) and the action transforms seen by the critics.
+
+Every network is a 3-layer MLP, Linear(in, h) -> ReLU -> Linear(h, h) -> ReLU -> Linear(h, out).
+MODEL.md 8: the paper's Table 5 FLOP counts are reproduced exactly by an actor made of these three
+Linear layers (the ReLUs cost no multiply-accumulates), so the depth is fixed at three.
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+from torch.nn import functional as F
+
+
+def mlp(in_dim: int, hidden: int, out_dim: int) -> nn.Sequential:
+    """Linear(in, h) -> ReLU -> Linear(h, h) -> ReLU -> Linear(h, out): exactly 3 Linear layers."""
+    return nn.Sequential(
+        nn.Linear(in_dim, hidden),
+        nn.ReLU(),
+        nn.Linear(hidden, hidden),
+        nn.ReLU(),
+        nn.Linear(hidden, out_dim),
+    )
+
+
+def mlp_actor(in_dim: int, hidden: int, out_dim: int) -> nn.Sequential:
+    """pi(s; theta^pi): state features -> ``out_dim`` raw scores (no output squashing).
+
+    Upper level: 6 option scores (the option is their argmax); lower level: I = 7 bandwidth scores
+    (softmax gives lambda_b, section 3.3.2); TBJN: 6 + M * I = 34 scores.
+    """
+    return mlp(in_dim, hidden, out_dim)
+
+
+class QNetwork(nn.Module):
+    """Q(s, a; theta^Q) = MLP(concat(s, a)) -> scalar, the DDPG critic and the continuous SAC critic."""
+
+    def __init__(self, obs_dim: int, action_dim: int, hidden: int) -> None:
+        super().__init__()
+        self.net = mlp(obs_dim + action_dim, hidden, 1)
+
+    def forward(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        return self.net(torch.cat((obs, action), dim=-1)).squeeze(-1)
+
+
+class DiscreteQNetwork(nn.Module):
+    """Q(s, .) for n discrete actions in one pass (discrete SAC critic): state -> [n] values."""
+
+    def __init__(self, obs_dim: int, num_actions: int, hidden: int) -> None:
+        super().__init__()
+        self.net = mlp(obs_dim, hidden, num_actions)
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        return self.net(obs)
+
+
+class GaussianActor(nn.Module):
+    """Squashed Gaussian policy head for continuous SAC: state -> (mean, log_std) of k scores.
+
+    One MLP whose last Linear outputs 2k values (so it keeps the 3-Linear shape); log_std is squashed
+    into [log_std_min, log_std_max] with tanh as CleanRL does.  Actions are ``scale * tanh(u)``,
+    ``u ~ N(mean, std^2)``.
+    """
+
+    def __init__(self, obs_dim: int, action_dim: int, hidden: int,
+                 log_std_min: float = -5.0, log_std_max: float = 2.0) -> None:
+        super().__init__()
+        self.action_dim = action_dim
+        self.net = mlp(obs_dim, hidden, 2 * action_dim)
+        self.log_std_min = log_std_min
+        self.log_std_max = log_std_max
+
+    def forward(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        mean, log_std = self.net(obs).split(self.action_dim, dim=-1)
+        log_std = torch.tanh(log_std)
+        log_std = self.log_std_min + 0.5 * (self.log_std_max - self.log_std_min) * (log_std + 1.0)
+        return mean, log_std
+
+
+# ---- action transforms: what the critic sees of an action --------------------------------------
+class BlockSoftmax(nn.Module):
+    """Identity on the first ``head`` entries, softmax over each following block of ``block`` entries.
+
+    For TBJN-DDPG (6 flight scores, then M = 4 blocks of I = 7 bandwidth scores) the critic then sees
+    the 6 scores and the four bandwidth splits lambda_b.
+    """
+
+    def __init__(self, head: int, block: int) -> None:
+        super().__init__()
+        if head < 0 or block <= 0:
+            raise ValueError(f"BlockSoftmax: head must be >= 0 and block > 0, got {head}, {block}")
+        self.head = head
+        self.block = block
+
+    def forward(self, a: torch.Tensor) -> torch.Tensor:
+        head, tail = a[..., : self.head], a[..., self.head:]
+        if tail.shape[-1] % self.block:
+            raise ValueError(f"BlockSoftmax: {tail.shape[-1]} tail entries are not a multiple of {self.block}")
+        tail = F.softmax(tail.unflatten(-1, (-1, self.block)), dim=-1).flatten(-2)
+        return torch.cat((head, tail), dim=-1)
+
+
+def make_action_transform(spec: str) -> nn.Module:
+    """The transform named by a config string.
+
+    ``"identity"``: the critic sees the raw scores (upper level: Q(s, 6-vector), MODEL.md 9);
+    ``"softmax"``: the critic sees softmax(scores), i.e. the bandwidth split lambda_b (lower level);
+    ``"block_softmax:H:G"``: identity on the first H entries, softmax per block of G after (TBJN,
+    ``"block_softmax:6:7"``).
+    """
+    if spec == "identity":
+        return nn.Identity()
+    if spec == "softmax":
+        return nn.Softmax(dim=-1)
+    if spec.startswith("block_softmax:"):
+        try:
+            _, head, block = spec.split(":")
+            return BlockSoftmax(int(head), int(block))
+        except ValueError as exc:
+            raise ValueError(f"action_transform {spec!r}: expected 'block_softmax:H:G' ({exc})") from exc
+    raise ValueError(f"action_transform {spec!r}: expected 'identity', 'softmax' or 'block_softmax:H:G'")

@@ -1,0 +1,52 @@
+"""The observation of section 3.1 / MODEL.md 8: five layers centred on the UAV, plus battery.
+
+Layers (channels first, ``[5, 2Y-1, 2Y-1]``, index ``[c, dy, dx]`` with the UAV at ``[Y-1, Y-1]``):
+0 no-fly (F, B), 1 communication obstacle (C, B), 2 take-off/landing, 3 IoT remaining data
+D_rem / D_max at each node's cell, 4 jammer INR (dB, normalised).  Outside the map reads no-fly = 1
+and communication obstacle = 1.  The centred map is a slice of a padded array, never a loop.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from uav_sim.world import Cell, GridMap
+
+NUM_LAYERS = 5
+NO_FLY, COMM, TAKEOFF_LANDING, IOT, JAMMER = range(NUM_LAYERS)
+
+
+class ObservationBuilder:
+    def __init__(self, world: GridMap, node_cells: list[Cell], storage_mb: float) -> None:
+        y = world.size
+        self.size = y
+        self.centred = 2 * y - 1
+        self.storage_mb = storage_mb
+        pad = np.zeros((NUM_LAYERS, 3 * y - 2, 3 * y - 2), dtype=np.float32)
+        pad[NO_FLY] = 1.0
+        pad[COMM] = 1.0
+        inner = (slice(None), slice(y - 1, 2 * y - 1), slice(y - 1, 2 * y - 1))
+        pad[(NO_FLY,) + inner[1:]] = world.no_fly
+        pad[(COMM,) + inner[1:]] = world.comm_obstacle
+        pad[(TAKEOFF_LANDING,) + inner[1:]] = world.takeoff_landing
+        self._pad = pad
+        self._node_rows = np.array([c[1] for c in node_cells], dtype=np.intp) + (y - 1)
+        self._node_cols = np.array([c[0] for c in node_cells], dtype=np.intp) + (y - 1)
+
+    def set_jammer_layer(self, layer_yx: np.ndarray) -> None:
+        """Per episode: the jammer layer [y, x] in [0, 1]."""
+        y = self.size
+        self._pad[JAMMER, y - 1 : 2 * y - 1, y - 1 : 2 * y - 1] = layer_yx
+
+    def set_remaining(self, remaining_mb: np.ndarray) -> None:
+        self._pad[IOT, self._node_rows, self._node_cols] = np.asarray(remaining_mb) / self.storage_mb
+
+    def maps(self, cell: Cell) -> np.ndarray:
+        """The centred map [5, 2Y-1, 2Y-1] (a copy)."""
+        x, y = cell
+        return self._pad[:, y : y + self.centred, x : x + self.centred].copy()
+
+    def global_maps(self) -> np.ndarray:
+        """The uncentred [5, Y, Y] layers (for plots and ROS map topics)."""
+        y = self.size
+        return self._pad[:, y - 1 : 2 * y - 1, y - 1 : 2 * y - 1].copy()

@@ -1,0 +1,138 @@
+"""Reference policies: hover-only, random, and the greedy heuristic with the optimal split.
+
+A policy picks an option once per flight period (:meth:`Policy.option`) and a bandwidth split in Hz
+once per slot (:meth:`Policy.split`).  Both see the :class:`MissionSim` (or a ROS-side view with
+the same attributes: ``world``, ``cell``, ``energy``, ``field.remaining_mb``, ``slot_channel``,
+``uav.move_cost`` ...), i.e. perfect CSI as the paper's eq. (4) assumes.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+import numpy as np
+
+from iot_field.bandwidth import optimal_split
+from uav_sim.flight import MOVES, Option
+
+POLICIES = ("hover", "random", "greedy")
+
+
+class Policy(Protocol):
+    def reset(self, sim, seed: int) -> None: ...
+    def option(self, sim) -> int: ...
+    def split(self, sim) -> np.ndarray: ...
+
+
+def equal_split(sim) -> np.ndarray:
+    return np.full(sim.num_nodes, sim.bandwidth_hz / sim.num_nodes)
+
+
+def best_split(sim) -> np.ndarray:
+    """The per-slot optimal split for the current slot's channel (upper bound of any lower policy)."""
+    ch = sim.slot_channel
+    cfg = sim.config
+    return optimal_split(ch.signal_w, ch.interference_w, sim.field.remaining_mb, sim.bandwidth_hz,
+                         cfg.channel.noise_psd_w_per_hz, ch.noise_factor, cfg.slot_s)
+
+
+def tdma_split(sim) -> np.ndarray:
+    """TDMA baseline: the whole band to the node with the best achievable rate that still holds data."""
+    ch = sim.slot_channel
+    cfg = sim.config
+    full = np.full(sim.num_nodes, sim.bandwidth_hz)
+    from iot_field.channel import rate_bps
+
+    rate = rate_bps(ch.signal_w, full, ch.interference_w, cfg.channel.noise_psd_w_per_hz, ch.noise_factor)
+    rate = np.where(sim.field.remaining_mb > 0.0, rate, -1.0)
+    b = np.zeros(sim.num_nodes)
+    b[int(np.argmax(rate))] = sim.bandwidth_hz
+    return b
+
+
+class HoverPolicy:
+    """Hover in place until the battery is empty (a floor for every comparison)."""
+
+    def reset(self, sim, seed: int) -> None:
+        pass
+
+    def option(self, sim) -> int:
+        return int(Option.HOVER)
+
+    def split(self, sim) -> np.ndarray:
+        return equal_split(sim)
+
+
+class RandomPolicy:
+    """Uniform random option, Dirichlet(1) random split."""
+
+    def reset(self, sim, seed: int) -> None:
+        self.rng = np.random.default_rng([seed, 2])
+
+    def option(self, sim) -> int:
+        return int(self.rng.integers(len(Option)))
+
+    def split(self, sim) -> np.ndarray:
+        return sim.bandwidth_hz * self.rng.dirichlet(np.ones(sim.num_nodes))
+
+
+class GreedyPolicy:
+    """Fly toward the node with the most remaining data per BFS distance, return to land with just
+    enough energy, and use the optimal split in every slot.
+
+    Each period: if the energy left after one more move would no longer cover the path home (BFS
+    moves to the nearest L cell times the move cost, plus the landing hover and a margin), head home;
+    otherwise move one step along a shortest flyable path to the best target, or hover when already
+    over it.  The target score is D_rem / (1 + moves), so near, full nodes win.
+    """
+
+    def __init__(self, margin: float = 1.5, switch_bonus: float = 0.0) -> None:
+        self.margin = margin
+
+    def reset(self, sim, seed: int) -> None:
+        world = sim.world
+        self._dist_from_node = [world.bfs_distances(c) for c in sim.scenario.node_cells]
+        self._to_landing = world.moves_to_landing
+
+    def _step_towards(self, sim, dist_map: np.ndarray) -> int:
+        """The move that decreases the BFS distance ``dist_map`` (hover if none does)."""
+        x, y = sim.cell
+        here = dist_map[y, x]
+        best, best_d = int(Option.HOVER), here
+        for opt, (dx, dy) in MOVES.items():
+            nx, ny = x + dx, y + dy
+            if sim.world.inside((nx, ny)) and not sim.world.no_fly[ny, nx]:
+                d = dist_map[ny, nx]
+                if 0 <= d < best_d:
+                    best, best_d = int(opt), d
+        return best
+
+    def option(self, sim) -> int:
+        x, y = sim.cell
+        move = sim.uav.move_cost
+        home = int(self._to_landing[y, x])
+        if home == 0 and sim.energy <= (1 + self.margin) * move + 1.0:
+            return int(Option.LAND)
+        # would one more period (move away, then come back) still leave enough to get home?
+        if sim.energy - move <= (home + 1) * move + 1.0 + self.margin * move:
+            return int(Option.LAND) if home == 0 else self._step_towards(sim, self._to_landing)
+        remaining = np.asarray(sim.field.remaining_mb)
+        moves = np.array([d[y, x] for d in self._dist_from_node], dtype=float)
+        score = np.where(moves >= 0, remaining / (1.0 + moves), -np.inf)
+        target = int(np.argmax(score))
+        if moves[target] == 0:
+            return int(Option.HOVER)
+        return self._step_towards(sim, self._dist_from_node[target])
+
+    def split(self, sim) -> np.ndarray:
+        return best_split(sim)
+
+
+def make_policy(name: str) -> Policy:
+    if name == "hover":
+        return HoverPolicy()
+    if name == "random":
+        return RandomPolicy()
+    if name == "greedy":
+        return GreedyPolicy()
+    raise ValueError(f"unknown policy {name!r}; choose one of {', '.join(POLICIES)}")

@@ -1,0 +1,26 @@
+"""ament_python build of the hdrl_planner package (colcon).  For development, the root pyproject.toml
+installs the same Python code with one `pip install -e .`."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = "hdrl_planner"
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=find_packages(exclude=["test", "tests"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
+        ("share/" + package_name, ["package.xml"]),
+        ("share/" + package_name + "/scenarios", glob("hdrl_planner/scenarios/*.yaml")),
+        ("share/" + package_name + "/config", glob("hdrl_planner/config/*.yaml")),
+    ],
+    package_data={package_name: ["scenarios/*.yaml", "config/*.yaml", "models/*"]},
+    install_requires=["setuptools"],
+    zip_safe=True,
+    description="Mission logic, rewards, observation, reference and learned policies (TBH-DDPG), planner node, CLI",
+    license="Apache-2.0",
+    entry_points={"console_scripts": ["planner = hdrl_planner.ros.planner_node:main"]},
+)

@@ -1,0 +1,113 @@
+"""IoT nodes: remaining data, collection (eq. 8), growth and storage loss (MODEL.md 3, 5).
+
+:class:`IoTFieldSim` composes the nodes, the channel model and the per-episode jammer draw; it is
+the whole ``iot_field`` core and imports no ROS.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from uav_sim.world import Cell, GridMap
+
+from .channel import ChannelModel, ChannelParams, SlotChannel, dbm_to_w
+
+
+@dataclass(frozen=True)
+class FieldParams:
+    """Table 2 data parameters."""
+
+    slot_s: float = 0.25  # delta_{n,m} = d_cell / v / M
+    growth_mb: float = 0.2  # d_inc per slot
+    storage_mb: float = 65.0  # D_max
+    threshold_mb: float = 0.001  # xi
+
+
+def collected_mb(q_mb: np.ndarray, remaining_mb: np.ndarray, threshold_mb: float) -> np.ndarray:
+    """Eq. (8): q if xi <= q <= D_rem; D_rem if q >= max(xi, D_rem); else 0."""
+    full = q_mb >= np.maximum(threshold_mb, remaining_mb)
+    partial = (q_mb >= threshold_mb) & (q_mb <= remaining_mb)
+    return np.where(full, remaining_mb, np.where(partial, q_mb, 0.0))
+
+
+@dataclass
+class SlotOutcome:
+    """What one communication slot did, per node (Mb) plus the slot's rates."""
+
+    rate_bps: np.ndarray
+    collected_mb: np.ndarray
+    lost_mb: np.ndarray
+    nodes_at_capacity: int  # nodes holding D_max after growth (r_loss of eq. 12)
+
+
+@dataclass(frozen=True)
+class JammerDraw:
+    power_w: np.ndarray
+    beamwidth_rad: np.ndarray
+
+
+class IoTFieldSim:
+    """Nodes + channel + jammers for one scenario.  All randomness comes from the rngs given to
+    :meth:`reset`, so an episode is a pure function of its seeds."""
+
+    def __init__(self, world: GridMap, node_cells: list[Cell], initial_data_mb: list[float],
+                 jammer_cells: list[Cell], altitude_m: float, channel: ChannelParams = ChannelParams(),
+                 params: FieldParams = FieldParams()) -> None:
+        self.world = world
+        self.node_cells = list(node_cells)
+        self.jammer_cells = list(jammer_cells)
+        self.initial_data_mb = np.asarray(initial_data_mb, dtype=float)
+        self.params = params
+        self.channel = ChannelModel(world, self.node_cells, self.jammer_cells, altitude_m, channel)
+        self.num_nodes = len(self.node_cells)
+        self.reset(0)
+
+    @property
+    def bandwidth_hz(self) -> float:
+        return self.channel.params.bandwidth_hz
+
+    def reset(self, seed: int) -> JammerDraw:
+        """New episode: jammer powers and beamwidths drawn from one child of ``seed``, the per-slot
+        shadowing from another (numpy SeedSequence spawning), data back to its initial volumes."""
+        jammer_ss, shadow_ss = np.random.SeedSequence(seed).spawn(2)
+        jammer_rng = np.random.default_rng(jammer_ss)
+        p = self.channel.params
+        j = len(self.jammer_cells)
+        power_w = dbm_to_w(jammer_rng.choice(np.asarray(p.jammer_power_dbm_choices), size=j))
+        beam_rad = np.deg2rad(jammer_rng.choice(np.asarray(p.jammer_beamwidth_deg_choices), size=j))
+        self.jammers = JammerDraw(power_w, beam_rad)
+        self.channel.set_jammers(power_w, beam_rad)
+        self._shadow_rng = np.random.default_rng(shadow_ss)
+        self.remaining_mb = self.initial_data_mb.copy()
+        self.collected_total_mb = np.zeros(self.num_nodes)
+        self.lost_total_mb = np.zeros(self.num_nodes)
+        self.generated_total_mb = np.zeros(self.num_nodes)
+        self.slot_channel: SlotChannel | None = None
+        return self.jammers
+
+    def begin_slot(self, uav_cell: Cell) -> SlotChannel:
+        """Draw this slot's channel at the UAV's cell (known to the allocator: perfect CSI, eq. 4)."""
+        self.slot_channel = self.channel.draw_slot(uav_cell, self._shadow_rng)
+        return self.slot_channel
+
+    def apply_split(self, bandwidth_hz: np.ndarray) -> SlotOutcome:
+        """Collect with this bandwidth split (eq. 8), then grow every node by d_inc and cap at D_max."""
+        if self.slot_channel is None:
+            raise RuntimeError("apply_split() called before begin_slot()")
+        p = self.params
+        rate = self.channel.rates_bps(self.slot_channel, bandwidth_hz)
+        q_mb = rate * p.slot_s / 1e6
+        got = collected_mb(q_mb, self.remaining_mb, p.threshold_mb)
+        self.remaining_mb = self.remaining_mb - got
+        self.collected_total_mb += got
+        # growth after the slot (MODEL.md 3); what exceeds D_max is lost
+        grown = self.remaining_mb + p.growth_mb
+        lost = np.maximum(grown - p.storage_mb, 0.0)
+        self.remaining_mb = np.minimum(grown, p.storage_mb)
+        self.generated_total_mb += p.growth_mb
+        self.lost_total_mb += lost
+        at_cap = int(np.count_nonzero(self.remaining_mb >= p.storage_mb))
+        self.slot_channel = None
+        return SlotOutcome(rate, got, lost, at_cap)

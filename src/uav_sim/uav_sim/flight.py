@@ -1,0 +1,85 @@
+"""UAV kinematics on the grid: the six options, cancelled moves, landing, energy (MODEL.md 6)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import IntEnum
+
+from .energy import RotorcraftParams, move_cost
+from .world import Cell, GridMap
+
+
+class Option(IntEnum):
+    """Flight options o_f of section 3.2 (the order is the actors' output order)."""
+
+    NORTH = 0  # +y
+    EAST = 1  # +x
+    SOUTH = 2  # -y
+    WEST = 3  # -x
+    HOVER = 4
+    LAND = 5
+
+
+NUM_OPTIONS = len(Option)
+MOVES: dict[Option, Cell] = {Option.NORTH: (0, 1), Option.EAST: (1, 0), Option.SOUTH: (0, -1), Option.WEST: (-1, 0)}
+
+
+@dataclass(frozen=True)
+class UavParams:
+    """UAV parameters of Table 2 and MODEL.md 1 and 6."""
+
+    altitude_m: float = 30.0  # H
+    speed_mps: float = 20.0  # v
+    energy_max: float = 90.0  # E_max, in hover periods
+    rotorcraft: RotorcraftParams = field(default_factory=RotorcraftParams)
+
+
+@dataclass(frozen=True)
+class FlightResult:
+    """Outcome of one flight action."""
+
+    cell: Cell
+    energy: float  # remaining normalised energy, never below 0
+    collided: bool
+    landed: bool
+    energy_used: float
+
+
+class UavSim:
+    """State of one UAV: cell and remaining energy.  No ROS, no randomness."""
+
+    def __init__(self, world: GridMap, params: UavParams = UavParams()) -> None:
+        self.world = world
+        self.params = params
+        self.move_cost = move_cost(params.speed_mps, params.rotorcraft)  # 1.0583 with Table 2
+        self.hover_cost = 1.0
+        self.cell: Cell = world.default_start()
+        self.energy = params.energy_max
+        self.landed = False
+
+    def reset(self, start: Cell) -> None:
+        self.cell = start
+        self.energy = self.params.energy_max
+        self.landed = False
+
+    def fly(self, option: Option | int) -> FlightResult:
+        """Execute one flight action (MODEL.md 6): moves, cancelled moves, hover, land."""
+        option = Option(option)
+        collided = False
+        landed = False
+        if option in MOVES:
+            dx, dy = MOVES[option]
+            target = (self.cell[0] + dx, self.cell[1] + dy)
+            cost = self.move_cost
+            if not self.world.inside(target) or self.world.no_fly[target[1], target[0]]:
+                collided = True  # cancelled: the UAV stays, pays the move, r_csn applies
+            else:
+                self.cell = target
+        else:
+            cost = self.hover_cost
+            if option is Option.LAND and self.world.landing_distance_cells[self.cell[1], self.cell[0]] == 0.0:
+                landed = True
+        used = min(cost, self.energy)
+        self.energy = max(0.0, self.energy - cost)
+        self.landed = landed
+        return FlightResult(self.cell, self.energy, collided, landed, used)
