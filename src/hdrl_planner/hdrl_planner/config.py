@@ -266,8 +266,11 @@ def load_config(path: str | Path | None = None, overrides: list[str] | None = No
     """Load the default config (or ``path``), apply ``KEY=VALUE`` overrides, validate."""
     path = Path(path) if path is not None else default_config_path()
     data = read_yaml(path)
-    data = apply_overrides(data if isinstance(data, dict) else {}, overrides or [])
-    return config_from_dict(data, str(path))
+    cfg = config_from_dict(data, str(path))  # the file's own problems name the file
+    if not overrides:
+        return cfg
+    merged = apply_overrides(data if isinstance(data, dict) else {}, overrides)
+    return config_from_dict(merged, "--set " + " --set ".join(overrides))
 
 
 def config_to_dict(cfg: Any) -> dict:
