@@ -18,7 +18,7 @@ from typing import Any
 from .config import Config, ConfigError, load_config, read_yaml
 from .mission import ActionError
 
-COMMAND_MODULES = ["hdrl_planner.cli"]  # later: ROS, training, evaluation commands
+COMMAND_MODULES = ["hdrl_planner.cli", "hdrl_planner.learning.cli"]
 
 
 class UsageError(Exception):

@@ -1,0 +1,224 @@
+"""The four algorithms of section 4 as compositions of the ONE DDPG and ONE SAC learner.
+
+=============  ==========================================  ========================================
+algorithm      upper level (once per flight period)         lower level (once per slot)
+=============  ==========================================  ========================================
+tbh-ddpg       DDPG, 6 option scores (+N(0,3^2)), argmax    DDPG, I scores (+N(0,1^2)), softmax
+tbjn-ddpg      one DDPG: 6 option scores + M x I bandwidth scores per period, one transition/period
+tbh-sac        SAC, categorical over 6 options              SAC, squashed Gaussian over I scores,
+                                                            softmax when executed
+tdma-ddpg      DDPG, as tbh-ddpg                            none: whole band to the node with the
+                                                            best achievable rate (TDMA)
+=============  ==========================================  ========================================
+
+An :class:`Agent` owns its learners, their replay buffers (features, not raw maps) and the
+Algorithm 1 update rule (one update per level per flight period once its buffer holds
+``learning_starts`` transitions).  It acts on encoded features; :class:`LearnedPolicy` wraps the
+actors as a reference-policy-compatible planner (for ``hdrl eval``, the planner node, the demo).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import torch
+
+from uav_sim.flight import NUM_OPTIONS
+
+from ..config import AgentConfig, LevelConfig
+from .buffer import ReplayBuffer
+from .ddpg import DDPGConfig, DDPGLearner
+from .encoder import ObservationEncoder
+from .sac import SACConfig, SACLearner
+
+ALGOS = ("tbh-ddpg", "tbjn-ddpg", "tbh-sac", "tdma-ddpg")
+
+
+def softmax(x: np.ndarray) -> np.ndarray:
+    z = np.exp(x - np.max(x))
+    return z / z.sum()
+
+
+@dataclass(frozen=True)
+class Dims:
+    upper_in: int
+    lower_in: int
+    num_nodes: int
+    num_slots: int
+
+
+def _ddpg(level: LevelConfig, agent: AgentConfig, obs_dim: int, action_dim: int, seed: int, transform: str,
+          noise: float | None = None) -> DDPGLearner:
+    return DDPGLearner(DDPGConfig(
+        obs_dim=obs_dim, action_dim=action_dim, hidden=agent.hidden_size, actor_lr=level.actor_lr,
+        critic_lr=level.critic_lr, gamma=level.gamma, tau=level.tau, batch_size=agent.batch_size,
+        exploration_noise=level.exploration_noise if noise is None else noise, action_transform=transform,
+        seed=seed))
+
+
+def _sac(level: LevelConfig, agent: AgentConfig, obs_dim: int, action_dim: int, seed: int, mode: str,
+         transform: str = "identity") -> SACLearner:
+    return SACLearner(SACConfig(
+        obs_dim=obs_dim, action_dim=action_dim, mode=mode, hidden=agent.hidden_size, actor_lr=level.actor_lr,
+        critic_lr=level.critic_lr, alpha_lr=level.actor_lr, gamma=level.gamma, tau=level.tau,
+        batch_size=agent.batch_size, action_transform=transform, seed=seed))
+
+
+class Agent:
+    """One algorithm's learners, buffers and acting rules."""
+
+    def __init__(self, algo: str, dims: Dims, config: AgentConfig, seed: int = 0) -> None:
+        if algo not in ALGOS:
+            raise ValueError(f"unknown algorithm {algo!r}; choose one of {', '.join(ALGOS)}")
+        self.algo = algo
+        self.dims = dims
+        self.config = config
+        self.seed = seed
+        i, m = dims.num_nodes, dims.num_slots
+        up, lo = config.upper, config.lower
+        self.rng = np.random.default_rng([seed, 3])  # TBJN's split exploration noise
+        self.upper: DDPGLearner | SACLearner
+        self.lower: DDPGLearner | SACLearner | None = None
+        if algo in ("tbh-ddpg", "tdma-ddpg"):
+            self.upper = _ddpg(up, config, dims.upper_in, NUM_OPTIONS, seed, "identity")
+            if algo == "tbh-ddpg":
+                self.lower = _ddpg(lo, config, dims.lower_in, i, seed + 1, "softmax")
+        elif algo == "tbjn-ddpg":
+            # Exploration: N(0, 3^2) on the 6 flight scores, N(0, 1^2) on the bandwidth scores, as
+            # the two levels of TBH (added here, so the learner's own noise is off).
+            self.upper = _ddpg(up, config, dims.upper_in, NUM_OPTIONS + m * i, seed, f"block_softmax:{NUM_OPTIONS}:{i}",
+                               noise=0.0)
+            self._noise_std = np.concatenate([np.full(NUM_OPTIONS, up.exploration_noise),
+                                              np.full(m * i, lo.exploration_noise)])
+        else:  # tbh-sac
+            self.upper = _sac(up, config, dims.upper_in, NUM_OPTIONS, seed, "discrete")
+            self.lower = _sac(lo, config, dims.lower_in, i, seed + 1, "continuous", "softmax")
+        self.upper_buffer = ReplayBuffer(dims.upper_in, self.upper.config.action_dim, up.buffer_size, seed + 10)
+        self.lower_buffer = (ReplayBuffer(dims.lower_in, i, lo.buffer_size, seed + 11)
+                             if self.lower is not None else None)
+        self._joint_scores: np.ndarray | None = None
+        self.last_losses: dict[str, float] = {}
+
+    # ---- acting -----------------------------------------------------------------------------------
+    def act_upper(self, features: np.ndarray, explore: bool) -> tuple[int, np.ndarray]:
+        """(option, the action stored in the upper buffer)."""
+        if self.algo == "tbjn-ddpg":
+            a = self.upper.act(features, explore=False)
+            if explore:
+                a = (a + self.rng.normal(0.0, 1.0, a.shape) * self._noise_std).astype(np.float32)
+            self._joint_scores = a
+            return int(np.argmax(a[:NUM_OPTIONS])), a
+        a = self.upper.act(features, explore)
+        return int(np.argmax(a)), a
+
+    def act_lower(self, features: np.ndarray | None, slot: int, explore: bool, sim=None) -> tuple[np.ndarray,
+                                                                                                np.ndarray | None]:
+        """(bandwidth ratios summing to 1, the action stored in the lower buffer or None)."""
+        if self.algo == "tdma-ddpg":
+            from ..policies import tdma_split
+
+            return tdma_split(sim) / sim.bandwidth_hz, None
+        if self.algo == "tbjn-ddpg":
+            i = self.dims.num_nodes
+            scores = self._joint_scores[NUM_OPTIONS + slot * i: NUM_OPTIONS + (slot + 1) * i]
+            return softmax(scores.astype(np.float64)), None
+        a = self.lower.act(features, explore)
+        return softmax(a.astype(np.float64)), a
+
+    @property
+    def needs_lower_features(self) -> bool:
+        return self.lower is not None
+
+    # ---- learning (Algorithm 1) --------------------------------------------------------------------
+    def update_after_period(self) -> dict[str, float]:
+        """One update per level once its buffer holds ``learning_starts`` transitions."""
+        losses: dict[str, float] = {}
+        b = self.config.batch_size
+        if len(self.upper_buffer) >= max(self.config.upper.learning_starts, b):
+            for k, v in self.upper.update(self.upper_buffer.sample(b)).items():
+                losses[f"upper/{k}"] = v
+        if self.lower is not None and len(self.lower_buffer) >= max(self.config.lower.learning_starts, b):
+            for k, v in self.lower.update(self.lower_buffer.sample(b)).items():
+                losses[f"lower/{k}"] = v
+        self.last_losses = losses
+        return losses
+
+    # ---- checkpoints ---------------------------------------------------------------------------------
+    def state_dict(self, with_buffers: bool = True) -> dict[str, Any]:
+        state = {"algo": self.algo, "dims": self.dims.__dict__, "seed": self.seed,
+                 "upper": self.upper.state_dict(), "rng": self.rng.bit_generator.state}
+        if self.lower is not None:
+            state["lower"] = self.lower.state_dict()
+        if with_buffers:
+            state["upper_buffer"] = self.upper_buffer.state_dict()
+            if self.lower_buffer is not None:
+                state["lower_buffer"] = self.lower_buffer.state_dict()
+        return state
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        if state["algo"] != self.algo:
+            raise ValueError(f"checkpoint is for {state['algo']}, not {self.algo}")
+        self.upper.load_state_dict(state["upper"])
+        if self.lower is not None:
+            self.lower.load_state_dict(state["lower"])
+        self.rng.bit_generator.state = state["rng"]
+        if "upper_buffer" in state:
+            self.upper_buffer.load_state_dict(state["upper_buffer"])
+            if self.lower_buffer is not None:
+                self.lower_buffer.load_state_dict(state["lower_buffer"])
+
+    def export_actors(self, encoder_seed: int, scenario: str, extra: dict | None = None) -> dict[str, Any]:
+        """What a planner needs to fly: the actors (no critics, no buffers) and how to encode."""
+        out = {"format": "hdrl-actors-1", "algo": self.algo, "dims": self.dims.__dict__,
+               "hidden": self.config.hidden_size, "encoder_seed": encoder_seed, "scenario": scenario,
+               "upper_actor": self.upper.actor.state_dict(), "upper_mode": type(self.upper).__name__}
+        if self.lower is not None:
+            out["lower_actor"] = self.lower.actor.state_dict()
+        out.update(extra or {})
+        return out
+
+
+class LearnedPolicy:
+    """Trained actors as a :class:`~hdrl_planner.policies.Policy` (noise-free)."""
+
+    def __init__(self, actors: dict[str, Any], agent_config: AgentConfig | None = None) -> None:
+        if actors.get("format") != "hdrl-actors-1":
+            raise ValueError("not an hdrl actors file (format hdrl-actors-1)")
+        cfg = agent_config or AgentConfig()
+        cfg = AgentConfig(batch_size=cfg.batch_size, hidden_size=int(actors["hidden"]), upper=cfg.upper,
+                          lower=cfg.lower)
+        self.meta = {k: v for k, v in actors.items() if not k.endswith("_actor")}
+        self.dims = Dims(**actors["dims"])
+        self.agent = Agent(actors["algo"], self.dims, cfg, seed=0)
+        self.agent.upper.actor.load_state_dict(actors["upper_actor"])
+        if self.agent.lower is not None:
+            self.agent.lower.actor.load_state_dict(actors["lower_actor"])
+        self.encoder = ObservationEncoder(seed=int(actors["encoder_seed"]))
+        self.algo = actors["algo"]
+
+    @classmethod
+    def load(cls, path, agent_config: AgentConfig | None = None) -> LearnedPolicy:
+        return cls(torch.load(path, map_location="cpu", weights_only=True), agent_config)
+
+    def check_compatible(self, sim) -> None:
+        if sim.num_nodes != self.dims.num_nodes or sim.slots_per_period != self.dims.num_slots:
+            raise ValueError(f"model was trained for {self.dims.num_nodes} nodes and {self.dims.num_slots} slots; "
+                             f"this scenario has {sim.num_nodes} nodes and {sim.slots_per_period} slots")
+
+    def reset(self, sim, seed: int) -> None:
+        self.check_compatible(sim)
+
+    def option(self, sim) -> int:
+        maps, energy = sim.upper_features()
+        option, _ = self.agent.act_upper(self.encoder.encode(maps, energy), explore=False)
+        return option
+
+    def split(self, sim) -> np.ndarray:
+        feats = None
+        if self.agent.needs_lower_features:
+            maps, energy = sim.upper_features()
+            feats = self.encoder.encode_lower(maps, energy, sim.slot, self.dims.num_slots)
+        ratios, _ = self.agent.act_lower(feats, sim.slot, explore=False, sim=sim)
+        return sim.split_from_ratios(ratios)

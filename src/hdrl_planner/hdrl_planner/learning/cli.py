@@ -1,0 +1,113 @@
+"""``hdrl train``, ``hdrl eval`` and ``hdrl cost-table``."""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+from ..cli import UsageError, add_common, config_from_args
+
+
+def cmd_train(args) -> int:
+    from .train import TrainArgs, Trainer
+
+    if args.resume:
+        run_dir = Path(args.resume)
+        targs, cfg = Trainer.read_run_config(run_dir)
+        if args.episodes is not None:
+            targs.episodes = args.episodes
+    else:
+        cfg = config_from_args(args)
+        targs = TrainArgs(algo=args.algo, scenario=str(args.scenario), episodes=args.episodes or 1500,
+                          seed=args.seed, backend=args.backend, checkpoint_every=args.checkpoint_every,
+                          tensorboard=not args.no_tensorboard)
+        stamp = time.strftime("%Y%m%d-%H%M%S")
+        run_dir = Path(args.out) if args.out else Path("runs") / "train" / f"{targs.algo}-s{Path(targs.scenario).stem}-seed{targs.seed}-{stamp}"
+        if (run_dir / "config.yaml").exists():
+            raise UsageError(f"{run_dir} already holds a run: use --resume {run_dir}")
+    trainer = Trainer(targs, cfg, run_dir)
+    try:
+        print(f"training {targs.algo} on scenario {targs.scenario} ({targs.backend} backend), "
+              f"{targs.episodes} episodes, seed {targs.seed} -> {run_dir}", flush=True)
+        trainer.train(resume=bool(args.resume), stop_after=args.stop_after)
+    finally:
+        trainer.close()
+    print(f"run directory: {run_dir}")
+    return 0
+
+
+def resolve_model(ref: str | None) -> Path:
+    """A model path: an actors file, a run directory (its actors.pt), or None for the shipped default."""
+    from .default_model import default_model_path
+
+    if ref is None:
+        return default_model_path()
+    p = Path(ref)
+    if p.is_dir():
+        p = p / "actors.pt"
+    if not p.exists():
+        raise UsageError(f"{ref}: no such model file or run directory with actors.pt")
+    return p
+
+
+def cmd_eval(args) -> int:
+    from .evaluate import evaluate, format_eval
+
+    cfg = config_from_args(args)
+    result = evaluate(resolve_model(args.model), args.scenario, cfg, args.episodes, args.seed, args.backend)
+    print(json.dumps(result) if args.json else format_eval(result))
+    return 0
+
+
+def cmd_cost_table(args) -> int:
+    from .cost import cost_table
+
+    rows = cost_table(paper_dims=args.paper_dims)
+    if args.json:
+        print(json.dumps(rows))
+        return 0
+    head = f"{'algo':<10} {'hidden':>6} {'params':>10} {'saved bytes':>12} {'actor FLOPs':>12} {'paper FLOPs':>12}"
+    print(("paper dims (upper in 1740, lower in 1744)" if args.paper_dims else "our feature sizes"))
+    print(head)
+    for r in rows:
+        paper = r.get("paper_actor_flops")
+        print(f"{r['algo']:<10} {r['hidden']:>6} {r['params']:>10} {r['saved_bytes'] or 0:>12} "
+              f"{r['actor_flops']:>12} {paper if paper is not None else '-':>12}")
+    return 0
+
+
+def register(sub) -> None:
+    from .agents import ALGOS
+
+    p = sub.add_parser("train", help="train an algorithm (Algorithm 1), resumable")
+    add_common(p, policy=False)
+    p.add_argument("--algo", default="tbh-ddpg", choices=ALGOS)
+    p.add_argument("--episodes", type=int, default=None, help="total episodes (default 1500)")
+    p.add_argument("--backend", default="ros", choices=("ros", "direct"),
+                   help="ros: drive the uav_sim and iot_field nodes in lockstep (default); direct: in-process")
+    p.add_argument("--checkpoint-every", type=int, default=50)
+    p.add_argument("--out", default=None, help="run directory (default runs/train/<algo>-s<scenario>-seed<k>-<time>)")
+    p.add_argument("--resume", default=None, metavar="RUN", help="continue RUN exactly from its last checkpoint")
+    p.add_argument("--stop-after", type=int, default=None, help=argparse_suppress())
+    p.add_argument("--no-tensorboard", action="store_true")
+    p.set_defaults(func=cmd_train)
+
+    p = sub.add_parser("eval", help="evaluate a trained model (default: the shipped TBH-DDPG planner)")
+    p.add_argument("model", nargs="?", default=None, help="actors file or run directory")
+    add_common(p, policy=False)
+    p.add_argument("--episodes", type=int, default=20)
+    p.add_argument("--backend", default="direct", choices=("direct", "ros"))
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_eval)
+
+    p = sub.add_parser("cost-table", help="parameters, saved size and actor FLOPs per algorithm (Table 5)")
+    p.add_argument("--paper-dims", action="store_true", help="use the paper's input sizes (1740/1744)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_cost_table)
+
+
+def argparse_suppress():
+    import argparse
+
+    return argparse.SUPPRESS

@@ -1,0 +1,17 @@
+"""The shipped default planner: TBH-DDPG actors trained on scenario 1 (see models/README.md)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .. import PACKAGE_DIR
+
+DEFAULT_MODEL = "tbh_ddpg_scenario1.pt"
+
+
+def default_model_path() -> Path:
+    path = PACKAGE_DIR / "models" / DEFAULT_MODEL
+    if not path.exists():
+        raise FileNotFoundError(f"the shipped model {path} is missing; train one with `hdrl train` "
+                                "or pass a model path")
+    return path

@@ -1,0 +1,66 @@
+"""Noise-free evaluation of trained actors (or any policy) over K episodes."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..config import Config
+from ..runner import run_episode
+from .agents import LearnedPolicy
+
+EVAL_SEED_BASE = 1_000_000  # evaluation episodes never reuse training seeds (seed * 100_003 + e)
+
+
+def summarise(summaries: list[dict]) -> dict:
+    def stats(key):
+        v = np.array([float(s[key]) for s in summaries])
+        return {"mean": float(v.mean()), "std": float(v.std()), "min": float(v.min()), "max": float(v.max())}
+
+    return {
+        "episodes": len(summaries),
+        "reward": stats("reward"), "collected_mb": stats("collected_mb"), "lost_mb": stats("lost_mb"),
+        "collisions": stats("collisions"), "flight_periods": stats("flight_periods"),
+        "landed_rate": float(np.mean([s["landed"] for s in summaries])),
+        "crashed_rate": float(np.mean([s["crashed"] for s in summaries])),
+    }
+
+
+def evaluate_policy(policy, scenario, config: Config, episodes: int, seed: int = 0, backend: str = "direct") -> dict:
+    from ..envs import make_sim
+
+    sim = make_sim(scenario, config, backend)
+    try:
+        summaries = [run_episode(sim, policy, EVAL_SEED_BASE + seed * 10_007 + k) for k in range(episodes)]
+    finally:
+        close = getattr(sim, "close", None)
+        if close:
+            close()
+    out = summarise(summaries)
+    out["scenario"] = sim.scenario.name
+    return out
+
+
+def evaluate(model: Path, scenario, config: Config, episodes: int, seed: int = 0, backend: str = "direct") -> dict:
+    policy = LearnedPolicy.load(model, config.agent)
+    out = evaluate_policy(policy, scenario, config, episodes, seed, backend)
+    out.update(model=str(model), algo=policy.algo, bandwidth_hz=config.channel.bandwidth_hz,
+               delta_csi_db=config.channel.delta_csi_db, delta_inf=config.channel.delta_inf)
+    return out
+
+
+def format_eval(r: dict) -> str:
+    def ms(key, unit=""):
+        s = r[key]
+        return f"{s['mean']:.2f} +- {s['std']:.2f}{unit} (min {s['min']:.2f}, max {s['max']:.2f})"
+
+    lines = [f"evaluation: {r.get('algo', 'policy')} on {r['scenario']}, {r['episodes']} episodes, noise-free"]
+    if "model" in r:
+        lines.append(f"  model          {r['model']}")
+        lines.append(f"  channel        B = {r['bandwidth_hz']:.0f} Hz, Delta_CSI = {r['delta_csi_db']} dB, "
+                     f"Delta_INF = {r['delta_inf']}")
+    lines += [f"  reward         {ms('reward')}", f"  collected      {ms('collected_mb', ' Mb')}",
+              f"  lost           {ms('lost_mb', ' Mb')}", f"  collisions     {ms('collisions')}",
+              f"  landed         {100 * r['landed_rate']:.0f}% of episodes, crashed {100 * r['crashed_rate']:.0f}%"]
+    return "\n".join(lines)

@@ -1,0 +1,254 @@
+"""Training loop (Algorithm 1) for every algorithm, over either backend, resumable.
+
+Per episode e (environment seed = ``seed * 100_003 + e``):
+
+* per flight period: encode s(delta_n), the upper level picks an option, the UAV flies;
+* per slot m: encode s(delta_{n,m}), the lower level picks the split, store
+  <s(delta_{n,m}), a_b, r_lo, s(delta_{n,m+1})> in the lower buffer;
+* store <s(delta_n), a_f, r_up, s(delta_{n+1})> in the upper buffer (r_up from eq. 13);
+* one update per level once its buffer holds ``learning_starts`` transitions.
+
+A run directory holds ``config.yaml`` (the resolved config and run arguments), ``metrics.csv`` (one
+row per episode), ``tb/`` (TensorBoard scalars), ``checkpoint.pt`` (networks, optimisers, both
+buffers, RNG states, counters; written atomically every ``checkpoint_every`` episodes) and, at the
+end, ``actors.pt`` (what a planner needs to fly).  ``resume`` continues exactly from the last
+checkpoint: the metrics after it are dropped and recomputed identically.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import sys
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+import yaml
+
+from ..config import Config, config_from_dict, config_to_dict
+from ..envs import HierarchicalUavEnv
+from ..scenario import load_scenario
+from .agents import ALGOS, Agent, Dims
+from .encoder import ObservationEncoder
+from .utils import set_single_thread
+
+METRIC_FIELDS = ["episode", "reward", "collected_mb", "lost_mb", "remaining_mb", "collisions", "landed",
+                 "crashed", "flight_periods", "upper_updates", "lower_updates", "critic_loss_upper",
+                 "critic_loss_lower", "wall_s"]
+
+
+@dataclass
+class TrainArgs:
+    algo: str = "tbh-ddpg"
+    scenario: str = "1"
+    episodes: int = 1500
+    seed: int = 0
+    backend: str = "ros"
+    checkpoint_every: int = 50
+    encoder_seed: int = 0
+    tensorboard: bool = True
+
+
+def episode_seed(seed: int, episode: int) -> int:
+    return seed * 100_003 + episode
+
+
+class Progress:
+    """One status line: episode, reward, moving average, episodes/min, ETA."""
+
+    def __init__(self, total: int, start: int, stream=sys.stderr, window: int = 100) -> None:
+        self.total, self.start, self.stream, self.window = total, start, stream, window
+        self.t0 = time.monotonic()
+        self.rewards: list[float] = []
+        self.tty = stream.isatty()
+        self._last_print = 0.0
+
+    def update(self, episode: int, reward: float, final: bool = False) -> None:
+        self.rewards.append(reward)
+        now = time.monotonic()
+        done = episode + 1 - self.start
+        rate = done / max(now - self.t0, 1e-9) * 60.0
+        eta_s = (self.total - episode - 1) / max(rate / 60.0, 1e-9)
+        avg = float(np.mean(self.rewards[-self.window:]))
+        line = (f"episode {episode + 1}/{self.total}  reward {reward:9.2f}  avg{self.window} {avg:9.2f}  "
+                f"{rate:6.1f} ep/min  ETA {int(eta_s // 60):d}m{int(eta_s % 60):02d}s")
+        if self.tty:
+            print("\r" + line, end="\n" if final else "", file=self.stream, flush=True)
+        elif final or now - self._last_print >= 10.0 or done == 1:
+            print(line, file=self.stream, flush=True)
+            self._last_print = now
+
+
+class Trainer:
+    def __init__(self, args: TrainArgs, config: Config, run_dir: Path, backend_options: dict | None = None) -> None:
+        if args.algo not in ALGOS:
+            raise ValueError(f"unknown algorithm {args.algo!r}; choose one of {', '.join(ALGOS)}")
+        set_single_thread()
+        self.args, self.config, self.run_dir = args, config, Path(run_dir)
+        self.scenario = load_scenario(args.scenario, config)
+        self.env = HierarchicalUavEnv(self.scenario, config, args.backend, **(backend_options or {}))
+        self.encoder = ObservationEncoder(map_size=2 * self.scenario.world.size - 1, seed=args.encoder_seed)
+        m = config.episode.slots_per_period
+        self.num_slots = m
+        self.dims = Dims(self.encoder.feature_dim, self.encoder.lower_feature_dim(m), self.scenario.num_nodes, m)
+        self.agent = Agent(args.algo, self.dims, config.agent, args.seed)
+        self.episode = 0  # next episode to run
+        self.writer = None
+
+    # ---- run directory ----------------------------------------------------------------------------
+    def write_run_config(self) -> None:
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        meta = {"train": asdict(self.args), "config": config_to_dict(self.config),
+                "dims": asdict(self.dims), "torch": str(torch.__version__)}
+        (self.run_dir / "config.yaml").write_text(yaml.safe_dump(meta, sort_keys=False))
+
+    @staticmethod
+    def read_run_config(run_dir: Path) -> tuple[TrainArgs, Config]:
+        path = Path(run_dir) / "config.yaml"
+        if not path.exists():
+            raise FileNotFoundError(f"{run_dir}: not a training run (no config.yaml)")
+        meta = yaml.safe_load(path.read_text())
+        return TrainArgs(**meta["train"]), config_from_dict(meta["config"], str(path))
+
+    def _open_metrics(self, keep_rows: int) -> None:
+        path = self.run_dir / "metrics.csv"
+        rows: list[dict] = []
+        if path.exists() and keep_rows > 0:
+            with path.open() as f:
+                rows = list(csv.DictReader(f))[:keep_rows]
+        self._metrics_file = path.open("w", newline="")
+        self._metrics = csv.DictWriter(self._metrics_file, fieldnames=METRIC_FIELDS)
+        self._metrics.writeheader()
+        for r in rows:
+            self._metrics.writerow(r)
+        self._metrics_file.flush()
+        if self.args.tensorboard and self.writer is None:
+            from torch.utils.tensorboard import SummaryWriter
+
+            self.writer = SummaryWriter(str(self.run_dir / "tb"), purge_step=keep_rows)
+
+    def save_checkpoint(self) -> None:
+        state = {"episode": self.episode, "agent": self.agent.state_dict(with_buffers=True),
+                 "torch_rng": torch.get_rng_state()}
+        tmp = self.run_dir / "checkpoint.pt.tmp"
+        torch.save(state, tmp)
+        os.replace(tmp, self.run_dir / "checkpoint.pt")  # atomic: a kill never leaves half a checkpoint
+
+    def load_checkpoint(self) -> None:
+        path = self.run_dir / "checkpoint.pt"
+        if not path.exists():
+            self.episode = 0
+            return
+        state = torch.load(path, map_location="cpu", weights_only=False)
+        self.agent.load_state_dict(state["agent"])
+        torch.set_rng_state(state["torch_rng"])
+        self.episode = int(state["episode"])
+
+    # ---- one episode --------------------------------------------------------------------------------
+    def _encode_upper(self, obs) -> np.ndarray:
+        return self.encoder.encode(obs["maps"], obs["energy"][0])
+
+    def _encode_lower(self, obs, slot: int) -> np.ndarray:
+        return self.encoder.encode_lower(obs["maps"], obs["energy"][0], slot, self.num_slots)
+
+    def run_episode(self, episode: int, explore: bool = True, learn: bool = True) -> dict[str, Any]:
+        env, agent = self.env, self.agent
+        obs, _ = env.reset(episode_seed(self.args.seed, episode))
+        upper_updates = lower_updates = 0
+        losses_up: list[float] = []
+        losses_lo: list[float] = []
+        done = False
+        s_up = self._encode_upper(obs)
+        while not done:
+            option, a_up = agent.act_upper(s_up, explore)
+            obs, _r_f, done, info = env.flight_step(option)
+            slot = 0
+            while not info["period_done"]:
+                s_lo = self._encode_lower(obs, slot) if agent.needs_lower_features else None
+                ratios, a_lo = agent.act_lower(s_lo, slot, explore, sim=env.sim)
+                obs, r_lo, done, info = env.slot_step(ratios)
+                slot += 1
+                if learn and a_lo is not None:
+                    s_lo_next = self._encode_lower(obs, slot % self.num_slots)
+                    agent.lower_buffer.add(s_lo, a_lo, r_lo, s_lo_next, done)
+            s_up_next = self._encode_upper(obs)
+            if learn:
+                agent.upper_buffer.add(s_up, a_up, float(info["r_up"]), s_up_next, done)
+                losses = agent.update_after_period()
+                if "upper/critic_loss" in losses:
+                    upper_updates += 1
+                    losses_up.append(losses["upper/critic_loss"])
+                if "lower/critic_loss" in losses:
+                    lower_updates += 1
+                    losses_lo.append(losses["lower/critic_loss"])
+            s_up = s_up_next
+        s = env.sim.summary()
+        return {
+            "episode": episode, "reward": s["reward"], "collected_mb": s["collected_mb"], "lost_mb": s["lost_mb"],
+            "remaining_mb": s["remaining_mb"], "collisions": s["collisions"], "landed": int(s["landed"]),
+            "crashed": int(s["crashed"]), "flight_periods": s["flight_periods"], "upper_updates": upper_updates,
+            "lower_updates": lower_updates,
+            "critic_loss_upper": float(np.mean(losses_up)) if losses_up else "",
+            "critic_loss_lower": float(np.mean(losses_lo)) if losses_lo else "",
+        }
+
+    # ---- the loop -------------------------------------------------------------------------------------
+    def train(self, resume: bool = False, stop_after: int | None = None, progress: bool = True) -> Path:
+        """Run until ``args.episodes`` (or ``stop_after`` more episodes); returns the run directory."""
+        if resume:
+            self.load_checkpoint()
+        else:
+            self.write_run_config()
+        self._open_metrics(self.episode)
+        bar = Progress(self.args.episodes, self.episode) if progress else None
+        end = self.args.episodes if stop_after is None else min(self.args.episodes, self.episode + stop_after)
+        try:
+            while self.episode < end:
+                t0 = time.monotonic()
+                row = self.run_episode(self.episode)
+                row["wall_s"] = round(time.monotonic() - t0, 4)
+                self._metrics.writerow(row)
+                self._metrics_file.flush()
+                if self.writer is not None:
+                    for key in ("reward", "collected_mb", "lost_mb", "collisions", "landed", "flight_periods"):
+                        self.writer.add_scalar(f"episode/{key}", float(row[key]), self.episode)
+                    for key in ("critic_loss_upper", "critic_loss_lower"):
+                        if row[key] != "":
+                            self.writer.add_scalar(f"loss/{key}", float(row[key]), self.episode)
+                self.episode += 1
+                if bar is not None:
+                    bar.update(self.episode - 1, row["reward"], final=self.episode == end)
+                if self.episode % self.args.checkpoint_every == 0 or self.episode == end:
+                    self.save_checkpoint()
+            if self.episode >= self.args.episodes:
+                self.export()
+        finally:
+            self._metrics_file.close()
+            if self.writer is not None:
+                self.writer.close()
+        return self.run_dir
+
+    def export(self, path: Path | None = None) -> Path:
+        path = path or self.run_dir / "actors.pt"
+        extra = {"episodes": self.episode, "seed": self.args.seed, "config_overrides_note":
+                 "trained with the config in config.yaml next to this file"}
+        torch.save(self.agent.export_actors(self.args.encoder_seed, self.scenario.name, extra), path)
+        return path
+
+    def close(self) -> None:
+        self.env.close()
+
+
+def read_metrics(run_dir: Path) -> list[dict[str, float]]:
+    with (Path(run_dir) / "metrics.csv").open() as f:
+        return [{k: (float(v) if v not in ("", None) else float("nan")) for k, v in r.items()}
+                for r in csv.DictReader(f)]
+
+
+def dumps(obj: Any) -> str:
+    return json.dumps(obj, default=float)
