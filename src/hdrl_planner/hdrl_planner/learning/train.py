@@ -235,6 +235,7 @@ class Trainer:
 
     def export(self, path: Path | None = None) -> Path:
         path = path or self.run_dir / "actors.pt"
+        path.parent.mkdir(parents=True, exist_ok=True)
         extra = {"episodes": self.episode, "seed": self.args.seed, "config_overrides_note":
                  "trained with the config in config.yaml next to this file"}
         torch.save(self.agent.export_actors(self.args.encoder_seed, self.scenario.name, extra), path)

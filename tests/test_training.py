@@ -1,0 +1,177 @@
+"""The training loop: hierarchical buffers, Algorithm 1's update rule, resume, determinism."""
+
+from __future__ import annotations
+
+import csv
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from hdrl_planner.config import load_config
+from hdrl_planner.learning.agents import ALGOS, LearnedPolicy
+from hdrl_planner.learning.train import TrainArgs, Trainer, episode_seed
+from hdrl_planner.runner import run_episode
+
+SMALL = ["agent.hidden_size=32", "agent.batch_size=32",
+         "agent.upper.buffer_size=5000", "agent.lower.buffer_size=5000",
+         "agent.upper.learning_starts=64", "agent.lower.learning_starts=64"]
+HDRL = [sys.executable, "-m", "hdrl_planner.cli"]
+
+
+def small_config(*extra: str):
+    return load_config(overrides=SMALL + list(extra))
+
+
+class RecordingEnv:
+    """Wraps HierarchicalUavEnv and records every reward the trainer saw."""
+
+    def __init__(self, env) -> None:
+        self.env = env
+        self.sim = env.sim
+        self.periods: list[dict] = []
+
+    def reset(self, seed):
+        return self.env.reset(seed)
+
+    def flight_step(self, option):
+        obs, r_f, done, info = self.env.flight_step(option)
+        self.periods.append({"r_f_partial": r_f, "r_lo": [], "r_up": info.get("r_up"), "r_f": info.get("r_f")})
+        return obs, r_f, done, info
+
+    def slot_step(self, ratios):
+        obs, r_lo, done, info = self.env.slot_step(ratios)
+        p = self.periods[-1]
+        p["r_lo"].append(r_lo)
+        if info["period_done"]:
+            p["r_up"], p["r_f"] = info["r_up"], info["r_f"]
+        return obs, r_lo, done, info
+
+    def close(self):
+        self.env.close()
+
+
+def make_trainer(tmp_path, algo="tbh-ddpg", *extra, episodes=2) -> Trainer:
+    args = TrainArgs(algo=algo, episodes=episodes, backend="direct", tensorboard=False, checkpoint_every=1)
+    return Trainer(args, small_config(*extra), tmp_path / algo)
+
+
+def test_hierarchical_buffers_hold_the_right_transitions(tmp_path):
+    # Updates off (learning_starts beyond the buffer) so the episode is cheap and the buffers are exact.
+    t = make_trainer(tmp_path, "tbh-ddpg", "agent.upper.learning_starts=4000", "agent.lower.learning_starts=4000")
+    t.env = RecordingEnv(t.env)
+    row = t.run_episode(0)
+    periods = t.env.periods
+    up, lo = t.agent.upper_buffer, t.agent.lower_buffer
+    # one upper transition per flight period, one lower transition per slot
+    assert len(up) == row["flight_periods"] == len(periods)
+    assert len(lo) == sum(len(p["r_lo"]) for p in periods) == t.env.sim.totals.slots
+    # eq. (13): the upper reward stored is r_f + the M lower rewards of the period
+    for k, p in enumerate(periods):
+        assert len(p["r_lo"]) in (0, 4)
+        assert up.reward[k] == pytest.approx(p["r_f"] + sum(p["r_lo"]), rel=1e-6, abs=1e-4)
+    # the lower buffer stores the slot rewards in order
+    flat = [r for p in periods for r in p["r_lo"]]
+    np.testing.assert_allclose(lo.reward[: len(lo)], np.array(flat, dtype=np.float32))
+    # next state of transition k is the state of transition k+1 (same period, same UAV cell)
+    np.testing.assert_array_equal(up.next_obs[0], up.obs[1])
+    # the lower next state of slot 1 is the lower state of slot 2
+    np.testing.assert_array_equal(lo.next_obs[0], lo.obs[1])
+    # the episode ended (crash or landing): the last stored transitions are terminal
+    assert up.done[len(up) - 1] == 1.0 and np.all(up.done[: len(up) - 1] == 0.0)
+    assert row["upper_updates"] == 0 and row["lower_updates"] == 0
+
+
+def test_learning_starts_is_respected(tmp_path):
+    t = make_trainer(tmp_path, "tbh-ddpg", "agent.upper.learning_starts=50", "agent.lower.learning_starts=100")
+    row = t.run_episode(0)
+    n = row["flight_periods"]
+    # Algorithm 1: one update per level per period once the buffer holds learning_starts transitions.
+    # Upper: the buffer holds k transitions after period k, so periods 50..n update: n - 49 updates.
+    assert t.agent.upper.num_updates == row["upper_updates"] == n - 49
+    # Lower: 4 per period; period k (1-based) ends with 4k transitions, >= 100 from k = 25 on.
+    slots_per_period = [4] * n
+    if t.env.sim.totals.landed:
+        slots_per_period[-1] = 0
+    filled = np.cumsum(slots_per_period)
+    assert t.agent.lower.num_updates == row["lower_updates"] == int(np.sum(filled >= 100))
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_every_algorithm_trains_and_exports_a_flyable_policy(tmp_path, algo):
+    t = make_trainer(tmp_path, algo)
+    row = t.run_episode(0)
+    assert row["upper_updates"] > 0
+    assert np.isfinite(row["critic_loss_upper"])
+    if algo in ("tbh-ddpg", "tbh-sac"):
+        assert row["lower_updates"] > 0 and np.isfinite(row["critic_loss_lower"])
+    else:  # TBJN has one joint learner, TDMA a fixed lower rule
+        assert t.agent.lower is None and row["lower_updates"] == 0
+    t.episode = 1
+    path = t.export()
+    policy = LearnedPolicy.load(path, t.config.agent)
+    summary = run_episode(t.env.sim, policy, seed=5)
+    assert summary["flight_periods"] > 0
+    assert summary["landed"] or summary["crashed"]
+
+
+def test_training_is_seeded_and_deterministic(tmp_path):
+    a = make_trainer(tmp_path / "a", "tbh-ddpg")
+    b = make_trainer(tmp_path / "b", "tbh-ddpg")
+    ra, rb = a.run_episode(0), b.run_episode(0)
+    assert ra == rb
+    for pa, pb in zip(a.agent.upper.actor.parameters(), b.agent.upper.actor.parameters()):
+        assert torch.equal(pa, pb)
+    assert episode_seed(0, 3) != episode_seed(1, 3)
+
+
+def _metrics(run: Path) -> list[dict]:
+    with (run / "metrics.csv").open() as f:
+        return [{k: v for k, v in r.items() if k != "wall_s"} for r in csv.DictReader(f)]
+
+
+def _train_cmd(out: Path, episodes: int) -> list[str]:
+    sets = [x for s in SMALL for x in ("--set", s)]
+    return HDRL + ["train", "--algo", "tbh-ddpg", "--episodes", str(episodes), "--backend", "direct",
+                   "--checkpoint-every", "2", "--no-tensorboard", "--out", str(out)] + sets
+
+
+@pytest.mark.slow
+def test_resume_after_sigkill_matches_an_uninterrupted_run(tmp_path):
+    env = dict(os.environ, MPLBACKEND="Agg")
+    episodes = 6
+    full = tmp_path / "full"
+    subprocess.run(_train_cmd(full, episodes), check=True, env=env, timeout=300, capture_output=True)
+
+    cut = tmp_path / "cut"
+    proc = subprocess.Popen(_train_cmd(cut, episodes), env=env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 240
+        # kill it hard once the first checkpoint exists and it is inside a later episode
+        while time.monotonic() < deadline:
+            rows = _metrics(cut) if (cut / "metrics.csv").exists() else []
+            if (cut / "checkpoint.pt").exists() and len(rows) >= 3:
+                break
+            time.sleep(0.05)
+        os.killpg(proc.pid, signal.SIGKILL)
+    finally:
+        proc.wait(timeout=30)
+    assert proc.returncode == -signal.SIGKILL
+    state = torch.load(cut / "checkpoint.pt", weights_only=False)
+    assert state["episode"] in (2, 4)
+    assert not (cut / "actors.pt").exists()
+
+    subprocess.run(HDRL + ["train", "--resume", str(cut)], check=True, env=env, timeout=300, capture_output=True)
+    assert _metrics(cut) == _metrics(full)  # every episode after the checkpoint recomputed identically
+    a = torch.load(full / "actors.pt", weights_only=True)
+    b = torch.load(cut / "actors.pt", weights_only=True)
+    for key in ("upper_actor", "lower_actor"):
+        for name in a[key]:
+            assert torch.equal(a[key][name], b[key][name]), (key, name)
