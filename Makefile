@@ -6,7 +6,7 @@ STAMP   := $(VENV)/.installed
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 export MPLBACKEND := Agg
 
-.PHONY: install demo test bench clean
+.PHONY: install demo test bench results clean
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -32,3 +32,6 @@ bench: install
 
 clean:
 	rm -rf build install log ros2_ws/build ros2_ws/install ros2_ws/log out .pytest_cache
+
+results: install  # regenerate docs/RESULTS.md from the collected run logs
+	$(BIN)/python scripts/make_results.py

@@ -1,0 +1,201 @@
+#!/usr/bin/env python3
+"""Regenerate docs/RESULTS.md and its figures from the training run logs.
+
+    python scripts/make_results.py [RUN_DIR ...] [--eval-episodes 20]
+
+Each RUN_DIR is a ``hdrl train`` run directory (metrics.csv, config.yaml, actors.pt).  Without
+arguments the runs already collected under docs/results/logs/ are used.  The script copies each
+run's logs (metrics.csv, config.yaml, actors.pt when under 5 MB) to docs/results/logs/<run>/,
+draws the training curves, applies the convergence rule, evaluates every trained model noise-free
+(and the greedy heuristic with the optimal split as the reference) and writes docs/RESULTS.md.
+Nothing in RESULTS.md is typed by hand: all numbers come from the logs and evaluations here.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+os.environ.setdefault("MPLBACKEND", "Agg")
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs"
+OUT = DOCS / "results"
+LOGS = OUT / "logs"
+WINDOW = 100  # moving-average window (episodes)
+TOLERANCE = 0.05  # convergence: the moving average stays within 5 % of its final value
+PAPER = {  # section 4.2.1 and Table 5 (hidden 128)
+    "tbh-ddpg": {"reward": 1009.91, "converged": "1100-1400"},
+    "tbjn-ddpg": {"reward": 846.57, "converged": "2000-2300 (2100-2400 in Fig. 6)"},
+    "tbh-sac": {"reward": None, "converged": "about as fast as TBH-DDPG, slightly lower reward"},
+    "tdma-ddpg": {"reward": None, "converged": "converges to a suboptimal reward"},
+}
+
+
+def moving_average(x: np.ndarray, window: int = WINDOW) -> np.ndarray:
+    """Trailing mean over up to ``window`` episodes (shorter at the start)."""
+    c = np.cumsum(np.insert(x, 0, 0.0))
+    n = np.arange(1, len(x) + 1)
+    lo = np.maximum(0, n - window)
+    return (c[n] - c[lo]) / (n - lo)
+
+
+def convergence_episode(rewards: np.ndarray, window: int = WINDOW, tol: float = TOLERANCE) -> int | None:
+    """The first episode (1-based) after which the moving average stays within tol of its final value."""
+    ma = moving_average(rewards, window)
+    final = ma[-1]
+    inside = np.abs(ma - final) <= tol * max(abs(final), 1e-9)
+    if not inside[-1]:
+        return None
+    outside = np.nonzero(~inside)[0]
+    return int(outside[-1] + 2) if outside.size else 1
+
+
+def collect(run_dirs: list[Path]) -> list[Path]:
+    LOGS.mkdir(parents=True, exist_ok=True)
+    out = []
+    for run in run_dirs:
+        dest = LOGS / run.name
+        dest.mkdir(parents=True, exist_ok=True)
+        for name in ("metrics.csv", "config.yaml"):
+            shutil.copy2(run / name, dest / name)
+        actors = run / "actors.pt"
+        if actors.exists() and actors.stat().st_size < 5 * 2**20:
+            shutil.copy2(actors, dest / "actors.pt")
+        out.append(dest)
+    return out
+
+
+def load_run(run: Path) -> dict:
+    import yaml
+
+    from hdrl_planner.learning.train import read_metrics
+
+    meta = yaml.safe_load((run / "config.yaml").read_text())
+    rows = read_metrics(run)
+    return {"dir": run, "name": run.name, "algo": meta["train"]["algo"], "seed": meta["train"]["seed"],
+            "scenario": meta["train"]["scenario"], "episodes_planned": meta["train"]["episodes"],
+            "reward": np.array([r["reward"] for r in rows]), "collected": np.array([r["collected_mb"] for r in rows]),
+            "landed": np.array([r["landed"] for r in rows]), "collisions": np.array([r["collisions"] for r in rows]),
+            "wall_s": float(np.nansum([r["wall_s"] for r in rows]))}
+
+
+def plot_curves(runs: list[dict], path: Path) -> None:
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(14, 4.8))
+    colours = {"tbh-ddpg": "tab:red", "tbjn-ddpg": "tab:blue", "tbh-sac": "tab:green", "tdma-ddpg": "tab:orange"}
+    for algo in colours:
+        mine = [r for r in runs if r["algo"] == algo]
+        if not mine:
+            continue
+        n = min(len(r["reward"]) for r in mine)
+        ma = np.stack([moving_average(r["reward"][:n]) for r in mine])
+        x = np.arange(1, n + 1)
+        axes[0].plot(x, ma.mean(0), color=colours[algo], label=f"{algo} ({len(mine)} seed{'s' * (len(mine) > 1)})")
+        if len(mine) > 1:
+            axes[0].fill_between(x, ma.min(0), ma.max(0), color=colours[algo], alpha=0.2)
+        land = np.stack([moving_average(r["landed"][:n]) for r in mine])
+        axes[1].plot(x, land.mean(0), color=colours[algo], label=algo)
+    axes[0].set_xlabel("episode")
+    axes[0].set_ylabel(f"reward ({WINDOW}-episode moving average)")
+    axes[0].set_title("training curves, scenario 1")
+    axes[0].axhline(1009.91, color="k", ls=":", lw=1, label="paper TBH-DDPG (1009.91)")
+    axes[0].legend(fontsize=8)
+    axes[1].set_xlabel("episode")
+    axes[1].set_ylabel(f"landing rate ({WINDOW}-episode moving average)")
+    axes[1].set_ylim(-0.02, 1.02)
+    axes[1].set_title("episodes that end with a landing")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def evaluate_all(runs: list[dict], episodes: int) -> dict:
+    from hdrl_planner.config import load_config
+    from hdrl_planner.learning.agents import LearnedPolicy
+    from hdrl_planner.learning.evaluate import evaluate_policy
+    from hdrl_planner.policies import make_policy
+
+    cfg = load_config()
+    out: dict = {"greedy": {}, "models": {}}
+    for s in ("1", "2", "3"):
+        out["greedy"][s] = evaluate_policy(make_policy("greedy"), s, cfg, episodes)
+    for r in runs:
+        actors = r["dir"] / "actors.pt"
+        if not actors.exists():
+            continue
+        policy = LearnedPolicy.load(actors, cfg.agent)
+        scen = ("1", "2", "3") if r["algo"] == "tbh-ddpg" else ("1",)
+        out["models"][r["name"]] = {s: evaluate_policy(policy, s, cfg, episodes) for s in scen}
+    return out
+
+
+def fmt_ms(d: dict, digits: int = 1) -> str:
+    return f"{d['mean']:.{digits}f} ± {d['std']:.{digits}f}"
+
+
+def write_markdown(runs: list[dict], evals: dict, episodes: int) -> str:
+    lines = ["# Results", "",
+             "Generated by `python scripts/make_results.py` from the run logs in `docs/results/logs/`; "
+             "do not edit by hand.", "",
+             f"Generated {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} on {os.cpu_count()} CPU cores.", "",
+             "## Training curves (scenario 1)", "", "![training curves](results/training_curves.png)", "",
+             f"Convergence rule: the first episode after which the {WINDOW}-episode moving average of the "
+             f"reward stays within {TOLERANCE:.0%} of its final value (the moving average at the last "
+             "episode). 'not converged' means the last value itself moved more than that in the final "
+             "stretch.", "",
+             "| run | algorithm | seed | episodes | final MA reward | best MA reward | converged at | landing rate (last 100) | wall time | paper |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in runs:
+        ma = moving_average(r["reward"])
+        conv = convergence_episode(r["reward"])
+        paper = PAPER[r["algo"]]
+        ptxt = (f"{paper['reward']} at {paper['converged']}" if paper["reward"] else paper["converged"])
+        lines.append(f"| {r['name']} | {r['algo']} | {r['seed']} | {len(r['reward'])}/{r['episodes_planned']} | "
+                     f"{ma[-1]:.1f} | {ma.max():.1f} | {conv if conv else 'not converged'} | "
+                     f"{np.mean(r['landed'][-100:]):.2f} | {r['wall_s'] / 60:.0f} min | {ptxt} |")
+    lines += ["", f"## Noise-free evaluation ({episodes} episodes each, evaluation seeds never used in training)", "",
+              "| policy | scenario | reward | collected Mb | lost Mb | collisions | landed |", "|---|---|---|---|---|---|---|"]
+    for s, e in evals["greedy"].items():
+        lines.append(f"| greedy + optimal split (reference) | {s} | {fmt_ms(e['reward'])} | {fmt_ms(e['collected_mb'])} | "
+                     f"{fmt_ms(e['lost_mb'])} | {fmt_ms(e['collisions'], 2)} | {e['landed_rate']:.0%} |")
+    for name, by_s in evals["models"].items():
+        for s, e in by_s.items():
+            lines.append(f"| {name} | {s} | {fmt_ms(e['reward'])} | {fmt_ms(e['collected_mb'])} | {fmt_ms(e['lost_mb'])} | "
+                         f"{fmt_ms(e['collisions'], 2)} | {e['landed_rate']:.0%} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("runs", nargs="*", type=Path)
+    ap.add_argument("--eval-episodes", type=int, default=20)
+    ap.add_argument("--discussion", type=Path, default=DOCS / "results" / "discussion.md",
+                    help="hand-written discussion appended verbatim (interpretation, not numbers)")
+    args = ap.parse_args(argv)
+    OUT.mkdir(parents=True, exist_ok=True)
+    run_dirs = collect(args.runs) if args.runs else sorted(p for p in LOGS.iterdir() if (p / "metrics.csv").exists())
+    if not run_dirs:
+        print("no runs: pass hdrl train run directories", file=sys.stderr)
+        return 2
+    runs = [load_run(p) for p in run_dirs]
+    plot_curves(runs, OUT / "training_curves.png")
+    evals = evaluate_all(runs, args.eval_episodes)
+    (OUT / "evaluations.json").write_text(json.dumps(evals, indent=1))
+    md = write_markdown(runs, evals, args.eval_episodes)
+    if args.discussion.exists():
+        md += "\n" + args.discussion.read_text()
+    (DOCS / "RESULTS.md").write_text(md)
+    print(f"wrote {DOCS / 'RESULTS.md'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
