@@ -88,6 +88,7 @@ def _lower_default() -> LevelConfig:
 class AgentConfig:
     batch_size: int = 128
     hidden_size: int = 128
+    sac_lower_action_scale: float = 5.0  # TBH-SAC lower level: scores = scale * tanh(u) before the softmax
     upper: LevelConfig = dc_field(default_factory=LevelConfig)
     lower: LevelConfig = dc_field(default_factory=_lower_default)
 

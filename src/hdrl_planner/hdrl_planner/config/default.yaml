@@ -54,6 +54,7 @@ reward:                           # Table 4, eqs. (10)-(16), MODEL.md 7
 agent:                            # Table 4, MODEL.md 9
   batch_size: 128
   hidden_size: 128
+  sac_lower_action_scale: 5.0     # TBH-SAC lower level: scores = scale * tanh(u), then softmax (our choice)
   upper:
     buffer_size: 30000            # U
     gamma: 0.99

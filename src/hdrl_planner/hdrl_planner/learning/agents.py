@@ -59,11 +59,11 @@ def _ddpg(level: LevelConfig, agent: AgentConfig, obs_dim: int, action_dim: int,
 
 
 def _sac(level: LevelConfig, agent: AgentConfig, obs_dim: int, action_dim: int, seed: int, mode: str,
-         transform: str = "identity") -> SACLearner:
+         transform: str = "identity", action_scale: float = 1.0) -> SACLearner:
     return SACLearner(SACConfig(
         obs_dim=obs_dim, action_dim=action_dim, mode=mode, hidden=agent.hidden_size, actor_lr=level.actor_lr,
         critic_lr=level.critic_lr, alpha_lr=level.actor_lr, gamma=level.gamma, tau=level.tau,
-        batch_size=agent.batch_size, action_transform=transform, seed=seed))
+        batch_size=agent.batch_size, action_transform=transform, action_scale=action_scale, seed=seed))
 
 
 class Agent:
@@ -94,7 +94,9 @@ class Agent:
                                               np.full(m * i, lo.exploration_noise)])
         else:  # tbh-sac
             self.upper = _sac(up, config, dims.upper_in, NUM_OPTIONS, seed, "discrete")
-            self.lower = _sac(lo, config, dims.lower_in, i, seed + 1, "continuous", "softmax")
+            # scores = scale * tanh(u): with scale 1 one node could get at most ~55 % of the band
+            self.lower = _sac(lo, config, dims.lower_in, i, seed + 1, "continuous", "softmax",
+                              config.sac_lower_action_scale)
         self.upper_buffer = ReplayBuffer(dims.upper_in, self.upper.config.action_dim, up.buffer_size, seed + 10)
         self.lower_buffer = (ReplayBuffer(dims.lower_in, i, lo.buffer_size, seed + 11)
                              if self.lower is not None else None)
@@ -169,10 +171,14 @@ class Agent:
             if self.lower_buffer is not None:
                 self.lower_buffer.load_state_dict(state["lower_buffer"])
 
-    def export_actors(self, encoder_seed: int, scenario: str, extra: dict | None = None) -> dict[str, Any]:
-        """What a planner needs to fly: the actors (no critics, no buffers) and how to encode."""
+    def export_actors(self, encoder: ObservationEncoder, scenario: str, extra: dict | None = None) -> dict[str, Any]:
+        """What a planner needs to fly: the actors (no critics, no buffers) and the frozen encoder's
+        weights (stored, so a later change of the encoder's initialisation cannot break a model)."""
         out = {"format": "hdrl-actors-1", "algo": self.algo, "dims": self.dims.__dict__,
-               "hidden": self.config.hidden_size, "encoder_seed": encoder_seed, "scenario": scenario,
+               "hidden": self.config.hidden_size, "scenario": scenario,
+               "encoder_args": {"map_size": encoder.map_size, "local_crop": encoder.local_crop,
+                                "global_pool": encoder.global_pool},
+               "encoder": encoder.state_dict(), "sac_lower_action_scale": self.config.sac_lower_action_scale,
                "upper_actor": self.upper.actor.state_dict(), "upper_mode": type(self.upper).__name__}
         if self.lower is not None:
             out["lower_actor"] = self.lower.actor.state_dict()
@@ -188,14 +194,15 @@ class LearnedPolicy:
             raise ValueError("not an hdrl actors file (format hdrl-actors-1)")
         cfg = agent_config or AgentConfig()
         cfg = AgentConfig(batch_size=cfg.batch_size, hidden_size=int(actors["hidden"]), upper=cfg.upper,
-                          lower=cfg.lower)
-        self.meta = {k: v for k, v in actors.items() if not k.endswith("_actor")}
+                          lower=cfg.lower, sac_lower_action_scale=float(actors["sac_lower_action_scale"]))
+        self.meta = {k: v for k, v in actors.items() if not k.endswith("_actor") and k != "encoder"}
         self.dims = Dims(**actors["dims"])
         self.agent = Agent(actors["algo"], self.dims, cfg, seed=0)
         self.agent.upper.actor.load_state_dict(actors["upper_actor"])
         if self.agent.lower is not None:
             self.agent.lower.actor.load_state_dict(actors["lower_actor"])
-        self.encoder = ObservationEncoder(seed=int(actors["encoder_seed"]))
+        self.encoder = ObservationEncoder(**actors["encoder_args"])
+        self.encoder.load_state_dict(actors["encoder"])
         self.algo = actors["algo"]
 
     @classmethod

@@ -238,7 +238,7 @@ class Trainer:
         path.parent.mkdir(parents=True, exist_ok=True)
         extra = {"episodes": self.episode, "seed": self.args.seed, "config_overrides_note":
                  "trained with the config in config.yaml next to this file"}
-        torch.save(self.agent.export_actors(self.args.encoder_seed, self.scenario.name, extra), path)
+        torch.save(self.agent.export_actors(self.encoder, self.scenario.name, extra), path)
         return path
 
     def close(self) -> None:
