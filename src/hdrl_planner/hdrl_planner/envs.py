@@ -21,7 +21,7 @@ from gymnasium import spaces
 from uav_sim.flight import NUM_OPTIONS
 
 from .config import Config, load_config
-from .mission import MissionSim
+from .mission import ActionError, MissionSim
 from .scenario import Scenario, load_scenario
 
 ENV_ID = "UavDataCollection-v0"
@@ -119,12 +119,13 @@ class UavDataCollectionEnv(gym.Env):
         return obs, info
 
     def step(self, action: dict[str, Any]):
-        option = int(np.asarray(action["option"]))
+        raw_option = np.asarray(action["option"])
+        if raw_option.shape != () or not np.issubdtype(raw_option.dtype, np.integer):  # no NaN, 2.7 or [1, 2]
+            raise ActionError(f"option must be one integer in 0..{NUM_OPTIONS - 1}, got {action['option']!r}")
+        option = int(raw_option)
         weights = np.asarray(action["bandwidth"], dtype=float)
         expect = (self.env.num_slots, self.env.num_nodes)
         if weights.shape != expect:
-            from .mission import ActionError
-
             raise ActionError(f"bandwidth must have shape {expect} (slots x nodes), got {weights.shape}")
         for row in weights:  # refuse a bad row before anything moves
             self.env.sim.split_from_ratios(row)

@@ -89,12 +89,14 @@ def scenario_from_dict(data: Any, source: str, config: Config | None = None) -> 
             problems.append(f"{source}: map: wrong map size: {len(rows)} rows but row lengths {lens}; "
                             "the map must be square")
         else:
+            codes_ok = True  # only map problems may stop the map checks (an unknown key elsewhere must not)
             for i, r in enumerate(rows):
                 bad = sorted(set(r) - set(CELL_CODES))
                 if bad:
+                    codes_ok = False
                     problems.append(f"{source}: map[{i}] (y={len(rows) - 1 - i}): unknown cell code(s) "
                                     f"{''.join(bad)!r}; allowed: {''.join(CELL_CODES)}")
-            if not problems:
+            if codes_ok:
                 world = GridMap(tuple(rows), d_cell_m=cfg.episode.d_cell_m)
     if world is not None:
         if not world.takeoff_cells:
@@ -125,7 +127,7 @@ def scenario_from_dict(data: Any, source: str, config: Config | None = None) -> 
         for key in item:
             if key not in ("cell", "data_mb"):
                 problems.append(f"{source}: {where}.{key}: unknown key (allowed: cell, data_mb)")
-        cell = _cell(item.get("cell"), f"{where}.cell", problems) if "cell" in item else None
+        cell = _cell(item.get("cell"), f"{source}: {where}.cell", problems) if "cell" in item else None
         if "cell" not in item:
             problems.append(f"{source}: {where}.cell: missing")
         d = item.get("data_mb")
@@ -154,7 +156,7 @@ def scenario_from_dict(data: Any, source: str, config: Config | None = None) -> 
         if not isinstance(item, dict) or set(item) != {"cell"}:
             problems.append(f"{source}: {where}: expected {{cell: [x, y]}}, got {item!r}")
             continue
-        cell = _cell(item["cell"], f"{where}.cell", problems)
+        cell = _cell(item["cell"], f"{source}: {where}.cell", problems)
         if cell is not None:
             on_free(cell, f"{where}.cell", "jammer")
             if cell in nodes:
@@ -163,7 +165,7 @@ def scenario_from_dict(data: Any, source: str, config: Config | None = None) -> 
 
     start = None
     if data.get("start") is not None:
-        start = _cell(data["start"], "start", problems)
+        start = _cell(data["start"], f"{source}: start", problems)
         if start is not None and world is not None:
             if not world.inside(start):
                 problems.append(f"{source}: start: {list(start)} is outside the map")

@@ -13,27 +13,35 @@ Learners call :func:`set_single_thread` (``torch.set_num_threads(1)``) on constr
 Nothing here imports rclpy or the simulator.
 """
 
-from .actions import bandwidth_ratios, select_option, split_joint_scores
-from .buffer import ReplayBuffer
-from .ddpg import DDPGConfig, DDPGLearner, table4_lower, table4_upper
-from .encoder import ObservationEncoder
-from .networks import make_action_transform, mlp_actor
-from .polyak import polyak_update, soft_update
-from .sac import SACConfig, SACLearner
-from .utils import make_adam, set_single_thread
+import importlib
 
-__all__ = [
-    "DDPGConfig", "DDPGLearner", "ObservationEncoder", "ReplayBuffer", "SACConfig", "SACLearner",
-    "bandwidth_ratios", "cost_table", "make_action_transform", "make_adam", "mlp_actor",
-    "polyak_update", "select_option", "set_single_thread", "soft_update", "split_joint_scores",
-    "table4_lower", "table4_upper",
-]
+# Lazy exports (PEP 562): `import hdrl_planner.learning` does not import torch, so the CLI starts fast.
+_EXPORTS = {
+    "bandwidth_ratios": "actions",
+    "select_option": "actions",
+    "split_joint_scores": "actions",
+    "ReplayBuffer": "buffer",
+    "cost_table": "cost",
+    "format_table": "cost",
+    "DDPGConfig": "ddpg",
+    "DDPGLearner": "ddpg",
+    "table4_lower": "ddpg",
+    "table4_upper": "ddpg",
+    "ObservationEncoder": "encoder",
+    "make_action_transform": "networks",
+    "mlp_actor": "networks",
+    "polyak_update": "polyak",
+    "soft_update": "polyak",
+    "SACConfig": "sac",
+    "SACLearner": "sac",
+    "make_adam": "utils",
+    "set_single_thread": "utils",
+}
+
+__all__ = sorted(_EXPORTS)
 
 
 def __getattr__(name: str):
-    # Lazy, so that ``python -m hdrl_planner.learning.cost`` does not import the module twice.
-    if name == "cost_table":
-        from .cost import cost_table
-
-        return cost_table
+    if name in _EXPORTS:
+        return getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -28,17 +28,13 @@ import torch
 from uav_sim.flight import NUM_OPTIONS
 
 from ..config import AgentConfig, LevelConfig
+from .actions import bandwidth_ratios, select_option
 from .buffer import ReplayBuffer
 from .ddpg import DDPGConfig, DDPGLearner
 from .encoder import ObservationEncoder
 from .sac import SACConfig, SACLearner
 
-ALGOS = ("tbh-ddpg", "tbjn-ddpg", "tbh-sac", "tdma-ddpg")
-
-
-def softmax(x: np.ndarray) -> np.ndarray:
-    z = np.exp(x - np.max(x))
-    return z / z.sum()
+from .algos import ALGOS  # noqa: E402,F401
 
 
 @dataclass(frozen=True)
@@ -111,9 +107,9 @@ class Agent:
             if explore:
                 a = (a + self.rng.normal(0.0, 1.0, a.shape) * self._noise_std).astype(np.float32)
             self._joint_scores = a
-            return int(np.argmax(a[:NUM_OPTIONS])), a
+            return select_option(a[:NUM_OPTIONS]), a
         a = self.upper.act(features, explore)
-        return int(np.argmax(a)), a
+        return select_option(a), a
 
     def act_lower(self, features: np.ndarray | None, slot: int, explore: bool, sim=None) -> tuple[np.ndarray,
                                                                                                 np.ndarray | None]:
@@ -125,9 +121,9 @@ class Agent:
         if self.algo == "tbjn-ddpg":
             i = self.dims.num_nodes
             scores = self._joint_scores[NUM_OPTIONS + slot * i: NUM_OPTIONS + (slot + 1) * i]
-            return softmax(scores.astype(np.float64)), None
+            return bandwidth_ratios(scores), None
         a = self.lower.act(features, explore)
-        return softmax(a.astype(np.float64)), a
+        return bandwidth_ratios(a), a
 
     @property
     def needs_lower_features(self) -> bool:

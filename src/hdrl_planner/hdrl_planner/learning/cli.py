@@ -78,7 +78,7 @@ def cmd_cost_table(args) -> int:
 
 
 def register(sub) -> None:
-    from .agents import ALGOS
+    from .algos import ALGOS
 
     p = sub.add_parser("train", help="train an algorithm (Algorithm 1), resumable")
     add_common(p, policy=False)

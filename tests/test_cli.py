@@ -1,0 +1,143 @@
+"""The ``hdrl`` command line: the main contracts run as a user would (subprocess, ``.venv/bin/hdrl``);
+further cases call :func:`hdrl_planner.cli.main` in-process (each subprocess pays the CLI's start-up)."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from hdrl_planner.cli import main
+
+HDRL = Path(sys.executable).with_name("hdrl")
+REQUIRED = {"reward": float, "collected_mb": float, "lost_mb": float, "remaining_mb": float, "initial_mb": float,
+            "generated_mb": float, "collisions": int, "landed": bool, "crashed": bool, "flight_periods": int,
+            "slots": int, "energy_left": float, "per_node_collected_mb": list}
+
+
+def hdrl(*args, timeout=120):
+    env = dict(os.environ, MPLBACKEND="Agg")
+    return subprocess.run([str(HDRL), *map(str, args)], capture_output=True, text=True, timeout=timeout, env=env)
+
+
+def run_main(capsys, *args):
+    """In-process: (exit status, stdout, stderr).  An uncaught exception fails the test (no traceback rule)."""
+    code = main([str(a) for a in args])
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def _check_summary(s, nodes):
+    assert set(REQUIRED) <= set(s)
+    for key, typ in REQUIRED.items():
+        if typ is float:
+            assert isinstance(s[key], (int, float)) and not isinstance(s[key], bool), key
+        else:
+            assert type(s[key]) is typ, key
+    assert len(s["per_node_collected_mb"]) == nodes
+    assert all(isinstance(v, (int, float)) for v in s["per_node_collected_mb"])
+    assert math.isclose(sum(s["per_node_collected_mb"]), s["collected_mb"], rel_tol=1e-9)
+    assert math.isclose(s["initial_mb"] + s["generated_mb"], s["collected_mb"] + s["remaining_mb"] + s["lost_mb"],
+                        rel_tol=1e-9)
+
+
+def test_episode_json_greedy():
+    r = hdrl("episode", "--scenario", 1, "--policy", "greedy", "--seed", 0, "--json")
+    assert r.returncode == 0, r.stderr
+    lines = [ln for ln in r.stdout.splitlines() if ln.strip()]
+    assert len(lines) == 1  # exactly one JSON object, nothing else on stdout
+    s = json.loads(lines[0])
+    assert isinstance(s, dict)
+    _check_summary(s, 7)
+    assert s["initial_mb"] == 230.0 and s["seed"] == 0 and s["scenario"] == "scenario-1"
+    assert s["landed"] and not s["crashed"] and s["collisions"] == 0
+
+
+def test_episode_scenario_path(write_yaml, small_data):
+    path = write_yaml(small_data, "mine.yaml")
+    r = hdrl("episode", "--scenario", path, "--policy", "hover", "--seed", 1, "--json")
+    assert r.returncode == 0, r.stderr
+    s = json.loads(r.stdout)
+    _check_summary(s, 2)
+    assert s["scenario"] == "small" and s["initial_mb"] == 30.0  # 10 + 20 Mb
+    assert s["crashed"] and s["flight_periods"] == 90
+
+
+def test_episode_text_output(capsys, write_yaml, small_data):
+    code, out, _ = run_main(capsys, "episode", "--scenario", write_yaml(small_data, "mine.yaml"), "--policy", "hover")
+    assert code == 0 and "mission summary: small seed 0" in out and "CRASHED" in out
+
+
+def test_episode_set_override_changes_the_run(capsys):
+    # E_max 40 with hover: 40 periods of cost 1, 160 slots
+    code, out, _ = run_main(capsys, "episode", "--policy", "hover", "--set", "uav.energy_max=40", "--json")
+    assert code == 0
+    s = json.loads(out)
+    assert s["flight_periods"] == 40 and s["slots"] == 160
+
+
+def test_validate_good_scenario(write_yaml, small_data):
+    r = hdrl("validate", write_yaml(small_data, "good.yaml"))
+    assert r.returncode == 0 and r.stdout.strip() == "ok"
+
+
+def test_validate_good_config(capsys, write_yaml):
+    code, out, _ = run_main(capsys, "validate", write_yaml({"uav": {"energy_max": 80}}, "cfg.yaml"))
+    assert code == 0 and out.strip() == "ok"
+
+
+def test_validate_bad_scenario_prints_each_problem(write_yaml, small_data):
+    small_data["iot_nodes"][0]["cell"] = [2, 2]  # on the C cell
+    small_data["iot_nodes"][1]["data_mb"] = -3
+    path = write_yaml(small_data, "bad.yaml")
+    r = hdrl("validate", path)
+    assert r.returncode == 1
+    lines = r.stdout.strip().splitlines()
+    assert len(lines) == 2
+    assert any(str(path) in ln and "iot_nodes[0].cell" in ln and "not a free" in ln for ln in lines)
+    assert any(str(path) in ln and "iot_nodes[1].data_mb" in ln and "negative" in ln for ln in lines)
+    assert "Traceback" not in r.stderr
+
+
+def test_validate_bad_config(capsys, write_yaml):
+    path = write_yaml({"uav": {"energy_max": -1, "typo": 2}}, "badcfg.yaml")
+    code, out, _ = run_main(capsys, "validate", path)
+    assert code == 1
+    assert any(str(path) in ln and "uav.energy_max" in ln and "negative" in ln for ln in out.splitlines())
+    assert any(str(path) in ln and "uav.typo" in ln and "unknown key" in ln for ln in out.splitlines())
+
+
+def test_bad_set_value_exits_2_without_traceback():
+    r = hdrl("episode", "--policy", "hover", "--set", "uav.energy_max=-5")
+    assert r.returncode == 2
+    assert "Traceback" not in r.stderr
+    assert r.stderr.startswith("error:") and "uav.energy_max" in r.stderr and "negative" in r.stderr
+    assert r.stdout == ""
+
+
+@pytest.mark.parametrize("args,words", [
+    (["--set", "uav.energy_max=abc"], ["uav.energy_max", "expected a number"]),
+    (["--set", "uav.energy_max"], ["KEY=VALUE"]),
+    (["--set", "channel.bandwith_hz=1"], ["channel.bandwith_hz", "unknown key"]),
+    (["--scenario", "/nonexistent/s.yaml"], ["/nonexistent/s.yaml", "cannot read"]),
+])
+def test_user_mistakes_exit_2(capsys, args, words):
+    code, out, err = run_main(capsys, "episode", "--policy", "hover", *args)
+    assert code == 2
+    assert err.startswith("error:")
+    assert all(w in err for w in words), err
+
+
+def test_plot_episode_writes_png(tmp_path):
+    out = tmp_path / "plots" / "ep.png"
+    r = hdrl("plot-episode", "--scenario", 2, "--policy", "hover", "--seed", 0, "--out", out)
+    assert r.returncode == 0, r.stderr
+    assert str(out) in r.stdout
+    data = out.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    assert len(data) > 20_000  # a 16 x 5 inch figure at 110 dpi with three panels
