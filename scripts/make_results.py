@@ -65,9 +65,10 @@ def collect(run_dirs: list[Path]) -> list[Path]:
         dest.mkdir(parents=True, exist_ok=True)
         for name in ("metrics.csv", "config.yaml"):
             shutil.copy2(run / name, dest / name)
-        actors = run / "actors.pt"
-        if actors.exists() and actors.stat().st_size < 5 * 2**20:
-            shutil.copy2(actors, dest / "actors.pt")
+        for name in ("actors.pt", "actors_latest.pt"):  # final actors, or those of the last checkpoint
+            actors = run / name
+            if actors.exists() and actors.stat().st_size < 5 * 2**20:
+                shutil.copy2(actors, dest / name)
         out.append(dest)
     return out
 
@@ -129,6 +130,8 @@ def evaluate_all(runs: list[dict], episodes: int) -> dict:
         out["greedy"][s] = evaluate_policy(make_policy("greedy"), s, cfg, episodes)
     for r in runs:
         actors = r["dir"] / "actors.pt"
+        if not actors.exists():
+            actors = r["dir"] / "actors_latest.pt"  # an unfinished run: its last checkpoint
         if not actors.exists():
             continue
         policy = LearnedPolicy.load(actors, cfg.agent)

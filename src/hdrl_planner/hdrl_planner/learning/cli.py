@@ -27,6 +27,14 @@ def cmd_train(args) -> int:
         if (run_dir / "config.yaml").exists():
             raise UsageError(f"{run_dir} already holds a run: use --resume {run_dir}")
     trainer = Trainer(targs, cfg, run_dir)
+    if args.export_latest:
+        if not args.resume:
+            raise UsageError("--export-latest needs --resume RUN")
+        trainer.load_checkpoint()
+        path = trainer.export(run_dir / "actors_latest.pt")
+        print(f"wrote {path} (actors after {trainer.episode} of {targs.episodes} episodes)")
+        trainer.close()
+        return 0
     try:
         print(f"training {targs.algo} on scenario {targs.scenario} ({targs.backend} backend), "
               f"{targs.episodes} episodes, seed {targs.seed} -> {run_dir}", flush=True)
@@ -91,6 +99,8 @@ def register(sub) -> None:
     p.add_argument("--resume", default=None, metavar="RUN", help="continue RUN exactly from its last checkpoint")
     p.add_argument("--stop-after", type=int, default=None, help=argparse_suppress())
     p.add_argument("--no-tensorboard", action="store_true")
+    p.add_argument("--export-latest", action="store_true",
+                   help="with --resume RUN: write RUN/actors_latest.pt from its last checkpoint and stop")
     p.set_defaults(func=cmd_train)
 
     p = sub.add_parser("eval", help="evaluate a trained model (default: the shipped TBH-DDPG planner)")
