@@ -1,0 +1,110 @@
+#!/usr/bin/env python3
+"""Training throughput: TBH-DDPG updates/s and episodes/min on both backends, and the floor.
+
+    python benchmarks/train_throughput.py [--episodes 3] [--backends direct ros]
+
+* floor: the same updates (one upper + one lower DDPG update per flight period, Table 4 sizes,
+  our feature sizes) on random tensors, no environment, no encoder;
+* direct / ros: full training episodes (Algorithm 1 with both levels updating every period, i.e.
+  learning_starts small) through the in-process cores or the ROS 2 nodes in lockstep.
+
+Everything runs in this one process, one thread (torch.set_num_threads(1)), so the numbers are
+comparable as ratios.  The 1500-episode estimate assumes every period updates both levels (the
+default learning_starts = 30000 skips updates in the first ~90 / ~350 episodes, so real runs are
+faster).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+
+def floor_updates_per_s(repeats: int = 200) -> float:
+    from hdrl_planner.config import load_config
+    from hdrl_planner.learning.agents import Agent, Dims
+    from hdrl_planner.learning.encoder import ObservationEncoder
+
+    enc = ObservationEncoder()
+    cfg = load_config()
+    agent = Agent("tbh-ddpg", Dims(enc.feature_dim, enc.lower_feature_dim(4), 7, 4), cfg.agent, seed=0)
+    g = torch.Generator().manual_seed(0)
+
+    def batch(obs_dim, act_dim):
+        b = cfg.agent.batch_size
+        return {"obs": torch.randn(b, obs_dim, generator=g), "action": torch.randn(b, act_dim, generator=g),
+                "reward": torch.randn(b, generator=g), "next_obs": torch.randn(b, obs_dim, generator=g),
+                "done": torch.zeros(b)}
+
+    up, lo = batch(enc.feature_dim, 6), batch(enc.lower_feature_dim(4), 7)
+    for _ in range(10):
+        agent.upper.update(up)
+        agent.lower.update(lo)
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        agent.upper.update(up)
+        agent.lower.update(lo)
+        times.append(time.perf_counter() - t0)
+    return 2.0 / statistics.median(times)
+
+
+def episodes_per_min(backend: str, episodes: int) -> tuple[float, float]:
+    from hdrl_planner.config import load_config
+    from hdrl_planner.learning.train import TrainArgs, Trainer
+
+    cfg = load_config(overrides=["agent.upper.learning_starts=128", "agent.lower.learning_starts=128"])
+    with tempfile.TemporaryDirectory() as tmp:
+        t = Trainer(TrainArgs(algo="tbh-ddpg", episodes=episodes + 2, backend=backend, tensorboard=False),
+                    cfg, Path(tmp))
+        try:
+            for e in range(2):  # fill past learning_starts
+                t.run_episode(e)
+            rates, ups = [], []
+            for e in range(2, episodes + 2):
+                t0 = time.perf_counter()
+                row = t.run_episode(e)
+                dt = time.perf_counter() - t0
+                rates.append(60.0 / dt)
+                ups.append((row["upper_updates"] + row["lower_updates"]) / dt)
+        finally:
+            t.close()
+    return statistics.median(rates), statistics.median(ups)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--episodes", type=int, default=3)
+    ap.add_argument("--backends", nargs="+", default=["direct", "ros"])
+    args = ap.parse_args()
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    torch.set_num_threads(1)
+    cpu = next((ln.split(":", 1)[1].strip() for ln in open("/proc/cpuinfo") if ln.startswith("model name")), "?")
+    print(f"date {time.strftime('%Y-%m-%d %H:%M:%S %Z')}  machine {platform.node()}  {os.cpu_count()} cores  {cpu}")
+    print(f"torch {torch.__version__}, threads {torch.get_num_threads()}, load average {os.getloadavg()[0]:.2f}")
+    floor = floor_updates_per_s()
+    print(f"floor (random tensors, no env): {floor:8.1f} updates/s  ({2000.0 / floor:.2f} ms per upper+lower pair)")
+    results = {}
+    for backend in args.backends:
+        try:
+            rate, ups = episodes_per_min(backend, args.episodes)
+        except Exception as exc:  # the ros backend needs rclpy and working local DDS
+            print(f"{backend:>6}: unavailable ({exc})")
+            continue
+        results[backend] = rate
+        print(f"{backend:>6}: {rate:8.2f} episodes/min, {ups:8.1f} updates/s "
+              f"(1500 episodes with every period updating: {1500 / rate:.0f} min)")
+    if "direct" in results and "ros" in results:
+        print(f"ros / direct time ratio: {results['direct'] / results['ros']:.2f}")
+
+
+if __name__ == "__main__":
+    main()
