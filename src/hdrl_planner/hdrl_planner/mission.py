@@ -183,11 +183,17 @@ class MissionSim:
         if b.shape != (self.num_nodes,):
             raise ActionError(f"bandwidth split must have {self.num_nodes} values (one per IoT node), "
                               f"got shape {b.shape}")
+        total = float(b.sum())
+        # a valid split in three cheap tests (every slot): min >= 0 fails for NaN and negative values,
+        # and a finite sum rules out inf; anything else gets the detailed checks and messages below
+        valid_sum = math.isfinite(total) and math.isclose(total, self.bandwidth_hz, rel_tol=1e-6)
+        if valid_sum and b.size and b.min() >= 0.0:
+            return b
         if not np.all(np.isfinite(b)):
             raise ActionError(f"bandwidth split must be finite, got {b.tolist()}")
         if np.any(b < 0):
             raise ActionError(f"bandwidth split must not be negative, got {b.tolist()}")
-        if not math.isclose(float(b.sum()), self.bandwidth_hz, rel_tol=1e-6):
+        if not valid_sum:
             raise ActionError(f"bandwidth split must sum to B = {self.bandwidth_hz} Hz, sums to {b.sum()}")
         return b
 

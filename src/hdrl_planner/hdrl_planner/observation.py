@@ -32,6 +32,10 @@ class ObservationBuilder:
         self._pad = pad
         self._node_rows = np.array([c[1] for c in node_cells], dtype=np.intp) + (y - 1)
         self._node_cols = np.array([c[0] for c in node_cells], dtype=np.intp) + (y - 1)
+        # flat indices of the nodes' IoT-layer pixels in the padded array (set_remaining runs every slot;
+        # np.put on flat indices is the cheapest write, and survives copies of the builder)
+        self._node_flat = np.ravel_multi_index((np.full_like(self._node_rows, IOT), self._node_rows, self._node_cols),
+                                               pad.shape)
 
     def set_jammer_layer(self, layer_yx: np.ndarray) -> None:
         """Per episode: the jammer layer [y, x] in [0, 1]."""
@@ -39,7 +43,7 @@ class ObservationBuilder:
         self._pad[JAMMER, y - 1 : 2 * y - 1, y - 1 : 2 * y - 1] = layer_yx
 
     def set_remaining(self, remaining_mb: np.ndarray) -> None:
-        self._pad[IOT, self._node_rows, self._node_cols] = np.asarray(remaining_mb) / self.storage_mb
+        np.put(self._pad, self._node_flat, np.asarray(remaining_mb) / self.storage_mb)
 
     def maps(self, cell: Cell) -> np.ndarray:
         """The centred map [5, 2Y-1, 2Y-1] (a copy)."""

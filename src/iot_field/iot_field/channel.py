@@ -201,5 +201,12 @@ class ChannelModel:
         return SlotChannel(signal_w, interference_w, noise_factor)
 
     def rates_bps(self, channel: SlotChannel, bandwidth_hz: np.ndarray) -> np.ndarray:
-        return rate_bps(channel.signal_w, bandwidth_hz, channel.interference_w, self.params.noise_psd_w_per_hz,
+        """Eqs. (4)-(5) for this slot: :func:`rate_bps`, bit for bit.  When every node has band (the
+        usual case) nothing can divide by zero or need masking, so the same arithmetic runs without
+        the warning guards and the final mask (this runs every slot)."""
+        b = np.asarray(bandwidth_hz, dtype=float)
+        if b.size and b.min() > 0.0:
+            denom = channel.noise_factor * b * self.params.noise_psd_w_per_hz + channel.interference_w
+            return b * np.log2(1.0 + channel.signal_w / denom)
+        return rate_bps(channel.signal_w, b, channel.interference_w, self.params.noise_psd_w_per_hz,
                         channel.noise_factor)

@@ -26,10 +26,10 @@ class FieldParams:
 
 
 def collected_mb(q_mb: np.ndarray, remaining_mb: np.ndarray, threshold_mb: float) -> np.ndarray:
-    """Eq. (8): q if xi <= q <= D_rem; D_rem if q >= max(xi, D_rem); else 0."""
-    full = q_mb >= np.maximum(threshold_mb, remaining_mb)
-    partial = (q_mb >= threshold_mb) & (q_mb <= remaining_mb)
-    return np.where(full, remaining_mb, np.where(partial, q_mb, 0.0))
+    """Eq. (8): q if xi <= q <= D_rem; D_rem if q >= max(xi, D_rem); else 0.
+
+    That is min(q, D_rem) once q >= xi (min returns exactly q or D_rem), and 0 below xi."""
+    return np.where(q_mb >= threshold_mb, np.minimum(q_mb, remaining_mb), 0.0)
 
 
 @dataclass
