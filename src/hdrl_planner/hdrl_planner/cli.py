@@ -18,7 +18,7 @@ from typing import Any
 from .config import Config, ConfigError, load_config, read_yaml
 from .mission import ActionError
 
-COMMAND_MODULES = ["hdrl_planner.cli", "hdrl_planner.learning.cli"]
+COMMAND_MODULES = ["hdrl_planner.cli", "hdrl_planner.learning.cli", "hdrl_planner.ros.cli_infra", "hdrl_planner.bag.cli", "hdrl_planner.ros.cli"]
 
 
 class UsageError(Exception):

@@ -1,0 +1,171 @@
+"""What the uav_sim, iot_field and planner nodes share: mission parameters, the server end of the
+lockstep protocol, and the ``main()`` skeleton (clean SIGINT/SIGTERM shutdown)."""
+
+from __future__ import annotations
+
+import json
+import sys
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import rclpy
+from rcl_interfaces.msg import ParameterDescriptor, ParameterType
+from rclpy.exceptions import ParameterException, ParameterUninitializedException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from std_msgs.msg import String
+
+from ..config import Config, ConfigError, load_config
+from ..scenario import Scenario, load_scenario
+from . import ros_env
+from .fastwait import spin_lockstep
+from .protocol import fingerprint, header_of
+
+
+# ---- parameters ----------------------------------------------------------------------------------
+def declare(node: Node, name: str, default: Any, description: str, *, read_only: bool = False) -> Any:
+    """Declare a parameter with a descriptor and return its value.
+
+    Float parameters accept integers too (``-p real_time_factor:=0`` works) and are returned as
+    float; string parameters accept numbers (``-p scenario:=2``) and are returned as str.
+    """
+    if isinstance(default, (float, str)):
+        desc = ParameterDescriptor(description=description, read_only=read_only, dynamic_typing=True)
+        value = node.declare_parameter(name, default, desc).value
+        if isinstance(default, str):
+            if isinstance(value, (list, tuple, bytes)) or value is None:
+                raise ConfigError([f"parameter {name}: expected a string, got {value!r}"])
+            return str(value)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError([f"parameter {name}: expected a number, got {value!r}"])
+        return float(value)
+    if isinstance(default, list) and all(isinstance(v, float) for v in default):
+        desc = ParameterDescriptor(description=description, read_only=read_only, dynamic_typing=True)
+        value = node.declare_parameter(name, default, desc).value
+        try:
+            return [float(v) for v in value]
+        except (TypeError, ValueError):
+            raise ConfigError([f"parameter {name}: expected a list of numbers, got {value!r}"]) from None
+    desc = ParameterDescriptor(description=description, read_only=read_only)
+    try:
+        return node.declare_parameter(name, default, desc).value
+    except ParameterException as exc:
+        raise ConfigError([f"parameter {name}: {exc}"]) from None
+
+
+def declare_string_array(node: Node, name: str, description: str) -> list[str]:
+    """A string-array parameter that defaults to [] (rclpy cannot infer a type from [])."""
+    desc = ParameterDescriptor(description=description, type=ParameterType.PARAMETER_STRING_ARRAY, read_only=True)
+    try:
+        node.declare_parameter(name, Parameter.Type.STRING_ARRAY, desc)
+    except ParameterException as exc:
+        raise ConfigError([f"parameter {name}: {exc}"]) from None
+    try:
+        return list(node.get_parameter(name).value or [])
+    except ParameterUninitializedException:
+        return []
+
+
+@dataclass(frozen=True)
+class MissionSetup:
+    scenario: Scenario
+    config: Config
+    fingerprint: int
+
+
+def declare_mission(node: Node) -> MissionSetup:
+    """Declare ``scenario``, ``config`` and ``overrides`` and load them (ConfigError on bad input)."""
+    scenario_ref = declare(node, "scenario", "1", "1, 2, 3 (built-in) or a scenario YAML path", read_only=True)
+    config_path = declare(node, "config", "", "config YAML path ('' = the packaged default.yaml)", read_only=True)
+    overrides = declare_string_array(node, "overrides", "config overrides KEY=VALUE, e.g. channel.bandwidth_hz=350000")
+    config = load_config(config_path or None, overrides)
+    scenario = load_scenario(str(scenario_ref), config)
+    return MissionSetup(scenario, config, fingerprint(scenario, config))
+
+
+# ---- lockstep server -----------------------------------------------------------------------------
+class LockstepServer:
+    """Server end of the protocol (:mod:`hdrl_planner.ros.protocol`): session, seq, reply cache.
+
+    Each command callback calls :meth:`accept` first; it returns False for a retransmitted command
+    (answered again from the cache) and for a stale one.  A handler then either calls
+    :meth:`reply` with its (publisher, message) pairs or :meth:`refuse` with an error text.
+    """
+
+    def __init__(self, node: Node, name: str, error_topic) -> None:
+        self.node = node
+        self.name = name
+        self.session: int | None = None
+        self.last_seq = -1
+        self.episode_ready = False  # a reset of the current session has been processed
+        self._cache: list[tuple[Any, Any]] = []
+        self._error_pub = node.create_publisher(error_topic.msg_type, error_topic.name, error_topic.qos)
+
+    def accept(self, msg, is_reset: bool = False) -> bool:
+        session, seq = header_of(msg)
+        if session != self.session:
+            if seq < 0:
+                return False
+            if not is_reset:
+                self.refuse(msg, "no episode in this session: send a reset first", session=session, seq=seq)
+                return False
+            self.session, self.last_seq, self.episode_ready, self._cache = session, -1, False, []
+            self.node.get_logger().info(f"new lockstep session {session}")
+        if seq == self.last_seq:
+            for pub, reply in self._cache:
+                pub.publish(reply)
+            return False
+        if seq < self.last_seq:
+            return False
+        self.last_seq = seq
+        self._cache = []
+        return True
+
+    def reply(self, *pairs: tuple[Any, Any]) -> None:
+        """Publish the replies of the accepted command (in order) and cache them for retransmission."""
+        self._cache = list(pairs)
+        for pub, msg in pairs:
+            pub.publish(msg)
+
+    def refuse(self, msg, error: str, session: int | None = None, seq: int | None = None) -> None:
+        if session is None:
+            session, seq = header_of(msg)
+        out = String(data=json.dumps({"session": session, "seq": seq, "node": self.name, "error": error}))
+        self.node.get_logger().error(f"refused command {seq}: {error}")
+        if session == self.session:
+            self._cache = [(self._error_pub, out)]
+        self._error_pub.publish(out)
+
+
+# ---- main ----------------------------------------------------------------------------------------
+def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> int:
+    """``main()`` of a spinning node: loopback-only DDS, spin until SIGINT/SIGTERM, clean shutdown.
+
+    The node's ``lockstep_subscriptions`` (its command topics) are waited on directly, the rest
+    (timers, parameter services) by the executor at least every 50 ms.
+
+    Returns 0 on a normal shutdown, 2 when the node's parameters (scenario, config) are refused.
+    """
+    ros_env()  # ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST before rclpy.init
+    rclpy.init(args=args)
+    node = executor = None
+    try:
+        node = make_node()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        # like executor.spin(), with the lockstep commands on a fast path (see fastwait)
+        spin_lockstep(node, executor, getattr(node, "lockstep_subscriptions", []))
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ConfigError as exc:
+        for problem in exc.problems:
+            print(f"error: {problem}", file=sys.stderr)
+        return 2
+    finally:
+        if executor is not None:
+            executor.shutdown()
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0

@@ -1,0 +1,116 @@
+"""The ``planner`` ROS 2 node: runs one mission over the ``uav_sim`` and ``iot_field`` nodes.
+
+Once per flight period the upper policy picks a flight option (published on ``uav/cmd/fly``),
+once per slot the lower policy picks a bandwidth split (``iot_field/cmd/split``); the observation
+and state come from the nodes' replies (:class:`~hdrl_planner.ros.lockstep.RosMissionSim`, i.e.
+MissionSim over the ROS proxies).  It publishes ``/clock`` as sim time advances (flight period =
+1 s, M = 4 slots of 0.25 s), paced by ``real_time_factor`` (1 = wall-clock pace, 2 = twice as
+fast, 0 = as fast as lockstep allows), ``mission/period`` per period and, at the end,
+``mission/summary`` (JSON of ``MissionSim.summary()``); then it exits with status 0.
+
+Parameters: ``scenario``, ``config``, ``overrides`` (as the other nodes), ``seed``, ``policy``
+(hover, random, greedy, learned, or package.module:factory; see :mod:`hdrl_planner.ros.policy`),
+``model_path``, ``real_time_factor``, ``step_timeout_s`` (a node that does not answer a step within
+it ends the mission with an error naming it, exit status 1), ``startup_timeout_s``,
+``extra_subscribers`` (wait for e.g. a bag recorder on every mission topic before starting),
+``linger_s`` (stay up after the summary so that late subscribers of the latched summary get it).
+
+Run: ``hdrl run hdrl_planner planner --ros-args -p scenario:=1 -p policy:=greedy -p real_time_factor:=0.0``
+with ``uav_sim_node`` and ``iot_field_node`` running (``hdrl bringup`` starts all three).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+
+from ..cli import fmt_summary
+from ..config import ConfigError
+from ..runner import run_episode
+from . import ros_env
+from . import topics as T
+from .lockstep import make_ros_mission
+from .node_common import declare, declare_mission
+from .policy import load_policy
+from .proxies import LockstepError
+
+
+class PlannerNode(Node):
+    def __init__(self, **kwargs) -> None:
+        super().__init__(T.PLANNER_NODE, **kwargs)
+        self.setup = declare_mission(self)
+        self.seed = int(declare(self, "seed", 0, "episode seed (jammer draw, shadowing, random policy)",
+                                read_only=True))
+        self.policy_name = declare(self, "policy", "greedy", "hover, random, greedy, learned or package.module:factory",
+                                   read_only=True)
+        self.model_path = declare(self, "model_path", "", "trained actors file for policy 'learned' "
+                                  "('' = the shipped model)", read_only=True)
+        self.real_time_factor = declare(self, "real_time_factor", 1.0,
+                                        "sim time speed: 1 = wall clock, larger = faster, 0 = as fast as possible")
+        self.step_timeout_s = declare(self, "step_timeout_s", 5.0, "max wait for a node's answer to one step, s")
+        self.startup_timeout_s = declare(self, "startup_timeout_s", 30.0, "max wait for the nodes to come up, s")
+        self.extra_subscribers = int(declare(
+            self, "extra_subscribers", 0, "before starting, wait until every topic of the mission has this many "
+            "subscribers besides the planner and the simulator nodes (1 with a bag recorder)", read_only=True))
+        self.linger_s = declare(self, "linger_s", 1.0, "stay up this long after the summary, s (late subscribers "
+                                "of the latched mission/summary still get it)")
+        problems = [f"parameter {k}: must be > 0, got {v}" for k, v in
+                    (("step_timeout_s", self.step_timeout_s), ("startup_timeout_s", self.startup_timeout_s)) if v <= 0]
+        problems += [f"parameter {k}: must be >= 0, got {v}" for k, v in
+                     (("real_time_factor", self.real_time_factor), ("extra_subscribers", self.extra_subscribers),
+                      ("linger_s", self.linger_s)) if v < 0]
+        if problems:
+            raise ConfigError(problems)
+        self.policy = load_policy(self.policy_name, self.model_path, self.setup.config)
+
+
+def main(args: list[str] | None = None) -> int:
+    ros_env()  # ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST before rclpy.init
+    rclpy.init(args=args)
+    node = executor = None
+    try:
+        node = PlannerNode()
+        log = node.get_logger()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        sc, cfg = node.setup.scenario, node.setup.config
+        sim = make_ros_mission(sc, cfg, node, executor, step_timeout_s=node.step_timeout_s, publish_clock=True,
+                               real_time_factor=node.real_time_factor)
+        sim.link.wait_for_graph(node.startup_timeout_s, extra_subscribers=node.extra_subscribers)
+        log.info(f"mission: {sc.name}, policy {node.policy_name}, seed {node.seed}, "
+                 f"real_time_factor {node.real_time_factor:g}")
+        summary = run_episode(sim, node.policy, node.seed)
+        for line in fmt_summary(summary).splitlines():
+            log.info(line)
+        if not sim.flush(2.0):
+            log.warning("mission/summary was not acknowledged by every subscriber within 2 s")
+        end = time.monotonic() + node.linger_s
+        while (left := end - time.monotonic()) > 0:
+            executor.spin_once(timeout_sec=min(left, 0.1))
+        return 0
+    except ConfigError as exc:
+        for problem in exc.problems:
+            print(f"error: {problem}", file=sys.stderr)
+        return 2
+    except LockstepError as exc:
+        if node is not None:
+            node.get_logger().error(f"mission aborted: {exc}")
+        else:
+            print(f"error: {exc}", file=sys.stderr)
+        return 1
+    except (KeyboardInterrupt, ExternalShutdownException):
+        return 0
+    finally:
+        if executor is not None:
+            executor.shutdown()
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    sys.exit(main())

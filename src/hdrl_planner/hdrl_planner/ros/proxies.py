@@ -1,0 +1,439 @@
+"""Client end of the lockstep protocol: :class:`RosUavProxy` and :class:`RosFieldProxy`.
+
+They implement :class:`~hdrl_planner.mission.UavBackend` and :class:`~hdrl_planner.mission.FieldBackend`
+by sending a command to the ``uav_sim`` / ``iot_field`` node and waiting for the reply with the
+same sequence number (:class:`LockstepLink`), so :class:`~hdrl_planner.mission.MissionSim` -- the
+one implementation of the episode logic and the rewards -- runs unchanged over the ROS graph.
+
+Waiting never hangs: a reply that does not come within ``step_timeout_s`` raises
+:class:`LockstepError` naming the node and the step ("iot_field did not answer slot 3 of period
+12 within 5 s"); a watched node process that exits raises at once.
+"""
+
+from __future__ import annotations
+
+import json
+import secrets
+import time
+from typing import Any, Callable
+
+import numpy as np
+from rosgraph_msgs.msg import Clock
+
+from iot_field.channel import SlotChannel
+from iot_field.field import JammerDraw, SlotOutcome
+from uav_sim.energy import move_cost
+from uav_sim.flight import FlightResult, UavParams
+from uav_sim.world import Cell, GridMap
+
+from ..cli import UsageError
+from ..config import Config
+from ..scenario import Scenario
+from . import topics as T
+from .fastwait import DirectWaiter
+from .protocol import SimTime, check_exact_int, field_schemas, header_of, stamp_msg, uav_schemas
+
+
+class LockstepError(UsageError, RuntimeError):
+    """A lockstep step failed: a node did not answer in time, exited, or refused a command."""
+
+
+class LockstepLink:
+    """Sequence numbers, sim time and reply matching for the proxies of one client node.
+
+    ``fast_wait`` (default): wait for replies on a wait set of the reply subscriptions only
+    (:class:`~hdrl_planner.ros.fastwait.DirectWaiter`; the executor still runs every
+    ``housekeeping_s`` for the node's other entities, e.g. parameter services).  Without it, every
+    wait is ``executor.spin_once``, which also runs any other node in the executor (the in-process
+    tests put uav_sim, iot_field and the client in one executor).
+    """
+
+    def __init__(self, node, executor, config: Config, *, step_timeout_s: float = 5.0, fast_wait: bool = True,
+                 watch: Callable[[], None] | None = None, publish_clock: bool = False,
+                 real_time_factor: float = 0.0, retry_s: float = 0.5, housekeeping_s: float = 0.2) -> None:
+        if not step_timeout_s > 0:
+            raise ValueError(f"step_timeout_s must be > 0, got {step_timeout_s}")
+        if not real_time_factor >= 0:
+            raise ValueError(f"real_time_factor must be >= 0 (0 = as fast as possible), got {real_time_factor}")
+        self.node = node
+        self.executor = executor
+        self.config = config
+        self.step_timeout_s = float(step_timeout_s)
+        self.fast_wait = fast_wait
+        self.watch = watch
+        self.retry_s = retry_s
+        self.housekeeping_s = housekeeping_s
+        self.real_time_factor = float(real_time_factor)
+        self.session = secrets.randbits(31) + 1
+        self.seq = 0
+        self.time = SimTime(config)
+        self.slots_per_period = config.episode.slots_per_period
+        self.period = -1  # 0-based flight period of the episode (-1: before the first flight)
+        self.slot = 0  # 0-based slot of the period
+        self._inbox: dict[str, Any] = {}
+        self._errors: dict[str, dict] = {}
+        self._waiter = DirectWaiter(node, [])
+        self._commands: list = []  # (node name, publisher, topic) of the commands, for wait_for_graph
+        self._replies: list = []  # (node name, subscription, topic) of the replies
+        self._last_housekeeping = time.monotonic()
+        self._wall0: float | None = None
+        self._sim0 = 0
+        self.clock_pub = node.create_publisher(Clock, T.CLOCK.name, T.CLOCK.qos) if publish_clock else None
+        self.round_trips: list[tuple[str, float]] | None = None  # [] records (reply topic, s) per request
+        self.observed: list = []  # other publishers wait_for_graph(extra_subscribers=...) checks
+
+    # ---- topics --------------------------------------------------------------------------------
+    def publisher(self, spec: T.TopicSpec, node_name: str):
+        pub = self.node.create_publisher(spec.msg_type, spec.name, spec.qos)
+        self._commands.append((node_name, pub, spec.name))
+        return pub
+
+    def reply_topic(self, spec: T.TopicSpec, node_name: str) -> str:
+        """Subscribe to a reply topic; replies of our session land in the inbox under ``spec.name``."""
+        key = spec.name
+
+        def on_reply(msg) -> None:
+            session, seq = header_of(msg)
+            if session != self.session:
+                return
+            old = self._inbox.get(key)
+            if old is None or header_of(old)[1] <= seq:
+                self._inbox[key] = msg
+
+        self._add_sub(spec, on_reply, node_name)
+        return key
+
+    def error_topic(self, spec: T.TopicSpec, node_name: str) -> None:
+        def on_error(msg) -> None:
+            try:
+                err = json.loads(msg.data)
+            except ValueError:
+                return
+            if err.get("session") == self.session:
+                self._errors[node_name] = err
+
+        self._add_sub(spec, on_error, node_name)
+
+    def _add_sub(self, spec, handler, node_name) -> None:
+        sub = self.node.create_subscription(spec.msg_type, spec.name, handler, spec.qos)
+        self._waiter.add(sub)
+        self._replies.append((node_name, sub, spec.name))
+
+    # ---- sim time ------------------------------------------------------------------------------
+    def new_episode(self) -> None:
+        """Start the next episode where the last one ended (sim time never goes backwards)."""
+        if self.period >= 0:
+            self.time.base_ns = self.time.end_of(self.period + 1)
+        self.period, self.slot = -1, 0
+        self.tick(self.time.base_ns)
+
+    def begin_period(self) -> int:
+        self.period += 1
+        self.slot = 0
+        stamp = self.time.at(self.period, 0)
+        self.tick(stamp)
+        return stamp
+
+    def slot_stamp(self) -> int:
+        stamp = self.time.at(self.period, self.slot)
+        if self.slot > 0:
+            self.tick(stamp)
+        return stamp
+
+    def end_slot(self) -> None:
+        self.slot += 1
+
+    def end_episode(self, periods: int) -> None:
+        self.tick(self.time.end_of(periods))
+
+    def tick(self, stamp_ns: int) -> None:
+        """Publish /clock (if enabled) and keep the real-time pace (if real_time_factor > 0)."""
+        if self.real_time_factor > 0.0:
+            now = time.monotonic()
+            if self._wall0 is None:
+                self._wall0, self._sim0 = now, stamp_ns
+            target = self._wall0 + (stamp_ns - self._sim0) / 1e9 / self.real_time_factor
+            while (left := target - time.monotonic()) > 0.0:
+                self.executor.spin_once(timeout_sec=min(left, 0.05))
+        if self.clock_pub is not None:
+            msg = Clock()
+            msg.clock = stamp_msg(stamp_ns)
+            self.clock_pub.publish(msg)
+
+    # ---- requests ------------------------------------------------------------------------------
+    def header(self, stamp_ns: int) -> list[float]:
+        self.seq += 1
+        return [self.session, self.seq, stamp_ns, self.period, self.slot]
+
+    def request(self, node_name: str, pub, msg, reply_key: str, what: str, retry: bool = False):
+        """Publish ``msg`` and wait for the reply with its seq on ``reply_key``."""
+        t0 = time.perf_counter()
+        pub.publish(msg)
+        reply = self.wait_reply(node_name, reply_key, header_of(msg)[1], what, resend=(pub, msg) if retry else None,
+                                record=False)
+        if self.round_trips is not None:
+            self.round_trips.append((reply_key, time.perf_counter() - t0))
+        return reply
+
+    def wait_reply(self, node_name: str, reply_key: str, seq: int, what: str, resend=None, record: bool = True):
+        """Wait for the reply with ``seq`` on ``reply_key``."""
+        t0 = time.monotonic()
+        deadline = t0 + self.step_timeout_s
+        next_resend = t0 + self.retry_s
+        next_watch = t0 + 0.05
+        inbox, errors = self._inbox, self._errors
+        while True:
+            msg = inbox.get(reply_key)
+            if msg is not None and header_of(msg)[1] == seq:
+                if record and self.round_trips is not None:
+                    self.round_trips.append((reply_key + " (prefetched)", time.monotonic() - t0))
+                return msg
+            err = errors.get(node_name)
+            if err is not None and err.get("seq") == seq:
+                raise LockstepError(f"{node_name} refused {what}: {err.get('error')}")
+            now = time.monotonic()
+            if now >= next_watch:
+                self._check_watch(node_name, what)
+                next_watch = now + 0.05
+            if now >= deadline:
+                raise LockstepError(f"{node_name} did not answer {what} within {self.step_timeout_s:g} s")
+            if resend is not None and now >= next_resend:
+                resend[0].publish(resend[1])
+                next_resend = now + self.retry_s
+            self.spin(min(deadline - now, 0.05))
+
+    def _check_watch(self, node_name: str, what: str) -> None:
+        if self.watch is None:
+            return
+        try:
+            self.watch()
+        except Exception as exc:  # e.g. supervisor.NodeExitedError naming the process and its last lines
+            raise LockstepError(f"{exc}\n(the planner was waiting for {node_name} to answer {what})") from exc
+
+    # ---- waiting ---------------------------------------------------------------------------------
+    def spin(self, timeout_s: float) -> None:
+        """Wait up to ``timeout_s`` for replies and handle them."""
+        if not self.fast_wait:
+            self.executor.spin_once(timeout_sec=timeout_s)
+            return
+        self._waiter.wait(timeout_s)
+        now = time.monotonic()
+        if now - self._last_housekeeping >= self.housekeeping_s:
+            self._last_housekeeping = now
+            self.executor.spin_once(timeout_sec=0.0)
+
+    def wait_for_graph(self, timeout_s: float, where: str = "", extra_subscribers: int = 0) -> None:
+        """Block until every command topic has a subscriber and every reply topic a publisher.
+
+        ``extra_subscribers`` > 0 also waits until every lockstep topic (both directions) and every
+        topic in :attr:`observed` (/clock, mission topics) has that many more subscribers, e.g. a
+        bag recorder, so that it records the mission from its first message.
+        """
+        deadline = time.monotonic() + timeout_s
+        n = int(extra_subscribers)
+        clock = [self.clock_pub] if self.clock_pub is not None else []
+        while True:
+            missing = [(n_, t) for n_, pub, t in self._commands if pub.get_subscription_count() < 1]
+            missing += [(n_, t) for n_, sub, t in self._replies if sub.get_publisher_count() < 1]
+            if not missing and n > 0:
+                missing += [("subscribers", t) for _, pub, t in self._commands if pub.get_subscription_count() < 1 + n]
+                missing += [("subscribers", t) for _, _, t in self._replies if self.node.count_subscribers(t) < 1 + n]
+                missing += [("subscribers", p.topic_name) for p in [*clock, *self.observed]
+                            if p.get_subscription_count() < n]
+            if not missing:
+                return
+            if missing[0][0] != "subscribers":
+                self._check_watch(missing[0][0], "the discovery handshake")
+            if time.monotonic() >= deadline:
+                nodes = sorted({n_ for n_, _ in missing if n_ != "subscribers"})
+                if not nodes:
+                    raise LockstepError(f"fewer than {n} extra subscriber(s) after {timeout_s:g} s{where} on "
+                                        f"{', '.join(sorted({t for _, t in missing}))}")
+                raise LockstepError(f"{', '.join(nodes)} not up after {timeout_s:g} s{where}: nobody on "
+                                    f"{', '.join(sorted({t for _, t in missing}))}")
+            self.executor.spin_once(timeout_sec=0.02)
+
+
+def _check_fingerprint(node_name: str, rec: dict, expected: int) -> None:
+    got = int(rec["fingerprint"])
+    if got != expected:
+        raise LockstepError(f"{node_name} runs another scenario or config than the planner (fingerprint "
+                            f"{got:012x}, expected {expected:012x}): start it with the same scenario, config "
+                            "and overrides parameters")
+
+
+class RosUavProxy:
+    """UavBackend over the ``uav_sim`` node (same attributes as :class:`~uav_sim.flight.UavSim`)."""
+
+    node_name = T.UAV_NODE
+
+    def __init__(self, link: LockstepLink, world: GridMap, params: UavParams, fingerprint: int) -> None:
+        self.link = link
+        self.world = world
+        self.params = params
+        self.fingerprint = fingerprint
+        self.schemas = uav_schemas()
+        self._reset_pub = link.publisher(T.UAV_CMD_RESET, self.node_name)
+        self._fly_pub = link.publisher(T.UAV_CMD_FLY, self.node_name)
+        self._state = link.reply_topic(T.UAV_STATE, self.node_name)
+        link.error_topic(T.UAV_ERROR, self.node_name)
+        self.move_cost = move_cost(params.speed_mps, params.rotorcraft)  # replaced by the node's at reset
+        self.hover_cost = 1.0
+        self.cell: Cell = world.default_start()
+        self.energy = params.energy_max
+        self.landed = False
+
+    def _apply(self, rec: dict) -> None:
+        self.cell = (int(rec["cell_x"]), int(rec["cell_y"]))
+        self.energy = rec["energy"]
+        self.landed = bool(rec["landed"])
+
+    def reset(self, start: Cell) -> None:
+        link = self.link
+        link.new_episode()
+        msg = self.schemas["reset"].encode(link.header(link.time.base_ns), start_x=start[0], start_y=start[1])
+        reply = link.request(self.node_name, self._reset_pub, msg, self._state, "the episode reset", retry=True)
+        rec = self.schemas["state"].decode(reply)
+        _check_fingerprint(self.node_name, rec, self.fingerprint)
+        self.move_cost, self.hover_cost = rec["move_cost"], rec["hover_cost"]
+        self._apply(rec)
+
+    def fly(self, option: int) -> FlightResult:
+        link = self.link
+        stamp = link.begin_period()
+        msg = self.schemas["fly"].encode(link.header(stamp), option=int(option))
+        reply = link.request(self.node_name, self._fly_pub, msg, self._state,
+                             f"the flight of period {link.period + 1}")
+        rec = self.schemas["state"].decode(reply)
+        self._apply(rec)
+        return FlightResult(self.cell, self.energy, bool(rec["collided"]), bool(rec["landed"]), rec["energy_used"])
+
+
+class _DeferredSlotChannel:
+    """What :meth:`RosFieldProxy.begin_slot` returns when the draw is deferred: reading any of its
+    fields (signal_w, interference_w, noise_factor) fetches the channel from the node."""
+
+    def __init__(self, proxy: RosFieldProxy) -> None:
+        self._proxy = proxy
+
+    def __getattr__(self, name: str):
+        return getattr(self._proxy.slot_channel, name)
+
+
+class RosFieldProxy:
+    """FieldBackend over the ``iot_field`` node (same attributes as :class:`~iot_field.field.IoTFieldSim`).
+
+    Two round trips are saved per period without changing any number:
+
+    * the split of slot m < M asks the node to begin slot m + 1 at once (``begin_next``) and to
+      send its channel with the reply: the following :meth:`begin_slot` sends nothing;
+    * the first slot of a period is begun lazily: :meth:`begin_slot` sends nothing until the
+      channel is read (``slot_channel``, e.g. by the greedy policy: then it is fetched) or the split
+      is sent (then the split carries ``begin_first``: the node draws the channel, then applies the
+      split).  The node draws the same random numbers in the same order either way.
+    """
+
+    node_name = T.FIELD_NODE
+
+    def __init__(self, link: LockstepLink, scenario: Scenario, config: Config, fingerprint: int) -> None:
+        self.link = link
+        self.fingerprint = fingerprint
+        self.num_nodes = scenario.num_nodes
+        self.size = scenario.world.size
+        self.schemas = field_schemas(self.num_nodes, len(scenario.jammer_cells), self.size)
+        self._reset_pub = link.publisher(T.FIELD_CMD_RESET, self.node_name)
+        self._begin_pub = link.publisher(T.FIELD_CMD_BEGIN, self.node_name)
+        self._split_pub = link.publisher(T.FIELD_CMD_SPLIT, self.node_name)
+        self._episode = link.reply_topic(T.FIELD_EPISODE, self.node_name)
+        self._channel_key = link.reply_topic(T.FIELD_SLOT_CHANNEL, self.node_name)
+        self._slot = link.reply_topic(T.FIELD_SLOT, self.node_name)
+        link.error_topic(T.FIELD_ERROR, self.node_name)
+        self.initial_data_mb = np.asarray(scenario.initial_data_mb, dtype=float)
+        self.remaining_mb = self.initial_data_mb.copy()
+        self.collected_total_mb = np.zeros(self.num_nodes)
+        self.lost_total_mb = np.zeros(self.num_nodes)
+        self.generated_total_mb = np.zeros(self.num_nodes)
+        self.jammers: JammerDraw | None = None
+        self._jammer_layer = np.zeros((self.size, self.size))
+        self._channel: SlotChannel | None = None  # the current slot's channel, once known
+        self._slot_cell: Cell | None = None  # the cell the current slot is begun at
+        self._deferred = False  # the current slot is begun but its channel not drawn yet
+        self._prefetch: tuple[Cell, SlotChannel] | None = None  # the next slot's channel, drawn by the node
+
+    @property
+    def slot_channel(self) -> SlotChannel | None:
+        """The current slot's channel (fetched from the node if its draw was deferred)."""
+        if self._deferred:
+            link, cell = self.link, self._slot_cell
+            msg = self.schemas["begin"].encode(link.header(link.slot_stamp()), cell_x=cell[0], cell_y=cell[1])
+            reply = link.request(self.node_name, self._begin_pub, msg, self._channel_key,
+                                 f"the channel of {self._what()}")
+            self._set_channel(reply)
+            self._deferred = False
+        return self._channel
+
+    def _set_channel(self, reply) -> None:
+        rec = self.schemas["channel"].decode(reply)
+        self._channel = SlotChannel(rec["signal_w"], rec["interference_w"], rec["noise_factor"])
+
+    def _set_totals(self, rec: dict) -> None:
+        self.remaining_mb = rec["remaining_mb"]
+        self.collected_total_mb = rec["collected_total_mb"]
+        self.lost_total_mb = rec["lost_total_mb"]
+        self.generated_total_mb = rec["generated_total_mb"]
+
+    def _what(self) -> str:
+        return f"slot {self.link.slot + 1} of period {self.link.period + 1}"
+
+    def reset(self, seed: int) -> JammerDraw:
+        link = self.link
+        seed = check_exact_int(seed, "the episode seed")
+        msg = self.schemas["reset"].encode(link.header(link.time.base_ns), seed=seed)
+        reply = link.request(self.node_name, self._reset_pub, msg, self._episode, f"the episode reset (seed {seed})",
+                             retry=True)
+        rec = self.schemas["episode"].decode(reply)
+        _check_fingerprint(self.node_name, rec, self.fingerprint)
+        self._set_totals(rec)
+        self._jammer_layer = rec["jammer_layer"].reshape(self.size, self.size)
+        self._channel, self._slot_cell, self._deferred, self._prefetch = None, None, False, None
+        self.jammers = JammerDraw(rec["jammer_power_w"], rec["jammer_beamwidth_rad"])
+        return self.jammers
+
+    def jammer_layer(self) -> np.ndarray:
+        return self._jammer_layer.copy()
+
+    def begin_slot(self, uav_cell: Cell) -> SlotChannel:
+        link = self.link
+        cell = (int(uav_cell[0]), int(uav_cell[1]))
+        self._slot_cell = cell
+        if self._prefetch is None:  # deferred: drawn when read or with the split
+            self._channel, self._deferred = None, True
+            return _DeferredSlotChannel(self)  # type: ignore[return-value]
+        drawn_at, channel = self._prefetch
+        self._prefetch = None
+        if drawn_at != cell:
+            raise LockstepError(f"iot_field drew the channel of {self._what()} at cell {list(drawn_at)}, but "
+                                f"begin_slot asks for {list(cell)}: the UAV must not move within a period")
+        self._channel, self._deferred = channel, False
+        return channel
+
+    def apply_split(self, bandwidth_hz: np.ndarray) -> SlotOutcome:
+        if self._slot_cell is None or (self._channel is None and not self._deferred):
+            raise RuntimeError("apply_split() called before begin_slot()")
+        link = self.link
+        begin_next = link.slot + 1 < link.slots_per_period
+        cell = self._slot_cell
+        header = link.header(link.slot_stamp())
+        msg = self.schemas["split"].encode(header, cell_x=cell[0], cell_y=cell[1], begin_first=float(self._deferred),
+                                           begin_next=float(begin_next), bandwidth_hz=bandwidth_hz)
+        reply = link.request(self.node_name, self._split_pub, msg, self._slot, self._what())
+        rec = self.schemas["slot"].decode(reply)
+        self._set_totals(rec)
+        self._channel, self._slot_cell, self._deferred = None, None, False
+        if begin_next:
+            if not rec["next_begun"]:
+                raise LockstepError(f"iot_field did not begin the slot after {self._what()}")
+            self._prefetch = (cell, SlotChannel(rec["next_signal_w"], rec["next_interference_w"],
+                                                rec["next_noise_factor"]))
+        link.end_slot()
+        return SlotOutcome(rec["rate_bps"], rec["collected_mb"], rec["lost_mb"], int(rec["nodes_at_capacity"]))

@@ -1,0 +1,173 @@
+"""Recompute mission summaries from recorded lockstep topics (e.g. a bag), through MissionSim.
+
+The recorded replies of the nodes stand in for the nodes: :class:`MissionSim` -- the one
+implementation of the episode logic and the rewards -- is driven again with the recorded flight
+options and bandwidth splits, its UAV and field answering from the recorded ``uav/state`` and
+``iot_field/episode`` / ``iot_field/slot`` records.  So the recomputed summary is exactly the one
+the planner computed (and published on ``mission/summary``), bit for bit, and a recording that
+lacks a message says which.
+
+Needs (topic names relative or absolute, with or without a namespace): ``mission/episode``,
+``uav/cmd/fly``, ``uav/state``, ``iot_field/episode``, ``iot_field/cmd/split``, ``iot_field/slot``.
+Messages may be rclpy messages or rosbags' deserialized ones (anything with the same fields).
+"""
+
+from __future__ import annotations
+
+import json
+from collections import defaultdict
+from collections.abc import Iterable
+from typing import Any
+
+import numpy as np
+
+from iot_field.channel import SlotChannel
+from iot_field.field import JammerDraw, SlotOutcome
+from uav_sim.flight import FlightResult
+
+from ..config import config_from_dict
+from ..mission import MissionSim
+from ..scenario import scenario_from_dict
+from . import topics as T
+from .protocol import read_record
+
+_NEEDED = (T.MISSION_EPISODE, T.UAV_CMD_FLY, T.UAV_STATE, T.FIELD_EPISODE, T.FIELD_CMD_SPLIT, T.FIELD_SLOT)
+
+
+class ReplayError(ValueError):
+    """The messages do not hold a complete mission."""
+
+
+def _spec_of(topic: str) -> T.TopicSpec | None:
+    for spec in _NEEDED:
+        if topic == spec.name or topic.endswith("/" + spec.name):
+            return spec
+    return None
+
+
+def _key(rec: dict) -> tuple[int, int]:
+    return int(rec["session"]), int(rec["seq"])
+
+
+class _ReplayUav:
+    def __init__(self, reset: dict, flights: list[tuple[dict, dict]]) -> None:
+        self.move_cost, self.hover_cost = reset["move_cost"], reset["hover_cost"]
+        self._reset = reset
+        self._flights = list(flights)
+        self.cell, self.energy, self.landed = None, 0.0, False
+
+    def _apply(self, rec: dict) -> None:
+        self.cell = (int(rec["cell_x"]), int(rec["cell_y"]))
+        self.energy = rec["energy"]
+        self.landed = bool(rec["landed"])
+
+    def reset(self, start) -> None:
+        self._apply(self._reset)
+        if tuple(start) != self.cell:
+            raise ReplayError(f"recorded reset started at {list(self.cell)}, the mission starts at {list(start)}")
+
+    def fly(self, option: int) -> FlightResult:
+        if not self._flights:
+            raise ReplayError("a flight of the mission has no recorded uav/state reply")
+        cmd, rec = self._flights.pop(0)
+        if int(cmd["option"]) != int(option):
+            raise ReplayError(f"recorded option {cmd['option']} differs from the replayed {option}")
+        self._apply(rec)
+        return FlightResult(self.cell, self.energy, bool(rec["collided"]), bool(rec["landed"]), rec["energy_used"])
+
+
+class _ReplayField:
+    def __init__(self, episode: dict, size: int, slots: list[dict]) -> None:
+        self._episode = episode
+        self._size = size
+        self._slots = list(slots)
+        self.slot_channel: SlotChannel | None = None
+
+    def _set_totals(self, rec: dict) -> None:
+        self.remaining_mb = rec["remaining_mb"]
+        self.collected_total_mb = rec["collected_total_mb"]
+        self.lost_total_mb = rec["lost_total_mb"]
+        self.generated_total_mb = rec["generated_total_mb"]
+
+    def reset(self, seed: int) -> JammerDraw:
+        self._set_totals(self._episode)
+        return JammerDraw(self._episode["jammer_power_w"], self._episode["jammer_beamwidth_rad"])
+
+    def jammer_layer(self) -> np.ndarray:
+        return self._episode["jammer_layer"].reshape(self._size, self._size)
+
+    def begin_slot(self, uav_cell) -> SlotChannel:  # not needed for the summary: a NaN placeholder
+        self.slot_channel = SlotChannel(np.full(len(self.remaining_mb), np.nan), float("nan"), float("nan"))
+        return self.slot_channel
+
+    def apply_split(self, bandwidth_hz) -> SlotOutcome:
+        if not self._slots:
+            raise ReplayError("a slot of the mission has no recorded iot_field/slot reply")
+        rec = self._slots.pop(0)
+        self._set_totals(rec)
+        return SlotOutcome(rec["rate_bps"], rec["collected_mb"], rec["lost_mb"], int(rec["nodes_at_capacity"]))
+
+
+def summaries_from_messages(messages: Iterable[tuple[str, Any]]) -> list[dict]:
+    """The summary of every complete episode in ``messages`` ((topic, message) pairs), in order."""
+    setups: list[dict] = []
+    recs: dict[str, dict[tuple[int, int], dict]] = defaultdict(dict)
+    for topic, msg in messages:
+        spec = _spec_of(topic)
+        if spec is None:
+            continue
+        if spec is T.MISSION_EPISODE:
+            setups.append(json.loads(msg.data))
+            continue
+        _, rec = read_record(msg)
+        recs[spec.name][_key(rec)] = rec
+    states, flies = recs[T.UAV_STATE.name], recs[T.UAV_CMD_FLY.name]
+    field_eps, splits, slots = recs[T.FIELD_EPISODE.name], recs[T.FIELD_CMD_SPLIT.name], recs[T.FIELD_SLOT.name]
+    out = []
+    for setup in setups:
+        session, base = int(setup["session"]), int(setup["stamp_ns"])
+        resets = sorted(k for k, r in states.items() if k[0] == session and r["period"] == -1)
+        reset_key = next((k for k in resets if int(states[k]["stamp_ns"]) == base), None)
+        if reset_key is None:
+            raise ReplayError(f"episode seed {setup['seed']}: no recorded uav/state reply to its reset")
+        later = [k[1] for k in resets if k[1] > reset_key[1]]
+        end = min(later) if later else float("inf")
+
+        def in_episode(keys):
+            return sorted(k for k in keys if k[0] == session and reset_key[1] < k[1] < end)
+
+        field_reset = next((field_eps[k] for k in sorted(field_eps) if k[0] == session
+                            and int(field_eps[k]["stamp_ns"]) == base), None)
+        if field_reset is None:
+            raise ReplayError(f"episode seed {setup['seed']}: no recorded iot_field/episode reply")
+        flights = []
+        for k in in_episode(flies):
+            if k not in states:
+                raise ReplayError(f"episode seed {setup['seed']}: flight seq {k[1]} has no recorded uav/state")
+            flights.append((flies[k], states[k]))
+        split_keys = in_episode(splits)
+        missing = [k[1] for k in split_keys if k not in slots]
+        if missing:
+            raise ReplayError(f"episode seed {setup['seed']}: split seq {missing[:5]} has no recorded iot_field/slot")
+        scenario_config = config_from_dict(setup["config"], "mission/episode config")
+        scenario = scenario_from_dict(setup["scenario"], "mission/episode scenario", scenario_config)
+        sim = MissionSim(scenario, scenario_config, _ReplayUav(states[reset_key], flights),
+                         _ReplayField(field_reset, scenario.world.size, [slots[k] for k in split_keys]))
+        sim.reset(int(setup["seed"]))
+        by_period: dict[int, list[np.ndarray]] = defaultdict(list)
+        for k in split_keys:
+            by_period[int(splits[k]["period"])].append(splits[k]["bandwidth_hz"])
+        for cmd, _state in flights:
+            step = sim.flight_step(int(cmd["option"]))
+            if step.terminated:
+                break
+            bands = by_period.get(int(cmd["period"]), [])
+            if len(bands) < sim.slots_per_period:
+                raise ReplayError(f"episode seed {setup['seed']}: period {int(cmd['period']) + 1} has "
+                                  f"{len(bands)} recorded splits of {sim.slots_per_period}")
+            for b in bands:
+                sim.slot_step(b)
+        if not sim.done:
+            raise ReplayError(f"episode seed {setup['seed']}: the recording ends before the mission does")
+        out.append(sim.summary())
+    return out

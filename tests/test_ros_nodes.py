@@ -1,0 +1,441 @@
+"""The uav_sim and iot_field nodes and the lockstep proxies, all in one process and one executor.
+
+Every test here runs the real node classes (UavSimNode, IoTFieldNode) and the client
+(RosMissionSim over RosUavProxy / RosFieldProxy) in one SingleThreadedExecutor of a private rclpy
+context: no processes, but real DDS topics (domain 11, loopback only).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hdrl_planner.config import ConfigError, load_config
+from hdrl_planner.mission import MissionSim
+from hdrl_planner.policies import make_policy
+from hdrl_planner.scenario import load_scenario
+
+ROS_DOMAIN = 11  # this file's ROS_DOMAIN_ID (the lockstep/node tests own 11..19)
+REPO = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture
+def ros_ctx(tmp_path, monkeypatch):
+    """A private rclpy context on domain 11, loopback-only discovery, a temporary ROS_LOG_DIR."""
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")  # before rclpy.init
+    monkeypatch.delenv("HDRL_DISCOVERY_RANGE", raising=False)
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(ROS_DOMAIN))
+    monkeypatch.setenv("ROS_LOG_DIR", str(tmp_path / "ros_log"))
+    import rclpy
+    from rclpy.signals import SignalHandlerOptions
+
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=ROS_DOMAIN, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        yield ctx
+    finally:
+        ctx.try_shutdown()
+
+
+class Graph:
+    """uav_sim + iot_field + a client node in one executor; ``sim`` is the RosMissionSim."""
+
+    def __init__(self, ctx, scenario_ref="1", overrides=(), client_config=None, namespace=None,
+                 step_timeout_s=5.0):
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.parameter import Parameter
+
+        from hdrl_planner.ros.lockstep import make_ros_mission
+        from iot_field.node import IoTFieldNode
+        from uav_sim.node import UavSimNode
+
+        self.namespace = namespace or f"/t{os.getpid()}_{id(self) % 100000}"
+        params = [Parameter("scenario", value=str(scenario_ref))]
+        if overrides:
+            params.append(Parameter("overrides", value=list(overrides)))
+        kw = dict(context=ctx, namespace=self.namespace, parameter_overrides=params)
+        self.uav = UavSimNode(**kw)
+        self.field = IoTFieldNode(**kw)
+        import rclpy
+
+        self.client = rclpy.create_node("client", context=ctx, namespace=self.namespace)
+        self.executor = SingleThreadedExecutor(context=ctx)
+        for n in (self.uav, self.field, self.client):
+            self.executor.add_node(n)
+        self.config = client_config or load_config(None, list(overrides))
+        self.scenario = load_scenario(scenario_ref, self.config)
+        self.sim = make_ros_mission(self.scenario, self.config, self.client, self.executor, fast_wait=False,
+                                    step_timeout_s=step_timeout_s)
+        self.sim.link.wait_for_graph(10.0)
+
+    def spin_until(self, cond, timeout=5.0):
+        import time
+
+        deadline = time.monotonic() + timeout
+        while not cond():
+            assert time.monotonic() < deadline, "timed out"
+            self.executor.spin_once(timeout_sec=0.02)
+
+    def close(self):
+        self.executor.shutdown()
+        for n in (self.uav, self.field, self.client):
+            n.destroy_node()
+
+
+@pytest.fixture
+def graph(ros_ctx):
+    g = Graph(ros_ctx)
+    try:
+        yield g
+    finally:
+        g.close()
+
+
+# ---- comparing episodes step by step -------------------------------------------------------------
+def trace_episode(sim, policy, seed):
+    """Every observable of an episode, step by step (what the policies and learners see)."""
+    out = []
+    sim.reset(seed)
+    policy.reset(sim, seed)
+    out.append(("reset", sim.info(), sim.upper_features()[0], sim.field.jammer_layer()))
+    while not sim.done:
+        step = sim.flight_step(policy.option(sim))
+        out.append(("flight", step.r_f, step.terminated, step.info))
+        if step.terminated:
+            break
+        done = False
+        while not done:
+            ch = sim.slot_channel
+            out.append(("channel", ch.signal_w, ch.interference_w, ch.noise_factor))
+            s = sim.slot_step(policy.split(sim))
+            out.append(("slot", s.r_lo, s.period_done, s.terminated, s.r_f, s.r_up, s.info))
+            done = s.period_done
+    out.append(("summary", sim.summary()))
+    return out
+
+
+def assert_identical(a, b, path="trace"):
+    """Exact (bit for bit) equality of nested tuples/lists/dicts of floats and arrays."""
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        a, b = np.asarray(a), np.asarray(b)
+        assert a.shape == b.shape and a.dtype == b.dtype, f"{path}: {a.shape}/{a.dtype} vs {b.shape}/{b.dtype}"
+        assert a.tobytes() == b.tobytes(), f"{path}: {a} != {b}"
+    elif isinstance(a, dict):
+        assert a.keys() == b.keys(), f"{path}: keys {a.keys()} vs {b.keys()}"
+        for k in a:
+            assert_identical(a[k], b[k], f"{path}.{k}")
+    elif isinstance(a, (list, tuple)):
+        assert len(a) == len(b), f"{path}: length {len(a)} vs {len(b)}"
+        for i, (x, y) in enumerate(zip(a, b)):
+            assert_identical(x, y, f"{path}[{i}]")
+    elif isinstance(a, float) or isinstance(b, float):
+        assert type(a) is type(b) or {type(a), type(b)} <= {float, np.float64}, f"{path}: {type(a)} vs {type(b)}"
+        assert float(a).hex() == float(b).hex(), f"{path}: {a!r} != {b!r}"
+    else:
+        assert a == b, f"{path}: {a!r} != {b!r}"
+
+
+# ---- protocol ------------------------------------------------------------------------------------
+def test_records_round_trip_exactly():
+    from hdrl_planner.ros.protocol import ProtocolError, Schema, field_schemas, read_record, vec
+
+    rng = np.random.default_rng(0)
+    schema = Schema("T", ["a", vec("v", 3), vec("one", 1)])
+    v = rng.standard_normal(3) * 1e-17
+    msg = schema.encode([7, 2**52, 123456789012, -1, 3], a=math.pi, v=v, one=[1e300])
+    rec = schema.decode(msg)
+    assert rec["seq"] == 2**52 and rec["period"] == -1 and rec["a"] == math.pi
+    assert rec["v"].tobytes() == v.tobytes() and rec["one"].shape == (1,)
+    assert msg.layout.dim[0].label == "T: session seq stamp_ns period slot a v[3] one[1]"
+    name, generic = read_record(msg)
+    assert name == "T" and generic["a"] == math.pi and generic["v"].tobytes() == v.tobytes()
+    with pytest.raises(ProtocolError):
+        schema.encode([0] * 5, a=1.0, v=[1, 2], one=[0])
+    with pytest.raises(ProtocolError):
+        field_schemas(7, 2, 16)["slot"].decode(msg)
+    for s in field_schemas(7, 2, 16).values():  # every label parses back to the same layout
+        m = s.encode([0] * 5, **{f.name: np.zeros(f.size) if f.vector else 0.0 for f in s.fields[5:]})
+        assert read_record(m)[0] == s.name
+
+
+def test_sim_time_and_fingerprint():
+    from hdrl_planner.ros.protocol import SimTime, fingerprint
+
+    cfg = load_config()
+    t = SimTime(cfg)
+    assert (t.slot_ns, t.period_ns) == (250_000_000, 1_000_000_000)
+    t.base_ns = 5 * 10**9
+    assert t.at(2, 3) == 7_750_000_000 and t.end_of(4) == 9 * 10**9
+    sc = load_scenario(1, cfg)
+    assert fingerprint(sc, cfg) == fingerprint(load_scenario(1, load_config()), load_config())
+    other = load_config(None, ["channel.bandwidth_hz=350000"])
+    assert fingerprint(sc, other) != fingerprint(sc, cfg)
+    assert 0 <= fingerprint(sc, cfg) < 2**48
+
+
+def test_topics_module_and_graph_doc():
+    from hdrl_planner.ros import topics as T
+
+    names = [t.name for t in T.TOPICS]
+    assert len(names) == len(set(names))
+    assert all(not n.startswith("/") for n in names if n != "/clock")
+    doc = (REPO / "docs" / "ROS_GRAPH.md").read_text()
+    for t in T.TOPICS:
+        assert f"`{t.name}`" in doc, f"docs/ROS_GRAPH.md does not list {t.name}"
+    assert T.markdown_table() in doc, "docs/ROS_GRAPH.md topic table is stale: paste `hdrl ros-graph --markdown`"
+    assert T.by_name("/uav/pose") is T.UAV_POSE and T.UAV_PATH.latched and not T.UAV_POSE.latched
+
+
+# ---- whole episodes through the nodes ------------------------------------------------------------
+@pytest.mark.parametrize("policy", ["random", "greedy"])
+def test_inprocess_episode_equals_direct_bit_for_bit(graph, policy):
+    direct = MissionSim(graph.scenario, graph.config)
+    a = trace_episode(graph.sim, make_policy(policy), 3)
+    b = trace_episode(direct, make_policy(policy), 3)
+    assert_identical(a, b)
+    assert json.dumps(a[-1][1]) == json.dumps(b[-1][1])
+    assert a[-1][1]["slots"] > 100
+
+
+def test_consecutive_episodes_and_sim_time(graph):
+    sim = graph.sim
+    from hdrl_planner.runner import run_episode
+
+    s1 = run_episode(sim, make_policy("hover"), 0)
+    assert s1["flight_periods"] == 90 and s1["crashed"]
+    assert sim.link.time.base_ns == 0
+    s2 = run_episode(sim, make_policy("random"), 1)
+    assert sim.link.time.base_ns == 90 * 10**9  # the second episode starts where the first ended
+    assert json.dumps(s2) == json.dumps(run_episode(MissionSim(graph.scenario, graph.config),
+                                                    make_policy("random"), 1))
+
+
+def test_views_published_by_the_nodes(graph):
+    """pose, battery, status, path, per-node data, maps and markers: frames, units, exact values."""
+    from geometry_msgs.msg import PoseStamped
+    from nav_msgs.msg import OccupancyGrid, Path
+    from sensor_msgs.msg import BatteryState
+    from std_msgs.msg import Float64MultiArray, String
+    from visualization_msgs.msg import MarkerArray
+
+    from hdrl_planner.ros import topics as T
+
+    got: dict[str, list] = {}
+
+    def sub(spec, typ):
+        graph.client.create_subscription(typ, spec.name, lambda m, k=spec.name: got.setdefault(k, []).append(m),
+                                         spec.qos)
+
+    for spec, typ in ((T.UAV_POSE, PoseStamped), (T.UAV_BATTERY, BatteryState), (T.UAV_STATUS, String),
+                      (T.UAV_PATH, Path), (T.FIELD_REMAINING, Float64MultiArray),
+                      (T.FIELD_COLLECTED, Float64MultiArray), (T.FIELD_LOST, Float64MultiArray),
+                      (T.FIELD_JAMMER_MAP, OccupancyGrid), (T.FIELD_JAMMER_LAYER, Float64MultiArray),
+                      (T.FIELD_SINR_MAP, OccupancyGrid), (T.FIELD_SINR_DB, Float64MultiArray),
+                      (T.FIELD_MARKERS, MarkerArray), (T.MISSION_SUMMARY, String), (T.MISSION_PERIOD,
+                                                                                    Float64MultiArray),
+                      (T.MISSION_EPISODE, String)):
+        sub(spec, typ)
+    graph.spin_until(lambda: graph.client.count_publishers(T.FIELD_MARKERS.name) > 0)
+    sim = graph.sim
+    sim.reset(2)
+    sim.flight_step(1)  # east
+    for _ in range(4):
+        sim.slot_step(np.full(sim.num_nodes, sim.bandwidth_hz / sim.num_nodes))
+    graph.spin_until(lambda: len(got.get(T.UAV_POSE.name, [])) >= 2 and len(got.get(T.FIELD_REMAINING.name, [])) >= 5
+                     and T.FIELD_MARKERS.name in got and T.FIELD_SINR_DB.name in got
+                     and len(got.get(T.MISSION_PERIOD.name, [])) >= 1 and T.MISSION_EPISODE.name in got)
+
+    pose = got[T.UAV_POSE.name][-1]
+    x, y = sim.cell
+    assert pose.header.frame_id == "map"
+    assert (pose.pose.position.x, pose.pose.position.y, pose.pose.position.z) == ((x + 0.5) * 20, (y + 0.5) * 20, 30.0)
+    assert (pose.header.stamp.sec, pose.header.stamp.nanosec) == (0, 0)  # period 0 starts at t = 0
+    assert pose.pose.orientation.w == pytest.approx(1.0)  # heading east: yaw 0
+    bat = got[T.UAV_BATTERY.name][-1]
+    assert bat.percentage == pytest.approx(sim.energy / 90.0) and bat.charge == pytest.approx(sim.energy)
+    assert bat.capacity == pytest.approx(90.0) and math.isnan(bat.voltage)
+    status = json.loads(got[T.UAV_STATUS.name][-1].data)
+    assert status["cell"] == list(sim.cell) and status["energy"] == sim.energy and status["option"] == "east"
+    assert status["collision"] is False and status["crashed"] is False and status["landed"] is False
+    assert len(got[T.UAV_PATH.name][-1].poses) >= 1
+
+    rem = got[T.FIELD_REMAINING.name][-1]
+    assert rem.layout.dim[0].label == "node" and rem.layout.dim[0].size == sim.num_nodes
+    assert np.asarray(rem.data).tobytes() == sim.field.remaining_mb.tobytes()
+    assert np.asarray(got[T.FIELD_COLLECTED.name][-1].data).tobytes() == sim.field.collected_total_mb.tobytes()
+    assert np.asarray(got[T.FIELD_LOST.name][-1].data).tobytes() == sim.field.lost_total_mb.tobytes()
+
+    layer = got[T.FIELD_JAMMER_LAYER.name][-1]
+    assert [d.label for d in layer.layout.dim] == ["y", "x"]
+    assert np.asarray(layer.data).reshape(16, 16).tobytes() == sim.field.jammer_layer().tobytes()
+    grid = got[T.FIELD_JAMMER_MAP.name][-1]
+    assert (grid.info.width, grid.info.height, grid.info.resolution) == (16, 16, 20.0)
+    assert grid.header.frame_id == "map"
+    expect = np.clip(np.rint(sim.field.jammer_layer() * 100), 0, 100).astype(int).ravel()
+    assert list(grid.data) == expect.tolist()
+    sinr = np.asarray(got[T.FIELD_SINR_DB.name][-1].data)
+    assert sinr.size == 256 and np.all(np.isfinite(sinr))
+    assert all(0 <= v <= 100 for v in got[T.FIELD_SINR_MAP.name][-1].data)
+    markers = got[T.FIELD_MARKERS.name][-1].markers
+    assert {m.ns for m in markers} == {"iot_nodes", "iot_labels", "jammers", "jammer_lobes", "jammer_labels"}
+    assert all(m.header.frame_id == "map" for m in markers)
+    assert sum(m.ns == "iot_nodes" for m in markers) == sim.num_nodes
+
+    from hdrl_planner.ros.protocol import read_record
+
+    name, period = read_record(got[T.MISSION_PERIOD.name][-1])
+    assert name == "MISSION_PERIOD" and period["option"] == 1.0 and period["r_up"] == sim.totals.r_up_history[-1]
+    setup = json.loads(got[T.MISSION_EPISODE.name][-1].data)
+    assert setup["seed"] == 2 and setup["scenario"]["map"] == list(sim.world.rows)
+
+
+def test_recorded_topics_recompute_the_summaries(graph):
+    """What a bag of REPLAY_TOPICS holds is enough to recompute every episode's summary exactly."""
+    from hdrl_planner.ros import topics as T
+    from hdrl_planner.ros.replay_summary import ReplayError, summaries_from_messages
+    from hdrl_planner.runner import run_episode
+
+    recorded = []
+    for spec in T.REPLAY_TOPICS:
+        graph.client.create_subscription(spec.msg_type, spec.name, lambda m, k=spec.name: recorded.append((k, m)),
+                                         spec.qos)
+    graph.spin_until(lambda: graph.client.count_subscribers(T.FIELD_SLOT.name) >= 2)
+    want = [run_episode(graph.sim, make_policy(p), s) for p, s in (("random", 4), ("greedy", 5), ("hover", 6))]
+    graph.spin_until(lambda: sum(k == T.MISSION_SUMMARY.name for k, _ in recorded) == 3)
+    ns = graph.namespace  # as a bag names them: absolute and namespaced
+    got = summaries_from_messages([(f"{ns}/{k}", m) for k, m in recorded])
+    assert [json.dumps(g) for g in got] == [json.dumps(w) for w in want]
+    summaries = [json.loads(m.data) for k, m in recorded if k == T.MISSION_SUMMARY.name]
+    assert summaries == want
+    with pytest.raises(ReplayError, match="no recorded iot_field/slot"):
+        summaries_from_messages([(k, m) for k, m in recorded if k != T.FIELD_SLOT.name])
+
+
+# ---- the protocol's guards -----------------------------------------------------------------------
+def test_node_answers_retransmissions_from_cache_and_ignores_stale(graph):
+    from hdrl_planner.ros import topics as T
+
+    sim, link = graph.sim, graph.sim.link
+    sim.reset(0)
+    uav = sim.uav
+    replies = []
+    graph.client.create_subscription(T.UAV_STATE.msg_type, T.UAV_STATE.name, replies.append, T.UAV_STATE.qos)
+    graph.spin_until(lambda: graph.client.count_subscribers(T.UAV_STATE.name) >= 2)
+    stamp = link.begin_period()
+    msg = uav.schemas["fly"].encode(link.header(stamp), option=1)
+    uav._fly_pub.publish(msg)
+    uav._fly_pub.publish(msg)  # a retransmission: answered again, not flown twice
+    graph.spin_until(lambda: len(replies) >= 2)
+    a, b = (uav.schemas["state"].decode(r) for r in replies[:2])
+    assert a == b and a["seq"] == link.seq
+    assert graph.uav.sim.energy == pytest.approx(90 - uav.move_cost)  # one move, not two
+    stale = uav.schemas["fly"].encode([link.session, link.seq - 5, stamp, 0, 0], option=1)
+    uav._fly_pub.publish(stale)
+    for _ in range(20):
+        graph.executor.spin_once(timeout_sec=0.01)
+    assert len(replies) == 2 and graph.uav.sim.energy == pytest.approx(90 - uav.move_cost)
+
+
+def test_nodes_refuse_bad_commands_with_a_clear_error(graph):
+    from hdrl_planner.ros.proxies import LockstepError
+
+    sim, link = graph.sim, graph.sim.link
+    field = sim.field
+    # a command of a new session that is not a reset
+    msg = field.schemas["begin"].encode([12345, 1, 0, 0, 0], cell_x=1, cell_y=1)
+    with pytest.raises(LockstepError, match="iot_field refused .*send a reset first"):
+        link._errors.clear()
+        link.session, saved = 12345, link.session
+        try:
+            link.request("iot_field", field._begin_pub, msg, field._channel_key, "a test begin")
+        finally:
+            link.session = saved
+    sim.reset(0)
+    sim.flight_step(4)
+    assert sim.slot_channel.signal_w.shape == (7,)  # reading the channel begins the slot in the node
+    before = graph.field.sim.remaining_mb.copy()
+    # a split for another cell than the one the slot was begun at
+    header = link.header(link.slot_stamp())
+    bad = field.schemas["split"].encode(header, cell_x=0, cell_y=0, begin_first=0.0, begin_next=1.0,
+                                        bandwidth_hz=np.full(7, sim.bandwidth_hz / 7))
+    with pytest.raises(LockstepError, match=r"iot_field refused .*split for UAV cell \[0, 0\] but the slot was begun"):
+        link.request("iot_field", field._split_pub, bad, field._slot, "a test split")
+    assert np.array_equal(before, graph.field.sim.remaining_mb)  # nothing changed in the node
+    # an option out of range, sent behind MissionSim's back
+    bad_fly = sim.uav.schemas["fly"].encode(link.header(0), option=9)
+    with pytest.raises(LockstepError, match="uav_sim refused .*option must be an integer in 0..5"):
+        link.request("uav_sim", sim.uav._fly_pub, bad_fly, sim.uav._state, "a test flight")
+
+
+def test_fingerprint_mismatch_is_refused(ros_ctx):
+    from hdrl_planner.ros.proxies import LockstepError
+
+    g = Graph(ros_ctx, overrides=["channel.bandwidth_hz=350000"], client_config=load_config())
+    try:
+        with pytest.raises(LockstepError, match="uav_sim runs another scenario or config than the planner"):
+            g.sim.reset(0)
+    finally:
+        g.close()
+
+
+def test_a_silent_node_times_out_naming_it(ros_ctx):
+    """Destroy the field node: the next slot fails within step_timeout_s, naming iot_field."""
+    import time
+
+    from hdrl_planner.ros.proxies import LockstepError
+
+    g = Graph(ros_ctx, step_timeout_s=0.5)
+    try:
+        g.sim.reset(0)
+        g.sim.flight_step(4)
+        g.executor.remove_node(g.field)  # it no longer runs: it stops answering
+        t0 = time.monotonic()
+        with pytest.raises(LockstepError, match=r"iot_field did not answer slot 1 of period 1 within 0.5 s"):
+            g.sim.slot_step(np.full(7, g.sim.bandwidth_hz / 7))
+        assert time.monotonic() - t0 < 2.0
+    finally:
+        g.close()
+
+
+def test_bad_node_parameters_are_config_errors(ros_ctx):
+    from rclpy.parameter import Parameter
+
+    from uav_sim.node import UavSimNode
+
+    with pytest.raises(ConfigError, match="cannot read"):
+        UavSimNode(context=ros_ctx, parameter_overrides=[Parameter("scenario", value="/nonexistent.yaml")])
+    with pytest.raises(ConfigError, match="unknown key"):
+        UavSimNode(context=ros_ctx, parameter_overrides=[Parameter("overrides", value=["uav.nope=1"])])
+
+
+# ---- policies for the planner node ---------------------------------------------------------------
+def test_load_policy():
+    from hdrl_planner.policies import GreedyPolicy, HoverPolicy
+    from hdrl_planner.ros.policy import load_policy, policy_names, register_policy_loader
+
+    assert isinstance(load_policy("hover"), HoverPolicy) and isinstance(load_policy("greedy"), GreedyPolicy)
+    assert {"hover", "random", "greedy", "learned"} <= set(policy_names())
+    with pytest.raises(ConfigError, match="unknown"):
+        load_policy("nope")
+    with pytest.raises(ConfigError, match="takes no model_path"):
+        load_policy("greedy", "x.pt")
+    with pytest.raises(ConfigError, match="cannot load"):
+        load_policy("no_such_module:factory")
+    register_policy_loader("test-hover", lambda path, cfg: HoverPolicy())
+    assert isinstance(load_policy("test-hover"), HoverPolicy)
+    assert isinstance(load_policy(f"{__name__}:hover_factory", "some/path"), HoverPolicy)
+    with pytest.raises(ConfigError):
+        load_policy("learned", "/nonexistent/model.pt")
+
+
+def hover_factory(model_path, config):
+    """A ``package.module:factory`` policy plug-in for test_load_policy."""
+    from hdrl_planner.policies import HoverPolicy
+
+    assert model_path == "some/path" and config is not None
+    return HoverPolicy()
