@@ -34,9 +34,10 @@ def add_common(p: argparse.ArgumentParser, policy: bool = True, seed: bool = Tru
     if seed:
         p.add_argument("--seed", type=int, default=0, help="episode seed (default 0)")
     if policy:
-        from .policies import POLICIES
-
-        p.add_argument("--policy", default="greedy", choices=POLICIES, help="reference policy (default greedy)")
+        p.add_argument("--policy", default="greedy",
+                       help="hover, random, greedy (reference policies), learned (trained actors: --model, "
+                            "default the shipped TBH-DDPG planner) or package.module:factory (default greedy)")
+        p.add_argument("--model", default="", help="actors file for --policy learned (default: the shipped model)")
 
 
 def config_from_args(args) -> Config:
@@ -65,13 +66,18 @@ def fmt_summary(s: dict[str, Any]) -> str:
 
 
 # ---- episode, validate, plot-episode ------------------------------------------------------------
+def policy_from_args(args, config: Config):
+    from .ros.policy import load_policy  # no rclpy: the planner node's policy loader, shared
+
+    return load_policy(args.policy, args.model, config)
+
+
 def cmd_episode(args) -> int:
-    from .policies import make_policy
     from .runner import run_episode
 
     sim = sim_from_args(args, getattr(args, "backend", "direct"))
     try:
-        summary = run_episode(sim, make_policy(args.policy), args.seed)
+        summary = run_episode(sim, policy_from_args(args, sim.config), args.seed)
     finally:
         close = getattr(sim, "close", None)
         if close:
@@ -103,12 +109,11 @@ def cmd_validate(args) -> int:
 
 def cmd_plot_episode(args) -> int:
     from .plotting import plot_episode
-    from .policies import make_policy
     from .runner import EpisodeTrace, run_episode
 
     sim = sim_from_args(args)
     trace = EpisodeTrace()
-    summary = run_episode(sim, make_policy(args.policy), args.seed, trace)
+    summary = run_episode(sim, policy_from_args(args, sim.config), args.seed, trace)
     a = trace.arrays()
     sc = sim.scenario
     title = (f"{sc.name}, policy {args.policy}, seed {args.seed}: reward {summary['reward']:.1f}, "
