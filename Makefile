@@ -19,10 +19,14 @@ $(STAMP): $(BIN)/python requirements.txt pyproject.toml
 
 install: $(STAMP)
 
+# The main job: the shipped TBH-DDPG planner flies scenario 1 through the ROS 2 graph (uav_sim,
+# iot_field, planner and the bag recorder, each its own process), then the bag is read back.
+DEMO_RUN ?= runs/demo
 demo: install
-	@mkdir -p out
-	$(BIN)/hdrl episode --scenario 1 --policy greedy --seed 0
-	$(BIN)/hdrl plot-episode --scenario 1 --policy greedy --seed 0 --out out/demo_episode.png
+	rm -rf $(DEMO_RUN)
+	$(BIN)/hdrl bringup --scenario 1 --policy learned --seed 0 --real-time-factor 20 --run-dir $(DEMO_RUN) --quiet
+	$(BIN)/hdrl bag info $(DEMO_RUN)
+	$(BIN)/hdrl bag replay $(DEMO_RUN) --plot $(DEMO_RUN)/mission.png
 
 test: install
 	$(BIN)/python -m pytest -q
