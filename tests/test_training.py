@@ -175,3 +175,26 @@ def test_resume_after_sigkill_matches_an_uninterrupted_run(tmp_path):
     for key in ("upper_actor", "lower_actor"):
         for name in a[key]:
             assert torch.equal(a[key][name], b[key][name]), (key, name)
+
+
+@pytest.mark.slow
+@pytest.mark.ros
+def test_ros_backend_gives_the_same_learning_curve_as_direct(tmp_path, monkeypatch):
+    """Two training episodes with updates through the ROS 2 nodes (lockstep) equal the direct run."""
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    monkeypatch.setenv("ROS_DOMAIN_ID", "17")
+    monkeypatch.setenv("ROS_LOG_DIR", str(tmp_path / "ros_log"))
+    rows = {}
+    actors = {}
+    for backend in ("direct", "ros"):
+        args = TrainArgs(algo="tbh-ddpg", episodes=2, backend=backend, tensorboard=False, checkpoint_every=1)
+        t = Trainer(args, small_config(), tmp_path / backend)
+        try:
+            rows[backend] = [t.run_episode(e) for e in range(2)]
+        finally:
+            t.close()
+        actors[backend] = [p.detach().clone() for p in t.agent.lower.actor.parameters()]
+    assert rows["ros"] == rows["direct"]
+    assert rows["direct"][1]["upper_updates"] > 0 and rows["direct"][1]["lower_updates"] > 0
+    for a, b in zip(actors["direct"], actors["ros"]):
+        assert torch.equal(a, b)
