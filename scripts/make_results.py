@@ -137,7 +137,27 @@ def evaluate_all(runs: list[dict], episodes: int) -> dict:
         policy = LearnedPolicy.load(actors, cfg.agent)
         scen = ("1", "2", "3") if r["algo"] == "tbh-ddpg" else ("1",)
         out["models"][r["name"]] = {s: evaluate_policy(policy, s, cfg, episodes) for s in scen}
+        if r["algo"] == "tbh-ddpg" and "robustness" not in out:
+            out["robustness"] = robustness(policy, episodes)
     return out
+
+
+ROBUSTNESS = [  # section 4.2.8: B reduced to 0.35 MHz, then CSI uncertainty or residual interference
+    {"bandwidth_hz": 500000.0}, {"bandwidth_hz": 350000.0},
+    *({"bandwidth_hz": 350000.0, "delta_csi_db": d} for d in (2.0, 4.0, 6.0)),
+    *({"bandwidth_hz": 350000.0, "delta_inf": a} for a in (0.5, 1.0, 2.0)),
+]
+
+
+def robustness(policy, episodes: int) -> list[dict]:
+    from hdrl_planner.config import load_config
+    from hdrl_planner.learning.evaluate import evaluate_policy
+
+    rows = []
+    for setting in ROBUSTNESS:
+        cfg = load_config(overrides=[f"channel.{k}={v}" for k, v in setting.items()])
+        rows.append({"setting": setting, **evaluate_policy(policy, "1", cfg, episodes)})
+    return rows
 
 
 def fmt_ms(d: dict, digits: int = 1) -> str:
@@ -173,6 +193,18 @@ def write_markdown(runs: list[dict], evals: dict, episodes: int) -> str:
         for s, e in by_s.items():
             lines.append(f"| {name} | {s} | {fmt_ms(e['reward'])} | {fmt_ms(e['collected_mb'])} | {fmt_ms(e['lost_mb'])} | "
                          f"{fmt_ms(e['collisions'], 2)} | {e['landed_rate']:.0%} |")
+    if "robustness" in evals:
+        lines += ["", "## Robustness of the trained TBH-DDPG (scenario 1, section 4.2.8)", "",
+                  "Trained with perfect CSI at B = 0.5 MHz; evaluated noise-free with the reduced band and the "
+                  "perturbations of the robustness variant (`--set channel.bandwidth_hz=... --set "
+                  "channel.delta_csi_db=... --set channel.delta_inf=...`).", "",
+                  "| B (MHz) | Delta_CSI (dB) | Delta_INF | reward (median) | reward mean ± std | collected Mb | landed |",
+                  "|---|---|---|---|---|---|---|"]
+        for row in evals["robustness"]:
+            st = row["setting"]
+            lines.append(f"| {st['bandwidth_hz'] / 1e6:.2f} | {st.get('delta_csi_db', 0.0):g} | {st.get('delta_inf', 0.0):g} | "
+                         f"{row['reward']['median']:.1f} | {fmt_ms(row['reward'])} | {fmt_ms(row['collected_mb'])} | "
+                         f"{row['landed_rate']:.0%} |")
     return "\n".join(lines) + "\n"
 
 

@@ -16,7 +16,8 @@ EVAL_SEED_BASE = 1_000_000  # evaluation episodes never reuse training seeds (se
 def summarise(summaries: list[dict]) -> dict:
     def stats(key):
         v = np.array([float(s[key]) for s in summaries])
-        return {"mean": float(v.mean()), "std": float(v.std()), "min": float(v.min()), "max": float(v.max())}
+        return {"mean": float(v.mean()), "std": float(v.std()), "median": float(np.median(v)),
+                "min": float(v.min()), "max": float(v.max())}
 
     return {
         "episodes": len(summaries),
