@@ -85,7 +85,7 @@ def test_bag_info_errors(tmp_path, capsys):
     assert hdrl_main(["bag", "info", str(tmp_path / "half")]) == 2
     assert "no metadata.yaml" in capsys.readouterr().err
     assert hdrl_main(["bag", "replay", str(write_bag(tmp_path / "b")), "--plot", str(tmp_path / "x.png")]) == 2
-    assert "not implemented yet" in capsys.readouterr().err
+    assert "no recorded mission" in capsys.readouterr().err
 
 
 def test_empty_bag_info(tmp_path):

@@ -1,19 +1,34 @@
-"""``hdrl bag replay``: republish a bag's raw messages on their topics, paced by their timestamps.
+"""``hdrl bag replay``: republish a bag's raw messages, or rebuild the recorded mission from it.
 
-:func:`republish` is generic (any bag).  The mission-specific part of ``hdrl bag replay RUN
---plot out.png`` -- recomputing the mission summary from the recorded node topics and drawing it --
-needs the node topic semantics and is left to the integrator: see :func:`recompute_summary` and
-:func:`plot_replay` (TODO hooks, they raise NotImplementedError until written).
+:func:`republish` is generic (any bag): every message goes out again on its topic, paced by the
+recorded timestamps.
+
+The mission part (``hdrl bag replay RUN [--json] [--plot out.png]``) needs no ROS graph, only the
+recorded topics (:data:`hdrl_planner.ros.topics.REPLAY_TOPICS`, names with or without a namespace):
+
+* :func:`recompute_summaries` / :func:`recompute_summary`: ``MissionSim.summary()`` of every
+  recorded episode, recomputed by :func:`hdrl_planner.ros.replay_summary.summaries_from_messages`
+  (MissionSim driven again with the recorded flight options and bandwidth splits, the recorded
+  node replies standing in for the nodes) -- bit for bit the planner's summary;
+* :func:`recorded_summaries`: what the planner published on ``mission/summary`` (to compare with);
+* :func:`replay_trace`: the Fig. 7 data of an episode from the recorded topics alone -- the scenario
+  from ``mission/episode``, the flown cells from ``uav/state`` (reset, then one per flight period),
+  the cumulative collected data per slot from ``iot_field/slot`` and the bandwidth ratio per slot
+  from ``iot_field/cmd/split`` -- the arrays :class:`hdrl_planner.runner.EpisodeTrace` gives;
+* :func:`plot_replay`: :func:`hdrl_planner.plotting.plot_episode` of that trace.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import time
 from collections.abc import Callable, Iterable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from rosbags.rosbag2 import Reader
 
 from .qos import publisher_qos
@@ -92,18 +107,172 @@ def republish(bag_dir: str | os.PathLike, rate: float = 1.0, topics: Iterable[st
     return counts
 
 
-# ---- TODO hooks for the integrator (mission semantics) -----------------------------------------
-def recompute_summary(bag_dir: str | os.PathLike) -> dict[str, Any]:
-    """TODO(integrator): the mission summary (same keys as ``hdrl episode --json``) recomputed from
-    the recorded node topics of ``bag_dir`` (use :func:`hdrl_planner.bag.reader.iter_messages`)."""
-    raise NotImplementedError(
-        "hdrl bag replay --plot: recomputing the mission summary from a bag is not implemented yet "
-        "(hook hdrl_planner.bag.replay.recompute_summary, needs the node topics)")
+# ---- the recorded mission ---------------------------------------------------------------------
+#: bag topic suffixes the mission replay reads (relative names of hdrl_planner.ros.topics)
+_MISSION_TOPICS = ("mission/episode", "mission/summary", "uav/cmd/fly", "uav/state", "iot_field/episode",
+                   "iot_field/cmd/split", "iot_field/slot")
 
 
-def plot_replay(bag_dir: str | os.PathLike, out: str | os.PathLike) -> Path:
-    """TODO(integrator): draw the Fig. 7 row of the recorded mission into ``out`` (PNG) using
-    :func:`recompute_summary` and the recorded trajectory / bandwidth topics."""
-    raise NotImplementedError(
-        "hdrl bag replay --plot is not implemented yet (hook hdrl_planner.bag.replay.plot_replay, "
-        "needs the node topics)")
+def _topic_key(topic: str) -> str | None:
+    """The relative topic name of :data:`_MISSION_TOPICS` that ``topic`` (maybe namespaced) is."""
+    for name in _MISSION_TOPICS:
+        if topic.lstrip("/") == name or topic.endswith("/" + name):
+            return name
+    return None
+
+
+def mission_messages(bag_dir: str | os.PathLike) -> list[tuple[str, Any]]:
+    """(bag topic, decoded message) of the mission topics, in bag order (only those are decoded)."""
+    from .reader import iter_messages, topic_types
+
+    topics = [t for t in topic_types(bag_dir) if _topic_key(t) is not None]
+    if not topics:
+        return []
+    return [(m.topic, m.msg) for m in iter_messages(bag_dir, topics)]
+
+
+def _check_present(bag_dir, messages) -> None:
+    from ..ros.replay_summary import ReplayError
+
+    have = {_topic_key(t) for t, _ in messages}
+    missing = [t for t in _MISSION_TOPICS if t != "mission/summary" and t not in have]
+    if missing:
+        raise ReplayError(f"{bag_dir}: no recorded mission: no messages on {', '.join(missing)} "
+                          "(record the planner's graph, e.g. with hdrl bringup)")
+
+
+def recompute_summaries(bag_dir: str | os.PathLike, messages=None) -> list[dict[str, Any]]:
+    """``MissionSim.summary()`` of every complete episode recorded in ``bag_dir``, in order.
+
+    Raises :class:`hdrl_planner.ros.replay_summary.ReplayError` naming what is missing.
+    """
+    from ..ros.replay_summary import summaries_from_messages
+
+    messages = mission_messages(bag_dir) if messages is None else messages
+    _check_present(bag_dir, messages)
+    return summaries_from_messages(messages)
+
+
+def recorded_summaries(bag_dir: str | os.PathLike, messages=None) -> list[str]:
+    """The JSON texts published on ``mission/summary`` (the planner's own summaries), in order."""
+    messages = mission_messages(bag_dir) if messages is None else messages
+    return [msg.data for t, msg in messages if _topic_key(t) == "mission/summary"]
+
+
+def pick_episode(items: list, episode: int | None, what: str):
+    """``items[episode]`` (default: the last one), or a ReplayError saying how many there are."""
+    from ..ros.replay_summary import ReplayError
+
+    if not items:
+        raise ReplayError(f"no complete {what} recorded")
+    if episode is None:
+        return items[-1]
+    try:
+        return items[episode]
+    except IndexError:
+        raise ReplayError(f"episode {episode}: the bag holds {len(items)} {what}(s)") from None
+
+
+def recompute_summary(bag_dir: str | os.PathLike, episode: int | None = None) -> dict[str, Any]:
+    """The mission summary (same keys and values as ``hdrl episode --json``) recomputed from the
+    recorded node topics of ``bag_dir``: episode ``episode`` (0-based; default: the last one)."""
+    return pick_episode(recompute_summaries(bag_dir), episode, "episode")
+
+
+@dataclass
+class ReplayTrace:
+    """One recorded episode: its scenario and the Fig. 7 arrays (as ``EpisodeTrace.arrays()``)."""
+
+    setup: dict[str, Any]              # the mission/episode JSON (scenario, config, seed, start, ...)
+    scenario: Any                      # hdrl_planner.scenario.Scenario rebuilt from it
+    config: Any                        # hdrl_planner.config.Config rebuilt from it
+    cells: np.ndarray                  # [N + 1, 2]: start cell, then the cell after each flight period
+    cumulative_collected_mb: np.ndarray  # [slots, I]
+    bandwidth_ratio: np.ndarray        # [slots, I], each row sums to 1
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        return {"cells": self.cells, "cumulative_collected_mb": self.cumulative_collected_mb,
+                "bandwidth_ratio": self.bandwidth_ratio}
+
+
+def _records(messages) -> tuple[list[dict], dict[str, dict[tuple[int, int], dict]]]:
+    from ..ros.protocol import read_record
+
+    setups: list[dict] = []
+    recs: dict[str, dict[tuple[int, int], dict]] = {k: {} for k in _MISSION_TOPICS}
+    for topic, msg in messages:
+        key = _topic_key(topic)
+        if key == "mission/episode":
+            setups.append(json.loads(msg.data))
+        elif key is not None and key != "mission/summary":
+            _, rec = read_record(msg)
+            recs[key][(int(rec["session"]), int(rec["seq"]))] = rec
+    return setups, recs
+
+
+def replay_trace(bag_dir: str | os.PathLike, episode: int | None = None, messages=None) -> ReplayTrace:
+    """The Fig. 7 data of recorded episode ``episode`` (default: the last), from the bag alone.
+
+    An episode is the commands and replies of its session between its reset (the ``uav/state``
+    reply with period -1 stamped at the episode's start) and the next reset of that session.
+    """
+    from ..config import config_from_dict
+    from ..ros.replay_summary import ReplayError
+    from ..scenario import scenario_from_dict
+
+    messages = mission_messages(bag_dir) if messages is None else messages
+    _check_present(bag_dir, messages)
+    setups, recs = _records(messages)
+    setup = pick_episode(setups, episode, "mission/episode")
+    session, base, seed = int(setup["session"]), int(setup["stamp_ns"]), setup["seed"]
+    states = recs["uav/state"]
+    resets = sorted(k for k, r in states.items() if k[0] == session and r["period"] == -1)
+    reset_key = next((k for k in resets if int(states[k]["stamp_ns"]) == base), None)
+    if reset_key is None:
+        raise ReplayError(f"episode seed {seed}: no recorded uav/state reply to its reset")
+    end = min((k[1] for k in resets if k[1] > reset_key[1]), default=float("inf"))
+
+    def in_episode(table: dict) -> list[tuple[int, int]]:
+        return sorted(k for k in table if k[0] == session and reset_key[1] < k[1] < end)
+
+    flights = in_episode(recs["uav/cmd/fly"])
+    missing = [k[1] for k in flights if k not in states]
+    if missing:
+        raise ReplayError(f"episode seed {seed}: flight seq {missing[:5]} has no recorded uav/state")
+    splits, slots = recs["iot_field/cmd/split"], recs["iot_field/slot"]
+    split_keys = in_episode(splits)
+    missing = [k[1] for k in split_keys if k not in slots]
+    if missing:
+        raise ReplayError(f"episode seed {seed}: split seq {missing[:5]} has no recorded iot_field/slot")
+    config = config_from_dict(setup["config"], "mission/episode config")
+    scenario = scenario_from_dict(setup["scenario"], "mission/episode scenario", config)
+    n = len(scenario.node_cells)
+    cells = [(int(states[k]["cell_x"]), int(states[k]["cell_y"])) for k in (reset_key, *flights)]
+    cumulative = [slots[k]["collected_total_mb"] for k in split_keys]
+    ratio = [splits[k]["bandwidth_hz"] / config.channel.bandwidth_hz for k in split_keys]
+    return ReplayTrace(setup, scenario, config, np.asarray(cells, dtype=int).reshape(-1, 2),
+                       np.asarray(cumulative, dtype=float).reshape(-1, n), np.asarray(ratio, dtype=float).reshape(-1, n))
+
+
+def plot_replay(bag_dir: str | os.PathLike, out: str | os.PathLike, episode: int | None = None,
+                summary: dict[str, Any] | None = None) -> Path:
+    """Draw the Fig. 7 row of a recorded episode into ``out`` (PNG), from the recorded topics alone
+    (:func:`replay_trace`; the title from :func:`recompute_summary` unless ``summary`` is given)."""
+    from ..plotting import plot_episode
+    from ..ros.replay_summary import ReplayError
+
+    messages = mission_messages(bag_dir)
+    trace = replay_trace(bag_dir, episode, messages)
+    if summary is None:
+        summary = pick_episode(recompute_summaries(bag_dir, messages), episode, "episode")
+    # the trace and the summary come from the same records: they must agree
+    if (len(trace.cells) - 1 != summary["flight_periods"] or len(trace.cumulative_collected_mb) != summary["slots"]
+            or (summary["slots"] and float(trace.cumulative_collected_mb[-1].sum()) != summary["collected_mb"])):
+        raise ReplayError(f"{bag_dir}: the recorded trajectory/slots ({len(trace.cells) - 1} periods, "
+                          f"{len(trace.cumulative_collected_mb)} slots) do not match the mission summary "
+                          f"({summary['flight_periods']} periods, {summary['slots']} slots)")
+    sc = trace.scenario
+    title = (f"{sc.name}, seed {trace.setup['seed']} (replayed from the bag): reward {summary['reward']:.1f}, "
+             f"collected {summary['collected_mb']:.1f} Mb")
+    return plot_episode(sc.world, sc.node_cells, sc.jammer_cells, trace.cells, trace.cumulative_collected_mb,
+                        trace.bandwidth_ratio, out, title)

@@ -2,8 +2,16 @@
 
 ``hdrl bringup`` is this project's launch file: it starts the bag recorder, then uav_sim and
 iot_field, then the planner, each as its own process under :class:`Supervisor`, waits until each
-stage is up, waits for the planner to exit (mission done) or Ctrl-C, stops everything and prints
-where the run (bag, logs) is.
+stage is up, waits for the planner to exit (mission done) or Ctrl-C (exit 130), stops everything
+and prints where the run (bag, logs) is and the mission summary as recorded in the bag.
+
+Recording the whole mission: the recorder subscribes to every topic of the graph at start-up
+(``--preset hdrl``), and with it the planner gets ``extra_subscribers`` = 1 (0 with ``--no-record``):
+before its first message it waits until the recorder subscribes to every lockstep and mission topic,
+so that /clock, mission/*, uav/cmd/* and iot_field/cmd/* are recorded from the first message on
+(volatile messages published before a subscriber is matched are not delivered to it).  At the end
+the planner waits until mission/summary is acknowledged and then lingers ``linger_s`` (default 1 s)
+before it exits; the recorder is stopped last.
 
 Node parameters: ``ros2_ws/config/<node>.yaml`` (``--params-dir``) as ``--params-file``, then the
 options given here as ``-p name:=value`` (they win).  Node names are fixed with
@@ -27,10 +35,10 @@ GRAPH = {
     "iot_field": ("iot_field", "iot_field_node", "iot_field", ("scenario", "config", "overrides")),
     "planner": ("hdrl_planner", "planner", "planner",
                 ("scenario", "config", "overrides", "seed", "policy", "model_path", "real_time_factor",
-                 "step_timeout_s", "startup_timeout_s")),
+                 "step_timeout_s", "startup_timeout_s", "extra_subscribers", "linger_s")),
 }
 STRING_PARAMS = ("scenario", "config", "policy", "model_path")
-FLOAT_PARAMS = ("real_time_factor", "step_timeout_s", "startup_timeout_s")
+FLOAT_PARAMS = ("real_time_factor", "step_timeout_s", "startup_timeout_s", "linger_s")
 
 
 def default_params_dir() -> Path | None:
@@ -77,7 +85,15 @@ def node_command(label: str, values: dict, params_dir: Path | None) -> list[str]
 
 def bringup_specs(values: dict, run_dir: Path, *, record: bool = True, params_dir: Path | None = None,
                   stamp: str = "receive") -> list[NodeSpec]:
-    """The supervised graph: recorder (stage 0, stopped last), sims (stage 1), planner (stage 2)."""
+    """The supervised graph: recorder (stage 0, stopped last), sims (stage 1), planner (stage 2).
+
+    With ``record``, the planner gets ``extra_subscribers`` = 1 (0 without, unless ``values`` sets
+    it): it waits until the recorder subscribes to every lockstep and mission topic before its first
+    message, so that the bag holds the whole mission, /clock, mission/*, uav/cmd/* and
+    iot_field/cmd/* included.
+    """
+    if values.get("extra_subscribers") is None:
+        values = {**values, "extra_subscribers": 1 if record else 0}
     specs = []
     if record:
         specs.append(NodeSpec(
@@ -92,14 +108,19 @@ def bringup_specs(values: dict, run_dir: Path, *, record: bool = True, params_di
     return specs
 
 
+def bringup_values(args) -> dict:
+    """The node parameters ``hdrl bringup`` sets (None = the params file's value or the default)."""
+    return {"scenario": args.scenario, "seed": args.seed, "config": args.config,
+            "overrides": args.overrides, "real_time_factor": args.real_time_factor,
+            "policy": args.policy, "model_path": args.model_path, "step_timeout_s": args.step_timeout_s,
+            "startup_timeout_s": args.startup_timeout_s, "linger_s": args.linger_s}
+
+
 def cmd_bringup(args) -> int:
     run_dir = Path(args.run_dir) if args.run_dir else make_run_dir(args.runs_root)
     run_dir.mkdir(parents=True, exist_ok=True)
     params_dir = Path(args.params_dir) if args.params_dir else default_params_dir()
-    values = {"scenario": args.scenario, "seed": args.seed, "config": args.config,
-              "overrides": args.overrides, "real_time_factor": args.real_time_factor,
-              "policy": args.policy, "model_path": args.model_path, "step_timeout_s": args.step_timeout_s,
-              "startup_timeout_s": args.startup_timeout_s}
+    values = bringup_values(args)
     specs = bringup_specs(values, run_dir, record=not args.no_record, params_dir=params_dir, stamp=args.stamp)
     domain = args.domain_id if args.domain_id is not None else int(os.environ.get("ROS_DOMAIN_ID", "0") or 0)
     print(f"bringup: run directory {run_dir} (ROS_DOMAIN_ID {domain}, params {params_dir or 'none'})",
@@ -110,9 +131,31 @@ def cmd_bringup(args) -> int:
         bag = run_dir / "bag"
         if (bag / "metadata.yaml").is_file():
             print(f"bag: {bag}  (hdrl bag info {run_dir})", file=sys.stderr)
+            if rc == 0:
+                _print_recorded_summary(bag)
         else:
             print(f"bag: none written (see {run_dir / 'logs' / 'recorder.log'})", file=sys.stderr)
     return rc
+
+
+def _print_recorded_summary(bag: Path) -> None:
+    """The mission summary as recorded on mission/summary (the ``hdrl episode`` text), on stdout."""
+    import json
+
+    from ..cli import fmt_summary
+    from . import topics as T
+
+    try:
+        from ..bag.reader import iter_messages
+
+        recorded = [m.msg.data for m in iter_messages(bag, ["/" + T.MISSION_SUMMARY.name])]
+    except (OSError, ValueError, KeyError) as exc:  # BagError is a FileNotFoundError
+        print(f"bag: cannot read mission/summary: {exc}", file=sys.stderr)
+        return
+    if not recorded:
+        print("bag: no mission/summary recorded", file=sys.stderr)
+        return
+    print(fmt_summary(json.loads(recorded[-1])), flush=True)
 
 
 def register(sub) -> None:
@@ -131,6 +174,8 @@ def register(sub) -> None:
                    help="0: as fast as possible (lockstep); 1: real time")
     p.add_argument("--step-timeout-s", type=float, default=None, help="planner: max wait for one step's answer")
     p.add_argument("--startup-timeout-s", type=float, default=None, help="planner: max wait for the nodes")
+    p.add_argument("--linger-s", type=float, default=None,
+                   help="planner: stay up this long after the mission summary (default: params file, 1 s)")
     where = p.add_mutually_exclusive_group()
     where.add_argument("--run-dir", default=None, help="run directory (default: RUNS_ROOT/<timestamp>)")
     where.add_argument("--runs-root", default="runs")

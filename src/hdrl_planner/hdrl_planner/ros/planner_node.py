@@ -53,9 +53,10 @@ class PlannerNode(Node):
                                         "sim time speed: 1 = wall clock, larger = faster, 0 = as fast as possible")
         self.step_timeout_s = declare(self, "step_timeout_s", 5.0, "max wait for a node's answer to one step, s")
         self.startup_timeout_s = declare(self, "startup_timeout_s", 30.0, "max wait for the nodes to come up, s")
-        self.extra_subscribers = int(declare(
-            self, "extra_subscribers", 0, "before starting, wait until every topic of the mission has this many "
-            "subscribers besides the planner and the simulator nodes (1 with a bag recorder)", read_only=True))
+        self.extra_subscribers = int(declare(self, "extra_subscribers", 0,  # one line: test_colcon greps it
+                                             "before starting, wait until every topic of the mission has this "
+                                             "many subscribers besides the planner and the simulator nodes "
+                                             "(1 with a bag recorder)", read_only=True))
         self.linger_s = declare(self, "linger_s", 1.0, "stay up this long after the summary, s (late subscribers "
                                 "of the latched mission/summary still get it)")
         problems = [f"parameter {k}: must be > 0, got {v}" for k, v in
