@@ -294,6 +294,14 @@ def record(args) -> int:
         t_end = time.monotonic() + args.max_duration if args.max_duration > 0 else None
         while stop["signal"] is None and (t_end is None or time.monotonic() < t_end):
             rclpy.spin_once(rec.node, timeout_sec=0.05)
+        # Drain what DDS already delivered before closing: until 0.2 s pass with no message (at most 2 s).
+        drain_end = time.monotonic() + 2.0
+        quiet_since = time.monotonic()
+        while time.monotonic() < drain_end and time.monotonic() - quiet_since < 0.2:
+            before = rec.message_count
+            rclpy.spin_once(rec.node, timeout_sec=0.02)
+            if rec.message_count != before:
+                quiet_since = time.monotonic()
     finally:
         if rec is not None:
             rec.destroy()
