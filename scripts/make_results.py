@@ -125,9 +125,10 @@ def evaluate_all(runs: list[dict], episodes: int) -> dict:
     from hdrl_planner.policies import make_policy
 
     cfg = load_config()
-    out: dict = {"greedy": {}, "models": {}}
+    out: dict = {"greedy": {}, "hover": {}, "models": {}}
     for s in ("1", "2", "3"):
         out["greedy"][s] = evaluate_policy(make_policy("greedy"), s, cfg, episodes)
+        out["hover"][s] = evaluate_policy(make_policy("hover"), s, cfg, episodes)
     for r in runs:
         actors = r["dir"] / "actors.pt"
         if not actors.exists():
@@ -188,6 +189,9 @@ def write_markdown(runs: list[dict], evals: dict, episodes: int) -> str:
               "| policy | scenario | reward | collected Mb | lost Mb | collisions | landed |", "|---|---|---|---|---|---|---|"]
     for s, e in evals["greedy"].items():
         lines.append(f"| greedy + optimal split (reference) | {s} | {fmt_ms(e['reward'])} | {fmt_ms(e['collected_mb'])} | "
+                     f"{fmt_ms(e['lost_mb'])} | {fmt_ms(e['collisions'], 2)} | {e['landed_rate']:.0%} |")
+    for s, e in evals["hover"].items():
+        lines.append(f"| hover-only (floor) | {s} | {fmt_ms(e['reward'])} | {fmt_ms(e['collected_mb'])} | "
                      f"{fmt_ms(e['lost_mb'])} | {fmt_ms(e['collisions'], 2)} | {e['landed_rate']:.0%} |")
     for name, by_s in evals["models"].items():
         for s, e in by_s.items():
