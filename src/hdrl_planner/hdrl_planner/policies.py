@@ -13,6 +13,7 @@ from typing import Protocol
 import numpy as np
 
 from iot_field.bandwidth import optimal_split
+from iot_field.channel import rate_bps
 from uav_sim.flight import MOVES, Option
 
 POLICIES = ("hover", "random", "greedy")
@@ -41,8 +42,6 @@ def tdma_split(sim) -> np.ndarray:
     ch = sim.slot_channel
     cfg = sim.config
     full = np.full(sim.num_nodes, sim.bandwidth_hz)
-    from iot_field.channel import rate_bps
-
     rate = rate_bps(ch.signal_w, full, ch.interference_w, cfg.channel.noise_psd_w_per_hz, ch.noise_factor)
     rate = np.where(sim.field.remaining_mb > 0.0, rate, -1.0)
     b = np.zeros(sim.num_nodes)
@@ -86,7 +85,7 @@ class GreedyPolicy:
     over it.  The target score is D_rem / (1 + moves), so near, full nodes win.
     """
 
-    def __init__(self, margin: float = 1.5, switch_bonus: float = 0.0) -> None:
+    def __init__(self, margin: float = 1.5) -> None:
         self.margin = margin
 
     def reset(self, sim, seed: int) -> None:
