@@ -42,9 +42,10 @@ EVENT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=
 #: Static or per-episode topics: the last message is kept for late joiners.
 LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
-#: /clock publisher: reliable (so a recorder gets every tick); compatible with the best-effort
-#: subscription rclpy's time source uses for use_sim_time.
-CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.RELIABLE,
+#: /clock publisher: reliable with a deep history (so a recorder that lags behind a lockstep run at
+#: full speed still gets every tick); compatible with the best-effort subscription rclpy's time
+#: source uses for use_sim_time.
+CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
 
 #: ROS node names.
