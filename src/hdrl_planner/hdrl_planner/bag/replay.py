@@ -20,7 +20,6 @@ recorded topics (:data:`hdrl_planner.ros.topics.REPLAY_TOPICS`, names with or wi
 
 from __future__ import annotations
 
-import json
 import os
 import time
 from collections.abc import Callable, Iterable
@@ -195,63 +194,17 @@ class ReplayTrace:
                 "bandwidth_ratio": self.bandwidth_ratio}
 
 
-def _records(messages) -> tuple[list[dict], dict[str, dict[tuple[int, int], dict]]]:
-    from ..ros.protocol import read_record
-
-    setups: list[dict] = []
-    recs: dict[str, dict[tuple[int, int], dict]] = {k: {} for k in _MISSION_TOPICS}
-    for topic, msg in messages:
-        key = _topic_key(topic)
-        if key == "mission/episode":
-            setups.append(json.loads(msg.data))
-        elif key is not None and key != "mission/summary":
-            _, rec = read_record(msg)
-            recs[key][(int(rec["session"]), int(rec["seq"]))] = rec
-    return setups, recs
-
-
 def replay_trace(bag_dir: str | os.PathLike, episode: int | None = None, messages=None) -> ReplayTrace:
-    """The Fig. 7 data of recorded episode ``episode`` (default: the last), from the bag alone.
-
-    An episode is the commands and replies of its session between its reset (the ``uav/state``
-    reply with period -1 stamped at the episode's start) and the next reset of that session.
-    """
-    from ..config import config_from_dict
-    from ..ros.replay_summary import ReplayError
-    from ..scenario import scenario_from_dict
+    """The Fig. 7 data of recorded episode ``episode`` (default: the last), from the bag alone: the
+    same replay through MissionSim that recomputes the summary records it (one pass, one pairing of
+    commands and replies, in :func:`hdrl_planner.ros.replay_summary.replay_episodes`)."""
+    from ..ros.replay_summary import replay_episodes
 
     messages = mission_messages(bag_dir) if messages is None else messages
     _check_present(bag_dir, messages)
-    setups, recs = _records(messages)
-    setup = pick_episode(setups, episode, "mission/episode")
-    session, base, seed = int(setup["session"]), int(setup["stamp_ns"]), setup["seed"]
-    states = recs["uav/state"]
-    resets = sorted(k for k, r in states.items() if k[0] == session and r["period"] == -1)
-    reset_key = next((k for k in resets if int(states[k]["stamp_ns"]) == base), None)
-    if reset_key is None:
-        raise ReplayError(f"episode seed {seed}: no recorded uav/state reply to its reset")
-    end = min((k[1] for k in resets if k[1] > reset_key[1]), default=float("inf"))
-
-    def in_episode(table: dict) -> list[tuple[int, int]]:
-        return sorted(k for k in table if k[0] == session and reset_key[1] < k[1] < end)
-
-    flights = in_episode(recs["uav/cmd/fly"])
-    missing = [k[1] for k in flights if k not in states]
-    if missing:
-        raise ReplayError(f"episode seed {seed}: flight seq {missing[:5]} has no recorded uav/state")
-    splits, slots = recs["iot_field/cmd/split"], recs["iot_field/slot"]
-    split_keys = in_episode(splits)
-    missing = [k[1] for k in split_keys if k not in slots]
-    if missing:
-        raise ReplayError(f"episode seed {seed}: split seq {missing[:5]} has no recorded iot_field/slot")
-    config = config_from_dict(setup["config"], "mission/episode config")
-    scenario = scenario_from_dict(setup["scenario"], "mission/episode scenario", config)
-    n = len(scenario.node_cells)
-    cells = [(int(states[k]["cell_x"]), int(states[k]["cell_y"])) for k in (reset_key, *flights)]
-    cumulative = [slots[k]["collected_total_mb"] for k in split_keys]
-    ratio = [splits[k]["bandwidth_hz"] / config.channel.bandwidth_hz for k in split_keys]
-    return ReplayTrace(setup, scenario, config, np.asarray(cells, dtype=int).reshape(-1, 2),
-                       np.asarray(cumulative, dtype=float).reshape(-1, n), np.asarray(ratio, dtype=float).reshape(-1, n))
+    e = pick_episode(replay_episodes(messages), episode, "episode")
+    a = e.trace.arrays()
+    return ReplayTrace(e.setup, e.scenario, e.config, a["cells"], a["cumulative_collected_mb"], a["bandwidth_ratio"])
 
 
 def plot_replay(bag_dir: str | os.PathLike, out: str | os.PathLike, episode: int | None = None,
@@ -259,18 +212,11 @@ def plot_replay(bag_dir: str | os.PathLike, out: str | os.PathLike, episode: int
     """Draw the Fig. 7 row of a recorded episode into ``out`` (PNG), from the recorded topics alone
     (:func:`replay_trace`; the title from :func:`recompute_summary` unless ``summary`` is given)."""
     from ..plotting import plot_episode
-    from ..ros.replay_summary import ReplayError
 
     messages = mission_messages(bag_dir)
     trace = replay_trace(bag_dir, episode, messages)
     if summary is None:
         summary = pick_episode(recompute_summaries(bag_dir, messages), episode, "episode")
-    # the trace and the summary come from the same records: they must agree
-    if (len(trace.cells) - 1 != summary["flight_periods"] or len(trace.cumulative_collected_mb) != summary["slots"]
-            or (summary["slots"] and float(trace.cumulative_collected_mb[-1].sum()) != summary["collected_mb"])):
-        raise ReplayError(f"{bag_dir}: the recorded trajectory/slots ({len(trace.cells) - 1} periods, "
-                          f"{len(trace.cumulative_collected_mb)} slots) do not match the mission summary "
-                          f"({summary['flight_periods']} periods, {summary['slots']} slots)")
     sc = trace.scenario
     title = (f"{sc.name}, seed {trace.setup['seed']} (replayed from the bag): reward {summary['reward']:.1f}, "
              f"collected {summary['collected_mb']:.1f} Mb")

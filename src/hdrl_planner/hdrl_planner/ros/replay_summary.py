@@ -17,6 +17,7 @@ from __future__ import annotations
 import json
 from collections import defaultdict
 from collections.abc import Iterable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -26,8 +27,10 @@ from iot_field.field import JammerDraw, SlotOutcome
 from uav_sim.flight import FlightResult
 
 from ..config import config_from_dict
+from ..config import Config
 from ..mission import MissionSim
-from ..scenario import scenario_from_dict
+from ..runner import EpisodeTrace
+from ..scenario import Scenario, scenario_from_dict
 from . import topics as T
 from .protocol import read_record
 
@@ -108,8 +111,24 @@ class _ReplayField:
         return SlotOutcome(rec["rate_bps"], rec["collected_mb"], rec["lost_mb"], int(rec["nodes_at_capacity"]))
 
 
+@dataclass
+class ReplayedEpisode:
+    """One recorded episode driven again through MissionSim."""
+
+    setup: dict[str, Any]  # the mission/episode JSON (scenario, config, seed, start, ...)
+    scenario: Scenario
+    config: Config
+    summary: dict[str, Any]  # MissionSim.summary(), bit for bit the planner's
+    trace: EpisodeTrace  # the Fig. 7 data, as runner.run_episode records it
+
+
 def summaries_from_messages(messages: Iterable[tuple[str, Any]]) -> list[dict]:
     """The summary of every complete episode in ``messages`` ((topic, message) pairs), in order."""
+    return [e.summary for e in replay_episodes(messages)]
+
+
+def replay_episodes(messages: Iterable[tuple[str, Any]]) -> list[ReplayedEpisode]:
+    """Every complete episode in ``messages`` ((topic, message) pairs), in order, replayed."""
     setups: list[dict] = []
     recs: dict[str, dict[tuple[int, int], dict]] = defaultdict(dict)
     for topic, msg in messages:
@@ -154,11 +173,13 @@ def summaries_from_messages(messages: Iterable[tuple[str, Any]]) -> list[dict]:
         sim = MissionSim(scenario, scenario_config, _ReplayUav(states[reset_key], flights),
                          _ReplayField(field_reset, scenario.world.size, [slots[k] for k in split_keys]))
         sim.reset(int(setup["seed"]))
+        trace = EpisodeTrace(cells=[sim.cell])
         by_period: dict[int, list[np.ndarray]] = defaultdict(list)
         for k in split_keys:
             by_period[int(splits[k]["period"])].append(splits[k]["bandwidth_hz"])
         for cmd, _state in flights:
             step = sim.flight_step(int(cmd["option"]))
+            trace.cells.append(sim.cell)
             if step.terminated:
                 break
             bands = by_period.get(int(cmd["period"]), [])
@@ -167,7 +188,9 @@ def summaries_from_messages(messages: Iterable[tuple[str, Any]]) -> list[dict]:
                                   f"{len(bands)} recorded splits of {sim.slots_per_period}")
             for b in bands:
                 sim.slot_step(b)
+                trace.cumulative_collected_mb.append(sim.field.collected_total_mb.copy())
+                trace.bandwidth_ratio.append(np.asarray(b) / sim.bandwidth_hz)
         if not sim.done:
             raise ReplayError(f"episode seed {setup['seed']}: the recording ends before the mission does")
-        out.append(sim.summary())
+        out.append(ReplayedEpisode(setup, scenario, scenario_config, sim.summary(), trace))
     return out
