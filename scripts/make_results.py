@@ -206,8 +206,11 @@ def write_markdown(runs: list[dict], evals: dict, episodes: int) -> str:
         lines.append(f"* TDMA-DDPG ends at {t:.1f}, the lowest of the four, as in the paper (suboptimal convergence).")
     if "tbh-sac" in by_algo:
         r = by_algo["tbh-sac"]
-        lines.append(f"* TBH-SAC: {len(r['reward'])} of {r['episodes_planned']} episodes were run in this session; "
-                     f"average {moving_average(r['reward'])[-1]:.1f} at that point (evaluated from its last checkpoint).")
+        done = len(r["reward"]) >= r["episodes_planned"]
+        lines.append(f"* TBH-SAC ends at {moving_average(r['reward'])[-1]:.1f} after {len(r['reward'])} of "
+                     f"{r['episodes_planned']} episodes"
+                     + ("" if done else " (unfinished run: evaluated from its last checkpoint)")
+                     + "; the paper has it slightly below TBH-DDPG at a comparable convergence speed.")
     lines += ["", f"## Noise-free evaluation ({episodes} episodes each, evaluation seeds never used in training)", "",
               "| policy | scenario | reward | collected Mb | lost Mb | collisions | landed |", "|---|---|---|---|---|---|---|"]
     for s, e in evals["greedy"].items():
