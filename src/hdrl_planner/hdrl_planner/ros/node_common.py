@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import json
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any, Callable
 
@@ -139,14 +141,10 @@ class LockstepServer:
 
 
 # ---- main ----------------------------------------------------------------------------------------
-def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> int:
-    """``main()`` of a spinning node: loopback-only DDS, spin until SIGINT/SIGTERM, clean shutdown.
-
-    The node's ``lockstep_subscriptions`` (its command topics) are waited on directly, the rest
-    (timers, parameter services) by the executor at least every 50 ms.
-
-    Returns 0 on a normal shutdown, 2 when the node's parameters (scenario, config) are refused.
-    """
+@contextmanager
+def node_session(make_node: Callable[[], Node], args: list[str] | None = None) -> Iterator[tuple[Node, SingleThreadedExecutor]]:
+    """Loopback-only DDS, ``rclpy.init``, the node in a single-threaded executor; on exit (normal or
+    not) the executor, the node and rclpy are shut down.  Every node ``main()`` runs inside one."""
     ros_env()  # ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST before rclpy.init
     rclpy.init(args=args)
     node = executor = None
@@ -154,18 +152,36 @@ def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> in
         node = make_node()
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        # like executor.spin(), with the lockstep commands on a fast path (see fastwait)
-        spin_lockstep(node, executor, getattr(node, "lockstep_subscriptions", []))
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ConfigError as exc:
-        for problem in exc.problems:
-            print(f"error: {problem}", file=sys.stderr)
-        return 2
+        yield node, executor
     finally:
         if executor is not None:
             executor.shutdown()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+
+
+def print_problems(exc: ConfigError) -> int:
+    """A refused parameter set: one ``error:`` line per problem on stderr; exit status 2."""
+    for problem in exc.problems:
+        print(f"error: {problem}", file=sys.stderr)
+    return 2
+
+
+def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> int:
+    """``main()`` of a spinning node: spin until SIGINT/SIGTERM inside :func:`node_session`.
+
+    The node's ``lockstep_subscriptions`` (its command topics) are waited on directly, the rest
+    (timers, parameter services) by the executor at least every 50 ms.
+
+    Returns 0 on a normal shutdown, 2 when the node's parameters (scenario, config) are refused.
+    """
+    try:
+        with node_session(make_node, args) as (node, executor):
+            # like executor.spin(), with the lockstep commands on a fast path (see fastwait)
+            spin_lockstep(node, executor, getattr(node, "lockstep_subscriptions", []))
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ConfigError as exc:
+        return print_problems(exc)
     return 0

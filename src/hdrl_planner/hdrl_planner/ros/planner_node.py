@@ -24,17 +24,15 @@ from __future__ import annotations
 import sys
 import time
 
-import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
 from ..cli import fmt_summary
 from ..config import ConfigError
 from ..runner import run_episode
-from . import ros_env
 from . import topics as T
 from .lockstep import make_ros_mission
-from .node_common import declare, declare_mission
+from .node_common import declare, declare_mission, node_session, print_problems
 from .policy import load_policy
 from .proxies import LockstepError
 
@@ -69,48 +67,38 @@ class PlannerNode(Node):
         self.policy = load_policy(self.policy_name, self.model_path, self.setup.config)
 
 
+def fly_mission(node: PlannerNode, executor) -> int:
+    """One mission through the graph: wait for the nodes (and recorder), fly, publish the summary."""
+    log = node.get_logger()
+    sc, cfg = node.setup.scenario, node.setup.config
+    sim = make_ros_mission(sc, cfg, node, executor, step_timeout_s=node.step_timeout_s, publish_clock=True,
+                           real_time_factor=node.real_time_factor)
+    sim.link.wait_for_graph(node.startup_timeout_s, extra_subscribers=node.extra_subscribers)
+    log.info(f"mission: {sc.name}, policy {node.policy_name}, seed {node.seed}, "
+             f"real_time_factor {node.real_time_factor:g}")
+    summary = run_episode(sim, node.policy, node.seed)
+    for line in fmt_summary(summary).splitlines():
+        log.info(line)
+    if not sim.flush(2.0):
+        log.warning("mission/summary was not acknowledged by every subscriber within 2 s")
+    end = time.monotonic() + node.linger_s
+    while (left := end - time.monotonic()) > 0:
+        executor.spin_once(timeout_sec=min(left, 0.1))
+    return 0
+
+
 def main(args: list[str] | None = None) -> int:
-    ros_env()  # ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST before rclpy.init
-    rclpy.init(args=args)
-    node = executor = None
     try:
-        node = PlannerNode()
-        log = node.get_logger()
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        sc, cfg = node.setup.scenario, node.setup.config
-        sim = make_ros_mission(sc, cfg, node, executor, step_timeout_s=node.step_timeout_s, publish_clock=True,
-                               real_time_factor=node.real_time_factor)
-        sim.link.wait_for_graph(node.startup_timeout_s, extra_subscribers=node.extra_subscribers)
-        log.info(f"mission: {sc.name}, policy {node.policy_name}, seed {node.seed}, "
-                 f"real_time_factor {node.real_time_factor:g}")
-        summary = run_episode(sim, node.policy, node.seed)
-        for line in fmt_summary(summary).splitlines():
-            log.info(line)
-        if not sim.flush(2.0):
-            log.warning("mission/summary was not acknowledged by every subscriber within 2 s")
-        end = time.monotonic() + node.linger_s
-        while (left := end - time.monotonic()) > 0:
-            executor.spin_once(timeout_sec=min(left, 0.1))
-        return 0
+        with node_session(PlannerNode, args) as (node, executor):
+            try:
+                return fly_mission(node, executor)
+            except LockstepError as exc:
+                node.get_logger().error(f"mission aborted: {exc}")
+                return 1
     except ConfigError as exc:
-        for problem in exc.problems:
-            print(f"error: {problem}", file=sys.stderr)
-        return 2
-    except LockstepError as exc:
-        if node is not None:
-            node.get_logger().error(f"mission aborted: {exc}")
-        else:
-            print(f"error: {exc}", file=sys.stderr)
-        return 1
+        return print_problems(exc)
     except (KeyboardInterrupt, ExternalShutdownException):
         return 0
-    finally:
-        if executor is not None:
-            executor.shutdown()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
 
 
 if __name__ == "__main__":
