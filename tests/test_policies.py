@@ -58,7 +58,7 @@ def test_greedy_lands_without_collision(greedy_results, key, seed):
     s, trace = greedy_results[(key, seed)]
     assert s["landed"] and not s["crashed"]
     assert s["collisions"] == 0
-    assert s["energy_left"] > 0.0
+    assert s["energy_left"] < 1.0  # it lands only once one more hover would empty the battery
     assert _conserved(s)
     # behavioural threshold: a good tour of 7 nodes (230 Mb initial) scores well above 900
     assert s["reward"] > 900.0
@@ -102,7 +102,7 @@ def test_random_policy_is_reproducible(sims):
 
 
 def test_make_policy():
-    assert POLICIES == ("hover", "random", "greedy")
+    assert POLICIES == ("hover", "random", "greedy", "oracle")
     assert isinstance(make_policy("hover"), HoverPolicy)
     assert isinstance(make_policy("greedy"), GreedyPolicy)
     with pytest.raises(ValueError, match="unknown policy"):

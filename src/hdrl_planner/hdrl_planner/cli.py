@@ -18,7 +18,7 @@ from typing import Any
 from .config import Config, ConfigError, load_config, read_yaml
 from .mission import ActionError
 
-COMMAND_MODULES = ["hdrl_planner.cli", "hdrl_planner.learning.cli", "hdrl_planner.ros.cli_infra", "hdrl_planner.bag.cli", "hdrl_planner.ros.cli"]
+COMMAND_MODULES = ["hdrl_planner.cli", "hdrl_planner.learning.cli", "hdrl_planner.ros.cli_infra", "hdrl_planner.bag.cli", "hdrl_planner.ros.cli", "hdrl_planner.layouts_cli"]
 
 
 class UsageError(Exception):
@@ -58,7 +58,9 @@ def fmt_summary(s: dict[str, Any]) -> str:
         f"mission summary: {s['scenario']} seed {s['seed']}",
         f"  outcome        {outcome} after {s['flight_periods']} flight periods ({s['slots']} slots), "
         f"{s['collisions']} collisions, energy left {s['energy_left']:.2f}",
-        f"  reward         {s['reward']:.2f}",
+        f"  reward         {s['reward']:.2f}"
+        + (f" ({100 * s['reward_fraction_of_ceiling']:.1f}% of the ceiling {s['ceiling']:.1f})"
+           if s.get("reward_fraction_of_ceiling") is not None else ""),
         f"  data (Mb)      collected {s['collected_mb']:.2f}, lost {s['lost_mb']:.2f}, "
         f"remaining {s['remaining_mb']:.2f} (initial {s['initial_mb']:.1f} + generated {s['generated_mb']:.1f})",
         f"  per node (Mb)  {per_node}",
@@ -73,11 +75,13 @@ def policy_from_args(args, config: Config):
 
 
 def cmd_episode(args) -> int:
+    from .bounds import reward_ceiling, with_ceiling
     from .runner import run_episode
 
     sim = sim_from_args(args, getattr(args, "backend", "direct"))
     try:
         summary = run_episode(sim, policy_from_args(args, sim.config), args.seed)
+        summary = with_ceiling(summary, reward_ceiling(sim.scenario, sim.config, sim.start_cell).reward)
     finally:
         close = getattr(sim, "close", None)
         if close:

@@ -67,6 +67,10 @@ class RewardParams:
     crash_factor_constant: float = signed(-100.0)  # epsilon_ld2
 
 
+UPPER_INPUTS = ("maps", "maps+planner", "planner")  # learning/features.py
+LOWER_INPUTS = ("maps", "maps+nodes", "nodes")
+
+
 @dataclass(frozen=True)
 class LevelConfig:
     """One DDPG/SAC level (Table 4)."""
@@ -78,6 +82,10 @@ class LevelConfig:
     critic_lr: float = 1e-4
     exploration_noise: float = 3.0  # std of the Gaussian added to the actor's scores
     learning_starts: int = 30000  # Algorithm 1: update once the buffer holds U (resp. L) transitions
+    # ---- beyond Table 4 (the default preset turns these on; 0 = the paper's algorithm) ----
+    noise_anneal_episodes: int = 0  # anneal the noise linearly to exploration_noise_final over this many episodes
+    exploration_noise_final: float = 0.0
+    expert_weight: float = 0.0  # weight of the auxiliary cross-entropy toward the expert's action (DDPG only)
 
 
 def _lower_default() -> LevelConfig:
@@ -89,6 +97,9 @@ class AgentConfig:
     batch_size: int = 128
     hidden_size: int = 128
     sac_lower_action_scale: float = 5.0  # TBH-SAC lower level: scores = scale * tanh(u) before the softmax
+    upper_inputs: str = "maps"  # maps (paper: CNN features + E), maps+planner, planner (learning/features.py)
+    lower_inputs: str = "maps"  # maps (paper: CNN features + E + slot), maps+nodes, nodes
+    expert_episodes: int = 0  # the first N training episodes are flown by the experts (demonstrations)
     upper: LevelConfig = dc_field(default_factory=LevelConfig)
     lower: LevelConfig = dc_field(default_factory=_lower_default)
 
@@ -171,6 +182,11 @@ def build_dataclass(cls: type, data: Any, where: str, problems: list[str]) -> An
                 kwargs[name] = value
             else:
                 problems.append(f"{path}: expected true or false, got {value!r}")
+        elif want is str:
+            if isinstance(value, str) and len(value) <= 200:
+                kwargs[name] = value
+            else:
+                problems.append(f"{path}: expected a string, got {type(value).__name__}")
         elif want in (int, float):
             v = _check_number(value, want, path, f.metadata.get("signed", False), problems)
             if v is not None:
@@ -258,8 +274,14 @@ def semantic_problems(cfg: Config) -> list[str]:
             out.append(f"agent.{level}.gamma: must be in [0, 1], got {lc.gamma}")
         if not 0 < lc.tau <= 1:
             out.append(f"agent.{level}.tau: must be in (0, 1], got {lc.tau}")
+        if lc.noise_anneal_episodes < 0 or lc.exploration_noise_final < 0:
+            out.append(f"agent.{level}: noise_anneal_episodes and exploration_noise_final must be >= 0")
         if lc.buffer_size < cfg.agent.batch_size:
             out.append(f"agent.{level}.buffer_size: must hold at least one batch ({cfg.agent.batch_size})")
+    if cfg.agent.upper_inputs not in UPPER_INPUTS:
+        out.append(f"agent.upper_inputs: must be one of {', '.join(UPPER_INPUTS)}, got {cfg.agent.upper_inputs!r}")
+    if cfg.agent.lower_inputs not in LOWER_INPUTS:
+        out.append(f"agent.lower_inputs: must be one of {', '.join(LOWER_INPUTS)}, got {cfg.agent.lower_inputs!r}")
     return out
 
 

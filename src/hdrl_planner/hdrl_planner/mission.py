@@ -107,6 +107,7 @@ class MissionSim:
         self._d_re = self.world.landing_distance_cells  # [y, x]
         self.done = True
         self.seed = 0
+        self.start_cell = scenario.start_cell
 
     # ---- episode ------------------------------------------------------------------------------
     def reset(self, seed: int = 0) -> None:
@@ -115,6 +116,7 @@ class MissionSim:
         if self.config.episode.randomize_start:
             cells = self.world.takeoff_cells
             start = cells[int(np.random.default_rng([self.seed, 1]).integers(len(cells)))]
+        self.start_cell = start
         self.uav.reset(start)
         self.jammers = self.field.reset(self.seed)
         self.observation.set_jammer_layer(self.field.jammer_layer())

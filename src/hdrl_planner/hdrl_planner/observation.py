@@ -45,6 +45,11 @@ class ObservationBuilder:
     def set_remaining(self, remaining_mb: np.ndarray) -> None:
         np.put(self._pad, self._node_flat, np.asarray(remaining_mb) / self.storage_mb)
 
+    def jammer_at(self, cell: Cell) -> float:
+        """The jammer layer's value at ``cell``."""
+        x, y = cell
+        return float(self._pad[JAMMER, y + self.size - 1, x + self.size - 1])
+
     def maps(self, cell: Cell) -> np.ndarray:
         """The centred map [5, 2Y-1, 2Y-1] (a copy)."""
         x, y = cell

@@ -1,4 +1,4 @@
-"""Reference policies: hover-only, random, and the greedy heuristic with the optimal split.
+"""Reference policies: hover-only, random, the greedy heuristic and the oracle planner.
 
 A policy picks an option once per flight period (:meth:`Policy.option`) and a bandwidth split in Hz
 once per slot (:meth:`Policy.split`).  Both see the :class:`MissionSim` (or a ROS-side view with
@@ -16,7 +16,7 @@ from iot_field.bandwidth import optimal_split
 from iot_field.channel import rate_bps
 from uav_sim.flight import MOVES, Option
 
-POLICIES = ("hover", "random", "greedy")
+POLICIES = ("hover", "random", "greedy", "oracle")
 
 
 class Policy(Protocol):
@@ -35,6 +35,21 @@ def best_split(sim) -> np.ndarray:
     cfg = sim.config
     return optimal_split(ch.signal_w, ch.interference_w, sim.field.remaining_mb, sim.bandwidth_hz,
                          cfg.channel.noise_psd_w_per_hz, ch.noise_factor, cfg.slot_s)
+
+
+def reward_split(sim) -> np.ndarray:
+    """The per-slot reward-aware split: the optimal split, except that it pays for keeping a node
+    below D_max when the -1 per node at the storage cap (eq. 12) outweighs the data given up."""
+    from iot_field.reward_split import reward_aware_split
+
+    ch = sim.slot_channel
+    cfg = sim.config
+    return reward_aware_split(ch.signal_w, ch.interference_w, sim.field.remaining_mb, sim.bandwidth_hz,
+                              cfg.channel.noise_psd_w_per_hz, ch.noise_factor, cfg.slot_s,
+                              growth_mb=cfg.field.growth_mb, storage_mb=cfg.field.storage_mb,
+                              threshold_mb=cfg.field.threshold_mb,
+                              collection_factor=cfg.reward.collection_factor,
+                              loss_penalty=cfg.reward.loss_penalty)
 
 
 def tdma_split(sim) -> np.ndarray:
@@ -76,16 +91,17 @@ class RandomPolicy:
 
 
 class GreedyPolicy:
-    """Fly toward the node with the most remaining data per BFS distance, return to land with just
-    enough energy, and use the optimal split in every slot.
+    """Fly toward the node with the most remaining data per BFS distance, come home in time, and use
+    the reward-aware split in every slot.
 
-    Each period: if the energy left after one more move would no longer cover the path home (BFS
-    moves to the nearest L cell times the move cost, plus the landing hover and a margin), head home;
-    otherwise move one step along a shortest flyable path to the best target, or hover when already
-    over it.  The target score is D_rem / (1 + moves), so near, full nodes win.
+    Each period: head home (one step along a shortest flyable path to the nearest L cell) once one
+    more period away would bring the energy to E_tsd before the UAV reaches L, so the return penalty
+    of eq. (15) never applies; on L, hover until one more hover would empty the battery (E <= 1),
+    then land.  Otherwise move one step toward the best target, or hover when already over it.  The
+    target score is D_rem / (1 + moves), so near, full nodes win.
     """
 
-    def __init__(self, margin: float = 1.5) -> None:
+    def __init__(self, margin: float = 0.5) -> None:
         self.margin = margin
 
     def reset(self, sim, seed: int) -> None:
@@ -110,11 +126,13 @@ class GreedyPolicy:
         x, y = sim.cell
         move = sim.uav.move_cost
         home = int(self._to_landing[y, x])
-        if home == 0 and sim.energy <= (1 + self.margin) * move + 1.0:
+        if home == 0 and sim.energy <= 1.0:  # a hover would empty the battery: land
             return int(Option.LAND)
-        # would one more period (move away, then come back) still leave enough to get home?
-        if sim.energy - move <= (home + 1) * move + 1.0 + self.margin * move:
-            return int(Option.LAND) if home == 0 else self._step_towards(sim, self._to_landing)
+        # one more period here (a move away, then one more move back) must leave every step home but
+        # the last above E_tsd: E - move - home * move > E_tsd, with a margin of `margin` moves
+        threshold = sim.config.reward.return_threshold
+        if sim.energy - (home + 1 + self.margin) * move <= threshold:
+            return int(Option.HOVER) if home == 0 else self._step_towards(sim, self._to_landing)
         remaining = np.asarray(sim.field.remaining_mb)
         moves = np.array([d[y, x] for d in self._dist_from_node], dtype=float)
         score = np.where(moves >= 0, remaining / (1.0 + moves), -np.inf)
@@ -124,7 +142,7 @@ class GreedyPolicy:
         return self._step_towards(sim, self._dist_from_node[target])
 
     def split(self, sim) -> np.ndarray:
-        return best_split(sim)
+        return reward_split(sim)
 
 
 def make_policy(name: str) -> Policy:
@@ -134,4 +152,8 @@ def make_policy(name: str) -> Policy:
         return RandomPolicy()
     if name == "greedy":
         return GreedyPolicy()
+    if name == "oracle":
+        from .oracle import OraclePolicy
+
+        return OraclePolicy()
     raise ValueError(f"unknown policy {name!r}; choose one of {', '.join(POLICIES)}")

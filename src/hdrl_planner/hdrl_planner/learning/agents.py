@@ -32,6 +32,7 @@ from .actions import bandwidth_ratios, select_option
 from .buffer import ReplayBuffer
 from .ddpg import DDPGConfig, DDPGLearner
 from .encoder import ObservationEncoder
+from .features import StateEncoder
 from .sac import SACConfig, SACLearner
 
 from .algos import ALGOS  # noqa: E402,F401
@@ -51,7 +52,7 @@ def _ddpg(level: LevelConfig, agent: AgentConfig, obs_dim: int, action_dim: int,
         obs_dim=obs_dim, action_dim=action_dim, hidden=agent.hidden_size, actor_lr=level.actor_lr,
         critic_lr=level.critic_lr, gamma=level.gamma, tau=level.tau, batch_size=agent.batch_size,
         exploration_noise=level.exploration_noise if noise is None else noise, action_transform=transform,
-        seed=seed))
+        expert_weight=level.expert_weight, seed=seed))
 
 
 def _sac(level: LevelConfig, agent: AgentConfig, obs_dim: int, action_dim: int, seed: int, mode: str,
@@ -93,8 +94,13 @@ class Agent:
             # scores = scale * tanh(u): with scale 1 one node could get at most ~55 % of the band
             self.lower = _sac(lo, config, dims.lower_in, i, seed + 1, "continuous", "softmax",
                               config.sac_lower_action_scale)
-        self.upper_buffer = ReplayBuffer(dims.upper_in, self.upper.config.action_dim, up.buffer_size, seed + 10)
-        self.lower_buffer = (ReplayBuffer(dims.lower_in, i, lo.buffer_size, seed + 11)
+        # expert labels (imitation targets) are kept when a level's expert loss is on
+        self.upper_expert = algo in ("tbh-ddpg", "tdma-ddpg") and up.expert_weight > 0
+        self.lower_expert = algo == "tbh-ddpg" and lo.expert_weight > 0
+        self.upper_buffer = ReplayBuffer(dims.upper_in, self.upper.config.action_dim, up.buffer_size, seed + 10,
+                                         expert_dim=NUM_OPTIONS if self.upper_expert else 0)
+        self.lower_buffer = (ReplayBuffer(dims.lower_in, i, lo.buffer_size, seed + 11,
+                                          expert_dim=i if self.lower_expert else 0)
                              if self.lower is not None else None)
         self._joint_scores: np.ndarray | None = None
         self.last_losses: dict[str, float] = {}
@@ -167,6 +173,17 @@ class Agent:
             if self.lower_buffer is not None:
                 self.lower_buffer.load_state_dict(state["lower_buffer"])
 
+    def set_episode(self, episode: int) -> None:
+        """Exploration noise for this episode: linear annealing when ``noise_anneal_episodes`` > 0."""
+        for learner, level in ((self.upper, self.config.upper), (self.lower, self.config.lower)):
+            if learner is None or not hasattr(learner.config, "exploration_noise") or level.noise_anneal_episodes <= 0:
+                continue
+            if self.algo == "tbjn-ddpg":
+                continue
+            frac = min(1.0, episode / level.noise_anneal_episodes)
+            learner.config.exploration_noise = (level.exploration_noise
+                                                + frac * (level.exploration_noise_final - level.exploration_noise))
+
     def export_actors(self, encoder: ObservationEncoder, scenario: str, extra: dict | None = None) -> dict[str, Any]:
         """What a planner needs to fly: the actors (no critics, no buffers) and the frozen encoder's
         weights (stored, so a later change of the encoder's initialisation cannot break a model)."""
@@ -175,7 +192,8 @@ class Agent:
                "encoder_args": {"map_size": encoder.map_size, "local_crop": encoder.local_crop,
                                 "global_pool": encoder.global_pool},
                "encoder": encoder.state_dict(), "sac_lower_action_scale": self.config.sac_lower_action_scale,
-               "upper_actor": self.upper.actor.state_dict(), "upper_mode": type(self.upper).__name__}
+               "upper_actor": self.upper.actor.state_dict(), "upper_mode": type(self.upper).__name__,
+               "upper_inputs": self.config.upper_inputs, "lower_inputs": self.config.lower_inputs}
         if self.lower is not None:
             out["lower_actor"] = self.lower.actor.state_dict()
         out.update(extra or {})
@@ -189,8 +207,10 @@ class LearnedPolicy:
         if actors.get("format") != "hdrl-actors-1":
             raise ValueError("not an hdrl actors file (format hdrl-actors-1)")
         cfg = agent_config or AgentConfig()
-        cfg = AgentConfig(batch_size=cfg.batch_size, hidden_size=int(actors["hidden"]), upper=cfg.upper,
-                          lower=cfg.lower, sac_lower_action_scale=float(actors["sac_lower_action_scale"]))
+        cfg = AgentConfig(batch_size=cfg.batch_size, hidden_size=int(actors["hidden"]),
+                          upper=LevelConfig(buffer_size=cfg.batch_size), lower=LevelConfig(buffer_size=cfg.batch_size), sac_lower_action_scale=float(actors["sac_lower_action_scale"]),
+                          upper_inputs=str(actors.get("upper_inputs", "maps")),
+                          lower_inputs=str(actors.get("lower_inputs", "maps")))
         self.meta = {k: v for k, v in actors.items() if not k.endswith("_actor") and k != "encoder"}
         self.dims = Dims(**actors["dims"])
         self.agent = Agent(actors["algo"], self.dims, cfg, seed=0)
@@ -199,6 +219,8 @@ class LearnedPolicy:
             self.agent.lower.actor.load_state_dict(actors["lower_actor"])
         self.encoder = ObservationEncoder(**actors["encoder_args"])
         self.encoder.load_state_dict(actors["encoder"])
+        self.inputs = StateEncoder(self.encoder, cfg.upper_inputs, cfg.lower_inputs, self.dims.num_nodes,
+                                   self.dims.num_slots)
         self.algo = actors["algo"]
 
     @classmethod
@@ -214,14 +236,12 @@ class LearnedPolicy:
         self.check_compatible(sim)
 
     def option(self, sim) -> int:
-        maps, energy = sim.upper_features()
-        option, _ = self.agent.act_upper(self.encoder.encode(maps, energy), explore=False)
+        option, _ = self.agent.act_upper(self.inputs.upper(sim), explore=False)
         return option
 
     def split(self, sim) -> np.ndarray:
         feats = None
         if self.agent.needs_lower_features:
-            maps, energy = sim.upper_features()
-            feats = self.encoder.encode_lower(maps, energy, sim.slot, self.dims.num_slots)
+            feats = self.inputs.lower(sim, sim.slot)
         ratios, _ = self.agent.act_lower(feats, sim.slot, explore=False, sim=sim)
         return sim.split_from_ratios(ratios)

@@ -26,7 +26,7 @@ class ReplayBuffer:
     arrays, so the tensors never alias the ring.
     """
 
-    def __init__(self, obs_dim: int, action_dim: int, capacity: int, seed: int = 0) -> None:
+    def __init__(self, obs_dim: int, action_dim: int, capacity: int, seed: int = 0, expert_dim: int = 0) -> None:
         if obs_dim <= 0 or action_dim <= 0 or capacity <= 0:
             raise ValueError(f"ReplayBuffer: obs_dim, action_dim and capacity must be positive, "
                              f"got {obs_dim}, {action_dim}, {capacity}")
@@ -38,6 +38,11 @@ class ReplayBuffer:
         self.reward = np.zeros(capacity, dtype=np.float32)
         self.next_obs = np.zeros((capacity, obs_dim), dtype=np.float32)
         self.done = np.zeros(capacity, dtype=np.float32)
+        # optional expert label per transition (a target distribution over the action's entries:
+        # the oracle's option one-hot, or the reward-aware split), for the auxiliary imitation loss
+        self.expert_dim = int(expert_dim)
+        self.expert = np.zeros((capacity, max(expert_dim, 1)), dtype=np.float32) if expert_dim else None
+        self.fields = _FIELDS + (("expert",) if expert_dim else ())
         self.pos = 0  # index the next transition is written to
         self.size = 0  # number of valid transitions, <= capacity
         self.rng = np.random.default_rng(seed)
@@ -45,9 +50,14 @@ class ReplayBuffer:
     def __len__(self) -> int:
         return self.size
 
-    def add(self, obs, action, reward: float, next_obs, done: bool | float) -> None:
-        """Store one transition (shapes ``[obs_dim]``, ``[action_dim]``, scalar, ``[obs_dim]``, scalar)."""
+    def add(self, obs, action, reward: float, next_obs, done: bool | float, expert=None) -> None:
+        """Store one transition (shapes ``[obs_dim]``, ``[action_dim]``, scalar, ``[obs_dim]``, scalar,
+        and ``[expert_dim]`` when the buffer keeps expert labels)."""
         i = self.pos
+        if self.expert is not None:
+            if expert is None:
+                raise ValueError("ReplayBuffer.add: this buffer keeps expert labels; pass expert=")
+            self.expert[i] = expert
         self.obs[i] = obs  # numpy checks the shape (broadcast errors on a wrong length)
         self.action[i] = action
         self.reward[i] = reward
@@ -61,7 +71,7 @@ class ReplayBuffer:
         if self.size == 0:
             raise ValueError("ReplayBuffer.sample: the buffer is empty")
         idx = self.rng.integers(0, self.size, size=batch_size)
-        return {name: torch.from_numpy(getattr(self, name)[idx]) for name in _FIELDS}
+        return {name: torch.from_numpy(getattr(self, name)[idx]) for name in self.fields}
 
     # ---- checkpoints ---------------------------------------------------------------------------
     def state_dict(self) -> dict[str, Any]:
@@ -71,7 +81,7 @@ class ReplayBuffer:
         ``torch.load(..., weights_only=True)``; the generator state is plain ints and strings.
         """
         n = self.size
-        out: dict[str, Any] = {name: torch.from_numpy(getattr(self, name)[:n].copy()) for name in _FIELDS}
+        out: dict[str, Any] = {name: torch.from_numpy(getattr(self, name)[:n].copy()) for name in self.fields}
         out.update(obs_dim=self.obs_dim, action_dim=self.action_dim, capacity=self.capacity,
                    pos=self.pos, size=self.size, rng_state=self.rng.bit_generator.state)
         return out
@@ -82,7 +92,9 @@ class ReplayBuffer:
                 raise ValueError(f"ReplayBuffer.load_state_dict: {key} is {state[key]}, "
                                  f"this buffer has {getattr(self, key)}")
         n = int(state["size"])
-        for name in _FIELDS:
+        if ("expert" in state) != (self.expert is not None):
+            raise ValueError("ReplayBuffer.load_state_dict: expert labels present in one buffer only")
+        for name in self.fields:
             arr = getattr(self, name)
             arr[:] = 0.0
             arr[:n] = np.asarray(state[name], dtype=np.float32)

@@ -18,10 +18,14 @@ def cmd_train(args) -> int:
         if args.episodes is not None:
             targs.episodes = args.episodes
     else:
-        cfg = config_from_args(args)
+        from ..config import load_config
+        from .presets import preset_overrides
+
+        cfg = load_config(args.config, preset_overrides(args.preset) + list(args.overrides))
         targs = TrainArgs(algo=args.algo, scenario=str(args.scenario), episodes=args.episodes or 1500,
                           seed=args.seed, backend=args.backend, checkpoint_every=args.checkpoint_every,
-                          tensorboard=not args.no_tensorboard)
+                          tensorboard=not args.no_tensorboard, preset=args.preset,
+                          eval_every=args.eval_every, eval_episodes=args.eval_episodes)
         stamp = time.strftime("%Y%m%d-%H%M%S")
         run_dir = Path(args.out) if args.out else Path("runs") / "train" / f"{targs.algo}-s{Path(targs.scenario).stem}-seed{targs.seed}-{stamp}"
         if (run_dir / "config.yaml").exists():
@@ -60,10 +64,19 @@ def resolve_model(ref: str | None) -> Path:
 
 
 def cmd_eval(args) -> int:
-    from .evaluate import evaluate, format_eval
+    from .evaluate import evaluate, evaluate_policy, format_eval
 
     cfg = config_from_args(args)
-    result = evaluate(resolve_model(args.model), args.scenario, cfg, args.episodes, args.seed, args.backend)
+    if args.policy:
+        if args.model:
+            raise UsageError("eval: give a MODEL or --policy, not both")
+        from ..cli import policy_from_args
+
+        policy = policy_from_args(argparse_ns(policy=args.policy, model=""), cfg)
+        result = evaluate_policy(policy, args.scenario, cfg, args.episodes, args.seed, args.backend)
+        result["algo"] = args.policy
+    else:
+        result = evaluate(resolve_model(args.model), args.scenario, cfg, args.episodes, args.seed, args.backend)
     print(json.dumps(result) if args.json else format_eval(result))
     return 0
 
@@ -95,6 +108,11 @@ def register(sub) -> None:
     p.add_argument("--backend", default="ros", choices=("ros", "direct"),
                    help="ros: drive the uav_sim and iot_field nodes in lockstep (default); direct: in-process")
     p.add_argument("--checkpoint-every", type=int, default=50)
+    p.add_argument("--preset", default="default", choices=("default", "paper"),
+                   help="default: our best measured settings; paper: Table 4 and Algorithm 1 exactly")
+    p.add_argument("--eval-every", type=int, default=0,
+                   help="noise-free evaluation every N episodes; the best actors go to RUN/actors_best.pt")
+    p.add_argument("--eval-episodes", type=int, default=3, help="episodes per evaluation layout (default 3)")
     p.add_argument("--out", default=None, help="run directory (default runs/train/<algo>-s<scenario>-seed<k>-<time>)")
     p.add_argument("--resume", default=None, metavar="RUN", help="continue RUN exactly from its last checkpoint")
     p.add_argument("--stop-after", type=int, default=None, help=argparse_suppress())
@@ -107,6 +125,7 @@ def register(sub) -> None:
     p.add_argument("model", nargs="?", default=None, help="actors file or run directory")
     add_common(p, policy=False)
     p.add_argument("--episodes", type=int, default=20)
+    p.add_argument("--policy", default="", help="evaluate a reference policy instead (greedy, oracle, hover, random)")
     p.add_argument("--backend", default="direct", choices=("direct", "ros"))
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_eval)
@@ -115,6 +134,12 @@ def register(sub) -> None:
     p.add_argument("--paper-dims", action="store_true", help="use the paper's input sizes (1740/1744)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_cost_table)
+
+
+def argparse_ns(**kw):
+    import argparse
+
+    return argparse.Namespace(**kw)
 
 
 def argparse_suppress():

@@ -41,6 +41,7 @@ class DDPGConfig:
     batch_size: int = 128  # S_batch
     exploration_noise: float = 3.0  # std of N(0, sigma^2) added to the scores when exploring
     action_transform: str = "identity"  # what the critic sees of an action (see networks.py)
+    expert_weight: float = 0.0  # auxiliary imitation loss weight (0: the paper's DDPG, eq. 18 alone)
     seed: int = 0
     device: str = "cpu"
     single_thread: bool = True  # torch.set_num_threads(1) on construction
@@ -130,7 +131,19 @@ class DDPGLearner(Learner):
         self.critic_optimizer.step()
 
         # eq. (18): L(theta^pi) = E[-Q(s, pi(s))]; gradients only into the actor's parameters.
-        actor_loss = -self.critic(obs, self.transform(self.actor(obs))).mean()
+        scores = self.actor(obs)
+        q_pi = self.critic(obs, self.transform(scores))
+        actor_loss = -q_pi.mean()
+        out = {}
+        if c.expert_weight > 0.0 and "expert" in batch:
+            # Expert-shaped DDPG (our option, off in the paper preset): as TD3+BC, the Q term is
+            # normalised by its own scale, plus expert_weight x the cross-entropy between
+            # softmax(scores) and the expert's target distribution (the oracle's option one-hot,
+            # or the reward-aware bandwidth split).
+            target = batch["expert"].to(self.device, dtype=torch.float32)
+            imitation = -(target * F.log_softmax(scores, dim=-1)).sum(-1).mean()
+            actor_loss = actor_loss / q_pi.abs().mean().detach().clamp_min(1e-6) + c.expert_weight * imitation
+            out["imitation_loss"] = imitation.item()
         self.actor_optimizer.zero_grad(set_to_none=True)
         actor_loss.backward(inputs=self._actor_params)
         self.actor_optimizer.step()
@@ -139,4 +152,4 @@ class DDPGLearner(Learner):
         polyak_update(*self._pairs, c.tau)
         self.num_updates += 1
         return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss.item(),
-                "q_mean": q.detach().mean().item()}
+                "q_mean": q.detach().mean().item(), **out}

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..bounds import reward_ceiling, with_ceiling
 from ..config import Config
 from ..runner import run_episode
 from .agents import LearnedPolicy
@@ -19,13 +20,18 @@ def summarise(summaries: list[dict]) -> dict:
         return {"mean": float(v.mean()), "std": float(v.std()), "median": float(np.median(v)),
                 "min": float(v.min()), "max": float(v.max())}
 
-    return {
+    out = {
         "episodes": len(summaries),
         "reward": stats("reward"), "collected_mb": stats("collected_mb"), "lost_mb": stats("lost_mb"),
         "collisions": stats("collisions"), "flight_periods": stats("flight_periods"),
         "landed_rate": float(np.mean([s["landed"] for s in summaries])),
         "crashed_rate": float(np.mean([s["crashed"] for s in summaries])),
     }
+    if all("ceiling" in s for s in summaries):
+        out["ceiling"] = float(np.mean([s["ceiling"] for s in summaries]))
+        out["reward_fraction_of_ceiling"] = out["reward"]["mean"] / out["ceiling"] if out["ceiling"] > 0 else None
+        out["per_episode_reward"] = [float(s["reward"]) for s in summaries]
+    return out
 
 
 def evaluate_policy(policy, scenario, config: Config, episodes: int, seed: int = 0, backend: str = "direct") -> dict:
@@ -33,7 +39,10 @@ def evaluate_policy(policy, scenario, config: Config, episodes: int, seed: int =
 
     sim = make_sim(scenario, config, backend)
     try:
-        summaries = [run_episode(sim, policy, EVAL_SEED_BASE + seed * 10_007 + k) for k in range(episodes)]
+        summaries = []
+        for k in range(episodes):
+            s = run_episode(sim, policy, EVAL_SEED_BASE + seed * 10_007 + k)
+            summaries.append(with_ceiling(s, reward_ceiling(sim.scenario, config, sim.start_cell).reward))
     finally:
         close = getattr(sim, "close", None)
         if close:
@@ -64,4 +73,6 @@ def format_eval(r: dict) -> str:
     lines += [f"  reward         {ms('reward')}", f"  collected      {ms('collected_mb', ' Mb')}",
               f"  lost           {ms('lost_mb', ' Mb')}", f"  collisions     {ms('collisions')}",
               f"  landed         {100 * r['landed_rate']:.0f}% of episodes, crashed {100 * r['crashed_rate']:.0f}%"]
+    if r.get("ceiling"):
+        lines.append(f"  ceiling        {r['ceiling']:.2f} (mean reward = {100 * r['reward_fraction_of_ceiling']:.1f}% of it)")
     return "\n".join(lines)

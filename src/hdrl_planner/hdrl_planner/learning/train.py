@@ -31,15 +31,24 @@ import torch
 import yaml
 
 from ..config import Config, config_from_dict, config_to_dict
+from uav_sim.flight import NUM_OPTIONS
+
 from ..envs import HierarchicalUavEnv
+from ..mission import MissionSim
+from ..oracle import OraclePolicy
+from ..policies import reward_split
+from ..runner import run_episode
 from ..scenario import load_scenario
-from .agents import ALGOS, Agent, Dims
+from .agents import ALGOS, Agent, Dims, LearnedPolicy
 from .encoder import ObservationEncoder
+from .features import StateEncoder
 from .utils import set_single_thread
 
 METRIC_FIELDS = ["episode", "reward", "collected_mb", "lost_mb", "remaining_mb", "collisions", "landed",
                  "crashed", "flight_periods", "upper_updates", "lower_updates", "critic_loss_upper",
-                 "critic_loss_lower", "wall_s"]
+                 "critic_loss_lower", "expert_driven", "scenario", "eval_reward", "wall_s"]
+
+RANDOM_LAYOUTS = "random"  # --scenario random: a new layout every episode (hdrl_planner.layouts.training_layout)
 
 
 @dataclass
@@ -52,6 +61,9 @@ class TrainArgs:
     checkpoint_every: int = 50
     encoder_seed: int = 0
     tensorboard: bool = True
+    preset: str = "paper"
+    eval_every: int = 0  # noise-free evaluation every N episodes; the best actors go to actors_best.pt
+    eval_episodes: int = 3
 
 
 def episode_seed(seed: int, episode: int) -> int:
@@ -90,15 +102,28 @@ class Trainer:
             raise ValueError(f"unknown algorithm {args.algo!r}; choose one of {', '.join(ALGOS)}")
         set_single_thread()
         self.args, self.config, self.run_dir = args, config, Path(run_dir)
-        self.scenario = load_scenario(args.scenario, config)
+        self.random_layouts = args.scenario == RANDOM_LAYOUTS
+        if self.random_layouts and args.backend != "direct":
+            raise ValueError("--scenario random needs --backend direct (the ROS nodes hold one scenario)")
+        self.scenario = self._layout(0) if self.random_layouts else load_scenario(args.scenario, config)
         self.env = HierarchicalUavEnv(self.scenario, config, args.backend, **(backend_options or {}))
         self.encoder = ObservationEncoder(map_size=2 * self.scenario.world.size - 1, seed=args.encoder_seed)
         m = config.episode.slots_per_period
         self.num_slots = m
-        self.dims = Dims(self.encoder.feature_dim, self.encoder.lower_feature_dim(m), self.scenario.num_nodes, m)
+        a = config.agent
+        self.inputs = StateEncoder(self.encoder, a.upper_inputs, a.lower_inputs, self.scenario.num_nodes, m)
+        self.dims = Dims(self.inputs.upper_dim, self.inputs.lower_dim, self.scenario.num_nodes, m)
         self.agent = Agent(args.algo, self.dims, config.agent, args.seed)
+        self.experts = a.expert_episodes > 0 or self.agent.upper_expert or self.agent.lower_expert
+        self.oracle = OraclePolicy() if self.experts else None
+        self.best_eval = -float("inf")
         self.episode = 0  # next episode to run
         self.writer = None
+
+    def _layout(self, episode: int):
+        from ..layouts import training_layout
+
+        return training_layout(episode, self.args.seed, self.config)
 
     # ---- run directory ----------------------------------------------------------------------------
     def write_run_config(self) -> None:
@@ -134,7 +159,7 @@ class Trainer:
 
     def save_checkpoint(self) -> None:
         state = {"episode": self.episode, "agent": self.agent.state_dict(with_buffers=True),
-                 "torch_rng": torch.get_rng_state()}
+                 "torch_rng": torch.get_rng_state(), "best_eval": self.best_eval}
         tmp = self.run_dir / "checkpoint.pt.tmp"
         torch.save(state, tmp)
         os.replace(tmp, self.run_dir / "checkpoint.pt")  # atomic: a kill never leaves half a checkpoint
@@ -148,37 +173,58 @@ class Trainer:
         self.agent.load_state_dict(state["agent"])
         torch.set_rng_state(state["torch_rng"])
         self.episode = int(state["episode"])
+        self.best_eval = float(state.get("best_eval", -float("inf")))
 
     # ---- one episode --------------------------------------------------------------------------------
-    def _encode_upper(self, obs) -> np.ndarray:
-        return self.encoder.encode(obs["maps"], obs["energy"][0])
-
-    def _encode_lower(self, obs, slot: int) -> np.ndarray:
-        return self.encoder.encode_lower(obs["maps"], obs["energy"][0], slot, self.num_slots)
-
     def run_episode(self, episode: int, explore: bool = True, learn: bool = True) -> dict[str, Any]:
-        env, agent = self.env, self.agent
-        obs, _ = env.reset(episode_seed(self.args.seed, episode))
+        """Algorithm 1 for one episode.  With experts on (``agent.expert_episodes`` or an
+        ``expert_weight``), the oracle labels every flight period and the reward-aware split every
+        slot; during the first ``expert_episodes`` episodes the experts also fly (their actions are
+        stored), afterwards the learner flies and the experts only label (DAgger-style)."""
+        env, agent, sim = self.env, self.agent, self.env.sim
+        if self.random_layouts and learn:
+            self.scenario = self._layout(episode)
+            env.sim = sim = MissionSim(self.scenario, self.config)
+        agent.set_episode(episode)
+        env.reset(episode_seed(self.args.seed, episode))
+        drive = self.experts and learn and episode < self.config.agent.expert_episodes
+        if self.oracle is not None and learn:
+            self.oracle.reset(sim, episode_seed(self.args.seed, episode))
+        onehot = np.eye(NUM_OPTIONS, dtype=np.float32)
         upper_updates = lower_updates = 0
         losses_up: list[float] = []
         losses_lo: list[float] = []
         done = False
-        s_up = self._encode_upper(obs)
+        s_up = self.inputs.upper(sim)
         while not done:
             option, a_up = agent.act_upper(s_up, explore)
-            obs, _r_f, done, info = env.flight_step(option)
+            e_up = None
+            if self.oracle is not None and learn:
+                expert_option = self.oracle.option(sim)
+                e_up = onehot[expert_option]
+                if drive:
+                    option, a_up = expert_option, e_up * 3.0  # scores whose argmax is the expert's option
+            _obs, _r_f, done, info = env.flight_step(option)
             slot = 0
             while not info["period_done"]:
-                s_lo = self._encode_lower(obs, slot) if agent.needs_lower_features else None
-                ratios, a_lo = agent.act_lower(s_lo, slot, explore, sim=env.sim)
-                obs, r_lo, done, info = env.slot_step(ratios)
+                s_lo = self.inputs.lower(sim, slot) if agent.needs_lower_features else None
+                ratios, a_lo = agent.act_lower(s_lo, slot, explore, sim=sim)
+                e_lo = None
+                if self.oracle is not None and learn and a_lo is not None:
+                    e_lo = (reward_split(sim) / sim.bandwidth_hz).astype(np.float32)
+                    if drive:
+                        ratios = e_lo.astype(np.float64)
+                        a_lo = np.log(e_lo + 1e-6).astype(np.float32)  # scores whose softmax is the split
+                _obs, r_lo, done, info = env.slot_step(ratios)
                 slot += 1
                 if learn and a_lo is not None:
-                    s_lo_next = self._encode_lower(obs, slot % self.num_slots)
-                    agent.lower_buffer.add(s_lo, a_lo, r_lo, s_lo_next, done)
-            s_up_next = self._encode_upper(obs)
+                    s_lo_next = self.inputs.lower(sim, slot % self.num_slots)
+                    agent.lower_buffer.add(s_lo, a_lo, r_lo, s_lo_next, done,
+                                           expert=e_lo if agent.lower_expert else None)
+            s_up_next = self.inputs.upper(sim)
             if learn:
-                agent.upper_buffer.add(s_up, a_up, float(info["r_up"]), s_up_next, done)
+                agent.upper_buffer.add(s_up, a_up, float(info["r_up"]), s_up_next, done,
+                                       expert=e_up if agent.upper_expert else None)
                 losses = agent.update_after_period()
                 if "upper/critic_loss" in losses:
                     upper_updates += 1
@@ -187,7 +233,7 @@ class Trainer:
                     lower_updates += 1
                     losses_lo.append(losses["lower/critic_loss"])
             s_up = s_up_next
-        s = env.sim.summary()
+        s = sim.summary()
         return {
             "episode": episode, "reward": s["reward"], "collected_mb": s["collected_mb"], "lost_mb": s["lost_mb"],
             "remaining_mb": s["remaining_mb"], "collisions": s["collisions"], "landed": int(s["landed"]),
@@ -195,7 +241,23 @@ class Trainer:
             "lower_updates": lower_updates,
             "critic_loss_upper": float(np.mean(losses_up)) if losses_up else "",
             "critic_loss_lower": float(np.mean(losses_lo)) if losses_lo else "",
+            "expert_driven": int(drive), "scenario": s["scenario"], "eval_reward": "",
         }
+
+    def evaluate_now(self) -> float:
+        """Noise-free mean reward of the current actors on the evaluation layouts (scenarios 1-3 for
+        random-layout training, else the training scenario), ``eval_episodes`` episodes each."""
+        from .evaluate import EVAL_SEED_BASE
+
+        scenarios = ([load_scenario(k, self.config) for k in ("1", "2", "3")] if self.random_layouts
+                     else [self.scenario])
+        policy = LearnedPolicy(self.agent.export_actors(self.encoder, self.scenario.name), self.config.agent)
+        rewards = []
+        for sc in scenarios:
+            sim = MissionSim(sc, self.config)
+            for k in range(self.args.eval_episodes):
+                rewards.append(run_episode(sim, policy, EVAL_SEED_BASE + 999_000 + k)["reward"])
+        return float(np.mean(rewards))
 
     # ---- the loop -------------------------------------------------------------------------------------
     def train(self, resume: bool = False, stop_after: int | None = None, progress: bool = True) -> Path:
@@ -211,6 +273,11 @@ class Trainer:
             while self.episode < end:
                 t0 = time.monotonic()
                 row = self.run_episode(self.episode)
+                if self.args.eval_every > 0 and (self.episode + 1) % self.args.eval_every == 0:
+                    row["eval_reward"] = score = self.evaluate_now()
+                    if score > self.best_eval:  # model selection on noise-free evaluations
+                        self.best_eval = score
+                        self.export(self.run_dir / "actors_best.pt")
                 row["wall_s"] = round(time.monotonic() - t0, 4)
                 self._metrics.writerow(row)
                 self._metrics_file.flush()
@@ -247,8 +314,17 @@ class Trainer:
 
 def read_metrics(run_dir: Path) -> list[dict[str, float]]:
     with (Path(run_dir) / "metrics.csv").open() as f:
-        return [{k: (float(v) if v not in ("", None) else float("nan")) for k, v in r.items()}
-                for r in csv.DictReader(f)]
+        return [{k: _number(v) for k, v in r.items()} for r in csv.DictReader(f)]
+
+
+def _number(v):
+    """A metrics cell as float (nan when empty); text columns (scenario) stay text."""
+    if v in ("", None):
+        return float("nan")
+    try:
+        return float(v)
+    except ValueError:
+        return v
 
 
 def dumps(obj: Any) -> str:

@@ -1,0 +1,20 @@
+# Preset "default" (`hdrl train`, or `--preset default`): the best settings we measured.  Each key
+# below is a documented config option (README, "Learning: presets"); remove a line to fall back to
+# the paper's value (config/presets/paper.yaml keeps Table 4 and Algorithm 1 exactly).
+agent:
+  upper_inputs: maps+planner      # + moves to L, energy margin, per-move and per-node features
+  lower_inputs: nodes             # per-node remaining data and this slot's CSI instead of CNN maps
+  expert_episodes: 20             # the first 20 episodes are flown by the experts (demonstrations)
+  upper:
+    learning_starts: 1000         # paper: 30000 (first update at episode ~344)
+    exploration_noise: 1.0        # paper: 3.0 (changed 22% of the options at the end)
+    noise_anneal_episodes: 300
+    exploration_noise_final: 0.1
+    expert_weight: 5.0            # cross-entropy toward the oracle's option (DAgger labels)
+  lower:
+    learning_starts: 1000
+    tau: 0.005                    # paper: 1e-5 (30% of the target weights never moved)
+    exploration_noise: 0.3
+    noise_anneal_episodes: 300
+    exploration_noise_final: 0.05
+    expert_weight: 5.0            # cross-entropy toward the reward-aware split

@@ -1,0 +1,265 @@
+"""Random valid scenario layouts and the 8 symmetries of the square, for training a planner that generalises.
+
+Scenarios here are handled in their *dict* (YAML) form, as read by
+:func:`hdrl_planner.scenario.scenario_from_dict`: ``map`` rows north to south (first row is
+y = Y-1), columns west to east (x = 0..Y-1), so cell (x, y) is character ``map[Y-1-y][x]``;
+``iot_nodes: [{cell: [x, y], data_mb: N}]``, ``jammers: [{cell: [x, y]}]``, optional ``start``.
+
+Symmetries (:func:`transform_scenario_dict`), with n = Y-1 and k = 0..7:
+
+* k = 0..3: rotation by k * 90 degrees counter-clockwise (seen with north up), one quarter turn
+  being (x, y) -> (n - y, x);
+* k = 4..7: the mirror flip west <-> east, (x, y) -> (n - x, y), followed by rotation k - 4.
+
+Map codes, node cells, jammer cells and the start move together; the node order is kept.
+
+The generator (:func:`random_scenario_dict`) draws, from ``numpy.random.default_rng(seed)`` only
+(so one seed always gives one dict):
+
+1. the take-off zone: a 2x2 block of ``T`` in a corner chosen uniformly among the 4;
+2. the landing zone: a 2x2 block of ``L`` in a corner chosen uniformly among the other 3;
+3. 4 to 8 (uniform) rectangular obstacle blocks, each 2 or 3 cells wide and 2 or 3 cells high
+   (uniform, independently), with one code chosen uniformly among ``C``, ``F``, ``B`` and a
+   uniform position inside the map.  A block that would cover a ``T``/``L`` cell or a cell of an
+   earlier block is rejected and redrawn (at most :data:`BLOCK_TRIES` tries per block);
+4. the obstacles are redrawn (step 3 again, at most :data:`LAYOUT_TRIES` times) unless every
+   take-off cell reaches a landing cell over flyable cells (``GridMap.moves_to_landing``) in
+   fewer moves than the energy budget E_max allows (the check of ``scenario_from_dict``);
+5. the IoT nodes, then the jammers, on distinct free ``.`` cells drawn uniformly without replacement;
+6. each node's initial data uniformly from {10, 50} Mb (the two values of Table 3).
+
+``start`` is left out (the simulator takes the take-off cell nearest the centre) and the name is
+``random-<seed>``.  If a layout cannot be drawn within the bounded tries (a map too small for the
+blocks, or too few free cells for the nodes and jammers) a ValueError says so.
+
+:func:`training_layout` is the stream the trainer draws from: with probability 1/2 a built-in
+scenario (1, 2 or 3, uniformly) under a uniform one of the 8 symmetries, else a random layout;
+deterministic in (index, seed).  :func:`write_layouts` writes random layouts as scenario YAML
+files (``hdrl layouts``).
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from uav_sim.energy import move_cost
+from uav_sim.world import FREE, LANDING, TAKEOFF, Cell, GridMap
+
+from .config import Config, read_yaml
+from .scenario import BUILTIN, Scenario, resolve_scenario_path, scenario_from_dict
+
+NUM_SYMMETRIES = 8
+OBSTACLE_CODES = ("C", "F", "B")
+DATA_CHOICES_MB = (10, 50)
+MIN_BLOCKS, MAX_BLOCKS = 4, 8
+MIN_SIDE, MAX_SIDE = 2, 3
+BLOCK_TRIES = 100  # draws per obstacle block before giving up on the layout
+LAYOUT_TRIES = 100  # obstacle layouts drawn before giving up on reachability
+CORNER_NAMES = ("SW", "SE", "NW", "NE")  # corner index 0..3
+
+
+# ---- symmetries ---------------------------------------------------------------------------------
+def transform_cell(cell: Cell, k: int, size: int) -> Cell:
+    """Image of cell (x, y) under symmetry k of a size x size map (see the module docstring)."""
+    n = size - 1
+    x, y = cell
+    if k >= 4:
+        x = n - x  # mirror west <-> east first
+    for _ in range(k % 4):
+        x, y = n - y, x  # one quarter turn counter-clockwise
+    return (x, y)
+
+
+def transform_scenario_dict(data: dict, k: int) -> dict:
+    """Scenario dict under symmetry k (0..7); k = 0 is the identity, other k add ``-sym<k>`` to the name."""
+    if not isinstance(k, (int, np.integer)) or isinstance(k, bool) or not 0 <= k < NUM_SYMMETRIES:
+        raise ValueError(f"symmetry index k must be an integer 0..7, got {k!r}")
+    k = int(k)
+    out = copy.deepcopy(data)
+    if k == 0:
+        return out
+    rows = data["map"]
+    size = len(rows)
+    grid = [[""] * size for _ in range(size)]
+    for y in range(size):
+        for x in range(size):
+            nx, ny = transform_cell((x, y), k, size)
+            grid[size - 1 - ny][nx] = rows[size - 1 - y][x]
+    out["map"] = ["".join(r) for r in grid]
+
+    def moved(cell: Any) -> list[int]:
+        return list(transform_cell((int(cell[0]), int(cell[1])), k, size))
+
+    for item in out.get("iot_nodes") or []:
+        item["cell"] = moved(item["cell"])
+    for item in out.get("jammers") or []:
+        item["cell"] = moved(item["cell"])
+    if out.get("start") is not None:
+        out["start"] = moved(out["start"])
+    if "name" in out:
+        out["name"] = f"{out['name']}-sym{k}"
+    return out
+
+
+# ---- random layouts -----------------------------------------------------------------------------
+def corner_block(corner: int, size: int) -> list[Cell]:
+    """The 4 cells of the 2x2 block in corner 0..3 (SW, SE, NW, NE) of a size x size map."""
+    x0 = 0 if corner in (0, 2) else size - 2
+    y0 = 0 if corner in (0, 1) else size - 2
+    return [(x0 + dx, y0 + dy) for dy in (0, 1) for dx in (0, 1)]
+
+
+def _rows_from_grid(grid: np.ndarray) -> list[str]:
+    """Map rows (north to south) from a [y, x] array of codes."""
+    return ["".join(grid[y]) for y in range(grid.shape[0] - 1, -1, -1)]
+
+
+def _draw_blocks(rng: np.random.Generator, base: np.ndarray) -> np.ndarray | None:
+    """Step 3: a copy of ``base`` with 4..8 non-overlapping obstacle blocks, or None if one would not fit."""
+    size = base.shape[0]
+    grid = base.copy()
+    for _ in range(int(rng.integers(MIN_BLOCKS, MAX_BLOCKS + 1))):
+        for _try in range(BLOCK_TRIES):
+            w, h = (int(v) for v in rng.integers(MIN_SIDE, MAX_SIDE + 1, size=2))
+            code = OBSTACLE_CODES[int(rng.integers(len(OBSTACLE_CODES)))]
+            if w > size or h > size:
+                continue
+            x0 = int(rng.integers(size - w + 1))
+            y0 = int(rng.integers(size - h + 1))
+            patch = grid[y0 : y0 + h, x0 : x0 + w]
+            if np.all(patch == FREE):
+                patch[...] = code
+                break
+        else:
+            return None
+    return grid
+
+
+def _landing_reachable(world: GridMap, config: Config) -> bool:
+    """Step 4: every take-off cell reaches a landing cell within E_max (as scenario_from_dict checks)."""
+    cost = move_cost(config.uav.speed_mps, config.uav.rotorcraft)
+    for x, y in world.takeoff_cells:
+        moves = int(world.moves_to_landing[y, x])
+        if moves < 0 or moves * cost >= config.uav.energy_max:
+            return False
+    return True
+
+
+def random_scenario_dict(seed: int, size: int = 16, num_nodes: int = 7, num_jammers: int = 2,
+                         config: Config | None = None) -> dict:
+    """A random valid scenario dict drawn by the rules of the module docstring from ``default_rng(seed)``."""
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    if size < 4:
+        raise ValueError(f"size must be at least 4 (two 2x2 corner zones), got {size}")
+    if num_nodes < 1 or num_jammers < 0:
+        raise ValueError(f"need at least one node and no negative jammer count, got {num_nodes}, {num_jammers}")
+    cfg = config or Config()
+    rng = np.random.default_rng(int(seed))
+
+    takeoff_corner = int(rng.integers(4))
+    others = [c for c in range(4) if c != takeoff_corner]
+    landing_corner = others[int(rng.integers(3))]
+    base = np.full((size, size), FREE, dtype="<U1")  # [y, x]
+    for code, corner in ((TAKEOFF, takeoff_corner), (LANDING, landing_corner)):
+        for x, y in corner_block(corner, size):
+            base[y, x] = code
+
+    for _layout in range(LAYOUT_TRIES):
+        grid = _draw_blocks(rng, base)
+        if grid is None:
+            continue
+        world = GridMap(tuple(_rows_from_grid(grid)), d_cell_m=cfg.episode.d_cell_m)
+        if _landing_reachable(world, cfg):
+            break
+    else:
+        raise ValueError(f"seed {seed}: no {size}x{size} layout with {MIN_BLOCKS}..{MAX_BLOCKS} obstacle blocks "
+                         f"and a reachable landing zone in {LAYOUT_TRIES} tries")
+
+    free = world.cells_with(FREE)  # sorted by (y, x): a fixed order for the draw
+    wanted = num_nodes + num_jammers
+    if wanted > len(free):
+        raise ValueError(f"seed {seed}: {wanted} nodes and jammers need {wanted} free cells, the layout has {len(free)}")
+    picks = [free[int(i)] for i in rng.choice(len(free), size=wanted, replace=False)]
+    data_mb = [DATA_CHOICES_MB[int(i)] for i in rng.integers(len(DATA_CHOICES_MB), size=num_nodes)]
+    return {
+        "name": f"random-{int(seed)}",
+        "map": list(world.rows),
+        "iot_nodes": [{"cell": list(c), "data_mb": d} for c, d in zip(picks[:num_nodes], data_mb)],
+        "jammers": [{"cell": list(c)} for c in picks[num_nodes:]],
+    }
+
+
+# ---- the training stream ------------------------------------------------------------------------
+def builtin_scenario_dict(key: str) -> dict:
+    """The YAML dict of built-in scenario '1', '2' or '3'."""
+    return read_yaml(resolve_scenario_path(key))
+
+
+def training_layout_dict(index: int, seed: int, config: Config | None = None) -> dict:
+    """The dict of :func:`training_layout` (index, seed): a symmetric built-in image or a random layout."""
+    rng = np.random.default_rng([int(seed), int(index), 7])
+    if rng.random() < 0.5:
+        keys = sorted(BUILTIN)
+        key = keys[int(rng.integers(len(keys)))]
+        return transform_scenario_dict(builtin_scenario_dict(key), int(rng.integers(NUM_SYMMETRIES)))
+    return random_scenario_dict(int(rng.integers(2**31)), config=config)
+
+
+def training_layout(index: int, seed: int, config: Config | None = None) -> Scenario:
+    """Layout ``index`` of the training stream with ``seed``, validated (deterministic in (index, seed))."""
+    data = training_layout_dict(index, seed, config)
+    return scenario_from_dict(data, f"<layout seed {seed} index {index}>", config)
+
+
+# ---- files --------------------------------------------------------------------------------------
+def layout_seed(seed: int, k: int) -> int:
+    """The random_scenario_dict seed of file k written by ``write_layouts(..., seed, ...)``."""
+    return int(np.random.default_rng([int(seed), int(k), 11]).integers(2**31))
+
+
+def scenario_yaml(data: dict, header: str = "") -> str:
+    """A scenario dict as YAML in the style of the built-in files (comment header, ``# y=`` per row)."""
+    size = len(data["map"])
+    lines = [f"# {h}" if h else "#" for h in header.splitlines()]
+    lines += [f"# Rows are north to south (first row is y = {size - 1}), columns west to east (x = 0..{size - 1}).",
+              "# Codes: . free, C communication obstacle, F flight obstacle, B both, T take-off, L landing.",
+              f"name: {data['name']}"]
+    if data.get("description"):
+        lines.append(f"description: {json.dumps(str(data['description']))}")  # a JSON string is a YAML string
+    lines.append("map:")
+    lines += [f'  - "{row}"  # y={size - 1 - i}' for i, row in enumerate(data["map"])]
+    lines.append("iot_nodes:  # node 1 first")
+    lines += [f"  - {{cell: [{n['cell'][0]}, {n['cell'][1]}], data_mb: {n['data_mb']}}}" for n in data["iot_nodes"]]
+    jammers = data.get("jammers") or []
+    lines.append("jammers:" if jammers else "jammers: []")
+    lines += [f"  - {{cell: [{j['cell'][0]}, {j['cell'][1]}]}}" for j in jammers]
+    if data.get("start") is not None:
+        lines.append(f"start: [{data['start'][0]}, {data['start'][1]}]")
+    return "\n".join(lines) + "\n"
+
+
+def write_layouts(out_dir: str | Path, seed: int, count: int, config: Config | None = None) -> list[Path]:
+    """Write ``count`` random layouts as ``random-<seed>-<k>.yaml`` in ``out_dir``; return the paths."""
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    if count <= 0:
+        raise ValueError(f"count must be positive, got {count}")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for k in range(count):
+        sub = layout_seed(seed, k)
+        data = random_scenario_dict(sub, config=config)
+        data["name"] = f"random-{seed}-{k}"
+        header = (f"Random layout {k} of `hdrl layouts --seed {seed}` (hdrl_planner.layouts):\n"
+                  f"random_scenario_dict({sub}) renamed; generator rules in the layouts module docstring.")
+        path = out / f"random-{seed}-{k}.yaml"
+        path.write_text(scenario_yaml(data, header))
+        paths.append(path)
+    return paths

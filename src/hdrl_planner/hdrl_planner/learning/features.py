@@ -1,0 +1,143 @@
+"""Optional planner inputs beside the frozen CNN features (``agent.upper_inputs`` / ``agent.lower_inputs``).
+
+The paper's state (section 3.1) is the five centred map layers plus the battery; the actors only see
+them through frozen random convolutions.  Two things a planner needs are hard to read from those
+features: how far the landing zone is in *moves* around no-fly zones (it decides when to head home,
+eq. 15), and which output belongs to which IoT node (the lower actor's scores are per node, but the
+map is centred on the UAV, so a node's pixel moves with it).  These inputs give them directly.
+Everything here is computed from what the observation already holds (map layers, node cells and
+remaining data, the episode's jammer layer, the battery) plus, for the lower level, the current
+slot's channel (perfect CSI: the allocator knows it, eq. 4; MODEL.md 4).  No oracle, search over
+plans or optimal split is involved.
+
+Upper ("planner" features), per flight period:
+    [E / E_max, min(E, 10) / 10, (E - k c_move - E_tsd) / E_max, on-L flag,
+     per move N/E/S/W: (cancelled flag, k(next) - k(here)),
+     per node i: D_rem_i / D_max, dx_i / Y, dy_i / Y, LoS_i(here),
+     jammer layer at the UAV's cell]
+with k = fewest moves to an L cell (the BFS distance field of the map, precomputed per map).
+
+Lower ("nodes" features), per slot:
+    per node i: D_rem_i / D_max, SNR_i over the whole band in dB / 50 (this slot's channel),
+    log1p(q_i) / 3 with q_i the Mb node i could send in this slot with the whole band,
+    then E / E_max and the one-hot slot index.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from iot_field.bandwidth import slot_data_mb
+from iot_field.channel import los_table
+from uav_sim.flight import MOVES
+
+from ..config import LOWER_INPUTS, UPPER_INPUTS  # noqa: F401  (the choices live with the config)
+
+
+def upper_planner_dim(num_nodes: int) -> int:
+    return 4 + 2 * len(MOVES) + 4 * num_nodes + 1
+
+
+def lower_nodes_dim(num_nodes: int, num_slots: int) -> int:
+    return 3 * num_nodes + 1 + num_slots
+
+
+class _MapTables:
+    """What depends only on the map and node cells: BFS moves to L, LoS from every cell."""
+
+    def __init__(self, world, node_cells) -> None:
+        self.world = world
+        self.moves = world.moves_to_landing.astype(np.float32)  # [y, x], -1 unreachable
+        self.los = los_table(world, list(node_cells)).astype(np.float32)  # [cells, I]
+        self.node_xy = np.asarray(node_cells, dtype=np.float32).reshape(-1, 2)
+
+
+class PlannerFeatures:
+    """Computes the optional inputs from a sim (direct or ROS proxy: the same attributes)."""
+
+    def __init__(self) -> None:
+        self._key = None
+        self._tables: _MapTables | None = None
+
+    def _tables_for(self, sim) -> _MapTables:
+        key = (sim.world.rows, tuple(sim.scenario.node_cells))
+        if key != self._key:
+            self._key = key
+            self._tables = _MapTables(sim.world, sim.scenario.node_cells)
+        return self._tables
+
+    def upper(self, sim) -> np.ndarray:
+        t = self._tables_for(sim)
+        world, cfg = sim.world, sim.config
+        size = world.size
+        x, y = sim.cell
+        e = float(sim.energy)
+        k = float(t.moves[y, x])
+        out = [e / cfg.uav.energy_max, min(e, 10.0) / 10.0,
+               float(np.clip((e - k * sim.uav.move_cost - cfg.reward.return_threshold) / cfg.uav.energy_max, -1, 1)),
+               float(world.landing_distance_cells[y, x] == 0.0)]
+        for dx, dy in MOVES.values():
+            nx, ny = x + dx, y + dy
+            blocked = not world.inside((nx, ny)) or bool(world.no_fly[ny, nx])
+            out += [float(blocked), 0.0 if blocked else float(t.moves[ny, nx] - k)]
+        rem = np.asarray(sim.field.remaining_mb, dtype=np.float32) / cfg.field.storage_mb
+        rel = (t.node_xy - np.array([x, y], dtype=np.float32)) / size
+        los = t.los[y * size + x]
+        nodes = np.stack([rem, rel[:, 0], rel[:, 1], los], axis=1).reshape(-1)
+        jam = sim.observation.jammer_at((x, y))
+        return np.concatenate([np.asarray(out, dtype=np.float32), nodes, [jam]]).astype(np.float32)
+
+    def lower(self, sim, slot: int) -> np.ndarray:
+        cfg = sim.config
+        ch = sim.slot_channel
+        n = sim.num_nodes
+        rem = np.asarray(sim.field.remaining_mb, dtype=np.float64) / cfg.field.storage_mb
+        onehot = np.zeros(sim.slots_per_period)
+        onehot[slot] = 1.0
+        if ch is None:  # between periods (the next state after a period's last slot): no channel yet
+            nodes = np.stack([rem, np.zeros(n), np.zeros(n)], axis=1).reshape(-1)
+            return np.concatenate([nodes, [sim.energy / cfg.uav.energy_max], onehot]).astype(np.float32)
+        b = cfg.channel.bandwidth_hz
+        noise = ch.noise_factor * b * cfg.channel.noise_psd_w_per_hz + ch.interference_w
+        snr_db = 10.0 * np.log10(np.maximum(ch.signal_w / noise, 1e-30))
+        q = slot_data_mb(np.full(n, b), ch.signal_w, ch.interference_w, cfg.channel.noise_psd_w_per_hz,
+                         ch.noise_factor, cfg.slot_s)
+        nodes = np.stack([rem, np.clip(snr_db / 50.0, -2.0, 3.0), np.log1p(q) / 3.0], axis=1).reshape(-1)
+        return np.concatenate([nodes, [sim.energy / cfg.uav.energy_max], onehot]).astype(np.float32)
+
+
+class StateEncoder:
+    """The actors' inputs for the configured ``upper_inputs`` / ``lower_inputs`` (one place, used by
+    training, evaluation and the planner node): frozen CNN features and/or the features above."""
+
+    def __init__(self, encoder, upper_inputs: str, lower_inputs: str, num_nodes: int, num_slots: int) -> None:
+        if upper_inputs not in UPPER_INPUTS or lower_inputs not in LOWER_INPUTS:
+            raise ValueError(f"inputs must be one of {UPPER_INPUTS} / {LOWER_INPUTS}, "
+                             f"got {upper_inputs!r} / {lower_inputs!r}")
+        self.encoder = encoder
+        self.upper_parts = upper_inputs.split("+")
+        self.lower_parts = lower_inputs.split("+")
+        self.num_slots = num_slots
+        self.features = PlannerFeatures()
+        self.upper_dim = ((encoder.feature_dim if "maps" in self.upper_parts else 0)
+                          + (upper_planner_dim(num_nodes) if "planner" in self.upper_parts else 0))
+        self.lower_dim = ((encoder.lower_feature_dim(num_slots) if "maps" in self.lower_parts else 0)
+                          + (lower_nodes_dim(num_nodes, num_slots) if "nodes" in self.lower_parts else 0))
+
+    def upper(self, sim) -> np.ndarray:
+        parts = []
+        if "maps" in self.upper_parts:
+            maps, energy = sim.upper_features()
+            parts.append(self.encoder.encode(maps, energy))
+        if "planner" in self.upper_parts:
+            parts.append(self.features.upper(sim))
+        return parts[0] if len(parts) == 1 else np.concatenate(parts)
+
+    def lower(self, sim, slot: int) -> np.ndarray:
+        parts = []
+        if "maps" in self.lower_parts:
+            maps, energy = sim.upper_features()
+            parts.append(self.encoder.encode_lower(maps, energy, slot, self.num_slots))
+        if "nodes" in self.lower_parts:
+            parts.append(self.features.lower(sim, slot))
+        return parts[0] if len(parts) == 1 else np.concatenate(parts)

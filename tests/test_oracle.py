@@ -1,0 +1,82 @@
+"""The oracle planner: the fluid model by hand, the ceiling on the paper's layouts, any layout."""
+
+from __future__ import annotations
+
+import glob
+import json
+
+import numpy as np
+import pytest
+
+from hdrl_planner.bounds import reward_ceiling
+from hdrl_planner.cli import main
+from hdrl_planner.config import load_config
+from hdrl_planner.layouts import random_scenario_dict
+from hdrl_planner.mission import MissionSim
+from hdrl_planner.oracle import OraclePolicy, fluid_rollout
+from hdrl_planner.policies import GreedyPolicy
+from hdrl_planner.runner import EpisodeTrace, run_episode
+from hdrl_planner.scenario import load_scenario, scenario_from_dict
+
+
+def test_fluid_rollout_one_node_by_hand():
+    # cell 0 delivers 3 Mb per slot, cell 1 nothing; one slot per period, growth 0.5 Mb, D(0) = 5 Mb.
+    # t0 at cell 0: collect 3 -> 2 + 0.5 = 2.5; t1 at cell 0: collect 2.5 -> 0 + 0.5; t2 at cell 1:
+    # collect 0 -> 1.0.  Collected 5.5 Mb, score 1.5 * 5.5 = 8.25 (no node reaches D_max = 65).
+    score, got = fluid_rollout(np.array([[0, 0, 1]]), np.array([[3.0], [0.0]]), np.array([5.0]), 1, 0.5, 65.0,
+                               1.5, -1.0)
+    assert got[0] == pytest.approx(5.5) and score[0] == pytest.approx(8.25)
+
+
+def test_fluid_rollout_shares_the_slot_fastest_node_first():
+    # node A: 4 Mb/slot, holds 2 (needs half the slot); node B: 2 Mb/slot, gets the other half -> 1 Mb.
+    # A second plan that ends after 0 periods (-1) collects nothing.  At D_max = 3.5 node B (3 - 1 + 0.5
+    # = 2.5) stays below the cap: no penalty.
+    score, got = fluid_rollout(np.array([[0], [-1]]), np.array([[4.0, 2.0]]), np.array([2.0, 3.0]), 1, 0.5, 3.5,
+                               1.5, -1.0)
+    assert got.tolist() == pytest.approx([3.0, 0.0]) and score[0] == pytest.approx(4.5)
+    # with D_max = 2.5 node B ends at 2.5 >= D_max: one node-slot at the cap costs -1
+    score, _ = fluid_rollout(np.array([[0]]), np.array([[4.0, 2.0]]), np.array([2.0, 3.0]), 1, 0.5, 2.5, 1.5, -1.0)
+    assert score[0] == pytest.approx(4.5 - 1.0)
+
+
+@pytest.fixture(scope="module")
+def cfg():
+    return load_config()
+
+
+@pytest.mark.parametrize("key", ["1", "2", "3"])
+def test_oracle_reaches_the_ceiling_on_the_paper_layouts(cfg, key):
+    sc = load_scenario(key, cfg)
+    sim = MissionSim(sc, cfg)
+    ceiling = reward_ceiling(sc, cfg).reward
+    for seed in (424242, 7):
+        trace = EpisodeTrace()
+        s = run_episode(sim, OraclePolicy(), seed, trace)
+        assert s["landed"] and s["collisions"] == 0 and s["lost_mb"] == 0.0
+        assert s["reward"] >= 0.993 * ceiling  # issue 7: within 0.7 % of the ceiling
+        # never hovers inside a jammer's footprint (interference > 0) on these layouts
+        inr = sim.field.channel.mean_interference_w().reshape(sc.world.size, sc.world.size)
+        cells = trace.arrays()["cells"]
+        hovers = [tuple(b) for a, b in zip(cells[:-1], cells[1:]) if tuple(a) == tuple(b)]
+        assert hovers and all(inr[y, x] == 0.0 for x, y in hovers)
+        g = run_episode(sim, GreedyPolicy(), seed)
+        assert s["reward"] >= g["reward"]
+
+
+def test_oracle_flies_any_valid_layout(cfg):
+    layouts = [scenario_from_dict(random_scenario_dict(900_000 + k), f"random-{k}", cfg) for k in range(4)]
+    layouts += [load_scenario(p, cfg) for p in sorted(glob.glob("tests/data/layouts/*.yaml"))]
+    for sc in layouts:
+        sim = MissionSim(sc, cfg)
+        s = run_episode(sim, OraclePolicy(), 11)
+        g = run_episode(sim, GreedyPolicy(), 11)
+        assert s["landed"] and s["collisions"] == 0, sc.name
+        assert s["reward"] >= g["reward"] - 1e-9, sc.name
+        assert s["reward"] <= reward_ceiling(sc, cfg).reward + 1e-9
+
+
+def test_oracle_from_the_command_line(capsys):
+    assert main(["eval", "--policy", "oracle", "--scenario", "2", "--episodes", "2", "--json"]) == 0
+    r = json.loads(capsys.readouterr().out)
+    assert r["landed_rate"] == 1.0 and r["reward_fraction_of_ceiling"] >= 0.993

@@ -1,0 +1,131 @@
+"""The reward-aware bandwidth split (iot_field.reward_split): r_lo of eq. 12 instead of the data alone."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from iot_field.bandwidth import optimal_split, slot_data_mb
+from iot_field.reward_split import reward_aware_split, slot_reward
+
+N0 = 1e-17  # S_N, W/Hz
+B = 5e5  # Hz
+XI = 0.001  # eq. 8 threshold, Mb
+CF = 1.5  # collection_factor
+GROWTH, STORAGE = 0.2, 65.0
+
+
+def _reward(b, s, interference, d):
+    return slot_reward(b, s, interference, d, N0, 1.0, 0.25, GROWTH, STORAGE, XI, CF, -1.0)
+
+
+# ---- (1) a case by hand ---------------------------------------------------------------------------
+def test_saving_a_weak_node_at_the_cap_by_hand():
+    # Bands in MHz, so with slot 0.25 s: q = 0.25 * b * log2(1 + s' / b) Mb, s' = s / (S_N * 1 MHz)
+    # (I = 0).  Weak node 1: s1 = 4e-12 W -> s1' = 0.4, D_1 = 64.9 (at risk: need = 64.9 + 0.2 - 65
+    # = 0.1 Mb).  Strong node 2: s2 = 1.4e-11 W -> s2' = 1.4, D_2 = 30 (plenty).  B = 0.6 MHz.
+    # Throughput-optimal (I = 0, no cap binding): b_i proportional to s_i, common SNR x = (0.4 + 1.4)
+    # / 0.6 = 3, log2(4) = 2: b = (0.4/3, 1.4/3), q = 0.5 b = (0.0667, 0.2333), total 0.25 * 0.6 * 2
+    # = 0.3 Mb.  Node 1 delivers 0.0667 < 0.1: 64.9 - 0.0667 + 0.2 >= 65, at the cap.
+    #   r_lo(optimal) = 1.5 * 0.3 - 1 = -0.55.
+    # Saving node 1: the smallest band with q_1 = 0.1 is b_1 = 0.4 (SNR 1: 0.25 * 0.4 * log2 2 = 0.1);
+    # more would only take band from node 2, whose marginal is higher (the unconstrained optimum
+    # gives node 1 less).  Node 2 gets 0.2 MHz, SNR 1.4 / 0.2 = 7: q_2 = 0.25 * 0.2 * log2 8 = 0.15.
+    #   r_lo(reward-aware) = 1.5 * (0.1 + 0.15) - 0 = 0.375,  gain 0.925.
+    # Tolerance: node 1 delivers 0.1 + 1e-9 Mb (the margin below the cap), which costs node 2
+    # ~1e-9 / q_1'(0.4) * q_2'(0.2) = 1e-9 / 0.0697 * 0.434 ~ 6e-9 Mb: r_lo is ~1e-8 below 0.375.
+    s = np.array([4e-12, 1.4e-11])
+    d = np.array([64.9, 30.0])
+    total = 6e5
+    b_opt = optimal_split(s, 0.0, d, total, N0)
+    b_ra = reward_aware_split(s, 0.0, d, total, N0)
+    assert b_opt == pytest.approx([0.4e6 / 3, 1.4e6 / 3], rel=1e-12)
+    assert b_ra == pytest.approx([4e5, 2e5], rel=1e-6)
+    assert b_ra.sum() == pytest.approx(total, rel=1e-12)
+    q_ra = slot_data_mb(b_ra, s, 0.0, N0)
+    need = 64.9 + GROWTH - STORAGE
+    assert q_ra[0] > need and (d[0] - q_ra[0]) + GROWTH < STORAGE  # node 1 below the cap after growth
+    r_opt, r_ra = _reward(b_opt, s, 0.0, d), _reward(b_ra, s, 0.0, d)
+    assert r_opt == pytest.approx(-0.55, abs=1e-12)
+    assert r_ra == pytest.approx(0.375, abs=1e-7)
+    assert r_ra - r_opt == pytest.approx(0.925, abs=1e-7)
+
+
+# ---- (2) no node at risk: the throughput-optimal split, unchanged -----------------------------------
+@pytest.mark.parametrize("interference", [0.0, 3e-12])
+def test_no_node_at_risk_is_optimal_split(interference):
+    s = np.array([2e-8, 3e-10, 5e-12, 1e-7])
+    d = np.array([64.79, 10.0, 0.0, 40.0])  # 64.79 + 0.2 < 65
+    expected = optimal_split(s, interference, d, B, N0)
+    assert np.array_equal(reward_aware_split(s, interference, d, B, N0), expected)
+
+
+def test_slot_reward_is_the_field_and_the_reward():
+    from hdrl_planner.config import RewardParams
+    from hdrl_planner.rewards import lower_reward
+    from iot_field.channel import SlotChannel
+    from iot_field.field import IoTFieldSim
+    from uav_sim.world import GridMap
+
+    d = [64.9, 65.0, 3.0]
+    s = np.array([4e-12, 2e-9, 1e-8])
+    b = np.array([1e5, 1e5, 3e5])
+    field = IoTFieldSim(GridMap(tuple("...." for _ in range(4))), [(0, 0), (3, 3), (0, 3)], d, [(3, 0)], 30.0)
+    field.slot_channel = SlotChannel(s, 1e-12, 1.0)
+    out = field.apply_split(b)
+    expected = lower_reward(float(out.collected_mb.sum()), out.nodes_at_capacity, RewardParams())
+    assert out.nodes_at_capacity >= 1
+    assert slot_reward(b, s, 1e-12, d, N0, 1.0, 0.25, GROWTH, STORAGE, XI, CF, -1.0) == expected
+
+
+def test_many_nodes_at_risk_use_prefixes():
+    # 6 nodes at risk (more than 4: ordered by the band they need, prefixes tried)
+    s = np.array([3e-12, 5e-12, 8e-12, 2e-11, 1e-10, 1e-9, 1e-7])
+    d = np.array([64.95, 64.9, 64.85, 65.0, 64.9, 65.0, 50.0])
+    b = reward_aware_split(s, 1e-13, d, B, N0)
+    b_opt = optimal_split(s, 1e-13, d, B, N0)
+    assert np.all(b >= 0.0) and b.sum() == pytest.approx(B, rel=1e-9)
+    assert _reward(b, s, 1e-13, d) > _reward(b_opt, s, 1e-13, d)
+
+
+# ---- (3) random slots: valid, never worse than optimal_split, as good as a grid search -----------------
+def _log_uniform(lo, hi):
+    return st.floats(math.log10(lo), math.log10(hi)).map(lambda e: 10.0 ** e)
+
+
+# the brief's range 1e-16..1e-9 W plus realistic links (P_i = 0.1 W, gain 1e-7..1e-5: a few Mb per slot)
+_signal = st.one_of(_log_uniform(1e-16, 1e-9), _log_uniform(1e-8, 1e-6))
+_interference = st.one_of(st.just(0.0), _log_uniform(1e-16, 1e-10))
+_data = st.one_of(st.floats(0.0, 65.0), st.floats(64.8, 65.0), st.sampled_from([65.0, 64.9, 64.8]))
+
+
+def _grid_best(s, interference, d, steps):
+    """The best r_lo over all splits on a 1/steps grid of B."""
+    n = s.size
+    best = -math.inf
+    for cut in itertools.combinations(range(steps + n - 1), n - 1):  # stars and bars
+        parts = np.diff(np.concatenate(([-1], cut, [steps + n - 1]))) - 1
+        best = max(best, _reward(B * parts / steps, s, interference, d))
+    return best
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(n=st.integers(2, 3), data=st.data(), interference=_interference)
+def test_reward_aware_split_random(n, data, interference):
+    s = np.array(data.draw(st.lists(_signal, min_size=n, max_size=n)))
+    d = np.array(data.draw(st.lists(_data, min_size=n, max_size=n)))
+    b = reward_aware_split(s, interference, d, B, N0)
+    assert np.all(np.isfinite(b)) and np.all(b >= 0.0)
+    assert b.sum() == pytest.approx(B, rel=1e-9)
+    r = _reward(b, s, interference, d)
+    assert r >= _reward(optimal_split(s, interference, d, B, N0), s, interference, d) - 1e-9
+    # Every at-risk node set is tried (<= 4), each with its exact constrained optimum, so r_lo is
+    # the best over all splits up to eq. 8's threshold, which the split ignores: a node given
+    # 0 < q < xi collects nothing, at most CF * XI per node (module docstring); 1e-6 covers rounding.
+    grid = _grid_best(s, interference, d, 200 if n == 2 else 20)
+    assert r >= grid - (CF * XI * n + 1e-6)
