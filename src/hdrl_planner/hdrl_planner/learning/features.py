@@ -11,7 +11,7 @@ slot's channel (perfect CSI: the allocator knows it, eq. 4; MODEL.md 4).  No ora
 plans or optimal split is involved.
 
 Upper ("planner" features), per flight period:
-    [E / E_max, min(E, 10) / 10, (E - k c_move - E_tsd) / E_max, on-L flag,
+    [E / E_max, min(E, 10) / 10, (E - k c_move - E_tsd) / E_max, on-L flag, E <= 1 flag,
      per move N/E/S/W: (cancelled flag, k(next) - k(here)),
      per node i: D_rem_i / D_max, dx_i / Y, dy_i / Y, LoS_i(here),
      jammer layer at the UAV's cell]
@@ -35,7 +35,7 @@ from ..config import LOWER_INPUTS, UPPER_INPUTS  # noqa: F401  (the choices live
 
 
 def upper_planner_dim(num_nodes: int) -> int:
-    return 4 + 2 * len(MOVES) + 4 * num_nodes + 1
+    return 5 + 2 * len(MOVES) + 4 * num_nodes + 1
 
 
 def lower_nodes_dim(num_nodes: int, num_slots: int) -> int:
@@ -75,7 +75,8 @@ class PlannerFeatures:
         k = float(t.moves[y, x])
         out = [e / cfg.uav.energy_max, min(e, 10.0) / 10.0,
                float(np.clip((e - k * sim.uav.move_cost - cfg.reward.return_threshold) / cfg.uav.energy_max, -1, 1)),
-               float(world.landing_distance_cells[y, x] == 0.0)]
+               float(world.landing_distance_cells[y, x] == 0.0),
+               float(e <= 1.0)]  # one more hover (cost 1) would empty the battery (MODEL.md 6)
         for dx, dy in MOVES.values():
             nx, ny = x + dx, y + dy
             blocked = not world.inside((nx, ny)) or bool(world.no_fly[ny, nx])

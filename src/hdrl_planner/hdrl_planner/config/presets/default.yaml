@@ -4,17 +4,19 @@
 agent:
   upper_inputs: maps+planner      # + moves to L, energy margin, per-move and per-node features
   lower_inputs: nodes             # per-node remaining data and this slot's CSI instead of CNN maps
-  expert_episodes: 20             # the first 20 episodes are flown by the experts (demonstrations)
+  expert_episodes: 40             # the first 40 episodes are flown by the experts (demonstrations)
   upper:
     learning_starts: 1000         # paper: 30000 (first update at episode ~344)
-    exploration_noise: 1.0        # paper: 3.0 (changed 22% of the options at the end)
-    noise_anneal_episodes: 300
-    exploration_noise_final: 0.1
+    actor_lr: 0.001               # paper: 1e-4 (the imitation term learns 10x faster)
+    exploration_noise: 0.5        # paper: 3.0 (changed 22% of the options at the end)
+    noise_anneal_episodes: 200
+    exploration_noise_final: 0.05
     expert_weight: 5.0            # cross-entropy toward the oracle's option (DAgger labels)
   lower:
     learning_starts: 1000
     tau: 0.005                    # paper: 1e-5 (30% of the target weights never moved)
+    actor_lr: 0.001
     exploration_noise: 0.3
-    noise_anneal_episodes: 300
+    noise_anneal_episodes: 200
     exploration_noise_final: 0.05
     expert_weight: 5.0            # cross-entropy toward the reward-aware split

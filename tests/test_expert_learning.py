@@ -1,0 +1,110 @@
+"""The default preset's learning options: planner inputs, the expert imitation loss, presets."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from hdrl_planner.config import ConfigError, load_config
+from hdrl_planner.envs import make_sim
+from hdrl_planner.learning.buffer import ReplayBuffer
+from hdrl_planner.learning.ddpg import DDPGConfig, DDPGLearner
+from hdrl_planner.learning.encoder import ObservationEncoder
+from hdrl_planner.learning.features import StateEncoder, lower_nodes_dim, upper_planner_dim
+from hdrl_planner.learning.presets import preset_overrides
+from hdrl_planner.learning.train import TrainArgs, Trainer
+from uav_sim.energy import move_cost
+
+
+def test_planner_features_at_the_start_of_scenario_1():
+    sim = make_sim(1)
+    sim.reset(0)
+    enc = StateEncoder(ObservationEncoder(), "planner", "nodes", 7, 4)
+    f = enc.upper(sim)
+    assert f.shape == (upper_planner_dim(7),) == (5 + 8 + 28 + 1,)
+    c = move_cost(20.0)
+    # start (1, 14) (the take-off cell nearest the centre), 26 moves to L, full battery:
+    # [E/E_max, min(E,10)/10, (E - 26 c - E_tsd)/E_max, on L, E <= 1]
+    assert f[:5] == pytest.approx([1.0, 1.0, (90 - 26 * c - 10) / 90, 0.0, 0.0], abs=1e-6)
+    # north of (1, 14) is (1, 15), a T cell: free, one move further from L; west is (0, 14): free, +1
+    assert f[5:7].tolist() == [0.0, 1.0]  # N: not blocked, k + 1
+    # node 1 at (4, 11) holds 50 of 65 Mb: (50/65, (4-1)/16, (11-14)/16, LoS)
+    assert f[13:16] == pytest.approx([50 / 65, 3 / 16, -3 / 16], abs=1e-6)
+
+
+def test_lower_node_features_match_the_slot_channel():
+    sim = make_sim(2)
+    sim.reset(3)
+    sim.flight_step(4)
+    enc = StateEncoder(ObservationEncoder(), "maps", "nodes", 7, 4)
+    f = enc.lower(sim, 0)
+    assert f.shape == (lower_nodes_dim(7, 4),) == (7 * 3 + 1 + 4,)
+    ch = sim.slot_channel
+    snr = ch.signal_w[0] / (ch.noise_factor * 5e5 * 1e-17 + ch.interference_w)
+    assert f[1] == pytest.approx(min(10 * math.log10(snr) / 50, 3.0), rel=1e-5)
+    assert f[-4:].tolist() == [1.0, 0.0, 0.0, 0.0]  # slot 1 of 4
+
+
+def test_imitation_loss_teaches_the_expert_action():
+    # A DDPG actor with only the imitation term mattering learns argmax = the expert's option for
+    # two distinguishable states (a behaviour a broken loss could not show).
+    torch.manual_seed(0)
+    learner = DDPGLearner(DDPGConfig(obs_dim=4, action_dim=6, hidden=32, actor_lr=1e-2, batch_size=64,
+                                     expert_weight=50.0, seed=0))
+    buf = ReplayBuffer(4, 6, 256, seed=0, expert_dim=6)
+    eye = np.eye(6, dtype=np.float32)
+    for i in range(128):
+        s = np.array([1, 0, 0, 0] if i % 2 else [0, 1, 0, 0], dtype=np.float32)
+        buf.add(s, np.zeros(6), 0.0, s, False, expert=eye[5] if i % 2 else eye[2])
+    for _ in range(200):
+        out = learner.update(buf.sample(64))
+    assert "imitation_loss" in out and out["imitation_loss"] < 0.1
+    assert int(np.argmax(learner.act(np.array([1, 0, 0, 0], dtype=np.float32), explore=False))) == 5
+    assert int(np.argmax(learner.act(np.array([0, 1, 0, 0], dtype=np.float32), explore=False))) == 2
+
+
+def test_expert_buffer_round_trips_and_refuses_a_plain_state():
+    buf = ReplayBuffer(3, 2, 10, seed=1, expert_dim=2)
+    buf.add(np.ones(3), np.zeros(2), 1.0, np.ones(3), True, expert=[0.25, 0.75])
+    state = buf.state_dict()
+    other = ReplayBuffer(3, 2, 10, seed=1, expert_dim=2)
+    other.load_state_dict(state)
+    assert other.sample(4)["expert"].tolist() == [[0.25, 0.75]] * 4
+    with pytest.raises(ValueError, match="expert"):
+        ReplayBuffer(3, 2, 10).load_state_dict(state)
+    with pytest.raises(ValueError, match="expert="):
+        buf.add(np.ones(3), np.zeros(2), 1.0, np.ones(3), True)
+
+
+def test_presets():
+    assert preset_overrides("paper") == []
+    cfg = load_config(None, preset_overrides("default"))
+    assert cfg.agent.upper_inputs == "maps+planner" and cfg.agent.lower.expert_weight > 0
+    paper = load_config()
+    assert (paper.agent.upper.learning_starts, paper.agent.lower.tau, paper.agent.upper.exploration_noise) == (
+        30000, 1e-5, 3.0)  # Table 4 / Algorithm 1 untouched
+    with pytest.raises(ConfigError, match="unknown preset"):
+        preset_overrides("fast")
+    with pytest.raises(ConfigError, match="upper_inputs"):
+        load_config(None, ["agent.upper_inputs=pixels"])
+
+
+def test_default_preset_trains_on_random_layouts(tmp_path):
+    over = preset_overrides("default") + ["agent.hidden_size=32", "agent.batch_size=32",
+                                          "agent.upper.learning_starts=64", "agent.lower.learning_starts=64",
+                                          "agent.expert_episodes=1"]
+    args = TrainArgs(algo="tbh-ddpg", scenario="random", episodes=3, backend="direct", tensorboard=False,
+                     checkpoint_every=1, eval_every=3, eval_episodes=1)
+    t = Trainer(args, load_config(None, over), tmp_path / "run")
+    t.train(progress=False)
+    rows = (tmp_path / "run" / "metrics.csv").read_text().splitlines()[1:]
+    assert len(rows) == 3
+    assert rows[0].split(",")[13] == "1" and rows[1].split(",")[13] == "0"  # expert-driven, then the learner
+    assert len({r.split(",")[14] for r in rows}) == 3  # a new layout every episode
+    assert (tmp_path / "run" / "actors_best.pt").exists() and (tmp_path / "run" / "actors.pt").exists()
+    # the expert-flown first episode lands (the oracle flies it) and the labels are in the buffers
+    assert rows[0].split(",")[6] == "1"
+    assert t.agent.upper_buffer.expert[: len(t.agent.upper_buffer)].sum(axis=1) == pytest.approx(1.0)
