@@ -280,3 +280,19 @@ def test_rates_use_noise_factor():
     assert m.rates_bps(ch, np.array([5e5])) == pytest.approx([1e6])
     ch = SlotChannel(np.array([1.5e-11]), 0.0, 3.0)
     assert m.rates_bps(ch, np.array([5e5])) == pytest.approx([5e5])
+
+
+def test_vectorised_los_table_equals_the_pairwise_rule():
+    from hdrl_planner.layouts import random_scenario_dict
+    from hdrl_planner.scenario import load_scenario, scenario_from_dict
+    from iot_field.channel import los_table, los_table_reference
+
+    scenarios = [load_scenario(k) for k in "123"]
+    scenarios += [scenario_from_dict(random_scenario_dict(s), f"r{s}") for s in range(6)]
+    for sc in scenarios:
+        # nodes and jammers, plus a corner, a C/B cell and a free cell as ground points
+        blocked = [(int(x), int(y)) for y, x in zip(*np.nonzero(sc.world.comm_obstacle))][:1]
+        ground = list(sc.node_cells) + list(sc.jammer_cells) + [(0, 0), (15, 15)] + blocked
+        table = los_table(sc.world, ground)
+        assert np.array_equal(table, los_table_reference(sc.world, ground)), sc.name
+        assert 0 < table.sum() < table.size  # neither all LoS nor all NLoS on these maps

@@ -29,7 +29,6 @@ gives the allocator).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -52,21 +51,6 @@ class OraclePlan:
     expected_collected_mb: float
 
 
-class DistanceCache:
-    """BFS move counts from every flyable cell of one map (``[cell index] -> [y, x]``), built lazily."""
-
-    def __init__(self, world: GridMap) -> None:
-        self.world = world
-        self._maps: dict[Cell, np.ndarray] = {}
-
-    def from_cell(self, cell: Cell) -> np.ndarray:
-        d = self._maps.get(cell)
-        if d is None:
-            d = self.world.bfs_distances(cell)
-            self._maps[cell] = d
-        return d
-
-
 def step_towards(world: GridMap, cell: Cell, dist_map: np.ndarray) -> int:
     """The first move (N, E, S, W order) that lowers the BFS distance ``dist_map``; hover if none."""
     x, y = cell
@@ -78,14 +62,33 @@ def step_towards(world: GridMap, cell: Cell, dist_map: np.ndarray) -> int:
     return int(Option.HOVER)
 
 
-def shortest_path(world: GridMap, start: Cell, dist_to_target: np.ndarray) -> list[Cell]:
-    """Cells entered along the :func:`step_towards` path from ``start`` (``start`` excluded)."""
-    path, cell = [], start
-    while dist_to_target[cell[1], cell[0]] > 0:
-        dx, dy = MOVES[Option(step_towards(world, cell, dist_to_target))]
-        cell = (cell[0] + dx, cell[1] + dy)
-        path.append(cell)
-    return path
+def paths(world: GridMap, sources: np.ndarray, targets: np.ndarray) -> np.ndarray:
+    """Cells entered along the :func:`step_towards` paths from ``sources`` to ``targets`` (flat
+    indices y * Y + x, [K] each), all at once: ``[K, longest path]``, padded with the target."""
+    size = world.size
+    dist = world.all_moves.reshape(size * size, size * size)  # [target, cell]
+    flyable = ~world.no_fly.reshape(-1)
+    cur = np.asarray(sources, dtype=np.int64).copy()
+    tgt = np.asarray(targets, dtype=np.int64)
+    steps = int(dist[tgt, cur].max(initial=0))
+    out = np.empty((cur.size, steps), dtype=np.int64)
+    moves = list(MOVES.values())
+    for t in range(steps):
+        cy, cx = np.divmod(cur, size)
+        here = dist[tgt, cur]
+        nxt = cur.copy()
+        chosen = np.zeros(cur.size, dtype=bool)
+        for dx, dy in moves:  # N, E, S, W: the first that lowers the distance wins (as step_towards)
+            nx, ny = cx + dx, cy + dy
+            inside = (nx >= 0) & (nx < size) & (ny >= 0) & (ny < size)
+            nb = np.where(inside, ny * size + nx, 0)
+            nd = np.where(inside, dist[tgt, nb], -1)
+            take = ~chosen & inside & flyable[nb] & (nd >= 0) & (nd < here)
+            nxt = np.where(take, nb, nxt)
+            chosen |= take
+        cur = nxt
+        out[:, t] = cur
+    return out
 
 
 def expected_slot_capacity_mb(channel: ChannelModel, bandwidth_hz: float, noise_psd: float, slot_s: float,
@@ -106,7 +109,12 @@ def fluid_rollout(positions: np.ndarray, capacity_mb: np.ndarray, initial_mb: np
     [cells, I] per slot with the whole band.  Returns (score [K], collected Mb [K]).
     """
     k, n_max = positions.shape
-    d = np.broadcast_to(initial_mb, (k, initial_mb.size)).astype(float)
+    n = initial_mb.size
+    # per cell, the nodes fastest first and their per-period capacity in that order (cells never change)
+    order_by_cell = np.argsort(-capacity_mb, axis=1, kind="stable")
+    q_sorted_by_cell = np.take_along_axis(capacity_mb, order_by_cell, axis=1) * slots
+    rows = np.arange(k)[:, None]
+    d = np.broadcast_to(initial_mb, (k, n)).astype(float)
     collected = np.zeros(k)
     penalty_slots = np.zeros(k)
     for t in range(n_max):
@@ -114,17 +122,16 @@ def fluid_rollout(positions: np.ndarray, capacity_mb: np.ndarray, initial_mb: np
         active = pos >= 0
         if not active.any():
             break
-        q = capacity_mb[np.where(active, pos, 0)] * slots  # a period's slots with the whole band
-        order = np.argsort(-q, axis=1)
-        qs = np.take_along_axis(q, order, axis=1)
-        ds = np.take_along_axis(d, order, axis=1)
+        cell = np.where(active, pos, 0)
+        order = order_by_cell[cell]
+        qs = q_sorted_by_cell[cell]
+        ds = d[rows, order]
         with np.errstate(divide="ignore", invalid="ignore"):
             need = np.where(qs > 0, ds / qs, 1e9)  # share of the period that empties the node (finite)
         before = np.cumsum(need, axis=1) - need
         share = np.clip(1.0 - before, 0.0, None)
-        got_sorted = np.minimum(ds, share * qs)
-        got = np.empty_like(got_sorted)
-        np.put_along_axis(got, order, got_sorted, axis=1)
+        got = np.zeros((k, n))
+        got[rows, order] = np.minimum(ds, share * qs)
         got[~active] = 0.0
         collected += got.sum(axis=1)
         grown = d - got + slots * growth_mb
@@ -146,15 +153,16 @@ class OraclePolicy:
         if key == self._world_key:
             return
         self._world_key = key
-        self.dist = DistanceCache(sim.world)
         self.channel = ChannelModel(sim.world, list(sim.scenario.node_cells), list(sim.scenario.jammer_cells),
                                     sim.config.uav.altitude_m, sim.config.channel)
 
     def reset(self, sim, seed: int) -> None:
         self._prepare_world(sim)
         self.plan = self.make_plan(sim)
-        self._to_landing = self.dist.from_cell(self.plan.landing)
-        self._to_waypoint = self.dist.from_cell(self.plan.waypoint)
+        moves = sim.world.all_moves
+        size = sim.world.size
+        self._to_landing = moves[self.plan.landing[1] * size + self.plan.landing[0]]
+        self._to_waypoint = moves[self.plan.waypoint[1] * size + self.plan.waypoint[0]]
 
     def make_plan(self, sim) -> OraclePlan:
         cfg, world = sim.config, sim.world
@@ -163,59 +171,67 @@ class OraclePolicy:
         ch = cfg.channel
         self.capacity_mb = expected_slot_capacity_mb(self.channel, ch.bandwidth_hz, ch.noise_psd_w_per_hz,
                                                      cfg.slot_s, ch.node_tx_power_w)
-        c_move = sim.uav.move_cost
-        e_max, e_tsd = cfg.uav.energy_max, cfg.reward.return_threshold
-        start = sim.cell
-        from_start = self.dist.from_cell(start)
         size = world.size
-        landings = [c for c in world.landing_cells if from_start[c[1], c[0]] >= 0]
-        waypoints = [(int(x), int(y)) for y, x in zip(*np.nonzero(from_start >= 0))]
-        plans: list[tuple[Cell, Cell, int, float]] = []
-        rows: list[list[int]] = []
-        paths_from_start = {w: shortest_path(world, start, self.dist.from_cell(w)) for w in waypoints}
+        dist = world.all_moves.reshape(size * size, size * size)
+        start = sim.cell[1] * size + sim.cell[0]
+        waypoints = np.nonzero(dist[start] >= 0)[0]
+        landings = np.array([c[1] * size + c[0] for c in world.landing_cells if dist[start, c[1] * size + c[0]] >= 0])
+        # every (w, L*) pair: the path out, the path home, and the longest hover at w that keeps E > E_tsd home
+        w_pair = np.repeat(waypoints, landings.size)
+        l_pair = np.tile(landings, waypoints.size)
+        path_out = paths(world, np.full(waypoints.size, start), waypoints)  # [W, .]
+        path_home = paths(world, w_pair, l_pair)  # [W * L, .]
+        row_out = np.repeat(np.arange(waypoints.size), landings.size)
+        hm = self._h_max(sim, dist[start, w_pair], dist[l_pair, w_pair])
+        grid = np.linspace(0.0, 1.0, self.num_h)
+        h = np.rint(hm[:, None] * grid[None, :]).astype(np.int64).reshape(-1)  # coarse: num_h values
+        pair = np.repeat(np.arange(w_pair.size), self.num_h)
+        score, _ = self._score(sim, start, w_pair[pair], l_pair[pair], h, path_out[row_out[pair]], path_home[pair])
+        best = pair[int(np.argmax(score))]
+        h = np.arange(hm[best] + 1)  # refine: every h for the best (w, L*)
+        one = np.full(h.size, best)
+        score, collected = self._score(sim, start, w_pair[one], l_pair[one], h, path_out[row_out[one]],
+                                       path_home[one])
+        k = int(np.argmax(score))
+        e_arr = self._energies(sim, dist[start, w_pair[best]], h[k], dist[l_pair[best], w_pair[best]])[1]
+        w, lstar = int(w_pair[best]), int(l_pair[best])
+        return OraclePlan((w % size, w // size), (lstar % size, lstar // size), int(h[k]), float(e_arr),
+                          float(score[k]), float(collected[k]))
 
-        def add(w: Cell, lstar: Cell, h: int, to_l: list[Cell]) -> None:
-            first = paths_from_start[w]
-            e_dep = e_max - len(first) * c_move - h
-            e_arr = e_dep - len(to_l) * c_move
-            hover_l = max(math.ceil(e_arr) - 1, 0)  # hovers on L* that leave E > 0
-            cells = first + [w] * h + to_l + [lstar] * hover_l
-            plans.append((w, lstar, h, e_arr))
-            rows.append([c[1] * size + c[0] for c in cells])
+    @staticmethod
+    def _energies(sim, d_out, h, d_home):
+        """(energy when leaving w, energy on reaching L*) for d_out moves, h hovers, d_home moves."""
+        c = sim.uav.move_cost
+        e_dep = sim.config.uav.energy_max - d_out * c - h
+        return e_dep, e_dep - d_home * c
 
-        def h_max(w: Cell, to_l: list[Cell]) -> int:
-            e_w = e_max - len(paths_from_start[w]) * c_move
-            k = len(to_l)
-            # every step home but the last keeps E > E_tsd: e_w - h - (k - 1) c_move > E_tsd
-            limit = e_w - max(k - 1, 0) * c_move - e_tsd if k > 0 else e_w - 1.0
-            return max(math.ceil(limit) - 1, 0)
+    @staticmethod
+    def _h_max(sim, d_out, d_home) -> np.ndarray:
+        """Hovers at w that keep every step home but the last above E_tsd (no return penalty, eq. 15)."""
+        c = sim.uav.move_cost
+        e_w = sim.config.uav.energy_max - d_out * c
+        limit = np.where(d_home > 0, e_w - np.maximum(d_home - 1, 0) * c - sim.config.reward.return_threshold,
+                         e_w - 1.0)
+        return np.maximum(np.ceil(limit).astype(np.int64) - 1, 0)
 
-        home_paths = {}
-        for lstar in landings:
-            to_lstar = self.dist.from_cell(lstar)
-            for w in waypoints:
-                to_l = shortest_path(world, w, to_lstar)
-                home_paths[(w, lstar)] = to_l
-                hm = h_max(w, to_l)
-                for h in sorted({int(round(hm * j / (self.num_h - 1))) for j in range(self.num_h)}):
-                    add(w, lstar, h, to_l)
-        score, _ = self._score(sim, rows)
-        best = int(np.argmax(score))
-        w, lstar = plans[best][0], plans[best][1]
-        to_l = home_paths[(w, lstar)]
-        plans, rows = [], []
-        for h in range(h_max(w, to_l) + 1):  # refine: every h for the best (w, L*)
-            add(w, lstar, h, to_l)
-        score, collected = self._score(sim, rows)
-        best = int(np.argmax(score))
-        w, lstar, h, e_arr = plans[best]
-        return OraclePlan(w, lstar, h, e_arr, float(score[best]), float(collected[best]))
-
-    def _score(self, sim, rows: list[list[int]]) -> tuple[np.ndarray, np.ndarray]:
-        n_max = max(len(r) for r in rows)
-        positions = np.full((len(rows), n_max), -1, dtype=np.int64)
-        for k, r in enumerate(rows):
-            positions[k, : len(r)] = r
+    def _score(self, sim, start, w, lstar, h, path_out, path_home) -> tuple[np.ndarray, np.ndarray]:
+        """Fluid-model score of the plans (w, L*, h) given their paths ([K, .] cells, padded)."""
+        size = sim.world.size
+        dist = sim.world.all_moves.reshape(size * size, size * size)
+        d_out, d_home = dist[start, w], dist[lstar, w]
+        _, e_arr = self._energies(sim, d_out, h, d_home)
+        hover_l = np.maximum(np.ceil(e_arr).astype(np.int64) - 1, 0)  # hovers on L* that leave E > 0
+        t1, t2, t3 = d_out, d_out + h, d_out + h + d_home
+        total = t3 + hover_l
+        t = np.arange(int(total.max()))[None, :]
+        out_cell = np.take_along_axis(path_out, np.clip(t, 0, max(path_out.shape[1] - 1, 0)), axis=1) \
+            if path_out.shape[1] else np.zeros_like(t)
+        home_i = np.clip(t - t2[:, None], 0, max(path_home.shape[1] - 1, 0))
+        home_cell = np.take_along_axis(path_home, home_i, axis=1) if path_home.shape[1] else np.zeros_like(t)
+        positions = np.where(t < t1[:, None], out_cell,
+                             np.where(t < t2[:, None], w[:, None],
+                                      np.where(t < t3[:, None], home_cell,
+                                               np.where(t < total[:, None], lstar[:, None], -1))))
         cfg = sim.config
         return fluid_rollout(positions, self.capacity_mb, np.asarray(sim.field.remaining_mb, dtype=float),
                              cfg.episode.slots_per_period, cfg.field.growth_mb, cfg.field.storage_mb,

@@ -116,7 +116,45 @@ def is_los(world: GridMap, uav_cell: Cell, ground_cell: Cell) -> bool:
 
 
 def los_table(world: GridMap, ground_cells: list[Cell]) -> np.ndarray:
-    """Boolean [Y*Y, K] table: LoS from UAV cell (index y * Y + x) to each ground point."""
+    """Boolean [Y*Y, K] table: LoS from UAV cell (index y * Y + x) to each ground point.
+
+    :func:`is_los` for every pair, vectorised over the UAV cells and the C/B cells with the same
+    arithmetic (Liang-Barsky against each open cell square, the same 1e-9 tolerance), so the two
+    agree exactly (tests/test_channel.py).  NLoS when the UAV's own cell is a C/B cell (unless it is
+    the ground point's cell) or the segment crosses the interior of any other C/B cell but the
+    ground point's."""
+    size = world.size
+    ys, xs = np.divmod(np.arange(size * size), size)  # UAV cells, index y * Y + x
+    cy, cx = np.nonzero(world.comm_obstacle)  # only C/B cells can block
+    own_blocks = world.comm_obstacle[ys, xs]
+    table = np.ones((size * size, len(ground_cells)), dtype=bool)
+    if cx.size == 0:
+        return table
+    lo = (cx[None, :].astype(float), cy[None, :].astype(float))
+    for k, (gx, gy) in enumerate(ground_cells):
+        p0 = (xs[:, None] + 0.5, ys[:, None] + 0.5)
+        d = ((gx - xs)[:, None].astype(float), (gy - ys)[:, None].astype(float))
+        t_enter = np.zeros((xs.size, cx.size))
+        t_exit = np.ones((xs.size, cx.size))
+        ok = np.ones((xs.size, cx.size), dtype=bool)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            for axis in range(2):
+                zero = d[axis] == 0.0
+                inside = (lo[axis] < p0[axis]) & (p0[axis] < lo[axis] + 1.0)
+                t1 = (lo[axis] - p0[axis]) / d[axis]
+                t2 = (lo[axis] + 1.0 - p0[axis]) / d[axis]
+                t_enter = np.where(zero, t_enter, np.maximum(t_enter, np.minimum(t1, t2)))
+                t_exit = np.where(zero, t_exit, np.minimum(t_exit, np.maximum(t1, t2)))
+                ok &= np.where(zero, inside, True)
+        crosses = ok & (t_exit - t_enter > 1e-9)
+        crosses &= ~((cx[None, :] == gx) & (cy[None, :] == gy))  # the ground point's own cell is excluded
+        is_ground = (xs == gx) & (ys == gy)
+        table[:, k] = ~(crosses.any(axis=1) | (own_blocks & ~is_ground))
+    return table
+
+
+def los_table_reference(world: GridMap, ground_cells: list[Cell]) -> np.ndarray:
+    """:func:`los_table` pair by pair with :func:`is_los` (slow; the definition the tests compare to)."""
     size = world.size
     table = np.zeros((size * size, len(ground_cells)), dtype=bool)
     for y in range(size):

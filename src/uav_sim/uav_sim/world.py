@@ -121,6 +121,33 @@ class GridMap:
         return dist
 
     @cached_property
+    def all_moves(self) -> np.ndarray:
+        """Fewest moves between every pair of cells over flyable cells: ``[source y * Y + x, y, x]``
+        (-1 = unreachable), the same numbers as :meth:`bfs_distances` from each source, computed for
+        all sources at once (one breadth-first wave per move, on arrays)."""
+        size = self.size
+        flyable = ~self.no_fly
+        dist = np.full((size * size, size, size), -1, dtype=np.int64)
+        src = np.arange(size * size)
+        sy, sx = np.divmod(src, size)
+        ok = flyable[sy, sx]
+        dist[src[ok], sy[ok], sx[ok]] = 0
+        frontier = dist == 0
+        step = 0
+        while frontier.any():
+            step += 1
+            grow = np.zeros_like(frontier)
+            grow[:, 1:, :] |= frontier[:, :-1, :]
+            grow[:, :-1, :] |= frontier[:, 1:, :]
+            grow[:, :, 1:] |= frontier[:, :, :-1]
+            grow[:, :, :-1] |= frontier[:, :, 1:]
+            grow &= flyable[None] & (dist < 0)
+            dist[grow] = step
+            frontier = grow
+        dist.flags.writeable = False
+        return dist
+
+    @cached_property
     def moves_to_landing(self) -> np.ndarray:
         """Fewest moves from each cell to any L cell over flyable cells ([y, x]; -1 = unreachable)."""
         best = np.full((self.size, self.size), -1, dtype=np.int64)
