@@ -16,8 +16,9 @@ loss (eqs. 1-5 without shadowing, the episode's jammer draw), a band share f_i d
 (a lower bound: the rate is concave in the band), and the best shares serve the highest q first
 (fractional knapsack); then data grows by M d_inc and what exceeds D_max is lost (eqs. 8, 12).  The
 score is collection_factor * collected + loss_penalty * (nodes at D_max) per slot.  Candidates: every
-reachable w, every L cell, and five values of h; the best (w, L*) is then refined over every h.  h is
-capped so that every step home keeps E > E_tsd until the UAV is on L (no return penalty, eq. 15).
+reachable w and every L cell, with h = h_max, the most hovers that keep every step home above E_tsd
+until the UAV is on L (no return penalty, eq. 15); ``latest_departure=False`` also searches h (five
+values per (w, L*), then every h for the best pair).
 
 Acting (any state, so it can label states a learner visits): with E_arr the plan's energy on
 arrival at L*, the UAV heads home as soon as E - moves(cell, L*) * c_move <= E_arr, else it flies to
@@ -143,8 +144,14 @@ def fluid_rollout(positions: np.ndarray, capacity_mb: np.ndarray, initial_mb: np
 class OraclePolicy:
     """Waypoint-and-return planner with full knowledge of map, models and jammer draw."""
 
-    def __init__(self, num_h: int = _NUM_H) -> None:
+    def __init__(self, num_h: int = _NUM_H, latest_departure: bool = True) -> None:
+        """``latest_departure`` (default): stay at w as long as the return allows (h = h_max), so the
+        UAV heads home at the same energy margin on every layout (E > E_tsd until L).  It scored at
+        least as well as searching h with the fluid model on 30 episodes over 15 layouts (the fluid
+        model is a lower bound and misjudges some), and its go-home rule is a function of what a
+        learner observes, so it is also the training expert.  False: search h as well."""
         self.num_h = num_h
+        self.latest_departure = latest_departure
         self._world_key: tuple | None = None
 
     # ---- planning -----------------------------------------------------------------------------
@@ -183,12 +190,12 @@ class OraclePolicy:
         path_home = paths(world, w_pair, l_pair)  # [W * L, .]
         row_out = np.repeat(np.arange(waypoints.size), landings.size)
         hm = self._h_max(sim, dist[start, w_pair], dist[l_pair, w_pair])
-        grid = np.linspace(0.0, 1.0, self.num_h)
+        grid = np.ones(1) if self.latest_departure else np.linspace(0.0, 1.0, self.num_h)
         h = np.rint(hm[:, None] * grid[None, :]).astype(np.int64).reshape(-1)  # coarse: num_h values
-        pair = np.repeat(np.arange(w_pair.size), self.num_h)
+        pair = np.repeat(np.arange(w_pair.size), grid.size)
         score, _ = self._score(sim, start, w_pair[pair], l_pair[pair], h, path_out[row_out[pair]], path_home[pair])
         best = pair[int(np.argmax(score))]
-        h = np.arange(hm[best] + 1)  # refine: every h for the best (w, L*)
+        h = hm[best:best + 1] if self.latest_departure else np.arange(hm[best] + 1)  # refine: every h for (w, L*)
         one = np.full(h.size, best)
         score, collected = self._score(sim, start, w_pair[one], l_pair[one], h, path_out[row_out[one]],
                                        path_home[one])

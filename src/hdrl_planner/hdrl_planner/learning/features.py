@@ -11,10 +11,13 @@ slot's channel (perfect CSI: the allocator knows it, eq. 4; MODEL.md 4).  No ora
 plans or optimal split is involved.
 
 Upper ("planner" features), per flight period:
-    [E / E_max, min(E, 10) / 10, (E - k c_move - E_tsd) / E_max, on-L flag, E <= 1 flag,
-     per move N/E/S/W: (cancelled flag, k(next) - k(here)),
+    [E / E_max, min(E, 10) / 10, (E - k c_move - E_tsd) / 10 (clipped to [-1, 3]), on-L flag,
+     E <= 1 flag, return-due flag (E - 1 - (k - 1) c_move <= E_tsd),
+     per move N/E/S/W: (cancelled flag, k(next) - k(here), change in LoS coverage, change in the
+     jammer layer) -- zeros after the flag for a cancelled move,
      per node i: D_rem_i / D_max, dx_i / Y, dy_i / Y, LoS_i(here),
-     jammer layer at the UAV's cell]
+     jammer layer at the UAV's cell, LoS coverage here]
+with LoS coverage = the share of the remaining data held by nodes in line of sight of a cell.
 with k = fewest moves to an L cell (the BFS distance field of the map, precomputed per map).
 
 Lower ("nodes" features), per slot:
@@ -35,7 +38,7 @@ from ..config import LOWER_INPUTS, UPPER_INPUTS  # noqa: F401  (the choices live
 
 
 def upper_planner_dim(num_nodes: int) -> int:
-    return 5 + 2 * len(MOVES) + 4 * num_nodes + 1
+    return 6 + 4 * len(MOVES) + 4 * num_nodes + 2
 
 
 def lower_nodes_dim(num_nodes: int, num_slots: int) -> int:
@@ -73,20 +76,28 @@ class PlannerFeatures:
         x, y = sim.cell
         e = float(sim.energy)
         k = float(t.moves[y, x])
+        c, e_tsd = sim.uav.move_cost, cfg.reward.return_threshold
         out = [e / cfg.uav.energy_max, min(e, 10.0) / 10.0,
-               float(np.clip((e - k * sim.uav.move_cost - cfg.reward.return_threshold) / cfg.uav.energy_max, -1, 1)),
+               float(np.clip((e - k * c - e_tsd) / 10.0, -1.0, 3.0)),  # energy margin, 0.1 per hover
                float(world.landing_distance_cells[y, x] == 0.0),
-               float(e <= 1.0)]  # one more hover (cost 1) would empty the battery (MODEL.md 6)
+               float(e <= 1.0),  # one more hover (cost 1) would empty the battery (MODEL.md 6)
+               float(e - 1.0 - max(k - 1.0, 0.0) * c <= e_tsd)]  # after one more hover the way home would hit E_tsd
+        rem = np.asarray(sim.field.remaining_mb, dtype=np.float32) / cfg.field.storage_mb
+        weight = rem / max(float(rem.sum()), 1e-6)  # share of the remaining data per node
+        los = t.los[y * size + x]
+        coverage = float(los @ weight)  # share of the remaining data held by nodes in LoS
+        jam = sim.observation.jammer_at((x, y))
         for dx, dy in MOVES.values():
             nx, ny = x + dx, y + dy
             blocked = not world.inside((nx, ny)) or bool(world.no_fly[ny, nx])
-            out += [float(blocked), 0.0 if blocked else float(t.moves[ny, nx] - k)]
-        rem = np.asarray(sim.field.remaining_mb, dtype=np.float32) / cfg.field.storage_mb
+            if blocked:
+                out += [1.0, 0.0, 0.0, 0.0]
+            else:
+                out += [0.0, float(t.moves[ny, nx] - k), float(t.los[ny * size + nx] @ weight) - coverage,
+                        sim.observation.jammer_at((nx, ny)) - jam]
         rel = (t.node_xy - np.array([x, y], dtype=np.float32)) / size
-        los = t.los[y * size + x]
         nodes = np.stack([rem, rel[:, 0], rel[:, 1], los], axis=1).reshape(-1)
-        jam = sim.observation.jammer_at((x, y))
-        return np.concatenate([np.asarray(out, dtype=np.float32), nodes, [jam]]).astype(np.float32)
+        return np.concatenate([np.asarray(out, dtype=np.float32), nodes, [jam, coverage]]).astype(np.float32)
 
     def lower(self, sim, slot: int) -> np.ndarray:
         cfg = sim.config

@@ -2,7 +2,7 @@
 # below is a documented config option (README, "Learning: presets"); remove a line to fall back to
 # the paper's value (config/presets/paper.yaml keeps Table 4 and Algorithm 1 exactly).
 agent:
-  upper_inputs: maps+planner      # + moves to L, energy margin, per-move and per-node features
+  upper_inputs: planner           # moves to L, energy margin, per-move and per-node features (no CNN maps)
   lower_inputs: nodes             # per-node remaining data and this slot's CSI instead of CNN maps
   expert_episodes: 40             # the first 40 episodes are flown by the experts (demonstrations)
   upper:
