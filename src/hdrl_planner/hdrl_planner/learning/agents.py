@@ -221,6 +221,11 @@ class LearnedPolicy:
         self.encoder.load_state_dict(actors["encoder"])
         self.inputs = StateEncoder(self.encoder, cfg.upper_inputs, cfg.lower_inputs, self.dims.num_nodes,
                                    self.dims.num_slots)
+        lower_ok = self.agent.lower is None or self.inputs.lower_dim == self.dims.lower_in
+        if self.inputs.upper_dim != self.dims.upper_in or not lower_ok:
+            raise ValueError(f"model inputs do not match this version: it was trained with {self.dims.upper_in} "
+                             f"upper / {self.dims.lower_in} lower inputs ({cfg.upper_inputs} / {cfg.lower_inputs}), "
+                             f"this version computes {self.inputs.upper_dim} / {self.inputs.lower_dim}; retrain it")
         self.algo = actors["algo"]
 
     @classmethod
