@@ -24,7 +24,7 @@ def test_planner_features_at_the_start_of_scenario_1():
     sim.reset(0)
     enc = StateEncoder(ObservationEncoder(), "planner", "nodes", 7, 4)
     f = enc.upper(sim)
-    assert f.shape == (upper_planner_dim(7),) == (6 + 16 + 28 + 2,)
+    assert f.shape == (upper_planner_dim(7),) == (6 + 20 + 28 + 3,)
     c = move_cost(20.0)
     # start (1, 14) (the take-off cell nearest the centre), 26 moves to L, full battery:
     # [E/E_max, min(E,10)/10, margin (E - 26 c - E_tsd)/10 = 5.25 clipped to 3, on L, E <= 1, return due]
@@ -33,11 +33,11 @@ def test_planner_features_at_the_start_of_scenario_1():
     # north of (1, 14) is (1, 15), a T cell: free, one move further from L
     assert f[6:8].tolist() == [0.0, 1.0]  # N: not blocked, k + 1
     # node 1 at (4, 11) holds 50 of 65 Mb: (50/65, (4-1)/16, (11-14)/16, LoS)
-    assert f[22:25] == pytest.approx([50 / 65, 3 / 16, -3 / 16], abs=1e-6)
+    assert f[26:29] == pytest.approx([50 / 65, 3 / 16, -3 / 16], abs=1e-6)
     # coverage: the data-weighted share of nodes in LoS, from the LoS flags of the node block
-    los = f[22:50].reshape(7, 4)[:, 3]
+    los = f[26:54].reshape(7, 4)[:, 3]
     data = np.array([50, 50, 10, 10, 50, 50, 10.0])
-    assert f[-1] == pytest.approx(float(los @ (data / data.sum())), abs=1e-6)
+    assert f[-2] == pytest.approx(float(los @ (data / data.sum())), abs=1e-6)
     # on the way home: at (14, 2), one move from L (14, 1), with E = 10.5: after one more hover
     # E = 9.5 <= E_tsd, so the return is due; margin (10.5 - c - 10) / 10
     sim.uav.cell, sim.uav.energy = (14, 2), 10.5

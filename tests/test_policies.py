@@ -102,7 +102,7 @@ def test_random_policy_is_reproducible(sims):
 
 
 def test_make_policy():
-    assert POLICIES == ("hover", "random", "greedy", "oracle")
+    assert POLICIES == ("hover", "random", "greedy", "climb", "oracle")
     assert isinstance(make_policy("hover"), HoverPolicy)
     assert isinstance(make_policy("greedy"), GreedyPolicy)
     with pytest.raises(ValueError, match="unknown policy"):

@@ -25,3 +25,32 @@ def test_convergence_episode_is_the_first_after_which_the_average_stays_close():
 
 def test_a_curve_inside_the_band_from_the_start_converges_at_episode_1():
     assert make_results.convergence_episode(np.full(10, -3.0), window=3) == 1
+
+
+def _script(name):
+    s = importlib.util.spec_from_file_location(name, Path(__file__).parents[1] / "scripts" / f"{name}.py")
+    mod = importlib.util.module_from_spec(s)
+    s.loader.exec_module(mod)
+    return mod
+
+
+def test_learner_report_markdown_is_computed_from_the_json():
+    mod = _script("make_learner_report")
+    ev = {k: {"reward": 1000.0 + int(k), "landed": 1.0, "collisions": 0.0, "ceiling": 1082.1} for k in "123"}
+    ev2 = {k: {"reward": 1002.0 + int(k), "landed": 0.5, "collisions": 1.0, "ceiling": 1082.1} for k in "123"}
+    report = {"episodes": 5, "seed": 1, "references": {"greedy": {"1": 1.0, "2": 2.0, "3": 3.0}},
+              "presets": {"default": [
+                  {"run": "a", "episodes": 600, "final_ma100": 900.0, "converged_episode": 321, "eval": ev},
+                  {"run": "b", "episodes": 600, "final_ma100": 910.0, "converged_episode": None, "eval": ev2}]}}
+    md = mod.markdown(report)
+    # S1 mean +- std of 1001 and 1003 = 1002 +- 1; the second run's landed rate 50 %, 'not yet' converged
+    assert "**1002.0 +- 1.0**" in md and "| b | 600 | 910.0 | not yet |" in md and "50%" in md
+    assert "| ceiling | 1082.1 | 1082.1 | 1082.1 |" in md
+
+
+def test_planner_comparison_markdown():
+    mod = _script("compare_planners")
+    row = {"reward_mean": 990.0, "reward_std": 1.0, "per_episode": [990.0], "landed_rate": 1.0,
+           "collisions_mean": 0.0, "ceiling": 1082.1}
+    md = mod.markdown({"episodes": 1, "seed": 3, "layouts": {"scenario 1": {"greedy": row, "oracle": row}}})
+    assert "| scenario 1 | 1082.1 | 990.0 (100% / 0.0) | 990.0 (100% / 0.0) |" in md

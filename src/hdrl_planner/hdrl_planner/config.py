@@ -100,6 +100,7 @@ class AgentConfig:
     upper_inputs: str = "maps"  # maps (paper: CNN features + E), maps+planner, planner (learning/features.py)
     lower_inputs: str = "maps"  # maps (paper: CNN features + E + slot), maps+nodes, nodes
     expert_episodes: int = 0  # the first N training episodes are flown by the experts (demonstrations)
+    upper_expert: str = "oracle"  # who labels the upper level's states: oracle or climb (policies)
     upper: LevelConfig = dc_field(default_factory=LevelConfig)
     lower: LevelConfig = dc_field(default_factory=_lower_default)
 
@@ -280,6 +281,8 @@ def semantic_problems(cfg: Config) -> list[str]:
             out.append(f"agent.{level}.buffer_size: must hold at least one batch ({cfg.agent.batch_size})")
     if cfg.agent.upper_inputs not in UPPER_INPUTS:
         out.append(f"agent.upper_inputs: must be one of {', '.join(UPPER_INPUTS)}, got {cfg.agent.upper_inputs!r}")
+    if cfg.agent.upper_expert not in ("oracle", "climb"):
+        out.append(f"agent.upper_expert: must be oracle or climb, got {cfg.agent.upper_expert!r}")
     if cfg.agent.lower_inputs not in LOWER_INPUTS:
         out.append(f"agent.lower_inputs: must be one of {', '.join(LOWER_INPUTS)}, got {cfg.agent.lower_inputs!r}")
     return out

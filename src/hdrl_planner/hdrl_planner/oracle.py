@@ -34,8 +34,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from iot_field.bandwidth import slot_data_mb
-from iot_field.channel import ChannelModel, gain_from_loss_db
+from iot_field.bandwidth import expected_capacity_mb
+from iot_field.channel import ChannelModel
 from uav_sim.flight import MOVES, Option
 from uav_sim.world import Cell, GridMap
 
@@ -92,15 +92,6 @@ def paths(world: GridMap, sources: np.ndarray, targets: np.ndarray) -> np.ndarra
     return out
 
 
-def expected_slot_capacity_mb(channel: ChannelModel, bandwidth_hz: float, noise_psd: float, slot_s: float,
-                              tx_power_w: float) -> np.ndarray:
-    """q_i(c): Mb node i delivers in one slot with the whole band at UAV cell c, mean channel, [cells, I]."""
-    n = channel.num_nodes
-    signal = tx_power_w * gain_from_loss_db(channel.mean_loss_db[:, :n])
-    interference = channel.mean_interference_w()[:, None]
-    return slot_data_mb(np.full_like(signal, bandwidth_hz), signal, interference, noise_psd, 1.0, slot_s)
-
-
 def fluid_rollout(positions: np.ndarray, capacity_mb: np.ndarray, initial_mb: np.ndarray, slots: int,
                   growth_mb: float, storage_mb: float, collection_factor: float,
                   loss_penalty: float) -> tuple[np.ndarray, np.ndarray]:
@@ -141,6 +132,87 @@ def fluid_rollout(positions: np.ndarray, capacity_mb: np.ndarray, initial_mb: np
     return collection_factor * collected + loss_penalty * penalty_slots, collected
 
 
+class ExpectedChannel:
+    """What the planner knows of the channel in one episode: the expected full-band capacity
+    q_i(c) of every node from every cell (mean path loss, the episode's jammer draw), ``[cells, I]``.
+    Rebuilt when the map, the nodes or the jammer draw change."""
+
+    def __init__(self) -> None:
+        self._world_key = None
+        self._draw_key = None
+        self.capacity_mb: np.ndarray | None = None
+
+    def update(self, sim) -> np.ndarray:
+        key = (sim.world.rows, tuple(sim.scenario.node_cells), tuple(sim.scenario.jammer_cells))
+        if key != self._world_key:
+            self._world_key, self._draw_key = key, None
+            self.channel = ChannelModel(sim.world, list(sim.scenario.node_cells), list(sim.scenario.jammer_cells),
+                                        sim.config.uav.altitude_m, sim.config.channel)
+        jam = sim.jammers
+        power, beam = np.asarray(jam.power_w, dtype=float), np.asarray(jam.beamwidth_rad, dtype=float)
+        draw = (power.tobytes(), beam.tobytes())
+        if draw != self._draw_key:
+            self._draw_key = draw
+            self.channel.set_jammers(power, beam)
+            self.capacity_mb = expected_capacity_mb(self.channel, sim.config.slot_s)
+        return self.capacity_mb
+
+    def potential(self, sim, remaining_mb: np.ndarray, cells: np.ndarray) -> np.ndarray:
+        """Collection potential of UAV cells (flat indices): sum_i w_i log(1 + q_i(c)), with w_i the
+        node's share of the remaining data."""
+        rem = np.asarray(remaining_mb, dtype=float)
+        weight = rem / max(float(rem.sum()), 1e-9)
+        return np.log1p(self.update(sim)[cells]) @ weight
+
+
+def return_due(sim) -> bool:
+    """One more hover here would leave the way home (fewest moves to L) touching E_tsd before L."""
+    x, y = sim.cell
+    k = float(sim.world.moves_to_landing[y, x])
+    return sim.energy - 1.0 - max(k - 1.0, 0.0) * sim.uav.move_cost <= sim.config.reward.return_threshold
+
+
+class ClimbPolicy:
+    """Climb the collection potential, come home on time: a local rule that uses only what the
+    learned planner's inputs show (the training expert of the default preset's upper level).
+
+    Each period: on an L cell with E <= 1, land; once :func:`return_due`, step along a shortest path to
+    the nearest L cell (hover on it); otherwise move to the neighbour with the highest collection
+    potential (:meth:`ExpectedChannel.potential`) if it beats the current cell by 1e-3, else hover.
+    Reward-aware split per slot."""
+
+    def __init__(self) -> None:
+        self.knowledge = ExpectedChannel()
+
+    def reset(self, sim, seed: int) -> None:
+        self.knowledge.update(sim)
+
+    def option(self, sim) -> int:
+        world = sim.world
+        x, y = sim.cell
+        if world.landing_distance_cells[y, x] == 0.0 and sim.energy <= 1.0:
+            return int(Option.LAND)
+        if return_due(sim):
+            if world.moves_to_landing[y, x] == 0:
+                return int(Option.HOVER)
+            return step_towards(world, sim.cell, world.moves_to_landing)
+        size = world.size
+        options, cells = [int(Option.HOVER)], [y * size + x]
+        for opt, (dx, dy) in MOVES.items():
+            nx, ny = x + dx, y + dy
+            if world.inside((nx, ny)) and not world.no_fly[ny, nx]:
+                options.append(int(opt))
+                cells.append(ny * size + nx)
+        pot = self.knowledge.potential(sim, sim.field.remaining_mb, np.array(cells))
+        best = int(np.argmax(pot[1:])) + 1 if len(pot) > 1 else 0
+        return options[best] if pot[best] > pot[0] + 1e-3 else int(Option.HOVER)
+
+    def split(self, sim) -> np.ndarray:
+        from .policies import reward_split
+
+        return reward_split(sim)
+
+
 class OraclePolicy:
     """Waypoint-and-return planner with full knowledge of map, models and jammer draw."""
 
@@ -152,19 +224,10 @@ class OraclePolicy:
         learner observes, so it is also the training expert.  False: search h as well."""
         self.num_h = num_h
         self.latest_departure = latest_departure
-        self._world_key: tuple | None = None
+        self.knowledge = ExpectedChannel()
 
     # ---- planning -----------------------------------------------------------------------------
-    def _prepare_world(self, sim) -> None:
-        key = (sim.world.rows, tuple(sim.scenario.node_cells), tuple(sim.scenario.jammer_cells))
-        if key == self._world_key:
-            return
-        self._world_key = key
-        self.channel = ChannelModel(sim.world, list(sim.scenario.node_cells), list(sim.scenario.jammer_cells),
-                                    sim.config.uav.altitude_m, sim.config.channel)
-
     def reset(self, sim, seed: int) -> None:
-        self._prepare_world(sim)
         self.plan = self.make_plan(sim)
         moves = sim.world.all_moves
         size = sim.world.size
@@ -172,12 +235,8 @@ class OraclePolicy:
         self._to_waypoint = moves[self.plan.waypoint[1] * size + self.plan.waypoint[0]]
 
     def make_plan(self, sim) -> OraclePlan:
-        cfg, world = sim.config, sim.world
-        jam = sim.jammers
-        self.channel.set_jammers(np.asarray(jam.power_w, dtype=float), np.asarray(jam.beamwidth_rad, dtype=float))
-        ch = cfg.channel
-        self.capacity_mb = expected_slot_capacity_mb(self.channel, ch.bandwidth_hz, ch.noise_psd_w_per_hz,
-                                                     cfg.slot_s, ch.node_tx_power_w)
+        world = sim.world
+        self.capacity_mb = self.knowledge.update(sim)
         size = world.size
         dist = world.all_moves.reshape(size * size, size * size)
         start = sim.cell[1] * size + sim.cell[0]

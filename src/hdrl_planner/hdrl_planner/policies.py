@@ -16,7 +16,7 @@ from iot_field.bandwidth import optimal_split
 from iot_field.channel import rate_bps
 from uav_sim.flight import MOVES, Option
 
-POLICIES = ("hover", "random", "greedy", "oracle")
+POLICIES = ("hover", "random", "greedy", "climb", "oracle")
 
 
 class Policy(Protocol):
@@ -156,4 +156,8 @@ def make_policy(name: str) -> Policy:
         from .oracle import OraclePolicy
 
         return OraclePolicy()
+    if name == "climb":
+        from .oracle import ClimbPolicy
+
+        return ClimbPolicy()
     raise ValueError(f"unknown policy {name!r}; choose one of {', '.join(POLICIES)}")

@@ -68,6 +68,20 @@ def slot_data_mb(bandwidth_hz, signal_w, interference_w, noise_psd_w_per_hz, noi
     return rate_bps(signal_w, bandwidth_hz, interference_w, noise_psd_w_per_hz, noise_factor) * slot_s / 1e6
 
 
+def expected_capacity_mb(channel, slot_s: float) -> np.ndarray:
+    """q_i(c): the Mb node i could deliver in one slot with the whole band B at UAV cell c under the
+    mean channel (eqs. 1-5 without shadowing, the channel model's current jammer draw), ``[cells, I]``.
+    ``channel`` is a :class:`iot_field.channel.ChannelModel`."""
+    from .channel import gain_from_loss_db
+
+    p = channel.params
+    n = channel.num_nodes
+    signal = p.node_tx_power_w * gain_from_loss_db(channel.mean_loss_db[:, :n])
+    interference = channel.mean_interference_w()[:, None]
+    return slot_data_mb(np.full_like(signal, p.bandwidth_hz), signal, interference, p.noise_psd_w_per_hz, 1.0,
+                        slot_s)
+
+
 def optimal_split(signal_w, interference_w, remaining_mb, total_bandwidth_hz, noise_psd_w_per_hz,
                   noise_factor: float = 1.0, slot_s: float = 0.25) -> np.ndarray:
     """Bandwidth split in Hz (non-negative, sums to B) that maximises the data collected in one slot."""

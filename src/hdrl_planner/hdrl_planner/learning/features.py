@@ -14,10 +14,13 @@ Upper ("planner" features), per flight period:
     [E / E_max, min(E, 10) / 10, (E - k c_move - E_tsd) / 10 (clipped to [-1, 3]), on-L flag,
      E <= 1 flag, return-due flag (E - 1 - (k - 1) c_move <= E_tsd),
      per move N/E/S/W: (cancelled flag, k(next) - k(here), change in LoS coverage, change in the
-     jammer layer) -- zeros after the flag for a cancelled move,
+     jammer layer, change in collection potential) -- zeros after the flag for a cancelled move,
      per node i: D_rem_i / D_max, dx_i / Y, dy_i / Y, LoS_i(here),
-     jammer layer at the UAV's cell, LoS coverage here]
-with LoS coverage = the share of the remaining data held by nodes in line of sight of a cell.
+     jammer layer, LoS coverage and collection potential / 5 at the UAV's cell]
+with LoS coverage = the share of the remaining data held by nodes in line of sight of a cell, and
+collection potential = sum_i w_i log(1 + q_i(c)), w_i the node's share of the remaining data and
+q_i(c) the Mb it could send per slot with the whole band at cell c under the mean channel (path
+loss, LoS and the episode's jammers: the channel knowledge the paper's planner has, eq. 4).
 with k = fewest moves to an L cell (the BFS distance field of the map, precomputed per map).
 
 Lower ("nodes" features), per slot:
@@ -38,7 +41,7 @@ from ..config import LOWER_INPUTS, UPPER_INPUTS  # noqa: F401  (the choices live
 
 
 def upper_planner_dim(num_nodes: int) -> int:
-    return 6 + 4 * len(MOVES) + 4 * num_nodes + 2
+    return 6 + 5 * len(MOVES) + 4 * num_nodes + 3
 
 
 def lower_nodes_dim(num_nodes: int, num_slots: int) -> int:
@@ -59,8 +62,11 @@ class PlannerFeatures:
     """Computes the optional inputs from a sim (direct or ROS proxy: the same attributes)."""
 
     def __init__(self) -> None:
+        from ..oracle import ExpectedChannel
+
         self._key = None
         self._tables: _MapTables | None = None
+        self.knowledge = ExpectedChannel()
 
     def _tables_for(self, sim) -> _MapTables:
         key = (sim.world.rows, tuple(sim.scenario.node_cells))
@@ -87,17 +93,21 @@ class PlannerFeatures:
         los = t.los[y * size + x]
         coverage = float(los @ weight)  # share of the remaining data held by nodes in LoS
         jam = sim.observation.jammer_at((x, y))
-        for dx, dy in MOVES.values():
+        cells = [y * size + x] + [(y + dy) * size + (x + dx) if world.inside((x + dx, y + dy)) else y * size + x
+                                  for dx, dy in MOVES.values()]
+        pot = self.knowledge.potential(sim, sim.field.remaining_mb, np.array(cells))
+        for j, (dx, dy) in enumerate(MOVES.values()):
             nx, ny = x + dx, y + dy
             blocked = not world.inside((nx, ny)) or bool(world.no_fly[ny, nx])
             if blocked:
-                out += [1.0, 0.0, 0.0, 0.0]
+                out += [1.0, 0.0, 0.0, 0.0, 0.0]
             else:
                 out += [0.0, float(t.moves[ny, nx] - k), float(t.los[ny * size + nx] @ weight) - coverage,
-                        sim.observation.jammer_at((nx, ny)) - jam]
+                        sim.observation.jammer_at((nx, ny)) - jam, float(pot[j + 1] - pot[0])]
         rel = (t.node_xy - np.array([x, y], dtype=np.float32)) / size
         nodes = np.stack([rem, rel[:, 0], rel[:, 1], los], axis=1).reshape(-1)
-        return np.concatenate([np.asarray(out, dtype=np.float32), nodes, [jam, coverage]]).astype(np.float32)
+        return np.concatenate([np.asarray(out, dtype=np.float32), nodes,
+                               [jam, coverage, float(pot[0]) / 5.0]]).astype(np.float32)
 
     def lower(self, sim, slot: int) -> np.ndarray:
         cfg = sim.config

@@ -35,7 +35,7 @@ from uav_sim.flight import NUM_OPTIONS
 
 from ..envs import HierarchicalUavEnv
 from ..mission import MissionSim
-from ..oracle import OraclePolicy
+from ..oracle import ClimbPolicy, OraclePolicy
 from ..policies import reward_split
 from ..runner import run_episode
 from ..scenario import load_scenario
@@ -49,6 +49,7 @@ METRIC_FIELDS = ["episode", "reward", "collected_mb", "lost_mb", "remaining_mb",
                  "critic_loss_lower", "expert_driven", "scenario", "eval_reward", "wall_s"]
 
 RANDOM_LAYOUTS = "random"  # --scenario random: a new layout every episode (hdrl_planner.layouts.training_layout)
+VALIDATION_LAYOUT_SEED = 31_337_000  # generator seeds of the model-selection layouts (test layouts use others)
 
 
 @dataclass
@@ -115,7 +116,9 @@ class Trainer:
         self.dims = Dims(self.inputs.upper_dim, self.inputs.lower_dim, self.scenario.num_nodes, m)
         self.agent = Agent(args.algo, self.dims, config.agent, args.seed)
         self.experts = a.expert_episodes > 0 or self.agent.upper_expert or self.agent.lower_expert
-        self.oracle = OraclePolicy() if self.experts else None
+        self.oracle = None  # the upper level's expert (oracle, or the climb rule)
+        if self.experts:
+            self.oracle = OraclePolicy() if a.upper_expert == "oracle" else ClimbPolicy()
         self.best_eval = -float("inf")
         self.episode = 0  # next episode to run
         self.writer = None
@@ -245,12 +248,18 @@ class Trainer:
         }
 
     def evaluate_now(self) -> float:
-        """Noise-free mean reward of the current actors on the evaluation layouts (scenarios 1-3 for
-        random-layout training, else the training scenario), ``eval_episodes`` episodes each."""
+        """Noise-free mean reward of the current actors on the evaluation layouts (for random-layout
+        training: scenarios 1-3 and three generator layouts of the validation seed
+        ``VALIDATION_LAYOUT_SEED``; else the training scenario), ``eval_episodes`` episodes each."""
+        from ..layouts import random_scenario_dict
+        from ..scenario import scenario_from_dict
         from .evaluate import EVAL_SEED_BASE
 
-        scenarios = ([load_scenario(k, self.config) for k in ("1", "2", "3")] if self.random_layouts
-                     else [self.scenario])
+        scenarios = [self.scenario]
+        if self.random_layouts:
+            scenarios = [load_scenario(k, self.config) for k in ("1", "2", "3")]
+            scenarios += [scenario_from_dict(random_scenario_dict(VALIDATION_LAYOUT_SEED + k), f"validation-{k}",
+                                             self.config) for k in range(3)]
         policy = LearnedPolicy(self.agent.export_actors(self.encoder, self.scenario.name), self.config.agent)
         rewards = []
         for sc in scenarios:

@@ -11,7 +11,7 @@ agent:
     exploration_noise: 0.5        # paper: 3.0 (changed 22% of the options at the end)
     noise_anneal_episodes: 200
     exploration_noise_final: 0.05
-    expert_weight: 5.0            # cross-entropy toward the oracle's option (DAgger labels)
+    expert_weight: 50.0           # cross-entropy toward the expert's option (DAgger labels)
   lower:
     learning_starts: 1000
     tau: 0.005                    # paper: 1e-5 (30% of the target weights never moved)
@@ -19,4 +19,4 @@ agent:
     exploration_noise: 0.3
     noise_anneal_episodes: 200
     exploration_noise_final: 0.05
-    expert_weight: 5.0            # cross-entropy toward the reward-aware split
+    expert_weight: 50.0           # cross-entropy toward the reward-aware split
