@@ -40,6 +40,7 @@ from uav_sim.flight import MOVES, Option
 from uav_sim.world import Cell, GridMap
 
 _NUM_H = 5  # h values per (w, L*) in the coarse search
+POTENTIAL_HORIZON_SLOTS = 16  # T of the collection potential
 
 
 @dataclass(frozen=True)
@@ -158,11 +159,18 @@ class ExpectedChannel:
         return self.capacity_mb
 
     def potential(self, sim, remaining_mb: np.ndarray, cells: np.ndarray) -> np.ndarray:
-        """Collection potential of UAV cells (flat indices): sum_i w_i log(1 + q_i(c)), with w_i the
-        node's share of the remaining data."""
+        """Collection potential of UAV cells (flat indices): how well each cell drains the backlog,
+
+            sum_i w_i min(log(1 + q_i(c) T / max(D_i, 1 Mb)), log 2),   T = POTENTIAL_HORIZON_SLOTS,
+
+        w_i the node's share of the remaining data: a node counts fully once the cell could empty it
+        in T slots with the whole band.  (Of the forms tried, on 17 layouts x 2 seeds, this one let
+        the climb rule reach 99.6% of the oracle on average: log(1 + q) 99.1%, min(D, q T) 99.5%.)"""
         rem = np.asarray(remaining_mb, dtype=float)
         weight = rem / max(float(rem.sum()), 1e-9)
-        return np.log1p(self.update(sim)[cells]) @ weight
+        q = self.update(sim)[cells]
+        drain = np.log1p(q * POTENTIAL_HORIZON_SLOTS / np.maximum(rem, 1.0))
+        return np.minimum(drain, np.log(2.0)) @ weight
 
 
 def return_due(sim) -> bool:

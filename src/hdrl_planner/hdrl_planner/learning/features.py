@@ -16,11 +16,12 @@ Upper ("planner" features), per flight period:
      per move N/E/S/W: (cancelled flag, k(next) - k(here), change in LoS coverage, change in the
      jammer layer, change in collection potential) -- zeros after the flag for a cancelled move,
      per node i: D_rem_i / D_max, dx_i / Y, dy_i / Y, LoS_i(here),
-     jammer layer, LoS coverage and collection potential / 5 at the UAV's cell]
+     jammer layer, LoS coverage and collection potential at the UAV's cell]
 with LoS coverage = the share of the remaining data held by nodes in line of sight of a cell, and
-collection potential = sum_i w_i log(1 + q_i(c)), w_i the node's share of the remaining data and
-q_i(c) the Mb it could send per slot with the whole band at cell c under the mean channel (path
-loss, LoS and the episode's jammers: the channel knowledge the paper's planner has, eq. 4).
+collection potential = sum_i w_i min(log(1 + 16 q_i(c) / max(D_i, 1)), log 2), w_i the node's share
+of the remaining data and q_i(c) the Mb it could send per slot with the whole band at cell c under
+the mean channel (path loss, LoS and the episode's jammers: the channel knowledge the paper's
+planner has, eq. 4; :meth:`hdrl_planner.oracle.ExpectedChannel.potential`).
 with k = fewest moves to an L cell (the BFS distance field of the map, precomputed per map).
 
 Lower ("nodes" features), per slot:
@@ -107,7 +108,7 @@ class PlannerFeatures:
         rel = (t.node_xy - np.array([x, y], dtype=np.float32)) / size
         nodes = np.stack([rem, rel[:, 0], rel[:, 1], los], axis=1).reshape(-1)
         return np.concatenate([np.asarray(out, dtype=np.float32), nodes,
-                               [jam, coverage, float(pot[0]) / 5.0]]).astype(np.float32)
+                               [jam, coverage, float(pot[0])]]).astype(np.float32)
 
     def lower(self, sim, slot: int) -> np.ndarray:
         cfg = sim.config

@@ -5,6 +5,7 @@ agent:
   upper_inputs: planner           # moves to L, energy margin, per-move and per-node features (no CNN maps)
   lower_inputs: nodes             # per-node remaining data and this slot's CSI instead of CNN maps
   expert_episodes: 40             # the first 40 episodes are flown by the experts (demonstrations)
+  upper_expert: climb             # label the upper level with the climb rule (learnable from the inputs)
   upper:
     learning_starts: 1000         # paper: 30000 (first update at episode ~344)
     actor_lr: 0.001               # paper: 1e-4 (the imitation term learns 10x faster)
