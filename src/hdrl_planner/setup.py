@@ -17,7 +17,7 @@ setup(
         ("share/" + package_name + "/scenarios", glob("hdrl_planner/scenarios/*.yaml")),
         ("share/" + package_name + "/config", glob("hdrl_planner/config/*.yaml")),
     ],
-    package_data={package_name: ["scenarios/*.yaml", "config/*.yaml", "models/*"]},
+    package_data={package_name: ["scenarios/*.yaml", "config/*.yaml", "config/presets/*.yaml", "models/*"]},
     install_requires=["setuptools"],
     zip_safe=True,
     description="Mission logic, rewards, observation, reference and learned policies (TBH-DDPG), planner node, CLI",

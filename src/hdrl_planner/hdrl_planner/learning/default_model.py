@@ -1,4 +1,4 @@
-"""The shipped default planner: TBH-DDPG actors trained on scenario 1 (see models/README.md)."""
+"""The shipped default planner: TBH-DDPG actors (default preset) trained on randomised layouts (see models/README.md)."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ from pathlib import Path
 
 from .. import PACKAGE_DIR
 
-DEFAULT_MODEL = "tbh_ddpg_scenario1.pt"
+DEFAULT_MODEL = "tbh_ddpg_default.pt"
 
 
 def default_model_path() -> Path:
