@@ -44,7 +44,7 @@ def run(args) -> dict:
     from hdrl_planner.policies import make_policy
 
     cfg = load_config()
-    policies = {"greedy": lambda: make_policy("greedy"), "oracle": lambda: make_policy("oracle")}
+    policies = {name: (lambda n=name: make_policy(n)) for name in ("greedy", "climb", "oracle")}
     for spec in args.model:
         name, path = spec.split("=", 1)
         policies[name] = (lambda p=path: LearnedPolicy.load(p))
