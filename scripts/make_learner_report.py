@@ -30,6 +30,7 @@ ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "docs" / "results"
 LOGS = OUT / "logs"
 SCENARIOS = ("1", "2", "3")
+UNSEEN_LAYOUT_SEED = 555_000  # generator seeds of the unseen layouts (training draws others; see layouts.py)
 
 
 def _results_module():
@@ -54,11 +55,24 @@ def copy_run(run: Path, select: str) -> Path:
     return dest
 
 
-def evaluate_runs(runs: list[Path], episodes: int, seed: int) -> list[dict]:
+def unseen_layouts(cfg) -> list:
+    """The generalisation set: generator layouts of an unseen seed and the hand-written layouts."""
+    import glob
+
+    from hdrl_planner.layouts import random_scenario_dict
+    from hdrl_planner.scenario import load_scenario, scenario_from_dict
+
+    out = [scenario_from_dict(random_scenario_dict(UNSEEN_LAYOUT_SEED + k), f"random-{UNSEEN_LAYOUT_SEED + k}", cfg)
+           for k in range(4)]
+    return out + [load_scenario(p, cfg) for p in sorted(glob.glob(str(ROOT / "tests" / "data" / "layouts" / "*.yaml")))]
+
+
+def evaluate_runs(runs: list[Path], episodes: int, seed: int, unseen: bool) -> list[dict]:
     from hdrl_planner.config import load_config
     from hdrl_planner.learning.agents import LearnedPolicy
     from hdrl_planner.learning.evaluate import evaluate_policy
     from hdrl_planner.learning.train import read_metrics
+    from hdrl_planner.policies import make_policy
 
     mr = _results_module()
     cfg = load_config()
@@ -73,6 +87,15 @@ def evaluate_runs(runs: list[Path], episodes: int, seed: int) -> list[dict]:
             r = evaluate_policy(policy, key, cfg, episodes, seed)
             row["eval"][key] = {"reward": r["reward"]["mean"], "landed": r["landed_rate"],
                                 "collisions": r["collisions"]["mean"], "ceiling": r["ceiling"]}
+        if unseen:  # layouts it never saw, each against greedy and the oracle on the same seeds
+            rows = []
+            for sc in unseen_layouts(cfg):
+                got = evaluate_policy(policy, sc, cfg, episodes, seed)
+                ref = {n: evaluate_policy(make_policy(n), sc, cfg, episodes, seed)["reward"]["mean"]
+                       for n in ("greedy", "oracle")}
+                rows.append({"layout": sc.name, "reward": got["reward"]["mean"], "landed": got["landed_rate"],
+                             "collisions": got["collisions"]["mean"], **ref})
+            row["unseen"] = rows
         out.append(row)
         print(f"{run.name}: " + ", ".join(f"S{k} {v['reward']:.1f}" for k, v in row["eval"].items()),
               file=sys.stderr, flush=True)
@@ -137,6 +160,21 @@ def markdown(report: dict) -> str:
         lines.append("| **mean +- std** | | | | " + " | ".join(
             f"**{np.mean(v):.1f} +- {np.std(v):.1f}**" for v in means.values()) + " | | |")
         lines.append("")
+        if any("unseen" in r for r in rows):
+            lines += [f"Layouts the `{preset}` models never saw (4 generator layouts of seed "
+                      f"{UNSEEN_LAYOUT_SEED} + k, the 3 hand-written layouts of tests/data/layouts):", "",
+                      "| run | mean reward | landed | collisions | >= greedy | >= 95% of oracle | min reward / oracle |",
+                      "|---|---|---|---|---|---|---|"]
+            for r in rows:
+                u = r.get("unseen", [])
+                if not u:
+                    continue
+                ge = sum(x["reward"] >= x["greedy"] - 1e-9 for x in u)
+                ge95 = sum(x["reward"] >= 0.95 * x["oracle"] for x in u)
+                lines.append(f"| {r['run']} | {np.mean([x['reward'] for x in u]):.1f} | "
+                             f"{100 * np.mean([x['landed'] for x in u]):.0f}% | {np.mean([x['collisions'] for x in u]):.2f} | "
+                             f"{ge}/{len(u)} | {ge95}/{len(u)} | {min(x['reward'] / x['oracle'] for x in u):.3f} |")
+            lines.append("")
     ceiling = next(iter(report["presets"].values()))[0]["eval"]
     lines += ["## References (same seeds)", "", "| | S1 | S2 | S3 |", "|---|---|---|---|"]
     for name, vals in refs.items():
@@ -161,7 +199,8 @@ def main() -> int:
         groups = {name: [copy_run(Path(r), args.select if name == "default" else "final") for r in runs]
                   for name, runs in (("default", args.default), ("paper", args.paper)) if runs}
         report = {"episodes": args.episodes, "seed": args.seed,
-                  "presets": {name: evaluate_runs(runs, args.episodes, args.seed) for name, runs in groups.items()},
+                  "presets": {name: evaluate_runs(runs, args.episodes, args.seed, unseen=name == "default")
+                              for name, runs in groups.items()},
                   "references": references(args.episodes, args.seed)}
         plot(groups, OUT / "learner_curves.png")
         js.write_text(json.dumps(report, indent=1))

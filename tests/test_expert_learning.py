@@ -118,3 +118,24 @@ def test_default_preset_trains_on_random_layouts(tmp_path):
     # the expert-flown first episode lands (the oracle flies it) and the labels are in the buffers
     assert rows[0].split(",")[6] == "1"
     assert t.agent.upper_buffer.expert[: len(t.agent.upper_buffer)].sum(axis=1) == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("key", ["1", "2", "3", "tests/data/layouts/hand_b.yaml"])
+def test_shipped_default_planner_lands_near_the_ceiling(key):
+    # the default planner (no model argument) on the paper's layouts and on a hand-written layout it
+    # never saw: it lands, never collides and stays within 3 % of the ceiling (issue 7: >= 1050)
+    from pathlib import Path
+
+    from hdrl_planner.bounds import reward_ceiling
+    from hdrl_planner.learning.agents import LearnedPolicy
+    from hdrl_planner.learning.default_model import default_model_path
+    from hdrl_planner.mission import MissionSim
+    from hdrl_planner.runner import run_episode
+    from hdrl_planner.scenario import load_scenario
+
+    ref = str(Path(__file__).parents[1] / key) if key.endswith(".yaml") else key
+    cfg = load_config()
+    sc = load_scenario(ref, cfg)
+    s = run_episode(MissionSim(sc, cfg), LearnedPolicy.load(default_model_path()), 1_000_000)
+    assert s["landed"] and s["collisions"] == 0
+    assert s["reward"] >= 0.97 * reward_ceiling(sc, cfg).reward

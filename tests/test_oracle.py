@@ -80,3 +80,46 @@ def test_oracle_from_the_command_line(capsys):
     assert main(["eval", "--policy", "oracle", "--scenario", "2", "--episodes", "2", "--json"]) == 0
     r = json.loads(capsys.readouterr().out)
     assert r["landed_rate"] == 1.0 and r["reward_fraction_of_ceiling"] >= 0.993
+
+
+def test_collection_potential_by_hand():
+    from hdrl_planner.oracle import ExpectedChannel
+
+    k = ExpectedChannel()
+    k.update = lambda sim: np.array([[1.0, 5.0]])  # one cell: node 1 sends 1 Mb per slot, node 2 5 Mb
+    # node 1 holds all the data (weight 1): 16 slots x 1 Mb vs 10 Mb -> log(1 + 1.6) = 0.956, capped
+    # at log 2 = 0.693 (the cell empties it within the horizon); with 40 Mb: log(1 + 0.4) = 0.336
+    assert k.potential(None, np.array([10.0, 0.0]), np.array([0]))[0] == pytest.approx(np.log(2.0))
+    assert k.potential(None, np.array([40.0, 0.0]), np.array([0]))[0] == pytest.approx(np.log(1.4))
+    # equal data: weights 1/2 each; node 2 (5 Mb/slot, 80 in 16 slots vs 40) is capped: (0.336 + 0.693) / 2
+    assert k.potential(None, np.array([40.0, 40.0]), np.array([0]))[0] == pytest.approx(
+        (np.log(1.4) + np.log(2.0)) / 2)
+
+
+def test_return_due_by_hand(cfg):
+    from hdrl_planner.oracle import return_due
+    from uav_sim.energy import move_cost
+
+    sim = MissionSim(load_scenario("1", cfg), cfg)
+    sim.reset(0)
+    c = move_cost(20.0)
+    # (14, 4) is 3 moves from the landing cell (14, 1): after one more hover the way home has 2 moves
+    # before L, so it is due when E - 1 - 2 c <= 10, i.e. E <= 13.117
+    sim.uav.cell = (14, 4)
+    assert sim.world.moves_to_landing[4, 14] == 3
+    sim.uav.energy = 11.0 + 2 * c + 1e-6
+    assert not return_due(sim)
+    sim.uav.energy = 11.0 + 2 * c - 1e-6
+    assert return_due(sim)
+
+
+def test_climb_flies_any_layout_without_collision(cfg):
+    from hdrl_planner.oracle import ClimbPolicy
+
+    layouts = [load_scenario(k, cfg) for k in "123"]
+    layouts += [scenario_from_dict(random_scenario_dict(910_000 + k), f"random-{k}", cfg) for k in range(3)]
+    for sc in layouts:
+        sim = MissionSim(sc, cfg)
+        s = run_episode(sim, ClimbPolicy(), 5)
+        assert s["landed"] and s["collisions"] == 0 and s["lost_mb"] == 0.0, sc.name
+        assert s["reward"] >= 0.9 * reward_ceiling(sc, cfg).reward, sc.name
