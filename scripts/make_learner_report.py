@@ -187,6 +187,8 @@ def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--default", nargs="*", default=[], metavar="RUN")
     p.add_argument("--paper", nargs="*", default=[], metavar="RUN")
+    p.add_argument("--per-scenario", nargs="*", default=[], metavar="RUN",
+                   help="default-preset runs trained on one scenario each (the paper's Fig. 10 setting)")
     p.add_argument("--select", default="final", choices=("final", "best"))
     p.add_argument("--episodes", type=int, default=5)
     p.add_argument("--seed", type=int, default=424242)
@@ -197,7 +199,8 @@ def main() -> int:
         report = json.loads(js.read_text())
     else:
         groups = {name: [copy_run(Path(r), args.select if name == "default" else "final") for r in runs]
-                  for name, runs in (("default", args.default), ("paper", args.paper)) if runs}
+                  for name, runs in (("default", args.default), ("paper", args.paper),
+                                     ("default, one scenario each", args.per_scenario)) if runs}
         report = {"episodes": args.episodes, "seed": args.seed,
                   "presets": {name: evaluate_runs(runs, args.episodes, args.seed, unseen=name == "default")
                               for name, runs in groups.items()},

@@ -174,10 +174,12 @@ def test_bag_replay_json_equals_hdrl_episode(greedy_run, capsys):
     run, result, _ = greedy_run
     assert result.returncode == 0, result.stderr
     assert hdrl_main(["episode", "--scenario", "1", "--policy", "greedy", "--seed", "0", "--json"]) == 0
-    direct = capsys.readouterr().out
+    direct = json.loads(capsys.readouterr().out)
+    # `hdrl episode` annotates the mission summary with the scenario's ceiling; the bag holds the summary
+    assert direct.pop("ceiling") > direct["reward"] and direct.pop("reward_fraction_of_ceiling") < 1.0
     assert hdrl_main(["bag", "replay", str(run), "--json"]) == 0
     replayed = capsys.readouterr()
-    assert replayed.out == direct  # exactly one JSON object, bit for bit
+    assert replayed.out == json.dumps(direct) + "\n"  # exactly one JSON object, bit for bit
     assert "matches the recorded mission/summary exactly" in replayed.err
 
 
