@@ -37,5 +37,7 @@ bench: install
 clean:
 	rm -rf build install log ros2_ws/build ros2_ws/install ros2_ws/log out .pytest_cache
 
-results: install  # regenerate docs/RESULTS.md from the collected run logs
+results: install  # regenerate docs/RESULTS.md (evaluates), LEARNER.md and PLANNERS.md (from their JSON)
 	$(BIN)/python scripts/make_results.py
+	$(BIN)/python scripts/make_learner_report.py --from-json
+	$(BIN)/python scripts/compare_planners.py --from-json

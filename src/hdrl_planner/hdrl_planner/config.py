@@ -101,6 +101,7 @@ class AgentConfig:
     lower_inputs: str = "maps"  # maps (paper: CNN features + E + slot), maps+nodes, nodes
     expert_episodes: int = 0  # the first N training episodes are flown by the experts (demonstrations)
     upper_expert: str = "oracle"  # who labels the upper level's states: oracle or climb (policies)
+    expert_flies_upper: bool = False  # diagnostics: the upper expert flies every episode (trains the lower level alone)
     upper: LevelConfig = dc_field(default_factory=LevelConfig)
     lower: LevelConfig = dc_field(default_factory=_lower_default)
 

@@ -115,7 +115,8 @@ class Trainer:
         self.inputs = StateEncoder(self.encoder, a.upper_inputs, a.lower_inputs, self.scenario.num_nodes, m)
         self.dims = Dims(self.inputs.upper_dim, self.inputs.lower_dim, self.scenario.num_nodes, m)
         self.agent = Agent(args.algo, self.dims, config.agent, args.seed)
-        self.experts = a.expert_episodes > 0 or self.agent.upper_expert or self.agent.lower_expert
+        self.experts = (a.expert_episodes > 0 or a.expert_flies_upper or self.agent.upper_expert
+                        or self.agent.lower_expert)
         self.oracle = None  # the upper level's expert (oracle, or the climb rule)
         if self.experts:
             self.oracle = OraclePolicy() if a.upper_expert == "oracle" else ClimbPolicy()
@@ -205,7 +206,7 @@ class Trainer:
             if self.oracle is not None and learn:
                 expert_option = self.oracle.option(sim)
                 e_up = onehot[expert_option]
-                if drive:
+                if drive or self.config.agent.expert_flies_upper:
                     option, a_up = expert_option, e_up * 3.0  # scores whose argmax is the expert's option
             _obs, _r_f, done, info = env.flight_step(option)
             slot = 0
