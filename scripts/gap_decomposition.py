@@ -88,16 +88,18 @@ def main() -> int:
 
     from hdrl_planner.policies import equal_split, reward_split
 
-    meter = EfficiencyMeter(learned)
+    meter, greedy_meter, equal_meter = EfficiencyMeter(learned), EfficiencyMeter(learned), EfficiencyMeter(Split(equal_split))
     rows = [("learned + learned", Mixed(learned, meter)),
             ("learned + reward-aware split", Mixed(learned, Split(reward_split))),
             ("learned + equal split", Mixed(learned, Split(equal_split))),
-            ("greedy flight + learned split", Mixed(make_policy("greedy"), learned))]
+            ("greedy flight + learned split", Mixed(make_policy("greedy"), greedy_meter)),
+            ("greedy flight + equal split", Mixed(make_policy("greedy"), equal_meter))]
     for name, pol in rows:
         r = evaluate_policy(pol, args.scenario, cfg, args.episodes, args.seed)
         print(f"{name:<32} {r['reward']['mean']:8.1f} +- {r['reward']['std']:.1f}  landed {100 * r['landed_rate']:.0f}%")
-    print(f"lower-level per-slot efficiency (learned + learned): {np.mean(meter.ratios):.3f} "
-          f"over {len(meter.ratios)} slots")
+    for name, m in (("learned + learned", meter), ("greedy flight + learned split", greedy_meter),
+                    ("greedy flight + equal split", equal_meter)):
+        print(f"per-slot efficiency of the split ({name}): {np.mean(m.ratios):.3f} over {len(m.ratios)} slots")
     return 0
 
 

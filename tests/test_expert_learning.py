@@ -139,3 +139,11 @@ def test_shipped_default_planner_lands_near_the_ceiling(key):
     s = run_episode(MissionSim(sc, cfg), LearnedPolicy.load(default_model_path()), 1_000_000)
     assert s["landed"] and s["collisions"] == 0
     assert s["reward"] >= 0.97 * reward_ceiling(sc, cfg).reward
+
+
+def test_random_layout_training_needs_the_direct_backend(capsys, tmp_path):
+    from hdrl_planner.cli import main
+
+    assert main(["train", "--scenario", "random", "--episodes", "2", "--out", str(tmp_path / "r")]) == 2
+    assert "needs --backend direct" in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()

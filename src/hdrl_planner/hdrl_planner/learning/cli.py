@@ -26,6 +26,9 @@ def cmd_train(args) -> int:
                           seed=args.seed, backend=args.backend, checkpoint_every=args.checkpoint_every,
                           tensorboard=not args.no_tensorboard, preset=args.preset,
                           eval_every=args.eval_every, eval_episodes=args.eval_episodes)
+        if targs.scenario == "random" and targs.backend != "direct":
+            raise UsageError("--scenario random trains on a new layout every episode; the ROS nodes hold one "
+                             "scenario, so it needs --backend direct")
         stamp = time.strftime("%Y%m%d-%H%M%S")
         run_dir = Path(args.out) if args.out else Path("runs") / "train" / f"{targs.algo}-s{Path(targs.scenario).stem}-seed{targs.seed}-{stamp}"
         if (run_dir / "config.yaml").exists():
