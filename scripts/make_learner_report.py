@@ -74,14 +74,10 @@ def evaluate_runs(runs: list[Path], episodes: int, seed: int, unseen: bool) -> l
     from hdrl_planner.learning.train import read_metrics
     from hdrl_planner.policies import make_policy
 
-    mr = _results_module()
     cfg = load_config()
     out = []
     for run in runs:
-        rewards = np.array([r["reward"] for r in read_metrics(run)])
-        row = {"run": run.name, "episodes": int(rewards.size),
-               "final_ma100": float(mr.moving_average(rewards)[-1]),
-               "converged_episode": mr.convergence_episode(rewards), "eval": {}}
+        row = {"run": run.name, **curve_stats(run), "eval": {}}
         policy = LearnedPolicy.load(run / "actors.pt")
         for key in SCENARIOS:
             r = evaluate_policy(policy, key, cfg, episodes, seed)
@@ -100,6 +96,21 @@ def evaluate_runs(runs: list[Path], episodes: int, seed: int, unseen: bool) -> l
         print(f"{run.name}: " + ", ".join(f"S{k} {v['reward']:.1f}" for k, v in row["eval"].items()),
               file=sys.stderr, flush=True)
     return out
+
+
+def curve_stats(run: Path) -> dict:
+    """Episodes, final 100-episode moving average and the convergence episode of a run's training
+    curve.  Episodes flown by the experts (demonstrations, ``expert_driven`` = 1) are left out of the
+    rule (they start the curve at the expert's level); the episode is counted from the run's start."""
+    from hdrl_planner.learning.train import read_metrics
+
+    mr = _results_module()
+    rows = read_metrics(run)
+    demos = sum(1 for r in rows if r.get("expert_driven") == 1.0)
+    rewards = np.array([r["reward"] for r in rows if r.get("expert_driven") != 1.0])
+    conv = mr.convergence_episode(rewards)
+    return {"episodes": len(rows), "demonstrations": demos, "final_ma100": float(mr.moving_average(rewards)[-1]),
+            "converged_episode": None if conv is None else conv + demos}
 
 
 def references(episodes: int, seed: int) -> dict:
@@ -124,7 +135,7 @@ def plot(groups: dict[str, list[Path]], path: Path) -> None:
         n = min(len(c) for c in curves)
         stack = np.stack([c[:n] for c in curves])
         x = np.arange(1, n + 1)
-        ax.plot(x, stack.mean(axis=0), label=f"{name} ({len(runs)} seeds)")
+        ax.plot(x, stack.mean(axis=0), label=f"{name} ({len(runs)} runs)")
         ax.fill_between(x, stack.min(axis=0), stack.max(axis=0), alpha=0.25)
     ax.set_xlabel("episode")
     ax.set_ylabel("training reward, 100-episode moving average")
@@ -142,7 +153,8 @@ def markdown(report: dict) -> str:
              "`docs/results/logs/` (`docs/results/learner_report.json`).", "",
              f"Noise-free evaluation: {report['episodes']} episodes per scenario, `hdrl eval` seeds from "
              f"{report['seed']}; convergence: the first episode after which the 100-episode moving average "
-             "stays within 5% of its final value (scripts/make_results.py).", "",
+             "stays within 5% of its final value (scripts/make_results.py), over the episodes the learner "
+             "flew (the default preset's first 40 are flown by the experts), counted from the run's start.", "",
              "![training curves](results/learner_curves.png)", ""]
     for preset, rows in report["presets"].items():
         lines += [f"## Preset `{preset}`", "",
@@ -156,9 +168,13 @@ def markdown(report: dict) -> str:
             lines.append(f"| {r['run']} | {r['episodes']} | {r['final_ma100']:.1f} | {conv} | "
                          + " | ".join(f"{ev[k]['reward']:.1f}" for k in SCENARIOS)
                          + f" | {100 * landed:.0f}% | {coll:.2f} |")
-        means = {k: [r["eval"][k]["reward"] for r in rows] for k in SCENARIOS}
-        lines.append("| **mean +- std** | | | | " + " | ".join(
-            f"**{np.mean(v):.1f} +- {np.std(v):.1f}**" for v in means.values()) + " | | |")
+        if "one scenario" in preset:  # each model flies its own scenario; the others show it does not transfer
+            lines.append("| **own scenario** | | | | " + " | ".join(
+                f"**{r['eval'][k]['reward']:.1f}**" for k, r in zip(SCENARIOS, rows)) + " | | |")
+        else:
+            means = {k: [r["eval"][k]["reward"] for r in rows] for k in SCENARIOS}
+            lines.append("| **mean +- std** | | | | " + " | ".join(
+                f"**{np.mean(v):.1f} +- {np.std(v):.1f}**" for v in means.values()) + " | | |")
         lines.append("")
         if any("unseen" in r for r in rows):
             lines += [f"Layouts the `{preset}` models never saw (4 generator layouts of seed "
@@ -197,6 +213,14 @@ def main() -> int:
     js = OUT / "learner_report.json"
     if args.from_json:
         report = json.loads(js.read_text())
+        for rows in report["presets"].values():  # the curve statistics come from the logs when present
+            for r in rows:
+                if (LOGS / r["run"] / "metrics.csv").exists():
+                    r.update(curve_stats(LOGS / r["run"]))
+        js.write_text(json.dumps(report, indent=1))
+        groups = {name: [LOGS / r["run"] for r in rows] for name, rows in report["presets"].items()}
+        if all((run / "metrics.csv").exists() for runs in groups.values() for run in runs):
+            plot(groups, OUT / "learner_curves.png")
     else:
         groups = {name: [copy_run(Path(r), args.select if name == "default" else "final") for r in runs]
                   for name, runs in (("default", args.default), ("paper", args.paper),
