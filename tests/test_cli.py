@@ -141,3 +141,20 @@ def test_plot_episode_writes_png(tmp_path):
     data = out.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n"
     assert len(data) > 20_000  # a 16 x 5 inch figure at 110 dpi with three panels
+
+
+@pytest.mark.parametrize("args,message", [
+    (["episode", "--seed", "-1"], "--seed: must be at least 0, got -1"),
+    (["eval", "--episodes", "0"], "--episodes: must be at least 1, got 0"),
+    (["train", "--episodes", "-3"], "--episodes: must be at least 1, got -3"),
+    (["train", "--checkpoint-every", "0"], "--checkpoint-every: must be at least 1, got 0"),
+    (["train", "--seed", "x"], "--seed: expected an integer, got 'x'"),
+])
+def test_bad_counts_are_usage_errors(capsys, tmp_path, args, message):
+    from hdrl_planner.cli import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(args + (["--out", str(tmp_path / "run")] if args[0] == "train" else []))
+    assert exc.value.code == 2
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "run").exists()

@@ -26,13 +26,30 @@ class UsageError(Exception):
 
 
 # ---- shared arguments ------------------------------------------------------------------------
+def count(minimum: int):
+    """argparse type: an integer >= ``minimum`` (argparse turns the ValueError into a usage error, exit 2)."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text[:40]!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"must be at least {minimum}, got {value}")
+        return value
+
+    parse.__name__ = "integer"
+    return parse
+
+
+
 def add_common(p: argparse.ArgumentParser, policy: bool = True, seed: bool = True) -> None:
     p.add_argument("--scenario", default="1", help="1, 2, 3 (built-in) or a scenario YAML path (default 1)")
     p.add_argument("--config", default=None, help="config YAML (default: the packaged default.yaml)")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a config value, e.g. --set channel.bandwidth_hz=350000 (repeatable)")
     if seed:
-        p.add_argument("--seed", type=int, default=0, help="episode seed (default 0)")
+        p.add_argument("--seed", type=count(0), default=0, help="episode seed, not negative (default 0)")
     if policy:
         p.add_argument("--policy", default="greedy",
                        help="hover, random, greedy, climb, oracle (reference policies), learned (trained actors: "

@@ -6,7 +6,7 @@ import json
 import time
 from pathlib import Path
 
-from ..cli import UsageError, add_common, config_from_args
+from ..cli import UsageError, add_common, config_from_args, count
 
 
 def cmd_train(args) -> int:
@@ -107,15 +107,15 @@ def register(sub) -> None:
     p = sub.add_parser("train", help="train an algorithm (Algorithm 1), resumable")
     add_common(p, policy=False)
     p.add_argument("--algo", default="tbh-ddpg", choices=ALGOS)
-    p.add_argument("--episodes", type=int, default=None, help="total episodes (default 1500)")
+    p.add_argument("--episodes", type=count(1), default=None, help="total episodes (default 1500)")
     p.add_argument("--backend", default="ros", choices=("ros", "direct"),
                    help="ros: drive the uav_sim and iot_field nodes in lockstep (default); direct: in-process")
-    p.add_argument("--checkpoint-every", type=int, default=50)
+    p.add_argument("--checkpoint-every", type=count(1), default=50)
     p.add_argument("--preset", default="default", choices=("default", "paper"),
                    help="default: our best measured settings; paper: Table 4 and Algorithm 1 exactly")
-    p.add_argument("--eval-every", type=int, default=0,
+    p.add_argument("--eval-every", type=count(0), default=0,
                    help="noise-free evaluation every N episodes; the best actors go to RUN/actors_best.pt")
-    p.add_argument("--eval-episodes", type=int, default=3, help="episodes per evaluation layout (default 3)")
+    p.add_argument("--eval-episodes", type=count(1), default=3, help="episodes per evaluation layout (default 3)")
     p.add_argument("--out", default=None, help="run directory (default runs/train/<algo>-s<scenario>-seed<k>-<time>)")
     p.add_argument("--resume", default=None, metavar="RUN", help="continue RUN exactly from its last checkpoint")
     p.add_argument("--stop-after", type=int, default=None, help=argparse_suppress())
@@ -127,7 +127,7 @@ def register(sub) -> None:
     p = sub.add_parser("eval", help="evaluate a trained model (default: the shipped TBH-DDPG planner)")
     p.add_argument("model", nargs="?", default=None, help="actors file or run directory")
     add_common(p, policy=False)
-    p.add_argument("--episodes", type=int, default=20)
+    p.add_argument("--episodes", type=count(1), default=20)
     p.add_argument("--policy", default="", help="evaluate a reference policy instead (greedy, climb, oracle, hover, random)")
     p.add_argument("--backend", default="direct", choices=("direct", "ros"))
     p.add_argument("--json", action="store_true")
