@@ -147,3 +147,21 @@ def test_random_layout_training_needs_the_direct_backend(capsys, tmp_path):
     assert main(["train", "--scenario", "random", "--episodes", "2", "--out", str(tmp_path / "r")]) == 2
     assert "needs --backend direct" in capsys.readouterr().err
     assert not (tmp_path / "r").exists()
+
+
+def test_gated_planner_features_pick_the_phase():
+    # scenario 1, at (14, 2) with E = 10.5 the return is due (see above): the gated terms are
+    # -(change in moves to L) per move: N (14, 3) +1 -> -1, E (15, 2) 0, S (14, 1) is L -> +1,
+    # W (13, 2) is one move further from the nearest L cell -> -1; the potential terms are 0.
+    sim = make_sim(1)
+    sim.reset(0)
+    enc = StateEncoder(ObservationEncoder(), "planner+gated", "nodes", 7, 4)
+    assert enc.upper_dim == upper_planner_dim(7) + 8
+    sim.uav.cell, sim.uav.energy = (14, 2), 10.5
+    g = enc.upper(sim)[-8:].reshape(4, 2)
+    assert g[:, 0].tolist() == [-1.0, 0.0, 1.0, -1.0] and g[:, 1].tolist() == [0.0] * 4
+    # at the start (full battery) the return is not due: the first column is 0, the second the potential change
+    sim.reset(0)
+    f = enc.upper(sim)
+    assert np.all(f[-8:].reshape(4, 2)[:, 0] == 0.0)
+    assert f[-8:].reshape(4, 2)[:, 1].tolist() == pytest.approx(f[6:26].reshape(4, 5)[:, 4].tolist())

@@ -67,7 +67,7 @@ class RewardParams:
     crash_factor_constant: float = signed(-100.0)  # epsilon_ld2
 
 
-UPPER_INPUTS = ("maps", "maps+planner", "planner")  # learning/features.py
+UPPER_INPUTS = ("maps", "maps+planner", "planner", "planner+gated")  # learning/features.py
 LOWER_INPUTS = ("maps", "maps+nodes", "nodes")
 
 

@@ -45,6 +45,10 @@ def upper_planner_dim(num_nodes: int) -> int:
     return 6 + 5 * len(MOVES) + 4 * num_nodes + 3
 
 
+def upper_gated_dim() -> int:
+    return 2 * len(MOVES)
+
+
 def lower_nodes_dim(num_nodes: int, num_slots: int) -> int:
     return 3 * num_nodes + 1 + num_slots
 
@@ -110,6 +114,14 @@ class PlannerFeatures:
         return np.concatenate([np.asarray(out, dtype=np.float32), nodes,
                                [jam, coverage, float(pot[0])]]).astype(np.float32)
 
+    def upper_gated(self, planner: np.ndarray) -> np.ndarray:
+        """``planner+gated``: per move, -(change in moves to L) x return-due and change in potential x
+        (1 - return-due), from the planner features (the two terms the climb rule compares, each
+        only in the phase where it decides)."""
+        due = planner[5]
+        per_move = planner[6:6 + 5 * len(MOVES)].reshape(len(MOVES), 5)
+        return np.stack([-per_move[:, 1] * due, per_move[:, 4] * (1.0 - due)], axis=1).reshape(-1).astype(np.float32)
+
     def lower(self, sim, slot: int) -> np.ndarray:
         cfg = sim.config
         ch = sim.slot_channel
@@ -143,7 +155,8 @@ class StateEncoder:
         self.num_slots = num_slots
         self.features = PlannerFeatures()
         self.upper_dim = ((encoder.feature_dim if "maps" in self.upper_parts else 0)
-                          + (upper_planner_dim(num_nodes) if "planner" in self.upper_parts else 0))
+                          + (upper_planner_dim(num_nodes) if "planner" in self.upper_parts else 0)
+                          + (upper_gated_dim() if "gated" in self.upper_parts else 0))
         self.lower_dim = ((encoder.lower_feature_dim(num_slots) if "maps" in self.lower_parts else 0)
                           + (lower_nodes_dim(num_nodes, num_slots) if "nodes" in self.lower_parts else 0))
 
@@ -154,6 +167,8 @@ class StateEncoder:
             parts.append(self.encoder.encode(maps, energy))
         if "planner" in self.upper_parts:
             parts.append(self.features.upper(sim))
+            if "gated" in self.upper_parts:
+                parts.append(self.features.upper_gated(parts[-1]))
         return parts[0] if len(parts) == 1 else np.concatenate(parts)
 
     def lower(self, sim, slot: int) -> np.ndarray:
