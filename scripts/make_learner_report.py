@@ -203,6 +203,8 @@ def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--default", nargs="*", default=[], metavar="RUN")
     p.add_argument("--paper", nargs="*", default=[], metavar="RUN")
+    p.add_argument("--gated", nargs="*", default=[], metavar="RUN",
+                   help="default-preset runs with agent.upper_inputs=planner+gated")
     p.add_argument("--per-scenario", nargs="*", default=[], metavar="RUN",
                    help="default-preset runs trained on one scenario each (the paper's Fig. 10 setting)")
     p.add_argument("--select", default="final", choices=("final", "best"))
@@ -222,11 +224,13 @@ def main() -> int:
         if all((run / "metrics.csv").exists() for runs in groups.values() for run in runs):
             plot(groups, OUT / "learner_curves.png")
     else:
-        groups = {name: [copy_run(Path(r), args.select if name == "default" else "final") for r in runs]
+        groups = {name: [copy_run(Path(r), args.select if name.startswith("default") else "final") for r in runs]
                   for name, runs in (("default", args.default), ("paper", args.paper),
+                                     ("default + planner+gated", args.gated),
                                      ("default, one scenario each", args.per_scenario)) if runs}
         report = {"episodes": args.episodes, "seed": args.seed,
-                  "presets": {name: evaluate_runs(runs, args.episodes, args.seed, unseen=name == "default")
+                  "presets": {name: evaluate_runs(runs, args.episodes, args.seed, unseen=name.startswith("default")
+                                                  and "one scenario" not in name)
                               for name, runs in groups.items()},
                   "references": references(args.episodes, args.seed)}
         plot(groups, OUT / "learner_curves.png")
