@@ -68,6 +68,23 @@ def sim_from_args(args, backend: str = "direct"):
     return make_sim(args.scenario, cfg, backend)
 
 
+def json_text(obj: Any) -> str:
+    """JSON that is valid everywhere: a NaN or infinite number is written as null (RFC 8259 has no
+    NaN/Infinity), so ``hdrl ... --json`` never prints ``Infinity``."""
+    import math
+
+    def clean(x):
+        if isinstance(x, float) and not math.isfinite(x):
+            return None
+        if isinstance(x, dict):
+            return {k: clean(v) for k, v in x.items()}
+        if isinstance(x, (list, tuple)):
+            return [clean(v) for v in x]
+        return x
+
+    return json.dumps(clean(obj), allow_nan=False)
+
+
 def fmt_summary(s: dict[str, Any]) -> str:
     per_node = ", ".join(f"{v:.1f}" for v in s["per_node_collected_mb"])
     outcome = "landed" if s["landed"] else ("CRASHED (battery empty)" if s["crashed"] else "running")
@@ -103,7 +120,7 @@ def cmd_episode(args) -> int:
         close = getattr(sim, "close", None)
         if close:
             close()
-    print(json.dumps(summary) if args.json else fmt_summary(summary))
+    print(json_text(summary) if args.json else fmt_summary(summary))
     return 0
 
 

@@ -6,7 +6,7 @@ import json
 import time
 from pathlib import Path
 
-from ..cli import UsageError, add_common, config_from_args, count
+from ..cli import UsageError, add_common, config_from_args, count, json_text
 
 
 def cmd_train(args) -> int:
@@ -80,7 +80,7 @@ def cmd_eval(args) -> int:
         result["algo"] = args.policy
     else:
         result = evaluate(resolve_model(args.model), args.scenario, cfg, args.episodes, args.seed, args.backend)
-    print(json.dumps(result) if args.json else format_eval(result))
+    print(json_text(result) if args.json else format_eval(result))
     return 0
 
 
