@@ -39,6 +39,8 @@ from iot_field.channel import ChannelModel
 from uav_sim.flight import MOVES, Option
 from uav_sim.world import Cell, GridMap
 
+from .policies import land_now, reward_split, step_towards
+
 _NUM_H = 5  # h values per (w, L*) in the coarse search
 POTENTIAL_HORIZON_SLOTS = 16  # T of the collection potential
 
@@ -51,17 +53,6 @@ class OraclePlan:
     arrival_energy: float  # E_arr: energy on reaching L*
     expected_reward: float  # the fluid model's score of this plan
     expected_collected_mb: float
-
-
-def step_towards(world: GridMap, cell: Cell, dist_map: np.ndarray) -> int:
-    """The first move (N, E, S, W order) that lowers the BFS distance ``dist_map``; hover if none."""
-    x, y = cell
-    here = dist_map[y, x]
-    for opt, (dx, dy) in MOVES.items():
-        nx, ny = x + dx, y + dy
-        if world.inside((nx, ny)) and not world.no_fly[ny, nx] and 0 <= dist_map[ny, nx] < here:
-            return int(opt)
-    return int(Option.HOVER)
 
 
 def paths(world: GridMap, sources: np.ndarray, targets: np.ndarray) -> np.ndarray:
@@ -198,7 +189,7 @@ class ClimbPolicy:
     def option(self, sim) -> int:
         world = sim.world
         x, y = sim.cell
-        if world.landing_distance_cells[y, x] == 0.0 and sim.energy <= 1.0:
+        if land_now(sim):
             return int(Option.LAND)
         if return_due(sim):
             if world.moves_to_landing[y, x] == 0:
@@ -216,8 +207,6 @@ class ClimbPolicy:
         return options[best] if pot[best] > pot[0] + 1e-3 else int(Option.HOVER)
 
     def split(self, sim) -> np.ndarray:
-        from .policies import reward_split
-
         return reward_split(sim)
 
 
@@ -316,8 +305,7 @@ class OraclePolicy:
         cell, energy = sim.cell, sim.energy
         world = sim.world
         x, y = cell
-        on_landing = world.landing_distance_cells[y, x] == 0.0
-        if on_landing and energy <= 1.0:  # one more hover would empty the battery: land now
+        if land_now(sim):
             return int(Option.LAND)
         k = int(self._to_landing[y, x])
         if energy - k * sim.uav.move_cost <= self.plan.arrival_energy + 1e-9:  # time to head home
@@ -329,6 +317,4 @@ class OraclePolicy:
         return step_towards(world, cell, self._to_waypoint)
 
     def split(self, sim) -> np.ndarray:
-        from .policies import reward_split
-
         return reward_split(sim)

@@ -15,6 +15,7 @@ import numpy as np
 from iot_field.bandwidth import optimal_split
 from iot_field.channel import rate_bps
 from uav_sim.flight import MOVES, Option
+from uav_sim.world import Cell, GridMap
 
 POLICIES = ("hover", "random", "greedy", "climb", "oracle")
 
@@ -23,6 +24,23 @@ class Policy(Protocol):
     def reset(self, sim, seed: int) -> None: ...
     def option(self, sim) -> int: ...
     def split(self, sim) -> np.ndarray: ...
+
+
+def step_towards(world: GridMap, cell: Cell, dist_map: np.ndarray) -> int:
+    """The first move (N, E, S, W order) that lowers the BFS distance ``dist_map``; hover if none."""
+    x, y = cell
+    here = dist_map[y, x]
+    for opt, (dx, dy) in MOVES.items():
+        nx, ny = x + dx, y + dy
+        if world.inside((nx, ny)) and not world.no_fly[ny, nx] and 0 <= dist_map[ny, nx] < here:
+            return int(opt)
+    return int(Option.HOVER)
+
+
+def land_now(sim) -> bool:
+    """On an L cell with E <= 1: one more hover (cost 1) would empty the battery (MODEL.md 6)."""
+    x, y = sim.cell
+    return sim.world.landing_distance_cells[y, x] == 0.0 and sim.energy <= 1.0
 
 
 def equal_split(sim) -> np.ndarray:
@@ -109,37 +127,24 @@ class GreedyPolicy:
         self._dist_from_node = [world.bfs_distances(c) for c in sim.scenario.node_cells]
         self._to_landing = world.moves_to_landing
 
-    def _step_towards(self, sim, dist_map: np.ndarray) -> int:
-        """The move that decreases the BFS distance ``dist_map`` (hover if none does)."""
-        x, y = sim.cell
-        here = dist_map[y, x]
-        best, best_d = int(Option.HOVER), here
-        for opt, (dx, dy) in MOVES.items():
-            nx, ny = x + dx, y + dy
-            if sim.world.inside((nx, ny)) and not sim.world.no_fly[ny, nx]:
-                d = dist_map[ny, nx]
-                if 0 <= d < best_d:
-                    best, best_d = int(opt), d
-        return best
-
     def option(self, sim) -> int:
         x, y = sim.cell
         move = sim.uav.move_cost
         home = int(self._to_landing[y, x])
-        if home == 0 and sim.energy <= 1.0:  # a hover would empty the battery: land
+        if land_now(sim):
             return int(Option.LAND)
         # one more period here (a move away, then one more move back) must leave every step home but
         # the last above E_tsd: E - move - home * move > E_tsd, with a margin of `margin` moves
         threshold = sim.config.reward.return_threshold
         if sim.energy - (home + 1 + self.margin) * move <= threshold:
-            return int(Option.HOVER) if home == 0 else self._step_towards(sim, self._to_landing)
+            return int(Option.HOVER) if home == 0 else step_towards(sim.world, sim.cell, self._to_landing)
         remaining = np.asarray(sim.field.remaining_mb)
         moves = np.array([d[y, x] for d in self._dist_from_node], dtype=float)
         score = np.where(moves >= 0, remaining / (1.0 + moves), -np.inf)
         target = int(np.argmax(score))
         if moves[target] == 0:
             return int(Option.HOVER)
-        return self._step_towards(sim, self._dist_from_node[target])
+        return step_towards(sim.world, sim.cell, self._dist_from_node[target])
 
     def split(self, sim) -> np.ndarray:
         return reward_split(sim)

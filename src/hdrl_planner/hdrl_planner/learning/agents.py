@@ -175,10 +175,11 @@ class Agent:
 
     def set_episode(self, episode: int) -> None:
         """Exploration noise for this episode: linear annealing when ``noise_anneal_episodes`` > 0."""
+        if self.algo == "tbjn-ddpg":  # its noise is added by the Agent (_noise_std), not by the learner
+            return
         for learner, level in ((self.upper, self.config.upper), (self.lower, self.config.lower)):
-            if learner is None or not hasattr(learner.config, "exploration_noise") or level.noise_anneal_episodes <= 0:
-                continue
-            if self.algo == "tbjn-ddpg":
+            # SAC explores through its policy's entropy: no noise to anneal
+            if not isinstance(learner, DDPGLearner) or level.noise_anneal_episodes <= 0:
                 continue
             frac = min(1.0, episode / level.noise_anneal_episodes)
             learner.config.exploration_noise = (level.exploration_noise
@@ -207,8 +208,9 @@ class LearnedPolicy:
         if actors.get("format") != "hdrl-actors-1":
             raise ValueError("not an hdrl actors file (format hdrl-actors-1)")
         cfg = agent_config or AgentConfig()
-        cfg = AgentConfig(batch_size=cfg.batch_size, hidden_size=int(actors["hidden"]),
-                          upper=LevelConfig(buffer_size=cfg.batch_size), lower=LevelConfig(buffer_size=cfg.batch_size), sac_lower_action_scale=float(actors["sac_lower_action_scale"]),
+        acting_only = LevelConfig(buffer_size=cfg.batch_size)  # a policy keeps no replay memory
+        cfg = AgentConfig(batch_size=cfg.batch_size, hidden_size=int(actors["hidden"]), upper=acting_only,
+                          lower=acting_only, sac_lower_action_scale=float(actors["sac_lower_action_scale"]),
                           upper_inputs=str(actors.get("upper_inputs", "maps")),
                           lower_inputs=str(actors.get("lower_inputs", "maps")))
         self.meta = {k: v for k, v in actors.items() if not k.endswith("_actor") and k != "encoder"}

@@ -73,9 +73,9 @@ def cmd_eval(args) -> int:
     if args.policy:
         if args.model:
             raise UsageError("eval: give a MODEL or --policy, not both")
-        from ..cli import policy_from_args
+        from ..ros.policy import load_policy  # no rclpy: the one policy registry
 
-        policy = policy_from_args(argparse_ns(policy=args.policy, model=""), cfg)
+        policy = load_policy(args.policy, "", cfg)
         result = evaluate_policy(policy, args.scenario, cfg, args.episodes, args.seed, args.backend)
         result["algo"] = args.policy
     else:
@@ -137,12 +137,6 @@ def register(sub) -> None:
     p.add_argument("--paper-dims", action="store_true", help="use the paper's input sizes (1740/1744)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_cost_table)
-
-
-def argparse_ns(**kw):
-    import argparse
-
-    return argparse.Namespace(**kw)
 
 
 def argparse_suppress():

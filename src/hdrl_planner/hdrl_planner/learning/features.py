@@ -35,7 +35,6 @@ from __future__ import annotations
 import numpy as np
 
 from iot_field.bandwidth import slot_data_mb
-from iot_field.channel import los_table
 from uav_sim.flight import MOVES
 
 from ..config import LOWER_INPUTS, UPPER_INPUTS  # noqa: F401  (the choices live with the config)
@@ -54,12 +53,12 @@ def lower_nodes_dim(num_nodes: int, num_slots: int) -> int:
 
 
 class _MapTables:
-    """What depends only on the map and node cells: BFS moves to L, LoS from every cell."""
+    """What depends only on the map and node cells: BFS moves to L, LoS from every cell (the LoS
+    table of the channel model the collection potential already holds)."""
 
-    def __init__(self, world, node_cells) -> None:
-        self.world = world
+    def __init__(self, world, node_cells, channel) -> None:
         self.moves = world.moves_to_landing.astype(np.float32)  # [y, x], -1 unreachable
-        self.los = los_table(world, list(node_cells)).astype(np.float32)  # [cells, I]
+        self.los = channel.los[:, : len(node_cells)].astype(np.float32)  # [cells, I], nodes come first
         self.node_xy = np.asarray(node_cells, dtype=np.float32).reshape(-1, 2)
 
 
@@ -74,13 +73,16 @@ class PlannerFeatures:
         self.knowledge = ExpectedChannel()
 
     def _tables_for(self, sim) -> _MapTables:
+        self.knowledge.update(sim)  # the episode's channel knowledge (rebuilt only when it changes)
         key = (sim.world.rows, tuple(sim.scenario.node_cells))
         if key != self._key:
             self._key = key
-            self._tables = _MapTables(sim.world, sim.scenario.node_cells)
+            self._tables = _MapTables(sim.world, sim.scenario.node_cells, self.knowledge.channel)
         return self._tables
 
     def upper(self, sim) -> np.ndarray:
+        from ..oracle import return_due
+
         t = self._tables_for(sim)
         world, cfg = sim.world, sim.config
         size = world.size
@@ -92,7 +94,7 @@ class PlannerFeatures:
                float(np.clip((e - k * c - e_tsd) / 10.0, -1.0, 3.0)),  # energy margin, 0.1 per hover
                float(world.landing_distance_cells[y, x] == 0.0),
                float(e <= 1.0),  # one more hover (cost 1) would empty the battery (MODEL.md 6)
-               float(e - 1.0 - max(k - 1.0, 0.0) * c <= e_tsd)]  # after one more hover the way home would hit E_tsd
+               float(return_due(sim))]
         rem = np.asarray(sim.field.remaining_mb, dtype=np.float32) / cfg.field.storage_mb
         weight = rem / max(float(rem.sum()), 1e-6)  # share of the remaining data per node
         los = t.los[y * size + x]

@@ -30,9 +30,9 @@ import numpy as np
 import torch
 import yaml
 
-from ..config import Config, config_from_dict, config_to_dict
 from uav_sim.flight import NUM_OPTIONS
 
+from ..config import Config, config_from_dict, config_to_dict
 from ..envs import HierarchicalUavEnv
 from ..mission import MissionSim
 from ..oracle import ClimbPolicy, OraclePolicy
@@ -192,6 +192,9 @@ class Trainer:
         agent.set_episode(episode)
         env.reset(episode_seed(self.args.seed, episode))
         drive = self.experts and learn and episode < self.config.agent.expert_episodes
+        expert_upper = drive or self.config.agent.expert_flies_upper  # the expert flies the upper level
+        label_upper = learn and (expert_upper or agent.upper_expert)  # labels only where they are used
+        label_lower = learn and (drive or agent.lower_expert)
         if self.oracle is not None and learn:
             self.oracle.reset(sim, episode_seed(self.args.seed, episode))
         onehot = np.eye(NUM_OPTIONS, dtype=np.float32)
@@ -203,10 +206,10 @@ class Trainer:
         while not done:
             option, a_up = agent.act_upper(s_up, explore)
             e_up = None
-            if self.oracle is not None and learn:
+            if label_upper:
                 expert_option = self.oracle.option(sim)
                 e_up = onehot[expert_option]
-                if drive or self.config.agent.expert_flies_upper:
+                if expert_upper:
                     option, a_up = expert_option, e_up * 3.0  # scores whose argmax is the expert's option
             _obs, _r_f, done, info = env.flight_step(option)
             slot = 0
@@ -214,7 +217,7 @@ class Trainer:
                 s_lo = self.inputs.lower(sim, slot) if agent.needs_lower_features else None
                 ratios, a_lo = agent.act_lower(s_lo, slot, explore, sim=sim)
                 e_lo = None
-                if self.oracle is not None and learn and a_lo is not None:
+                if label_lower and a_lo is not None:
                     e_lo = (reward_split(sim) / sim.bandwidth_hz).astype(np.float32)
                     if drive:
                         ratios = e_lo.astype(np.float64)
