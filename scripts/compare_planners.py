@@ -2,12 +2,12 @@
 """Learned planners against greedy, oracle and the ceiling, on the paper's layouts and unseen ones.
 
     python scripts/compare_planners.py --model NAME=PATH [--model ...] [--episodes 5] [--seed 424242]
-        [--layout-seed 555] [--layouts 4] [--out docs/results/planner_comparison.json] [--md docs/PLANNERS.md]
+        [--layouts 4] [--out docs/results/planner_comparison.json] [--md docs/PLANNERS.md]
 
-Layouts: scenarios 1-3, ``--layouts`` generator layouts with an unseen seed (training uses the
-stream of ``hdrl_planner.layouts.training_layout``, whose layout seeds never equal ``layout-seed *
-1000 + k`` below in practice; the names are printed) and the hand-written layouts in
-``tests/data/layouts``.  Every policy sees the same episode seeds (``hdrl eval`` seeds).  Writes the
+Layouts: scenarios 1-3 and the unseen set of ``hdrl_planner.layouts.unseen_layouts``: ``--layouts``
+generator layouts of seed 555000 + k, the hand-written layouts in ``tests/data/layouts`` and the
+generator layouts in ``docs/results/layouts`` (written by ``hdrl layouts --seed 777 --count 8`` and
+``--seed 2026 --count 1``).  Every policy sees the same episode seeds (``hdrl eval`` seeds).  Writes the
 raw numbers as JSON and a markdown table; the markdown is regenerated from the JSON alone with
 ``--from-json``.
 """
@@ -15,7 +15,6 @@ raw numbers as JSON and a markdown table; the markdown is regenerated from the J
 from __future__ import annotations
 
 import argparse
-import glob
 import json
 import sys
 import time
@@ -24,17 +23,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def layouts(layout_seed: int, count: int, cfg):
-    from hdrl_planner.layouts import random_scenario_dict
-    from hdrl_planner.scenario import load_scenario, scenario_from_dict
+def layouts(count: int, cfg):
+    from hdrl_planner.layouts import unseen_layouts
+    from hdrl_planner.scenario import load_scenario
 
-    out = [(f"scenario {k}", load_scenario(k, cfg)) for k in ("1", "2", "3")]
-    for k in range(count):
-        seed = layout_seed * 1000 + k
-        out.append((f"generator {seed}", scenario_from_dict(random_scenario_dict(seed), f"random-{seed}", cfg)))
-    for p in sorted(glob.glob(str(ROOT / "tests" / "data" / "layouts" / "*.yaml"))):
-        out.append((f"hand {Path(p).stem}", load_scenario(p, cfg)))
-    return out
+    return [(f"scenario {k}", load_scenario(k, cfg)) for k in ("1", "2", "3")] + unseen_layouts(ROOT, cfg, count)
 
 
 def run(args) -> dict:
@@ -50,7 +43,7 @@ def run(args) -> dict:
         policies[name] = (lambda p=path: LearnedPolicy.load(p))
     result = {"episodes": args.episodes, "seed": args.seed, "layouts": {}}
     t0 = time.monotonic()
-    for label, sc in layouts(args.layout_seed, args.layouts, cfg):
+    for label, sc in layouts(args.layouts, cfg):
         row = {}
         for name, make in policies.items():
             r = evaluate_policy(make(), sc, cfg, args.episodes, args.seed)
@@ -83,7 +76,6 @@ def main() -> int:
     p.add_argument("--model", action="append", default=[], metavar="NAME=PATH")
     p.add_argument("--episodes", type=int, default=5)
     p.add_argument("--seed", type=int, default=424242)
-    p.add_argument("--layout-seed", type=int, default=555)
     p.add_argument("--layouts", type=int, default=4)
     p.add_argument("--out", default=str(ROOT / "docs" / "results" / "planner_comparison.json"))
     p.add_argument("--md", default=str(ROOT / "docs" / "PLANNERS.md"))

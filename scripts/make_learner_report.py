@@ -30,7 +30,6 @@ ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "docs" / "results"
 LOGS = OUT / "logs"
 SCENARIOS = ("1", "2", "3")
-UNSEEN_LAYOUT_SEED = 555_000  # generator seeds of the unseen layouts (training draws others; see layouts.py)
 
 
 def _results_module():
@@ -56,15 +55,11 @@ def copy_run(run: Path, select: str) -> Path:
 
 
 def unseen_layouts(cfg) -> list:
-    """The generalisation set: generator layouts of an unseen seed and the hand-written layouts."""
-    import glob
+    """The generalisation set (``hdrl_planner.layouts.unseen_layouts``): generator layouts of an
+    unseen seed, the hand-written layouts and the generator layouts in docs/results/layouts."""
+    from hdrl_planner.layouts import unseen_layouts as layouts
 
-    from hdrl_planner.layouts import random_scenario_dict
-    from hdrl_planner.scenario import load_scenario, scenario_from_dict
-
-    out = [scenario_from_dict(random_scenario_dict(UNSEEN_LAYOUT_SEED + k), f"random-{UNSEEN_LAYOUT_SEED + k}", cfg)
-           for k in range(4)]
-    return out + [load_scenario(p, cfg) for p in sorted(glob.glob(str(ROOT / "tests" / "data" / "layouts" / "*.yaml")))]
+    return [sc for _, sc in layouts(ROOT, cfg)]
 
 
 def evaluate_runs(runs: list[Path], episodes: int, seed: int, unseen: bool) -> list[dict]:
@@ -177,8 +172,9 @@ def markdown(report: dict) -> str:
                 f"**{np.mean(v):.1f} +- {np.std(v):.1f}**" for v in means.values()) + " | | |")
         lines.append("")
         if any("unseen" in r for r in rows):
-            lines += [f"Layouts the `{preset}` models never saw (4 generator layouts of seed "
-                      f"{UNSEEN_LAYOUT_SEED} + k, the 3 hand-written layouts of tests/data/layouts):", "",
+            lines += [f"Layouts the `{preset}` models never saw ({len(rows[0].get('unseen', []))} layouts of "
+                      "`hdrl_planner.layouts.unseen_layouts`: 4 generator layouts of seed 555000 + k, the "
+                      "hand-written layouts of tests/data/layouts, the generator layouts of docs/results/layouts):", "",
                       "| run | mean reward | landed | collisions | >= greedy | >= 95% of oracle | min reward / oracle |",
                       "|---|---|---|---|---|---|---|"]
             for r in rows:

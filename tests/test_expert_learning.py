@@ -165,3 +165,85 @@ def test_gated_planner_features_pick_the_phase():
     f = enc.upper(sim)
     assert np.all(f[-8:].reshape(4, 2)[:, 0] == 0.0)
     assert f[-8:].reshape(4, 2)[:, 1].tolist() == pytest.approx(f[6:26].reshape(4, 5)[:, 4].tolist())
+
+
+def test_scaled_potential_terms_by_hand():
+    # a planner vector whose per-move potential changes are N +0.004, E -0.002, S 0 (cancelled), W
+    # +0.001, return not due: scale = max(0.004, 1e-3) = 0.004, so the terms are 1, -0.5, 0, 0.25;
+    # the "climb" flag is 1 (0.004 > 1e-3) and the return terms are -(dk) x 0 = 0.
+    from hdrl_planner.learning.features import PlannerFeatures
+
+    planner = np.zeros(upper_planner_dim(7), dtype=np.float32)
+    per_move = planner[6:26].reshape(4, 5)
+    per_move[:, 1] = [1.0, -1.0, 0.0, 1.0]  # change in moves to L
+    per_move[:, 4] = [0.004, -0.002, 0.0, 0.001]
+    s = PlannerFeatures().upper_scaled(planner)
+    assert s[:8].reshape(4, 2)[:, 1].tolist() == pytest.approx([1.0, -0.5, 0.0, 0.25])
+    assert s[:8].reshape(4, 2)[:, 0].tolist() == [0.0] * 4 and s[8] == 1.0
+    # all gains below the margin: divided by the margin 1e-3 (0.0005 -> 0.5) and no climb flag
+    per_move[:, 4] = [0.0005, -0.0002, 0.0, 0.0]
+    s = PlannerFeatures().upper_scaled(planner)
+    assert s[1:8:2].tolist() == pytest.approx([0.5, -0.2, 0.0, 0.0]) and s[8] == 0.0
+    # return due: the potential terms and the flag are gated off, the return terms are -(dk)
+    planner[5] = 1.0
+    s = PlannerFeatures().upper_scaled(planner)
+    assert s[0:8:2].tolist() == [-1.0, 1.0, 0.0, -1.0] and s[1:8:2].tolist() == [0.0] * 4 and s[8] == 0.0
+
+
+@pytest.mark.parametrize("key", ["1", "tests/data/layouts/hand_c.yaml"])
+def test_scaled_terms_encode_the_climb_rule(key):
+    # invariant: away from the return and the landing, the climb expert's option is read off the
+    # scaled terms alone (argmax of the scaled gains when the flag is set, else hover), every period
+    from pathlib import Path
+
+    from hdrl_planner.mission import MissionSim
+    from hdrl_planner.oracle import ClimbPolicy, return_due
+    from hdrl_planner.policies import land_now
+    from hdrl_planner.scenario import load_scenario
+
+    cfg = load_config()
+    ref = str(Path(__file__).parents[1] / key) if key.endswith(".yaml") else key
+    sim = MissionSim(load_scenario(ref, cfg), cfg)
+    enc = StateEncoder(ObservationEncoder(), "planner+scaled", "nodes", 7, 4)
+    climb = ClimbPolicy()
+    sim.reset(3)
+    climb.reset(sim, 3)
+    checked = 0
+    while not sim.done:
+        option = climb.option(sim)
+        if not land_now(sim) and not return_due(sim):
+            s = enc.upper(sim)[-9:]
+            assert option == (int(np.argmax(s[1:8:2])) if s[8] == 1.0 else 4)
+            checked += 1
+        if sim.flight_step(option).terminated:
+            break
+        while sim.in_period and not sim.done:
+            sim.slot_step(climb.split(sim))
+    assert checked > 20
+
+
+def test_storage_risk_terms_by_hand():
+    # B = 0.5 MHz, N0 = config value; a signal S = 3 B N0 with no interference gives SINR 3, so
+    # log2(1 + 3) = 2 bit/s/Hz and the whole band carries q = 2 B x 0.25 s / 1e6 = 0.25 Mb per slot.
+    # D = [64.9, 64.7, 65.0, 10] with d_inc = 0.2, D_max = 65: need = [0.1, -0.1, 0.2, -55.1], so
+    # nodes 1 and 3 are at risk with need / q = 0.4 and 0.8; the others read 0 and 0.
+    from types import SimpleNamespace
+
+    from hdrl_planner.learning.features import PlannerFeatures
+
+    cfg = load_config()
+    b, n0 = cfg.channel.bandwidth_hz, cfg.channel.noise_psd_w_per_hz
+    channel = SimpleNamespace(signal_w=np.full(4, 3.0 * b * n0), interference_w=0.0, noise_factor=1.0)
+    sim = SimpleNamespace(config=cfg, num_nodes=4, slot_channel=channel,
+                          field=SimpleNamespace(remaining_mb=np.array([64.9, 64.7, 65.0, 10.0])))
+    r = PlannerFeatures().lower_risk(sim).reshape(4, 2)
+    assert b == 500_000.0 and cfg.field.growth_mb == 0.2 and cfg.field.storage_mb == 65.0
+    assert r[:, 0].tolist() == [1.0, 0.0, 1.0, 0.0]
+    assert r[:, 1].tolist() == pytest.approx([0.4, 0.0, 0.8, 0.0], rel=1e-5)
+    # between periods (no channel yet) the flags stay and the ratios read 0
+    sim.slot_channel = None
+    assert PlannerFeatures().lower_risk(sim).reshape(4, 2).tolist() == [[1.0, 0.0], [0.0, 0.0], [1.0, 0.0], [0.0, 0.0]]
+    # a node the whole band cannot save reads 2 (clipped): S = B N0 gives q = 0.125 Mb; need 0.5
+    sim.slot_channel = SimpleNamespace(signal_w=np.full(4, b * n0), interference_w=0.0, noise_factor=1.0)
+    sim.field.remaining_mb = np.array([65.3, 0.0, 0.0, 0.0])
+    assert PlannerFeatures().lower_risk(sim)[1] == pytest.approx(2.0)

@@ -67,8 +67,8 @@ class RewardParams:
     crash_factor_constant: float = signed(-100.0)  # epsilon_ld2
 
 
-UPPER_INPUTS = ("maps", "maps+planner", "planner", "planner+gated")  # learning/features.py
-LOWER_INPUTS = ("maps", "maps+nodes", "nodes")
+UPPER_INPUTS = ("maps", "maps+planner", "planner", "planner+gated", "planner+scaled")  # learning/features.py
+LOWER_INPUTS = ("maps", "maps+nodes", "nodes", "nodes+risk")
 
 
 @dataclass(frozen=True)

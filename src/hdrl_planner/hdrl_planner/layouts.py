@@ -217,6 +217,33 @@ def training_layout(index: int, seed: int, config: Config | None = None) -> Scen
     return scenario_from_dict(data, f"<layout seed {seed} index {index}>", config)
 
 
+# ---- the generalisation set ----------------------------------------------------------------------
+#: Generator seeds of the unseen layouts in the learner reports (the training stream draws its
+#: layout seeds from ``default_rng([seed, index, 7])`` and the validation set from 31_337_000 + k).
+UNSEEN_LAYOUT_SEED = 555_000
+#: Folders (relative to the repository root) whose scenario YAML files join the unseen set: the
+#: hand-written layouts, and generator layouts written by ``hdrl layouts`` (see their headers).
+UNSEEN_LAYOUT_DIRS = ("tests/data/layouts", "docs/results/layouts")
+
+
+def unseen_layouts(root, config: Config | None = None, count: int = 4) -> list[tuple[str, Scenario]]:
+    """(label, scenario) of the layouts no shipped model trained on: ``count`` generator layouts of
+    :data:`UNSEEN_LAYOUT_SEED` + k, then every YAML file of :data:`UNSEEN_LAYOUT_DIRS` under ``root``."""
+    from pathlib import Path
+
+    from .scenario import load_scenario
+
+    out = []
+    for k in range(count):
+        seed = UNSEEN_LAYOUT_SEED + k
+        out.append((f"generator {seed}", scenario_from_dict(random_scenario_dict(seed), f"random-{seed}", config)))
+    for folder in UNSEEN_LAYOUT_DIRS:
+        for path in sorted((Path(root) / folder).glob("*.yaml")):
+            out.append((f"{'hand' if folder.startswith('tests') else 'file'} {path.stem}",
+                        load_scenario(str(path), config)))
+    return out
+
+
 # ---- files --------------------------------------------------------------------------------------
 def layout_seed(seed: int, k: int) -> int:
     """The random_scenario_dict seed of file k written by ``write_layouts(..., seed, ...)``."""

@@ -28,6 +28,10 @@ Lower ("nodes" features), per slot:
     per node i: D_rem_i / D_max, SNR_i over the whole band in dB / 50 (this slot's channel),
     log1p(q_i) / 3 with q_i the Mb node i could send in this slot with the whole band,
     then E / E_max and the one-hot slot index.
+
+Optional parts appended after these (each documented at its method): ``planner+gated``
+(:meth:`PlannerFeatures.upper_gated`), ``planner+scaled`` (:meth:`PlannerFeatures.upper_scaled`) and
+``nodes+risk`` (:meth:`PlannerFeatures.lower_risk`).
 """
 
 from __future__ import annotations
@@ -48,8 +52,20 @@ def upper_gated_dim() -> int:
     return 2 * len(MOVES)
 
 
+def upper_scaled_dim() -> int:
+    return 2 * len(MOVES) + 1
+
+
+#: Below this gain in collection potential a move is not worth it (the climb rule's hover margin).
+POTENTIAL_MARGIN = 1e-3
+
+
 def lower_nodes_dim(num_nodes: int, num_slots: int) -> int:
     return 3 * num_nodes + 1 + num_slots
+
+
+def lower_risk_dim(num_nodes: int) -> int:
+    return 2 * num_nodes
 
 
 class _MapTables:
@@ -124,6 +140,25 @@ class PlannerFeatures:
         per_move = planner[6:6 + 5 * len(MOVES)].reshape(len(MOVES), 5)
         return np.stack([-per_move[:, 1] * due, per_move[:, 4] * (1.0 - due)], axis=1).reshape(-1).astype(np.float32)
 
+    def upper_scaled(self, planner: np.ndarray) -> np.ndarray:
+        """``planner+scaled``: the gated terms with the potential change rescaled per period.
+
+        The raw change in collection potential between neighbours is about 1e-2 to 1e-4 (a slot's
+        share of log 2), far below the other inputs, so an actor fitted on a few layouts reads it
+        poorly on others (on a generator layout the default model agreed with its expert on 17 of
+        86 periods).  Here each move's change is divided by max(the largest |change| over the moves,
+        POTENTIAL_MARGIN): the best move reads 1 exactly when it gains more than the margin, every
+        value lies in [-1, 1] on any layout, and hovering is right when no move reads 1.  Per move:
+        -(change in moves to L) x return-due, scaled potential change x (1 - return-due); then the
+        flag "some move gains more than the margin" x (1 - return-due)."""
+        due = planner[5]
+        per_move = planner[6:6 + 5 * len(MOVES)].reshape(len(MOVES), 5)
+        gain = per_move[:, 4]
+        scale = max(float(np.abs(gain).max()), POTENTIAL_MARGIN)
+        climb = float(gain.max() > POTENTIAL_MARGIN) * (1.0 - due)
+        terms = np.stack([-per_move[:, 1] * due, gain / scale * (1.0 - due)], axis=1).reshape(-1)
+        return np.concatenate([terms, [climb]]).astype(np.float32)
+
     def lower(self, sim, slot: int) -> np.ndarray:
         cfg = sim.config
         ch = sim.slot_channel
@@ -143,6 +178,30 @@ class PlannerFeatures:
         return np.concatenate([nodes, [sim.energy / cfg.uav.energy_max], onehot]).astype(np.float32)
 
 
+    def lower_risk(self, sim) -> np.ndarray:
+        """``nodes+risk``: per node, the storage-cap terms of the lower reward (eq. 12).
+
+        Node i is at risk when D_i + d_inc >= D_max: after this slot's growth it holds D_max and
+        costs r_ls unless it delivers more than need_i = D_i + d_inc - D_max Mb.  D_rem / D_max shows
+        this only as 0.997 against 0.996 (D_max = 65, d_inc = 0.2), so it is given directly: per node
+        [at-risk flag, min(need_i / q_i, 2)] with q_i the Mb node i could send in this slot with the
+        whole band (the need's share of the full-band capacity; > 1: the node cannot be saved; 0 when
+        not at risk or between periods)."""
+        cfg = sim.config
+        d = np.asarray(sim.field.remaining_mb, dtype=np.float64)
+        need = d + cfg.field.growth_mb - cfg.field.storage_mb
+        at_risk = need >= 0.0
+        ratio = np.zeros(sim.num_nodes)
+        ch = sim.slot_channel
+        if ch is not None and at_risk.any():
+            b = cfg.channel.bandwidth_hz
+            q = slot_data_mb(np.full(sim.num_nodes, b), ch.signal_w, ch.interference_w,
+                             cfg.channel.noise_psd_w_per_hz, ch.noise_factor, cfg.slot_s)
+            target = np.maximum(need, cfg.field.threshold_mb)  # eq. 8: below xi nothing is collected
+            ratio = np.where(at_risk, np.minimum(target / np.maximum(q, 1e-12), 2.0), 0.0)
+        return np.stack([at_risk.astype(np.float64), ratio], axis=1).reshape(-1).astype(np.float32)
+
+
 class StateEncoder:
     """The actors' inputs for the configured ``upper_inputs`` / ``lower_inputs`` (one place, used by
     training, evaluation and the planner node): frozen CNN features and/or the features above."""
@@ -158,9 +217,11 @@ class StateEncoder:
         self.features = PlannerFeatures()
         self.upper_dim = ((encoder.feature_dim if "maps" in self.upper_parts else 0)
                           + (upper_planner_dim(num_nodes) if "planner" in self.upper_parts else 0)
-                          + (upper_gated_dim() if "gated" in self.upper_parts else 0))
+                          + (upper_gated_dim() if "gated" in self.upper_parts else 0)
+                          + (upper_scaled_dim() if "scaled" in self.upper_parts else 0))
         self.lower_dim = ((encoder.lower_feature_dim(num_slots) if "maps" in self.lower_parts else 0)
-                          + (lower_nodes_dim(num_nodes, num_slots) if "nodes" in self.lower_parts else 0))
+                          + (lower_nodes_dim(num_nodes, num_slots) if "nodes" in self.lower_parts else 0)
+                          + (lower_risk_dim(num_nodes) if "risk" in self.lower_parts else 0))
 
     def upper(self, sim) -> np.ndarray:
         parts = []
@@ -169,8 +230,11 @@ class StateEncoder:
             parts.append(self.encoder.encode(maps, energy))
         if "planner" in self.upper_parts:
             parts.append(self.features.upper(sim))
+            planner = parts[-1]
             if "gated" in self.upper_parts:
-                parts.append(self.features.upper_gated(parts[-1]))
+                parts.append(self.features.upper_gated(planner))
+            if "scaled" in self.upper_parts:
+                parts.append(self.features.upper_scaled(planner))
         return parts[0] if len(parts) == 1 else np.concatenate(parts)
 
     def lower(self, sim, slot: int) -> np.ndarray:
@@ -180,4 +244,6 @@ class StateEncoder:
             parts.append(self.encoder.encode_lower(maps, energy, slot, self.num_slots))
         if "nodes" in self.lower_parts:
             parts.append(self.features.lower(sim, slot))
+        if "risk" in self.lower_parts:
+            parts.append(self.features.lower_risk(sim))
         return parts[0] if len(parts) == 1 else np.concatenate(parts)
