@@ -7,6 +7,8 @@ import sys
 
 
 def cmd_info(args) -> int:
+    """Exit 0 (a damaged bag too: what can be read is described, its problems listed), 2 when it
+    cannot be read at all (BagError, one line)."""
     from .info import bag_info, format_info
 
     info = bag_info(args.run)
@@ -35,21 +37,36 @@ def _replay_mission(bag_dir, args) -> int:
     """The recorded mission from the bag alone: its summary recomputed (printed as ``hdrl episode``
     prints it, or exactly that JSON object with --json), compared with the recorded mission/summary,
     and with --plot the Fig. 7 row.  Exit 0, 1 when the summaries differ, 2 when the bag holds no
-    complete mission."""
+    complete mission.
+
+    A damaged bag (killed recorder) is replayed as far as it goes, each problem on a ``warning:``
+    line; an incomplete episode (its recording ends before the mission does) is named on a
+    ``replay:`` line; ``--episode K`` counts the complete episodes."""
     from ..cli import fmt_summary
     from ..ros.replay_summary import ReplayError
+    from .reader import open_bag
     from .replay import mission_messages, pick_episode, plot_replay, recompute_summaries, recorded_summaries
 
     note = sys.stderr if args.json else sys.stdout  # with --json, stdout is exactly one JSON object
     try:
+        with open_bag(bag_dir) as bag:
+            for problem in bag.problems:
+                print(f"warning: {problem}", file=sys.stderr)
         messages = mission_messages(bag_dir)
-        summaries = recompute_summaries(bag_dir, messages)
+        incomplete: list = []
+        summaries = recompute_summaries(bag_dir, messages, incomplete)
+        for e in incomplete:
+            print(f"replay: {e.describe()}", file=note)
         if not summaries:
-            raise ReplayError(f"{bag_dir}: no complete episode recorded")
+            why = f": {incomplete[-1].describe()}" if incomplete else ""
+            raise ReplayError(f"{bag_dir}: no complete episode recorded{why}")
         index = len(summaries) - 1 if args.episode is None else args.episode
         summary = pick_episode(summaries, index, "episode")
         index %= len(summaries)  # -1 = the last
-        if len(summaries) > 1:
+        if incomplete:
+            print(f"replay: the bag holds {len(summaries) + len(incomplete)} episodes, {len(summaries)} complete; "
+                  f"this is complete episode {index}", file=note)
+        elif len(summaries) > 1:
             print(f"replay: the bag holds {len(summaries)} episodes; this is episode {index}", file=note)
         recorded = recorded_summaries(bag_dir, messages)
         print(json.dumps(summary) if args.json else fmt_summary(summary), flush=True)

@@ -7,11 +7,7 @@ import os
 from pathlib import Path
 from typing import Any
 
-from rosbags.rosbag2 import Reader
-
-from .reader import resolve_bag_dir
-
-_NO_MESSAGES = 2**63 - 1  # rosbags' start time of an empty bag
+from .reader import open_bag, resolve_bag_dir
 
 
 def _iso(ns: int | None) -> str | None:
@@ -26,40 +22,39 @@ def bag_info(path: str | os.PathLike) -> dict[str, Any]:
     Keys: path, storage, version, ros_distro, custom_data, message_count, start_ns, end_ns
     (the last message's timestamp; both None when empty), duration_s, start_time, end_time
     (ISO 8601 UTC, meaningful for receive-time bags), topics: [{name, type, message_count,
-    durability, reliability}] sorted by name.
+    durability, reliability}] sorted by name, problems: what is wrong with a damaged bag (one
+    line each; [] when it was closed cleanly), whose readable part the rest describes.
+    BagError when it cannot be read at all.
     """
-    import yaml
-
-    bag_dir = resolve_bag_dir(path)
-    meta = yaml.safe_load((bag_dir / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
-    with Reader(bag_dir) as reader:
-        count = reader.message_count
-        start = reader.start_time if count and reader.start_time != _NO_MESSAGES else None
-        end = reader.end_time - 1 if start is not None else None  # rosbags: end = last + 1 ns
+    with open_bag(path) as bag:
+        meta = bag.metadata
+        start, end = bag.start_time, bag.end_time
         topics = []
-        for name, info in sorted(reader.topics.items()):
-            qos = [q for c in info.connections for q in getattr(c.ext, "offered_qos_profiles", [])]
+        for name, conns in sorted(bag.topics.items()):
+            qos = [q for c in conns for q in getattr(c.ext, "offered_qos_profiles", [])]
+            types = {c.msgtype for c in conns}
             topics.append({
                 "name": name,
-                "type": info.msgtype,
-                "message_count": int(info.msgcount),
+                "type": types.pop() if len(types) == 1 else None,
+                "message_count": int(sum(c.msgcount for c in conns)),
                 "durability": sorted({q.durability.name.lower() for q in qos}),
                 "reliability": sorted({q.reliability.name.lower() for q in qos}),
             })
-    return {
-        "path": str(bag_dir),
-        "storage": meta.get("storage_identifier"),
-        "version": meta.get("version"),
-        "ros_distro": meta.get("ros_distro"),
-        "custom_data": meta.get("custom_data") or {},
-        "message_count": int(count),
-        "start_ns": start,
-        "end_ns": end,
-        "duration_s": (end - start) / 1e9 if start is not None else 0.0,
-        "start_time": _iso(start) if start is not None else None,
-        "end_time": _iso(end) if end is not None else None,
-        "topics": topics,
-    }
+        return {
+            "path": str(bag.path),
+            "storage": meta.get("storage_identifier", bag.storage),
+            "version": meta.get("version"),
+            "ros_distro": meta.get("ros_distro"),
+            "custom_data": bag.custom_data,
+            "message_count": int(bag.message_count),
+            "start_ns": start,
+            "end_ns": end,
+            "duration_s": (end - start) / 1e9 if start is not None else 0.0,
+            "start_time": _iso(start) if start is not None else None,
+            "end_time": _iso(end) if end is not None else None,
+            "topics": topics,
+            "problems": list(bag.problems),
+        }
 
 
 def format_info(info: dict[str, Any]) -> str:
@@ -67,7 +62,8 @@ def format_info(info: dict[str, Any]) -> str:
     stamp = info["custom_data"].get("hdrl.stamp", "receive")
     lines = [
         f"bag:       {info['path']}",
-        f"storage:   {info['storage']} (rosbag2 metadata version {info['version']})",
+        f"storage:   {info['storage']} " + (f"(rosbag2 metadata version {info['version']})"
+                                            if info["version"] is not None else "(no metadata.yaml)"),
         f"messages:  {info['message_count']}",
         f"duration:  {info['duration_s']:.3f} s",
     ]
@@ -87,6 +83,7 @@ def format_info(info: dict[str, Any]) -> str:
         for t in info["topics"]:
             latched = "  (transient_local)" if t["durability"] == ["transient_local"] else ""
             lines.append(f"  {t['name']:<{width}}  {t['type'] or '?':<{twidth}}  {t['message_count']:>8} msgs{latched}")
+    lines += [f"damaged:   {p}" for p in info.get("problems", [])]
     return "\n".join(lines)
 
 

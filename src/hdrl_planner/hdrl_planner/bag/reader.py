@@ -20,16 +20,21 @@ from pathlib import Path
 from typing import Any
 
 from rosbags.interfaces import MessageDefinitionFormat
-from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_types_from_idl, get_types_from_msg, get_typestore
 
+from .storage import BagError, OpenBag
+from .storage import open_bag as _open_bag
 
-class BagError(FileNotFoundError):
-    """Not a bag / run directory (a FileNotFoundError, so the CLI reports it with exit 2)."""
+__all__ = ["BagError", "BagMessage", "OpenBag", "iter_messages", "open_bag", "read_topic", "resolve_bag_dir",
+           "topic_types"]
 
 
 def resolve_bag_dir(path: str | os.PathLike) -> Path:
-    """A rosbag2 directory (has metadata.yaml) from a bag directory or a run directory."""
+    """A rosbag2 directory from a bag directory or a run directory (one with ``bag/``).
+
+    A directory with ``*.mcap`` files but no metadata.yaml (a recorder that did not stop cleanly)
+    is a bag directory too: :func:`open_bag` reads its MCAP files directly.
+    """
     path = Path(path)
     if (path / "metadata.yaml").is_file():
         return path
@@ -37,9 +42,21 @@ def resolve_bag_dir(path: str | os.PathLike) -> Path:
         return path / "bag"
     if not path.exists():
         raise BagError(f"{path}: no such run or bag directory")
-    if (path.is_dir() and any(path.glob("*.mcap"))) or (path / "bag").is_dir():
-        raise BagError(f"{path}: bag has no metadata.yaml (was the recorder stopped cleanly?)")
+    if path.is_file():
+        raise BagError(f"{path}: a file; give the bag directory (the one with metadata.yaml) or the run directory")
+    if any(path.glob("*.mcap")):
+        return path
+    if (path / "bag").is_dir():
+        if any((path / "bag").glob("*.mcap")):
+            return path / "bag"
+        raise BagError(f"{path / 'bag'}: no metadata.yaml and no .mcap file (the recorder wrote nothing)")
     raise BagError(f"{path}: not a bag directory (no metadata.yaml) nor a run directory (no bag/)")
+
+
+def open_bag(path: str | os.PathLike) -> OpenBag:
+    """The bag of a run or bag directory, opened (see :mod:`hdrl_planner.bag.storage`: damaged
+    bags are read as far as they go, with :attr:`OpenBag.problems` saying what is wrong)."""
+    return _open_bag(resolve_bag_dir(path))
 
 
 @functools.lru_cache(maxsize=1)
@@ -75,7 +92,7 @@ def ensure_type(typestore, msgtype: str) -> bool:
     return False
 
 
-def typestore_for(reader: Reader):
+def typestore_for(reader):
     """A typestore that can decode every connection of an open reader."""
     store = None
     for conn in reader.connections:
@@ -109,7 +126,7 @@ def iter_messages(path: str | os.PathLike, topics: Iterable[str] | None = None, 
     Unknown topic names raise BagError listing the bag's topics.
     """
     bag_dir = resolve_bag_dir(path)
-    with Reader(bag_dir) as reader:
+    with _open_bag(bag_dir) as reader:
         conns = reader.connections
         if topics is not None:
             wanted = set(topics)
@@ -133,13 +150,13 @@ def read_topic(path: str | os.PathLike, topic: str) -> list[tuple[int, Any]]:
 
 def topic_types(path: str | os.PathLike) -> dict[str, str]:
     """topic -> message type of a bag."""
-    with Reader(resolve_bag_dir(path)) as reader:
+    with open_bag(path) as reader:
         return {c.topic: c.msgtype for c in reader.connections}
 
 
 def offered_qos(path: str | os.PathLike) -> dict[str, list]:
     """topic -> the rosbags Qos profiles its publishers offered when recorded."""
-    with Reader(resolve_bag_dir(path)) as reader:
+    with open_bag(path) as reader:
         out: dict[str, list] = {}
         for c in reader.connections:
             out.setdefault(c.topic, []).extend(getattr(c.ext, "offered_qos_profiles", []))

@@ -28,10 +28,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from rosbags.rosbag2 import Reader
-
 from .qos import publisher_qos
-from .reader import resolve_bag_dir
+from .reader import open_bag
 
 
 def republish(bag_dir: str | os.PathLike, rate: float = 1.0, topics: Iterable[str] | None = None, *,
@@ -57,14 +55,14 @@ def republish(bag_dir: str | os.PathLike, rate: float = 1.0, topics: Iterable[st
 
     from .recorder import message_class
 
-    path = resolve_bag_dir(bag_dir)
     topics = None if topics is None else set(topics)
     own_node = node is None
     if own_node:
         node = rclpy.create_node("hdrl_replay")
     counts: dict[str, int] = {}
     try:
-        with Reader(path) as reader:
+        with open_bag(bag_dir) as reader:
+            path = reader.path
             conns = [c for c in reader.connections if topics is None or c.topic in topics]
             if topics is not None:
                 missing = topics - {c.topic for c in conns}
@@ -140,16 +138,19 @@ def _check_present(bag_dir, messages) -> None:
                           "(record the planner's graph, e.g. with hdrl bringup)")
 
 
-def recompute_summaries(bag_dir: str | os.PathLike, messages=None) -> list[dict[str, Any]]:
+def recompute_summaries(bag_dir: str | os.PathLike, messages=None, incomplete: list | None = None
+                        ) -> list[dict[str, Any]]:
     """``MissionSim.summary()`` of every complete episode recorded in ``bag_dir``, in order.
 
-    Raises :class:`hdrl_planner.ros.replay_summary.ReplayError` naming what is missing.
+    Raises :class:`hdrl_planner.ros.replay_summary.ReplayError` naming what is missing.  An episode
+    whose recording ends early (killed recorder, aborted mission) goes to ``incomplete`` (a list of
+    :class:`~hdrl_planner.ros.replay_summary.IncompleteEpisode`) when given, else raises.
     """
     from ..ros.replay_summary import summaries_from_messages
 
     messages = mission_messages(bag_dir) if messages is None else messages
     _check_present(bag_dir, messages)
-    return summaries_from_messages(messages)
+    return summaries_from_messages(messages, incomplete)
 
 
 def recorded_summaries(bag_dir: str | os.PathLike, messages=None) -> list[str]:
@@ -202,7 +203,7 @@ def replay_trace(bag_dir: str | os.PathLike, episode: int | None = None, message
 
     messages = mission_messages(bag_dir) if messages is None else messages
     _check_present(bag_dir, messages)
-    e = pick_episode(replay_episodes(messages), episode, "episode")
+    e = pick_episode(replay_episodes(messages, []), episode, "episode")
     a = e.trace.arrays()
     return ReplayTrace(e.setup, e.scenario, e.config, a["cells"], a["cumulative_collected_mb"], a["bandwidth_ratio"])
 
@@ -216,7 +217,7 @@ def plot_replay(bag_dir: str | os.PathLike, out: str | os.PathLike, episode: int
     messages = mission_messages(bag_dir)
     trace = replay_trace(bag_dir, episode, messages)
     if summary is None:
-        summary = pick_episode(recompute_summaries(bag_dir, messages), episode, "episode")
+        summary = pick_episode(recompute_summaries(bag_dir, messages, []), episode, "episode")
     sc = trace.scenario
     title = (f"{sc.name}, seed {trace.setup['seed']} (replayed from the bag): reward {summary['reward']:.1f}, "
              f"collected {summary['collected_mb']:.1f} Mb")

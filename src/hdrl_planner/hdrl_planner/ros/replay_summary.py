@@ -122,13 +122,36 @@ class ReplayedEpisode:
     trace: EpisodeTrace  # the Fig. 7 data, as runner.run_episode records it
 
 
-def summaries_from_messages(messages: Iterable[tuple[str, Any]]) -> list[dict]:
-    """The summary of every complete episode in ``messages`` ((topic, message) pairs), in order."""
-    return [e.summary for e in replay_episodes(messages)]
+@dataclass
+class IncompleteEpisode:
+    """A recorded episode whose recording ends before the mission does (a killed recorder or
+    planner, an aborted mission): no summary, only how far it got."""
+
+    position: int        # 0-based among every recorded episode (mission/episode message) of the bag
+    seed: int
+    flight_periods: int  # flight periods whose replies were recorded
+    reason: str
+
+    def describe(self) -> str:
+        return f"episode {self.position} (seed {self.seed}) is incomplete: {self.reason}"
 
 
-def replay_episodes(messages: Iterable[tuple[str, Any]]) -> list[ReplayedEpisode]:
-    """Every complete episode in ``messages`` ((topic, message) pairs), in order, replayed."""
+def summaries_from_messages(messages: Iterable[tuple[str, Any]],
+                            incomplete: list[IncompleteEpisode] | None = None) -> list[dict]:
+    """The summary of every complete episode in ``messages`` ((topic, message) pairs), in order
+    (``incomplete``: see :func:`replay_episodes`)."""
+    return [e.summary for e in replay_episodes(messages, incomplete)]
+
+
+def replay_episodes(messages: Iterable[tuple[str, Any]],
+                    incomplete: list[IncompleteEpisode] | None = None) -> list[ReplayedEpisode]:
+    """Every complete episode in ``messages`` ((topic, message) pairs), in order, replayed.
+
+    An episode whose recording stops before the mission ends (nothing of it is recorded after the
+    first missing reply) is appended to ``incomplete`` when a list is given, else it raises
+    ReplayError.  A reply missing in the middle of an episode (later commands of it are recorded)
+    always raises ReplayError, naming it.
+    """
     setups: list[dict] = []
     recs: dict[str, dict[tuple[int, int], dict]] = defaultdict(dict)
     for topic, msg in messages:
@@ -143,54 +166,78 @@ def replay_episodes(messages: Iterable[tuple[str, Any]]) -> list[ReplayedEpisode
     states, flies = recs[T.UAV_STATE.name], recs[T.UAV_CMD_FLY.name]
     field_eps, splits, slots = recs[T.FIELD_EPISODE.name], recs[T.FIELD_CMD_SPLIT.name], recs[T.FIELD_SLOT.name]
     out = []
-    for setup in setups:
-        session, base = int(setup["session"]), int(setup["stamp_ns"])
-        resets = sorted(k for k, r in states.items() if k[0] == session and r["period"] == -1)
-        reset_key = next((k for k in resets if int(states[k]["stamp_ns"]) == base), None)
-        if reset_key is None:
-            raise ReplayError(f"episode seed {setup['seed']}: no recorded uav/state reply to its reset")
-        later = [k[1] for k in resets if k[1] > reset_key[1]]
-        end = min(later) if later else float("inf")
-
-        def in_episode(keys):
-            return sorted(k for k in keys if k[0] == session and reset_key[1] < k[1] < end)
-
-        field_reset = next((field_eps[k] for k in sorted(field_eps) if k[0] == session
-                            and int(field_eps[k]["stamp_ns"]) == base), None)
-        if field_reset is None:
-            raise ReplayError(f"episode seed {setup['seed']}: no recorded iot_field/episode reply")
-        flights = []
-        for k in in_episode(flies):
-            if k not in states:
-                raise ReplayError(f"episode seed {setup['seed']}: flight seq {k[1]} has no recorded uav/state")
-            flights.append((flies[k], states[k]))
-        split_keys = in_episode(splits)
-        missing = [k[1] for k in split_keys if k not in slots]
-        if missing:
-            raise ReplayError(f"episode seed {setup['seed']}: split seq {missing[:5]} has no recorded iot_field/slot")
-        scenario_config = config_from_dict(setup["config"], "mission/episode config")
-        scenario = scenario_from_dict(setup["scenario"], "mission/episode scenario", scenario_config)
-        sim = MissionSim(scenario, scenario_config, _ReplayUav(states[reset_key], flights),
-                         _ReplayField(field_reset, scenario.world.size, [slots[k] for k in split_keys]))
-        sim.reset(int(setup["seed"]))
-        trace = EpisodeTrace(cells=[sim.cell])
-        by_period: dict[int, list[np.ndarray]] = defaultdict(list)
-        for k in split_keys:
-            by_period[int(splits[k]["period"])].append(splits[k]["bandwidth_hz"])
-        for cmd, _state in flights:
-            step = sim.flight_step(int(cmd["option"]))
-            trace.cells.append(sim.cell)
-            if step.terminated:
-                break
-            bands = by_period.get(int(cmd["period"]), [])
-            if len(bands) < sim.slots_per_period:
-                raise ReplayError(f"episode seed {setup['seed']}: period {int(cmd['period']) + 1} has "
-                                  f"{len(bands)} recorded splits of {sim.slots_per_period}")
-            for b in bands:
-                sim.slot_step(b)
-                trace.cumulative_collected_mb.append(sim.field.collected_total_mb.copy())
-                trace.bandwidth_ratio.append(np.asarray(b) / sim.bandwidth_hz)
-        if not sim.done:
-            raise ReplayError(f"episode seed {setup['seed']}: the recording ends before the mission does")
-        out.append(ReplayedEpisode(setup, scenario, scenario_config, sim.summary(), trace))
+    for position, setup in enumerate(setups):
+        try:
+            out.append(_replay_one(setup, states, flies, field_eps, splits, slots))
+        except _RecordingEnds as end:
+            if incomplete is None:
+                raise ReplayError(f"episode seed {setup['seed']}: {end.reason}") from None
+            incomplete.append(IncompleteEpisode(position, int(setup["seed"]), end.periods, end.reason))
     return out
+
+
+class _RecordingEnds(Exception):
+    def __init__(self, reason: str, periods: int = 0) -> None:
+        super().__init__(reason)
+        self.reason, self.periods = reason, periods
+
+
+def _replay_one(setup, states, flies, field_eps, splits, slots) -> ReplayedEpisode:
+    session, base = int(setup["session"]), int(setup["stamp_ns"])
+    resets = sorted(k for k, r in states.items() if k[0] == session and r["period"] == -1)
+    reset_key = next((k for k in resets if int(states[k]["stamp_ns"]) == base), None)
+    if reset_key is None:
+        raise _RecordingEnds("the recording ends before the uav/state reply to its reset")
+    later = [k[1] for k in resets if k[1] > reset_key[1]]
+    end = min(later) if later else float("inf")
+
+    def in_episode(keys):
+        return sorted(k for k in keys if k[0] == session and reset_key[1] < k[1] < end)
+
+    field_reset = next((field_eps[k] for k in sorted(field_eps) if k[0] == session
+                        and int(field_eps[k]["stamp_ns"]) == base), None)
+    if field_reset is None:
+        raise _RecordingEnds("the recording ends before the iot_field/episode reply to its reset")
+    fly_keys, split_keys = in_episode(flies), in_episode(splits)
+    last_seq = max([k[1] for k in (*fly_keys, *split_keys)], default=-1)
+    flights = []
+    for k in fly_keys:
+        if k not in states:
+            if k[1] < last_seq:  # later commands recorded: a gap, not the end of the recording
+                raise ReplayError(f"episode seed {setup['seed']}: flight seq {k[1]} has no recorded uav/state")
+            break  # the recording ends with this command's reply missing
+        flights.append((flies[k], states[k]))
+    missing = [k[1] for k in split_keys if k not in slots]
+    if missing and (len(missing) > 1 or missing[0] < last_seq):
+        raise ReplayError(f"episode seed {setup['seed']}: split seq {missing[:5]} has no recorded iot_field/slot")
+    split_keys = [k for k in split_keys if k in slots]
+    scenario_config = config_from_dict(setup["config"], "mission/episode config")
+    scenario = scenario_from_dict(setup["scenario"], "mission/episode scenario", scenario_config)
+    sim = MissionSim(scenario, scenario_config, _ReplayUav(states[reset_key], flights),
+                     _ReplayField(field_reset, scenario.world.size, [slots[k] for k in split_keys]))
+    sim.reset(int(setup["seed"]))
+    trace = EpisodeTrace(cells=[sim.cell])
+    by_period: dict[int, list[np.ndarray]] = defaultdict(list)
+    for k in split_keys:
+        by_period[int(splits[k]["period"])].append(splits[k]["bandwidth_hz"])
+    periods = 0
+    for i, (cmd, _state) in enumerate(flights):
+        step = sim.flight_step(int(cmd["option"]))
+        trace.cells.append(sim.cell)
+        if step.terminated:
+            break
+        bands = by_period.get(int(cmd["period"]), [])
+        if len(bands) < sim.slots_per_period:
+            if i == len(flights) - 1:
+                raise _RecordingEnds(f"the recording ends in flight period {periods + 1}, after {len(bands)} of "
+                                     f"its {sim.slots_per_period} slots", periods)
+            raise ReplayError(f"episode seed {setup['seed']}: period {int(cmd['period']) + 1} has "
+                              f"{len(bands)} recorded splits of {sim.slots_per_period}")
+        for b in bands:
+            sim.slot_step(b)
+            trace.cumulative_collected_mb.append(sim.field.collected_total_mb.copy())
+            trace.bandwidth_ratio.append(np.asarray(b) / sim.bandwidth_hz)
+        periods += 1
+    if not sim.done:
+        raise _RecordingEnds(f"the recording ends after {periods} flight periods, before the mission does", periods)
+    return ReplayedEpisode(setup, scenario, scenario_config, sim.summary(), trace)
