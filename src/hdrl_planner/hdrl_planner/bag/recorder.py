@@ -32,8 +32,18 @@ Timestamps (``--stamp``):
            graph runs on sim time (lockstep), so that bag time is mission time.
 The mode is stored in the bag's custom_data (``hdrl.stamp``).
 
+Writing as it goes (``--flush-period``, default 0.5 s): the pending MCAP chunk is closed and the
+file flushed at least that often (and whenever a chunk reaches 1 MiB), so a recorder that is killed
+leaves a bag whose MCAP file holds every message up to its last flush; ``hdrl bag info`` and
+``hdrl bag replay`` read it (:mod:`hdrl_planner.bag.storage`; there is no metadata.yaml then, as
+with ``ros2 bag record``).
+
 SIGINT / SIGTERM stop it cleanly: it closes the bag (metadata.yaml written, MCAP summary
 flushed) and prints one line: ``recorded N messages on K topics to DIR``.
+
+A write that fails (disk full, file too large, I/O error) stops it at once: one ``recorder: error:``
+line naming the bag and the error, exit status 1 (``hdrl bringup`` then fails too).  What was
+flushed before stays readable.
 """
 
 from __future__ import annotations
@@ -89,7 +99,8 @@ class Recorder:
     def __init__(self, bag_dir: str | os.PathLike, *, topics: Iterable[str] | None = None,
                  exclude: Sequence[str] = DEFAULT_EXCLUDE, storage: str = "mcap", stamp: str = "receive",
                  poll_period: float = 0.1, depth: int = 1000, node_name: str = DEFAULT_NODE_NAME,
-                 declared: Sequence[tuple[str, str, Any]] = (), context=None, log=None):
+                 declared: Sequence[tuple[str, str, Any]] = (), context=None, log=None,
+                 flush_period: float = 0.5):
         import rclpy
 
         if stamp not in STAMP_MODES:
@@ -107,6 +118,7 @@ class Recorder:
         self._skipped: set[str] = set()
         self._sim_ns = 0
         self._closed = False
+        self.failed: OSError | None = None  # the write error that stopped the recorder
 
         self.bag_dir.parent.mkdir(parents=True, exist_ok=True)
         plugin = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}[storage]
@@ -126,6 +138,7 @@ class Recorder:
             self._subscribe(topic, [msgtype], qos_profiles=[qos])
         self.poll_graph()
         self._timer = self.node.create_timer(poll_period, self.poll_graph)
+        self._flush_timer = self.node.create_timer(flush_period, self.flush) if flush_period > 0 else None
 
     # ---- discovery -----------------------------------------------------------------------------
     def wanted(self, topic: str) -> bool:
@@ -183,7 +196,7 @@ class Recorder:
         self._sim_ns = _cdr_stamp(raw)
 
     def _write(self, conn, topic: str, raw: bytes, info: dict, header_first: bool) -> None:
-        if self._closed:
+        if self._closed or self.failed is not None:
             return
         if self.stamp == "receive":
             stamp = int(info.get("received_timestamp") or 0) or time.time_ns()
@@ -193,11 +206,31 @@ class Recorder:
             stamp = self._sim_ns = _cdr_stamp(raw)
         else:
             stamp = self._sim_ns
-        self.writer.write(conn, stamp, raw)
+        try:
+            self.writer.write(conn, stamp, raw)
+        except OSError as exc:
+            self._fail(exc)
+            return
         self.counts[topic] += 1
 
+    def flush(self) -> None:
+        """Close the pending chunk and flush the file: everything written so far survives a kill."""
+        if self._closed or self.failed is not None:
+            return
+        try:
+            flush_writer(self.writer)
+        except OSError as exc:
+            self._fail(exc)
+
+    def _fail(self, exc: OSError) -> None:
+        if self.failed is None:
+            self.failed = exc
+            self._log(f"recorder: error: cannot write the bag {self.bag_dir}: {exc.strerror or exc}; "
+                      "stopping (what was flushed before stays readable)")
+
     def close(self) -> None:
-        """Stop recording and close the bag (metadata.yaml written).  Idempotent."""
+        """Stop recording and close the bag (metadata.yaml written).  Idempotent.  After a write
+        error the bag is left as flushed (no metadata.yaml, MCAP without its summary)."""
         if self._closed:
             return
         self._closed = True
@@ -205,8 +238,16 @@ class Recorder:
             for sub in self._subs.values():
                 self.node.destroy_subscription(sub)
             self.node.destroy_timer(self._timer)
+            if self._flush_timer is not None:
+                self.node.destroy_timer(self._flush_timer)
         finally:
-            self.writer.close()
+            if self.failed is None:
+                try:
+                    self.writer.close()
+                except OSError as exc:
+                    self._fail(exc)
+            if self.failed is not None:
+                _abandon(self.writer)
 
     def destroy(self) -> None:
         self.close()
@@ -215,6 +256,45 @@ class Recorder:
     @property
     def message_count(self) -> int:
         return sum(self.counts.values())
+
+
+def flush_writer(writer) -> None:
+    """Write out what a rosbags Writer holds in memory: the pending MCAP chunk (closed early, when
+    it has messages) and the file buffer; for sqlite3, a commit.  OSError when the disk refuses.
+    (rosbags 0.11.9 keeps a chunk in memory until it reaches 1 MiB and flushes only at close.)"""
+    storage = writer.storage
+    if storage is None:
+        return
+    chunk = getattr(storage, "chunk", None)
+    if chunk is not None and getattr(chunk, "msgs", None):
+        storage.close_chunk()
+    bio = getattr(storage, "bio", None)
+    if bio is not None:
+        bio.flush()
+    conn = getattr(storage, "conn", None)
+    if conn is not None:
+        conn.commit()
+
+
+def _abandon(writer) -> None:
+    """After a write error: release the file without writing more (no summary, no metadata.yaml)."""
+    storage, writer.storage = writer.storage, None
+    bio = getattr(storage, "bio", None)
+    if bio is not None:
+        try:
+            bio.close()  # flushes what it can; the rest of the buffer is lost
+        except OSError:
+            pass
+    elif storage is not None:
+        try:
+            storage.abort()
+        except Exception:  # noqa: BLE001
+            pass
+    tmp = writer.metapath.with_suffix(".yaml.tmp")
+    try:
+        tmp.unlink()
+    except OSError:
+        pass
 
 
 # ---- presets ------------------------------------------------------------------------------------
@@ -261,6 +341,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--stamp", default="receive", choices=STAMP_MODES,
                    help="message timestamps: receive time (default) or sim time (header.stamp, /clock)")
     p.add_argument("--poll", type=float, default=0.1, help="graph polling period in s (default 0.1)")
+    p.add_argument("--flush-period", type=float, default=0.5, metavar="S",
+                   help="close the MCAP chunk and flush the file at least every S seconds, so that a killed "
+                        "recorder leaves a readable bag (default 0.5; 0: only at 1 MiB chunks and at the end)")
     p.add_argument("--max-duration", type=float, default=0.0, help="stop after this many s (0: never)")
     p.add_argument("--node-name", default=DEFAULT_NODE_NAME)
     p.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID (default: inherited)")
@@ -288,29 +371,34 @@ def record(args) -> int:
     try:
         rec = Recorder(bag_dir, topics=args.topics, exclude=[*DEFAULT_EXCLUDE, *args.exclude],
                        storage=args.storage, stamp=args.stamp, poll_period=args.poll,
-                       node_name=args.node_name,
+                       node_name=args.node_name, flush_period=getattr(args, "flush_period", 0.5),
                        declared=PRESETS[args.preset]() if getattr(args, "preset", None) else ())
+        rec.flush()  # the MCAP header is on disk from the start
         print(f"recording to {bag_dir}", flush=True)
         t_end = time.monotonic() + args.max_duration if args.max_duration > 0 else None
-        while stop["signal"] is None and (t_end is None or time.monotonic() < t_end):
+        while stop["signal"] is None and rec.failed is None and (t_end is None or time.monotonic() < t_end):
             rclpy.spin_once(rec.node, timeout_sec=0.05)
         # Drain what DDS already delivered before closing: until 0.2 s pass with no message (at most 2 s).
         drain_end = time.monotonic() + 2.0
         quiet_since = time.monotonic()
-        while time.monotonic() < drain_end and time.monotonic() - quiet_since < 0.2:
+        while rec.failed is None and time.monotonic() < drain_end and time.monotonic() - quiet_since < 0.2:
             before = rec.message_count
             rclpy.spin_once(rec.node, timeout_sec=0.02)
             if rec.message_count != before:
                 quiet_since = time.monotonic()
+    except OSError as exc:  # the bag directory or its first bytes cannot be written
+        print(f"recorder: error: cannot write the bag {bag_dir}: {exc.strerror or exc}", file=sys.stderr, flush=True)
+        return 1
     finally:
         if rec is not None:
             rec.destroy()
-            print(f"recorded {rec.message_count} messages on {len(rec.counts)} topics to {bag_dir}",
-                  flush=True)
+            if rec.failed is None:
+                print(f"recorded {rec.message_count} messages on {len(rec.counts)} topics to {bag_dir}",
+                      flush=True)
         rclpy.try_shutdown()
         for s, h in old.items():
             signal.signal(s, h)
-    return 0
+    return 1 if rec is not None and rec.failed is not None else 0
 
 
 def main(argv: Sequence[str] | None = None) -> int:

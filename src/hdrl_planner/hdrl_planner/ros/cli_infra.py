@@ -117,24 +117,44 @@ def bringup_values(args) -> dict:
 
 
 def cmd_bringup(args) -> int:
+    """Exit 0 when the mission finished and (unless --no-record) the recorder closed its bag; 1 when
+    a node failed, the recorder died or could not write; 130 on Ctrl-C."""
+    from .domains import claim_domain
+
     run_dir = Path(args.run_dir) if args.run_dir else make_run_dir(args.runs_root)
     run_dir.mkdir(parents=True, exist_ok=True)
     params_dir = Path(args.params_dir) if args.params_dir else default_params_dir()
     values = bringup_values(args)
     specs = bringup_specs(values, run_dir, record=not args.no_record, params_dir=params_dir, stamp=args.stamp)
-    domain = args.domain_id if args.domain_id is not None else int(os.environ.get("ROS_DOMAIN_ID", "0") or 0)
-    print(f"bringup: run directory {run_dir} (ROS_DOMAIN_ID {domain}, params {params_dir or 'none'})",
-          file=sys.stderr, flush=True)
-    rc = run_supervised(specs, run_dir, wait_for=["planner"], domain_id=domain, echo=not args.quiet,
-                        ready_timeout=args.ready_timeout)
+    requested = args.domain_id if args.domain_id is not None else int(os.environ.get("ROS_DOMAIN_ID", "0") or 0)
+    try:
+        lock, note = claim_domain(requested)  # one bringup graph per domain on this machine (ros/domains.py)
+    except RuntimeError as exc:
+        print(f"bringup: error: {exc}", file=sys.stderr)
+        return 1
+    try:
+        domain = lock.domain
+        if note:
+            print(f"bringup: {note}", file=sys.stderr, flush=True)
+        print(f"bringup: run directory {run_dir} (ROS_DOMAIN_ID {domain}, params {params_dir or 'none'})",
+              file=sys.stderr, flush=True)
+        rc = run_supervised(specs, run_dir, wait_for=["planner"], domain_id=domain, echo=not args.quiet,
+                            ready_timeout=args.ready_timeout, must_stop_cleanly=[] if args.no_record else ["recorder"])
+    finally:
+        lock.release()
     if not args.no_record:
         bag = run_dir / "bag"
         if (bag / "metadata.yaml").is_file():
             print(f"bag: {bag}  (hdrl bag info {run_dir})", file=sys.stderr)
             if rc == 0:
                 _print_recorded_summary(bag)
+        elif any(bag.glob("*.mcap")):
+            print(f"bag: {bag} is incomplete: the recorder did not close it (see {run_dir / 'logs' / 'recorder.log'}); "
+                  f"`hdrl bag info {run_dir}` reads what it wrote", file=sys.stderr)
+            rc = rc or 1
         else:
             print(f"bag: none written (see {run_dir / 'logs' / 'recorder.log'})", file=sys.stderr)
+            rc = rc or 1
     return rc
 
 

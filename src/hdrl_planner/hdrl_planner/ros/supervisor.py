@@ -502,12 +502,14 @@ def _killpg(pgid: int, sig: int) -> None:
 
 
 def run_supervised(specs: Sequence[NodeSpec], run_dir: str | os.PathLike, *, wait_for: Sequence[str] = (),
-                   out: IO[str] | None = None, **kwargs) -> int:
+                   out: IO[str] | None = None, must_stop_cleanly: Sequence[str] = (), **kwargs) -> int:
     """Start ``specs``, wait until they are up, then until the ``wait_for`` processes exit (or until
     Ctrl-C / SIGTERM if empty), and stop everything.
 
-    Returns 0 when the awaited processes all exited with 0, 1 when one failed or a node exited
-    early / did not come up (the reason is printed to ``out``, default stderr), 130 on Ctrl-C.
+    Returns 0 when the awaited processes all exited with 0 and the ``must_stop_cleanly`` ones exited
+    with 0 when stopped (e.g. the recorder, which fails when it cannot close its bag), 1 when one
+    failed or a node exited early / did not come up (the reason is printed to ``out``, default
+    stderr), 130 on Ctrl-C.
     """
     out = out or sys.stderr
     try:
@@ -522,9 +524,13 @@ def run_supervised(specs: Sequence[NodeSpec], run_dir: str | os.PathLike, *, wai
                     sup.check()
                     time.sleep(0.1)
         bad = {n: rc for n, rc in codes.items() if rc != 0}
+        bad.update({n: rc for n in must_stop_cleanly if (rc := sup.returncodes.get(n)) not in (0, None)})
         if bad:
             print("supervisor: " + ", ".join(f"'{n}' exited with {_describe_rc(rc)}"
                                              for n, rc in bad.items()), file=out)
+            for n in bad:
+                if n in must_stop_cleanly and n in sup.children:
+                    print(_with_tail(f"supervisor: '{n}' (log: {sup.log_path(n)})", sup.tail(n)), file=out)
             return 1
         return 0
     except KeyboardInterrupt:
