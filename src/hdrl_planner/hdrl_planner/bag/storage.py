@@ -307,10 +307,31 @@ class OpenBag:
                     self.connections.append(conn)
                 if not self.custom_data:
                     self.custom_data = dict(scan.custom_data)
+            self._add_listed_topics(metadata)
             stamps = [m[0] for i, s in enumerate(self._scans) for m in s.messages if (i, m[2]) in self._by_key]
             self.message_count = sum(c.msgcount for c in self.connections)
             self.start_time = min(stamps) if stamps else None
             self.end_time = max(stamps) if stamps else None
+
+    def _add_listed_topics(self, metadata: dict[str, Any]) -> None:
+        """Topics metadata.yaml lists that the readable part of the files never declares (their
+        channel record was in the lost part): there, with 0 messages."""
+        from rosbags.interfaces import Connection, ConnectionExtRosbag2, MessageDefinition, MessageDefinitionFormat
+        from rosbags.rosbag2.metadata import parse_qos
+
+        seen = {c.topic for c in self.connections}
+        for t in metadata.get("topics_with_message_count", []):
+            tm = t["topic_metadata"]
+            if tm["name"] in seen:
+                continue
+            try:
+                qos = parse_qos(tm.get("offered_qos_profiles", []))
+            except Exception:  # noqa: BLE001 - unreadable QoS: none known
+                qos = []
+            self.connections.append(Connection(
+                len(self.connections) + 1, tm["name"], tm["type"], MessageDefinition(MessageDefinitionFormat.NONE, ""),
+                "", 0, ConnectionExtRosbag2(tm.get("serialization_format", "cdr"), qos), self))
+            seen.add(tm["name"])
 
     @property
     def complete(self) -> bool:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 import time
 from pathlib import Path
 
@@ -46,6 +47,16 @@ def cmd_train(args) -> int:
         print(f"training {targs.algo} on scenario {targs.scenario} ({targs.backend} backend), "
               f"{targs.episodes} episodes, seed {targs.seed} -> {run_dir}", flush=True)
         trainer.train(resume=bool(args.resume), stop_after=args.stop_after)
+    except OSError as exc:  # disk full, quota, I/O error: one line, exit 1 (no traceback)
+        if isinstance(exc, FileNotFoundError):
+            raise
+        from .train import DiskWriteError
+
+        what = exc.strerror if isinstance(exc, DiskWriteError) else f"cannot write to {run_dir}: {exc.strerror or exc}"
+        kept = f"; the previous {run_dir / 'checkpoint.pt'} is intact (--resume {run_dir} continues from it)" \
+            if (run_dir / "checkpoint.pt").exists() else ""
+        print(f"error: training stopped in episode {trainer.episode}: {what}{kept}", file=sys.stderr)
+        return 1
     finally:
         trainer.close()
     print(f"run directory: {run_dir}")

@@ -67,6 +67,34 @@ class TrainArgs:
     eval_episodes: int = 3
 
 
+class DiskWriteError(OSError):
+    """A training file (checkpoint, actors, metrics) could not be written: disk full, quota, I/O.
+    The message names the file, the error and what is left intact."""
+
+
+def save_atomically(obj: Any, path: Path) -> None:
+    """``torch.save(obj)`` into ``path`` through ``path.tmp``: written, flushed, fsynced, then renamed
+    over ``path``.  Any failure removes the .tmp and leaves the previous ``path`` as it was; a
+    failed write (ENOSPC...) raises :class:`DiskWriteError`.  (A Python file object, not a path:
+    torch then reports the OSError itself instead of an opaque RuntimeError of its zip writer.)"""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    try:
+        with open(tmp, "wb") as f:
+            torch.save(obj, f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException as exc:
+        try:
+            tmp.unlink()
+        except OSError:
+            pass
+        if isinstance(exc, OSError) and not isinstance(exc, DiskWriteError):
+            raise DiskWriteError(exc.errno, f"cannot write {path}: {exc.strerror or exc}") from exc
+        raise
+
+
 def episode_seed(seed: int, episode: int) -> int:
     return seed * 100_003 + episode
 
@@ -164,9 +192,8 @@ class Trainer:
     def save_checkpoint(self) -> None:
         state = {"episode": self.episode, "agent": self.agent.state_dict(with_buffers=True),
                  "torch_rng": torch.get_rng_state(), "best_eval": self.best_eval}
-        tmp = self.run_dir / "checkpoint.pt.tmp"
-        torch.save(state, tmp)
-        os.replace(tmp, self.run_dir / "checkpoint.pt")  # atomic: a kill never leaves half a checkpoint
+        # atomic: a kill or a full disk never leaves half a checkpoint (nor a checkpoint.pt.tmp)
+        save_atomically(state, self.run_dir / "checkpoint.pt")
 
     def load_checkpoint(self) -> None:
         path = self.run_dir / "checkpoint.pt"
@@ -318,7 +345,7 @@ class Trainer:
         path.parent.mkdir(parents=True, exist_ok=True)
         extra = {"episodes": self.episode, "seed": self.args.seed, "config_overrides_note":
                  "trained with the config in config.yaml next to this file"}
-        torch.save(self.agent.export_actors(self.encoder, self.scenario.name, extra), path)
+        save_atomically(self.agent.export_actors(self.encoder, self.scenario.name, extra), path)
         return path
 
     def close(self) -> None:
