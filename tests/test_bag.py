@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -260,3 +261,81 @@ def test_recorder_sigterm_closes_the_bag(tmp_path, ros_env_vars):
     assert subprocess.run(recorder_cmd("--out", str(tmp_path / "bag")), capture_output=True,
                           text=True).returncode == 2
     assert not pid_alive(proc.pid)
+
+
+# ---- a recorder that dies: the bag up to its last flush ----------------------------------------------
+def _chatter_prefix(bag) -> int:
+    """How many /chatter messages the bag holds; they must be exactly "msg 0", "msg 1", ... (and the
+    poses their twins, in order): nothing lost before the cut, nothing out of order."""
+    strings = [m.msg.data for m in iter_messages(bag, ["/chatter"])]
+    poses = [m.msg.pose.position.x for m in iter_messages(bag, ["/pose"])]
+    assert strings == [f"msg {i}" for i in range(len(strings))]
+    assert poses == [float(i) for i in range(len(poses))]
+    return len(strings)
+
+
+def _talker_and_recorder(tmp_path, recorder_cmd_line):
+    return [NodeSpec("hdrl_recorder", recorder_cmd_line, stage=0),
+            NodeSpec("talker", talker_cmd("--count", "0", "--rate", "50", "--wait-subscribers", "1",
+                                          "--wait-timeout", "40"), stage=1)]
+
+
+def _wait_for_line(sup, name, text, timeout):
+    deadline = time.monotonic() + timeout
+    while not any(text in line for line in sup.tail(name)):
+        assert time.monotonic() < deadline, (name, sup.tail(name))
+        time.sleep(0.05)
+
+
+@pytest.mark.slow
+@pytest.mark.ros
+def test_a_killed_recorder_leaves_a_bag_up_to_its_last_flush(tmp_path, ros_env_vars, capsys):
+    bag = tmp_path / "bag"
+    cmd = recorder_cmd("--out", str(bag), "--topics", "/chatter", "/pose", "--flush-period", "0.2")
+    sup = Supervisor(_talker_and_recorder(tmp_path, cmd), tmp_path, domain_id=ros_env_vars, echo=False,
+                     ready_timeout=40)
+    try:
+        sup.start_all()
+        _wait_for_line(sup, "talker", "subscribers matched", 40)
+        time.sleep(2.0)  # ~100 messages per topic, ~10 flushes
+        os.killpg(sup.pids()["hdrl_recorder"], signal.SIGKILL)
+        sup.wait(["hdrl_recorder"], timeout=10)
+    finally:
+        sup.stop()
+    assert sup.returncodes["hdrl_recorder"] == -signal.SIGKILL
+    assert sorted(p.name for p in bag.iterdir()) == ["bag.mcap"]  # no metadata.yaml: it never closed
+    n = _chatter_prefix(bag)
+    assert n >= 25, n  # at least 0.5 s of the 2 s made it to disk
+    info = bag_info(bag)
+    assert info["message_count"] == 2 * n and len(info["problems"]) == 2
+    assert hdrl_main(["bag", "info", str(bag)]) == 0
+    out = capsys.readouterr().out
+    assert re.search(rf"\n  /chatter\s+std_msgs/msg/String\s+{n} msgs\n", out) and "damaged:   " in out, out
+
+
+RLIMIT_EXEC = ("import os, resource, sys; resource.setrlimit(resource.RLIMIT_FSIZE, (24576, 24576)); "
+               "os.execv(sys.executable, [sys.executable, *sys.argv[1:]])")
+
+
+@pytest.mark.slow
+@pytest.mark.ros
+def test_a_recorder_that_cannot_write_exits_1_and_keeps_what_it_flushed(tmp_path, ros_env_vars):
+    bag = tmp_path / "bag"
+    # files of at most 24 KiB: a full disk as far as the recorder can tell (EFBIG instead of ENOSPC)
+    cmd = [sys.executable, "-c", RLIMIT_EXEC, "-m", "hdrl_planner.bag.recorder", "--out", str(bag),
+           "--topics", "/chatter", "/pose", "--flush-period", "0.1"]
+    sup = Supervisor(_talker_and_recorder(tmp_path, cmd), tmp_path, domain_id=ros_env_vars, echo=False,
+                     ready_timeout=40)
+    try:
+        sup.start_all()
+        codes = sup.wait(["hdrl_recorder"], timeout=60)
+    finally:
+        sup.stop()
+    assert codes == {"hdrl_recorder": 1}
+    log = (tmp_path / "logs" / "hdrl_recorder.log").read_text()
+    assert f"recorder: error: cannot write the bag {bag}: File too large; stopping" in log
+    assert "Traceback" not in log and "recorded " not in log
+    assert sorted(p.name for p in bag.iterdir()) == ["bag.mcap"]  # no metadata.yaml, no .tmp
+    assert (bag / "bag.mcap").stat().st_size <= 24576
+    n = _chatter_prefix(bag)
+    assert n >= 1
