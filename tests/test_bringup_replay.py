@@ -279,3 +279,170 @@ def test_learned_policy_mission_through_the_graph_equals_direct(tmp_path, capsys
     replayed = capsys.readouterr()
     assert replayed.out == json.dumps(want) + "\n"  # the recomputed summary, bit for bit
     assert "matches the recorded mission/summary exactly" in replayed.err  # and the planner's own
+
+
+# ---- several and aborted episodes in one bag -------------------------------------------------------
+def test_replay_of_several_and_aborted_episodes_says_what_is_there(greedy_run, tmp_path, capsys):
+    """The greedy bag's mission, then the same mission again as another session's, cut before its
+    11th flight: the replay gives the first episode's summary and names the aborted one exactly."""
+    from dataclasses import replace
+
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    from hdrl_planner.bag.reader import iter_messages
+    from hdrl_planner.bag.replay import _MISSION_TOPICS
+    from hdrl_planner.ros.replay_summary import summaries_from_messages
+
+    run, result, _ = greedy_run
+    assert result.returncode == 0, result.stderr
+    ts = get_typestore(Stores.ROS2_JAZZY)
+    first = list(iter_messages(run, ["/" + t for t in _MISSION_TOPICS]))
+
+    def as_session(m, session: int):
+        if m.topic == "/mission/episode":
+            return replace(m.msg, data=json.dumps({**json.loads(m.msg.data), "session": session}))
+        if m.topic == "/mission/summary":
+            return m.msg
+        data = m.msg.data.copy()
+        data[0] = session
+        return replace(m.msg, data=data)
+
+    fly_index = [i for i, m in enumerate(first) if m.topic == "/uav/cmd/fly"]
+    second = [(m.topic, as_session(m, 7)) for m in first[:fly_index[10]] if m.topic != "/mission/summary"]
+    want = direct_summary("greedy")
+    whole_again = [(m.topic, as_session(m, 7)) for m in first]
+    assert summaries_from_messages([(m.topic, m.msg) for m in first] + whole_again) == [want, want]
+
+    bag = tmp_path / "bag"
+    offset = first[-1].timestamp - first[0].timestamp + 1_000_000_000
+    with Writer(bag, version=9, storage_plugin=StoragePlugin.MCAP) as w:
+        conns = {t: w.add_connection(t, m.msgtype, typestore=ts) for t, m in {m.topic: m for m in first}.items()}
+        for m in first:
+            w.write(conns[m.topic], m.timestamp, m.raw)
+        for (topic, msg), m in zip(second, first):
+            w.write(conns[topic], m.timestamp + offset, bytes(ts.serialize_cdr(msg, m.msgtype)))
+    direct = json.loads(json.dumps(want))
+    assert hdrl_main(["bag", "replay", str(bag), "--json"]) == 0
+    out, err = capsys.readouterr()
+    assert out == json.dumps(direct) + "\n"
+    assert err.splitlines() == [
+        "replay: episode 1 (seed 0) is incomplete: the recording ends after 10 flight periods, before the mission does",
+        "replay: the bag holds 2 episodes, 1 complete; this is complete episode 0",
+        "replay: recomputed summary matches the recorded mission/summary exactly"]
+
+
+# ---- two graphs on one domain ----------------------------------------------------------------------
+DOMAIN_TWO, DOMAIN_KILL, DOMAIN_FULL = 36, 38, 39
+
+
+def test_two_bringups_on_one_domain_both_complete_with_their_own_bags(tmp_path, capsys):
+    """Started together on one ROS_DOMAIN_ID: one keeps it, the other moves to a free domain; both
+    missions finish and each bag replays exactly to its own in-process result."""
+    seeds = (0, 5)
+    runs = [tmp_path / f"run{s}" for s in seeds]
+    procs = []
+    try:
+        for run, seed in zip(runs, seeds):
+            cmd = [*HDRL, "bringup", "--scenario", "1", "--policy", "greedy", "--seed", str(seed), "--real-time-factor",
+                   "0", "--run-dir", str(run), "--quiet", "--domain-id", str(DOMAIN_TWO)]
+            procs.append(subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                          start_new_session=True, env=ros_environ(DOMAIN_TWO, tmp_path / "ros_log")))
+        outs = [p.communicate(timeout=BRINGUP_TIMEOUT) for p in procs]
+    finally:
+        for p in procs:
+            kill_group(p)
+    for p, (out, err) in zip(procs, outs):
+        assert p.returncode == 0, err
+        assert_no_orphans([p.pid, *supervised_pids(err).values()])
+    moved = [err for _, err in outs if "is in use by another hdrl bringup" in err]
+    assert len(moved) == 1, [err for _, err in outs]
+    assert re.search(rf"bringup: ROS_DOMAIN_ID {DOMAIN_TWO} is in use by another hdrl bringup \(pid \d+\) on this "
+                     r"machine; this graph runs on ROS_DOMAIN_ID (\d+)", moved[0])
+    assert sum(f"(ROS_DOMAIN_ID {DOMAIN_TWO}," in err for _, err in outs) == 1
+    for run, seed, (out, err) in zip(runs, seeds, outs):
+        want = direct_summary("greedy", seed)
+        assert out == fmt_summary(want) + "\n"
+        assert hdrl_main(["bag", "replay", str(run), "--json"]) == 0
+        replayed = capsys.readouterr()
+        assert replayed.out == json.dumps(want) + "\n"
+        assert "matches the recorded mission/summary exactly" in replayed.err
+        assert hdrl_main(["bag", "info", str(run), "--json"]) == 0
+        info = json.loads(capsys.readouterr().out)
+        counts = {t["name"]: t["message_count"] for t in info["topics"]}
+        assert {k: counts[k] for k in expected_counts(want)} == expected_counts(want)  # nothing of the other graph
+        assert info["problems"] == []
+    assert direct_summary("greedy", 0) != direct_summary("greedy", 5)
+
+
+# ---- the recorder dies or cannot write ----------------------------------------------------------
+def test_killing_the_recorder_mid_mission_fails_bringup_and_leaves_a_readable_bag(tmp_path, capsys):
+    run = tmp_path / "run"
+    cmd = [*HDRL, "bringup", "--scenario", "1", "--policy", "greedy", "--seed", "0", "--real-time-factor", "4",
+           "--run-dir", str(run), "--quiet", "--domain-id", str(DOMAIN_KILL)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True,
+                            env=ros_environ(DOMAIN_KILL, tmp_path / "ros_log"))
+    reader = LineReader(proc)
+    pids: dict[str, int] = {}
+    try:
+        up = reader.wait_for(r"supervisor: up: .*planner \(pid \d+\)", timeout=60)
+        assert up, reader.text()
+        pids = supervised_pids(up.string)
+        log = run / "logs" / "planner.log"
+        deadline = time.monotonic() + 30
+        while not (log.is_file() and "mission: scenario-1" in log.read_text()):
+            assert time.monotonic() < deadline and proc.poll() is None, reader.text()
+            time.sleep(0.1)
+        time.sleep(3.0)  # ~12 flight periods at 4x real time
+        assert proc.poll() is None, reader.text()
+        os.kill(pids["recorder"], signal.SIGKILL)
+        rc = proc.wait(timeout=30)
+        reader.wait_for(r"$^", timeout=2)
+    finally:
+        kill_group(proc)
+    text = reader.text()
+    assert rc == 1, text
+    assert "supervisor: error: node 'recorder' exited early with signal SIGKILL" in text
+    assert f"bag: {run / 'bag'} is incomplete: the recorder did not close it" in text
+    assert_no_orphans([proc.pid, *pids.values()])
+    assert hdrl_main(["bag", "info", str(run), "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    counts = {t["name"]: t["message_count"] for t in info["topics"]}
+    assert info["problems"][0].endswith("no metadata.yaml (the recorder did not stop cleanly); read bag.mcap directly")
+    assert counts["/mission/episode"] == 1 and counts["/mission/summary"] == 0
+    assert counts["/uav/cmd/fly"] >= 4 and counts["/uav/state"] - counts["/uav/cmd/fly"] in (0, 1)
+    assert counts["/uav/cmd/fly"] < direct_summary("greedy")["flight_periods"]
+    assert hdrl_main(["bag", "replay", str(run), "--json"]) == 2
+    err = capsys.readouterr().err
+    assert re.search(r"error: .*: no complete episode recorded: episode 0 \(seed 0\) is incomplete: the recording "
+                     r"ends (after \d+ flight periods|in flight period \d+)", err), err
+
+
+def test_a_recorder_that_cannot_write_fails_bringup(tmp_path, monkeypatch, capsys):
+    from hdrl_planner.ros import cli_infra
+
+    real_specs = cli_infra.bringup_specs
+    limit = ("import os, resource, sys; resource.setrlimit(resource.RLIMIT_FSIZE, (32768, 32768)); "
+             "os.execv(sys.argv[1], sys.argv[1:])")
+
+    def small_disk_for_the_recorder(*a, **k):  # files of at most 32 KiB: a full disk, as the recorder sees it
+        specs = real_specs(*a, **k)
+        specs[0].cmd = [sys.executable, "-c", limit, *specs[0].cmd]
+        return specs
+
+    monkeypatch.setattr(cli_infra, "bringup_specs", small_disk_for_the_recorder)
+    for k, v in ros_environ(DOMAIN_FULL, tmp_path / "ros_log").items():
+        monkeypatch.setenv(k, v)
+    run = tmp_path / "run"
+    rc = hdrl_main(["bringup", "--scenario", "1", "--policy", "greedy", "--seed", "0", "--real-time-factor", "0",
+                    "--run-dir", str(run), "--quiet", "--domain-id", str(DOMAIN_FULL)])
+    out, err = capsys.readouterr()
+    assert rc == 1, err
+    assert out == ""  # no mission summary: there is no complete bag
+    assert "node 'recorder' exited early with exit code 1" in err
+    assert f"recorder: error: cannot write the bag {run / 'bag'}: File too large; stopping" in err
+    assert f"bag: {run / 'bag'} is incomplete" in err
+    if "supervisor: up:" in err:
+        assert_no_orphans(supervised_pids(err).values())
+    assert hdrl_main(["bag", "info", str(run)]) == 0
+    assert "damaged:   " in capsys.readouterr().out
