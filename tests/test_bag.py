@@ -326,8 +326,10 @@ def test_a_recorder_that_cannot_write_exits_1_and_keeps_what_it_flushed(tmp_path
            "--topics", "/chatter", "/pose", "--flush-period", "0.1"]
     sup = Supervisor(_talker_and_recorder(tmp_path, cmd), tmp_path, domain_id=ros_env_vars, echo=False,
                      ready_timeout=40)
-    try:
-        sup.start_all()
+    try:  # (Fast DDS cannot create its shared-memory segments under the limit either: it uses UDP loopback)
+        sup.start(["hdrl_recorder"])
+        sup.wait_ready(["hdrl_recorder"])
+        sup.start(["talker"])  # the recorder may fail before the talker counts as up: no wait_ready here
         codes = sup.wait(["hdrl_recorder"], timeout=60)
     finally:
         sup.stop()
