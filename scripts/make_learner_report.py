@@ -62,6 +62,9 @@ def unseen_layouts(cfg) -> list:
     return [sc for _, sc in layouts(ROOT, cfg)]
 
 
+_REFERENCES: dict[str, dict] = {}  # layout name -> greedy and oracle mean reward (one episodes/seed per report)
+
+
 def evaluate_runs(runs: list[Path], episodes: int, seed: int, unseen: bool) -> list[dict]:
     from hdrl_planner.config import load_config
     from hdrl_planner.learning.agents import LearnedPolicy
@@ -82,8 +85,10 @@ def evaluate_runs(runs: list[Path], episodes: int, seed: int, unseen: bool) -> l
             rows = []
             for sc in unseen_layouts(cfg):
                 got = evaluate_policy(policy, sc, cfg, episodes, seed)
-                ref = {n: evaluate_policy(make_policy(n), sc, cfg, episodes, seed)["reward"]["mean"]
-                       for n in ("greedy", "oracle")}
+                if sc.name not in _REFERENCES:  # the same seeds for every run: computed once per layout
+                    _REFERENCES[sc.name] = {n: evaluate_policy(make_policy(n), sc, cfg, episodes, seed)["reward"]["mean"]
+                                            for n in ("greedy", "oracle")}
+                ref = _REFERENCES[sc.name]
                 rows.append({"layout": sc.name, "reward": got["reward"]["mean"], "landed": got["landed_rate"],
                              "collisions": got["collisions"]["mean"], **ref})
             row["unseen"] = rows

@@ -225,8 +225,9 @@ def test_scaled_terms_encode_the_climb_rule(key):
 def test_storage_risk_terms_by_hand():
     # B = 0.5 MHz, N0 = config value; a signal S = 3 B N0 with no interference gives SINR 3, so
     # log2(1 + 3) = 2 bit/s/Hz and the whole band carries q = 2 B x 0.25 s / 1e6 = 0.25 Mb per slot.
-    # D = [64.9, 64.7, 65.0, 10] with d_inc = 0.2, D_max = 65: need = [0.1, -0.1, 0.2, -55.1], so
-    # nodes 1 and 3 are at risk with need / q = 0.4 and 0.8; the others read 0 and 0.
+    # D = [64.9, 64.7, 65.0, 0.1] with d_inc = 0.2, D_max = 65: need = [0.1, -0.1, 0.2, -64.7], so
+    # nodes 1 and 3 are at risk with need / q = 0.4 and 0.8; D / q = [259.6, 258.8, 260, 0.4],
+    # clipped at 2 -> [2, 2, 2, 0.4].
     from types import SimpleNamespace
 
     from hdrl_planner.learning.features import PlannerFeatures
@@ -235,15 +236,65 @@ def test_storage_risk_terms_by_hand():
     b, n0 = cfg.channel.bandwidth_hz, cfg.channel.noise_psd_w_per_hz
     channel = SimpleNamespace(signal_w=np.full(4, 3.0 * b * n0), interference_w=0.0, noise_factor=1.0)
     sim = SimpleNamespace(config=cfg, num_nodes=4, slot_channel=channel,
-                          field=SimpleNamespace(remaining_mb=np.array([64.9, 64.7, 65.0, 10.0])))
-    r = PlannerFeatures().lower_risk(sim).reshape(4, 2)
+                          field=SimpleNamespace(remaining_mb=np.array([64.9, 64.7, 65.0, 0.1])))
+    r = PlannerFeatures().lower_risk(sim).reshape(4, 3)
     assert b == 500_000.0 and cfg.field.growth_mb == 0.2 and cfg.field.storage_mb == 65.0
     assert r[:, 0].tolist() == [1.0, 0.0, 1.0, 0.0]
     assert r[:, 1].tolist() == pytest.approx([0.4, 0.0, 0.8, 0.0], rel=1e-5)
+    assert r[:, 2].tolist() == pytest.approx([2.0, 2.0, 2.0, 0.4], rel=1e-5)
     # between periods (no channel yet) the flags stay and the ratios read 0
     sim.slot_channel = None
-    assert PlannerFeatures().lower_risk(sim).reshape(4, 2).tolist() == [[1.0, 0.0], [0.0, 0.0], [1.0, 0.0], [0.0, 0.0]]
-    # a node the whole band cannot save reads 2 (clipped): S = B N0 gives q = 0.125 Mb; need 0.5
+    assert PlannerFeatures().lower_risk(sim).reshape(4, 3)[:, 0].tolist() == [1.0, 0.0, 1.0, 0.0]
+    assert PlannerFeatures().lower_risk(sim).reshape(4, 3)[:, 1:].tolist() == [[0.0, 0.0]] * 4
+    # a weaker channel: S = B N0 gives log2(2) = 1, q = 0.125 Mb; D = 0.1 -> D / q = 0.8, and a node
+    # with need 0.5 Mb cannot be saved by the whole band: 0.5 / 0.125 = 4, clipped to 2
     sim.slot_channel = SimpleNamespace(signal_w=np.full(4, b * n0), interference_w=0.0, noise_factor=1.0)
-    sim.field.remaining_mb = np.array([65.3, 0.0, 0.0, 0.0])
-    assert PlannerFeatures().lower_risk(sim)[1] == pytest.approx(2.0)
+    sim.field.remaining_mb = np.array([65.3, 0.1, 0.0, 0.0])
+    r = PlannerFeatures().lower_risk(sim).reshape(4, 3)
+    assert r[0, 1] == pytest.approx(2.0) and r[1, 2] == pytest.approx(0.8, rel=1e-5) and r[2, 2] == 0.0
+
+
+def test_per_node_actor_is_equivariant_and_laid_out_by_node():
+    # nodes+risk for I = 3 nodes, M = 4 slots: [3 per node] x 3 = columns 0-8, E = 9, one-hot 10-13,
+    # then 3 risk terms per node at 14-22; so node 1 reads columns 3, 4, 5, 17, 18, 19.
+    import torch
+
+    from hdrl_planner.learning.features import lower_node_layout
+    from hdrl_planner.learning.networks import PerNodeActor
+
+    per_node, shared = lower_node_layout("nodes+risk", 3, 4)
+    assert per_node[1] == [3, 4, 5, 17, 18, 19] and shared == [9, 10, 11, 12, 13]
+    assert lower_node_layout("nodes", 3, 4) == ([[0, 1, 2], [3, 4, 5], [6, 7, 8]], shared)
+    with pytest.raises(ValueError, match="per-node inputs"):
+        lower_node_layout("maps+nodes", 3, 4)
+    torch.manual_seed(0)
+    actor = PerNodeActor(per_node, shared, 16)
+    x = torch.randn(4, 23)
+    swapped = x.clone()  # nodes 0 and 2 exchanged: their scores must exchange, node 1's stay
+    for a, b in ((0, 2), (2, 0)):
+        swapped[:, per_node[a]] = x[:, per_node[b]]
+    y, z = actor(x), actor(swapped)
+    assert y.shape == (4, 3)
+    assert torch.allclose(z, y[:, [2, 1, 0]], atol=1e-6)
+
+
+def test_per_node_actor_config_and_model_round_trip(tmp_path):
+    import torch
+
+    from hdrl_planner.learning.agents import Agent, Dims, LearnedPolicy
+    from hdrl_planner.learning.networks import PerNodeActor
+
+    with pytest.raises(ConfigError, match="per_node needs per-node inputs"):
+        load_config(None, ["agent.lower_actor=per_node", "agent.lower_inputs=maps"])
+    with pytest.raises(ConfigError, match="lower_actor"):
+        load_config(None, ["agent.lower_actor=transformer"])
+    cfg = load_config(None, preset_overrides("default") + ["agent.lower_actor=per_node"])
+    enc = StateEncoder(ObservationEncoder(), cfg.agent.upper_inputs, cfg.agent.lower_inputs, 7, 4)
+    agent = Agent("tbh-ddpg", Dims(enc.upper_dim, enc.lower_dim, 7, 4), cfg.agent, seed=0)
+    assert isinstance(agent.lower.actor, PerNodeActor)
+    path = tmp_path / "a.pt"
+    torch.save(agent.export_actors(ObservationEncoder(), "1"), path)
+    policy = LearnedPolicy.load(path)
+    assert isinstance(policy.agent.lower.actor, PerNodeActor)
+    x = torch.randn(2, enc.lower_dim)
+    assert torch.equal(policy.agent.lower.actor(x), agent.lower.actor(x))

@@ -69,6 +69,7 @@ class RewardParams:
 
 UPPER_INPUTS = ("maps", "maps+planner", "planner", "planner+gated", "planner+scaled")  # learning/features.py
 LOWER_INPUTS = ("maps", "maps+nodes", "nodes", "nodes+risk")
+LOWER_ACTORS = ("mlp", "per_node")  # learning/networks.py
 
 
 @dataclass(frozen=True)
@@ -98,7 +99,8 @@ class AgentConfig:
     hidden_size: int = 128
     sac_lower_action_scale: float = 5.0  # TBH-SAC lower level: scores = scale * tanh(u) before the softmax
     upper_inputs: str = "maps"  # maps (paper: CNN features + E), maps+planner, planner (learning/features.py)
-    lower_inputs: str = "maps"  # maps (paper: CNN features + E + slot), maps+nodes, nodes
+    lower_inputs: str = "maps"  # maps (paper: CNN features + E + slot), maps+nodes, nodes, nodes+risk
+    lower_actor: str = "mlp"  # mlp (paper: one MLP over all inputs) or per_node (networks.PerNodeActor; nodes inputs only)
     expert_episodes: int = 0  # the first N training episodes are flown by the experts (demonstrations)
     upper_expert: str = "oracle"  # who labels the upper level's states: oracle or climb (policies)
     expert_flies_upper: bool = False  # diagnostics: the upper expert flies every episode (trains the lower level alone)
@@ -286,6 +288,11 @@ def semantic_problems(cfg: Config) -> list[str]:
         out.append(f"agent.upper_expert: must be oracle or climb, got {cfg.agent.upper_expert!r}")
     if cfg.agent.lower_inputs not in LOWER_INPUTS:
         out.append(f"agent.lower_inputs: must be one of {', '.join(LOWER_INPUTS)}, got {cfg.agent.lower_inputs!r}")
+    if cfg.agent.lower_actor not in LOWER_ACTORS:
+        out.append(f"agent.lower_actor: must be one of {', '.join(LOWER_ACTORS)}, got {cfg.agent.lower_actor!r}")
+    elif cfg.agent.lower_actor == "per_node" and "maps" in str(cfg.agent.lower_inputs).split("+"):
+        out.append("agent.lower_actor: per_node needs per-node inputs only (agent.lower_inputs nodes or nodes+risk), "
+                   f"got {cfg.agent.lower_inputs!r}")
     return out
 
 

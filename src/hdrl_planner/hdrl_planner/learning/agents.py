@@ -32,7 +32,7 @@ from .actions import bandwidth_ratios, select_option
 from .buffer import ReplayBuffer
 from .ddpg import DDPGConfig, DDPGLearner
 from .encoder import ObservationEncoder
-from .features import StateEncoder
+from .features import StateEncoder, lower_node_layout
 from .sac import SACConfig, SACLearner
 
 from .algos import ALGOS  # noqa: E402,F401
@@ -47,8 +47,8 @@ class Dims:
 
 
 def _ddpg(level: LevelConfig, agent: AgentConfig, obs_dim: int, action_dim: int, seed: int, transform: str,
-          noise: float | None = None) -> DDPGLearner:
-    return DDPGLearner(DDPGConfig(
+          noise: float | None = None, node_layout=None) -> DDPGLearner:
+    return DDPGLearner(DDPGConfig(node_layout=node_layout,
         obs_dim=obs_dim, action_dim=action_dim, hidden=agent.hidden_size, actor_lr=level.actor_lr,
         critic_lr=level.critic_lr, gamma=level.gamma, tau=level.tau, batch_size=agent.batch_size,
         exploration_noise=level.exploration_noise if noise is None else noise, action_transform=transform,
@@ -81,7 +81,8 @@ class Agent:
         if algo in ("tbh-ddpg", "tdma-ddpg"):
             self.upper = _ddpg(up, config, dims.upper_in, NUM_OPTIONS, seed, "identity")
             if algo == "tbh-ddpg":
-                self.lower = _ddpg(lo, config, dims.lower_in, i, seed + 1, "softmax")
+                layout = (lower_node_layout(config.lower_inputs, i, m) if config.lower_actor == "per_node" else None)
+                self.lower = _ddpg(lo, config, dims.lower_in, i, seed + 1, "softmax", node_layout=layout)
         elif algo == "tbjn-ddpg":
             # Exploration: N(0, 3^2) on the 6 flight scores, N(0, 1^2) on the bandwidth scores, as
             # the two levels of TBH (added here, so the learner's own noise is off).
@@ -194,11 +195,20 @@ class Agent:
                                 "global_pool": encoder.global_pool},
                "encoder": encoder.state_dict(), "sac_lower_action_scale": self.config.sac_lower_action_scale,
                "upper_actor": self.upper.actor.state_dict(), "upper_mode": type(self.upper).__name__,
-               "upper_inputs": self.config.upper_inputs, "lower_inputs": self.config.lower_inputs}
+               "upper_inputs": self.config.upper_inputs, "lower_inputs": self.config.lower_inputs,
+               "lower_actor_arch": self.config.lower_actor}
         if self.lower is not None:
             out["lower_actor"] = self.lower.actor.state_dict()
         out.update(extra or {})
         return out
+
+
+def _lower_actor_arch(actors: dict[str, Any]) -> str:
+    """``agent.lower_actor`` of an actors file: its ``lower_actor_arch`` entry, else read off the
+    lower actor's weights (a PerNodeActor has ``embed``/``mix``/``score`` layers)."""
+    if "lower_actor_arch" in actors:
+        return str(actors["lower_actor_arch"])
+    return "per_node" if "embed.weight" in (actors.get("lower_actor") or {}) else "mlp"
 
 
 class LearnedPolicy:
@@ -212,7 +222,8 @@ class LearnedPolicy:
         cfg = AgentConfig(batch_size=cfg.batch_size, hidden_size=int(actors["hidden"]), upper=acting_only,
                           lower=acting_only, sac_lower_action_scale=float(actors["sac_lower_action_scale"]),
                           upper_inputs=str(actors.get("upper_inputs", "maps")),
-                          lower_inputs=str(actors.get("lower_inputs", "maps")))
+                          lower_inputs=str(actors.get("lower_inputs", "maps")),
+                          lower_actor=_lower_actor_arch(actors))
         self.meta = {k: v for k, v in actors.items() if not k.endswith("_actor") and k != "encoder"}
         self.dims = Dims(**actors["dims"])
         self.agent = Agent(actors["algo"], self.dims, cfg, seed=0)

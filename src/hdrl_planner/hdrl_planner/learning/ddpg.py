@@ -22,7 +22,7 @@ import torch
 from torch.nn import functional as F
 
 from .base import Batch, Learner
-from .networks import QNetwork, make_action_transform, mlp_actor
+from .networks import PerNodeActor, QNetwork, make_action_transform, mlp_actor
 from .polyak import polyak_update
 from .utils import make_adam, seeded, set_single_thread
 
@@ -42,6 +42,9 @@ class DDPGConfig:
     exploration_noise: float = 3.0  # std of N(0, sigma^2) added to the scores when exploring
     action_transform: str = "identity"  # what the critic sees of an action (see networks.py)
     expert_weight: float = 0.0  # auxiliary imitation loss weight (0: the paper's DDPG, eq. 18 alone)
+    # per-node actor (networks.PerNodeActor): the input columns of each node and the shared ones;
+    # None: the paper's MLP actor
+    node_layout: tuple[list[list[int]], list[int]] | None = None
     seed: int = 0
     device: str = "cpu"
     single_thread: bool = True  # torch.set_num_threads(1) on construction
@@ -79,7 +82,8 @@ class DDPGLearner(Learner):
         super().__init__(config)
         c = config
         with seeded(c.seed):
-            self.actor = mlp_actor(c.obs_dim, c.hidden, c.action_dim).to(self.device)
+            self.actor = (mlp_actor(c.obs_dim, c.hidden, c.action_dim) if c.node_layout is None
+                          else PerNodeActor(*c.node_layout, c.hidden)).to(self.device)
             self.critic = QNetwork(c.obs_dim, c.action_dim, c.hidden).to(self.device)
         # Targets start as exact copies (theta' = theta), then follow eq. (17).
         self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)

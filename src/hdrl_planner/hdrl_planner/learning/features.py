@@ -65,7 +65,21 @@ def lower_nodes_dim(num_nodes: int, num_slots: int) -> int:
 
 
 def lower_risk_dim(num_nodes: int) -> int:
-    return 2 * num_nodes
+    return 3 * num_nodes
+
+
+def lower_node_layout(lower_inputs: str, num_nodes: int, num_slots: int) -> tuple[list[list[int]], list[int]]:
+    """Columns of the lower inputs per node and shared, for :class:`~.networks.PerNodeActor`:
+    ``nodes`` is [3 per node, E, slot one-hot], ``risk`` appends 3 per node (see the methods below)."""
+    parts = lower_inputs.split("+")
+    if "maps" in parts or "nodes" not in parts:
+        raise ValueError(f"a per-node lower actor needs per-node inputs (nodes or nodes+risk), got {lower_inputs!r}")
+    per_node = [[3 * i + k for k in range(3)] for i in range(num_nodes)]
+    shared = list(range(3 * num_nodes, 3 * num_nodes + 1 + num_slots))
+    if "risk" in parts:
+        base = lower_nodes_dim(num_nodes, num_slots)
+        per_node = [cols + [base + 3 * i + k for k in range(3)] for i, cols in enumerate(per_node)]
+    return per_node, shared
 
 
 class _MapTables:
@@ -179,27 +193,33 @@ class PlannerFeatures:
 
 
     def lower_risk(self, sim) -> np.ndarray:
-        """``nodes+risk``: per node, the storage-cap terms of the lower reward (eq. 12).
+        """``nodes+risk``: per node, the two caps of the lower reward as shares of this slot's band.
 
-        Node i is at risk when D_i + d_inc >= D_max: after this slot's growth it holds D_max and
-        costs r_ls unless it delivers more than need_i = D_i + d_inc - D_max Mb.  D_rem / D_max shows
-        this only as 0.997 against 0.996 (D_max = 65, d_inc = 0.2), so it is given directly: per node
-        [at-risk flag, min(need_i / q_i, 2)] with q_i the Mb node i could send in this slot with the
-        whole band (the need's share of the full-band capacity; > 1: the node cannot be saved; 0 when
-        not at risk or between periods)."""
+        * The storage cap (eq. 12): node i is at risk when D_i + d_inc >= D_max; after this slot's
+          growth it holds D_max and costs r_ls unless it delivers more than need_i = D_i + d_inc -
+          D_max Mb.  D_rem / D_max shows this only as 0.997 against 0.996 (D_max = 65, d_inc = 0.2).
+        * The data cap (eq. 8): a node delivers at most D_i, so band beyond what empties it is wasted;
+          the split that maximises the slot's data gives a weak node with little data a large share
+          and a strong one only what empties it, which the SNR and D_rem inputs show only jointly.
+
+        Per node [at-risk flag, min(max(need_i, xi) / q_i, 2) when at risk else 0, min(D_i / q_i, 2)],
+        q_i the Mb node i could send in this slot with the whole band B (> 1: the whole band cannot
+        save / empty it); the two ratios are 0 between periods (no channel yet)."""
         cfg = sim.config
         d = np.asarray(sim.field.remaining_mb, dtype=np.float64)
         need = d + cfg.field.growth_mb - cfg.field.storage_mb
         at_risk = need >= 0.0
-        ratio = np.zeros(sim.num_nodes)
+        need_share = np.zeros(sim.num_nodes)
+        empty_share = np.zeros(sim.num_nodes)
         ch = sim.slot_channel
-        if ch is not None and at_risk.any():
+        if ch is not None:
             b = cfg.channel.bandwidth_hz
-            q = slot_data_mb(np.full(sim.num_nodes, b), ch.signal_w, ch.interference_w,
-                             cfg.channel.noise_psd_w_per_hz, ch.noise_factor, cfg.slot_s)
+            q = np.maximum(slot_data_mb(np.full(sim.num_nodes, b), ch.signal_w, ch.interference_w,
+                                        cfg.channel.noise_psd_w_per_hz, ch.noise_factor, cfg.slot_s), 1e-12)
             target = np.maximum(need, cfg.field.threshold_mb)  # eq. 8: below xi nothing is collected
-            ratio = np.where(at_risk, np.minimum(target / np.maximum(q, 1e-12), 2.0), 0.0)
-        return np.stack([at_risk.astype(np.float64), ratio], axis=1).reshape(-1).astype(np.float32)
+            need_share = np.where(at_risk, np.minimum(target / q, 2.0), 0.0)
+            empty_share = np.minimum(d / q, 2.0)
+        return np.stack([at_risk.astype(np.float64), need_share, empty_share], axis=1).reshape(-1).astype(np.float32)
 
 
 class StateEncoder:

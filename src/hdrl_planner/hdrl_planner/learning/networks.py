@@ -32,6 +32,35 @@ def mlp_actor(in_dim: int, hidden: int, out_dim: int) -> nn.Sequential:
     return mlp(in_dim, hidden, out_dim)
 
 
+class PerNodeActor(nn.Module):
+    """Lower actor that scores every IoT node with the same weights (``agent.lower_actor: per_node``).
+
+    Node i's inputs x_i (its columns of the ``nodes`` / ``nodes+risk`` features) and the shared
+    inputs g (E, slot one-hot) go through Linear -> ReLU; the mean of those hidden vectors over the
+    nodes (what the others need: the water level of the split) joins each node's own in the second
+    Linear -> ReLU; a third Linear gives node i's score.  Three Linear layers, as every network here,
+    but the same for every node, so a node's band depends on its own state and the pool, never on
+    its index in the scenario file (the flat MLP has to learn each node position separately).
+    """
+
+    def __init__(self, node_index: list[list[int]], global_index: list[int], hidden: int) -> None:
+        super().__init__()
+        self.register_buffer("node_index", torch.as_tensor(node_index, dtype=torch.long), persistent=False)
+        self.register_buffer("global_index", torch.as_tensor(global_index, dtype=torch.long), persistent=False)
+        per_node, shared = self.node_index.shape[1], len(global_index)
+        self.embed = nn.Linear(per_node + shared, hidden)
+        self.mix = nn.Linear(2 * hidden, hidden)
+        self.score = nn.Linear(hidden, 1)
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        nodes = obs[..., self.node_index]  # [..., I, f]
+        shared = obs[..., self.global_index].unsqueeze(-2).expand(*nodes.shape[:-1], -1)
+        h = F.relu(self.embed(torch.cat((nodes, shared), dim=-1)))
+        pool = h.mean(dim=-2, keepdim=True).expand_as(h)
+        h = F.relu(self.mix(torch.cat((h, pool), dim=-1)))
+        return self.score(h).squeeze(-1)  # [..., I] scores (softmax gives lambda_b)
+
+
 class QNetwork(nn.Module):
     """Q(s, a; theta^Q) = MLP(concat(s, a)) -> scalar, the DDPG critic and the continuous SAC critic."""
 
