@@ -67,7 +67,8 @@ def test_run_prefers_the_ament_install_space_and_forwards_args(tmp_path):
     exe.parent.mkdir(parents=True)
     exe.write_text('#!/bin/sh\necho "fake node: $0 $* range=$ROS_AUTOMATIC_DISCOVERY_RANGE"\n')
     exe.chmod(0o755)
-    env = {**os.environ, "AMENT_PREFIX_PATH": str(prefix), "ROS_AUTOMATIC_DISCOVERY_RANGE": "SUBNET"}
+    env = {k: v for k, v in os.environ.items() if k not in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "HDRL_DISCOVERY_RANGE")}
+    env["AMENT_PREFIX_PATH"] = str(prefix)  # discovery range unset: `hdrl run` gives the node LOCALHOST
     r = resolve("uav_sim", "uav_sim_node", env)
     assert r.kind == "ament" and r.target == str(exe)
     assert resolve("iot_field", "iot_field_node", env).kind == "python"  # not in that prefix

@@ -29,21 +29,29 @@ def assert_all_gone(pids, timeout=5.0):
 
 
 # ---- no ROS needed --------------------------------------------------------------------------
-def test_ros_env_forces_loopback_and_sets_domain(tmp_path):
-    env = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "SUBNET", "ROS_DOMAIN_ID": "7"}
+def test_ros_env_defaults_to_loopback_keeps_the_users_range_and_sets_domain(tmp_path):
+    env = {"ROS_DOMAIN_ID": "7"}  # discovery range unset: LOCALHOST
     ros_env(23, tmp_path / "logs", env)
     assert env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
     assert env["ROS_DOMAIN_ID"] == "23"
     assert env["ROS_LOG_DIR"] == str(tmp_path / "logs") and (tmp_path / "logs").is_dir()
+    assert ros_env(env={"ROS_AUTOMATIC_DISCOVERY_RANGE": ""})["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
+    # a user's setting is respected (only the env is computed here: no node runs with SUBNET)
+    assert ros_env(env={"ROS_AUTOMATIC_DISCOVERY_RANGE": "SUBNET"})["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "SUBNET"
+    assert ros_env(env={"ROS_AUTOMATIC_DISCOVERY_RANGE": "off"})["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "OFF"
+    assert ros_env(env={"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "HDRL_DISCOVERY_RANGE": "SUBNET"})[
+        "ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"  # the ROS variable wins over the old opt-in
     assert ros_env(env={"HDRL_DISCOVERY_RANGE": "subnet"})["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "SUBNET"
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="HDRL_DISCOVERY_RANGE"):
         ros_env(env={"HDRL_DISCOVERY_RANGE": "everywhere"})
+    with pytest.raises(ValueError, match="ROS_AUTOMATIC_DISCOVERY_RANGE must be one of"):
+        ros_env(env={"ROS_AUTOMATIC_DISCOVERY_RANGE": "everywhere"})
     with pytest.raises(ValueError):
         ros_env(300, env={})
 
 
 def test_child_env_and_specs(tmp_path, ros_env_vars, monkeypatch):
-    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "SUBNET")  # inherited value must not leak through
+    monkeypatch.delenv("ROS_AUTOMATIC_DISCOVERY_RANGE")  # unset: the children get LOCALHOST
     spec = NodeSpec("a", ["true"], env={"FOO": "1", "ROS_DOMAIN_ID": "99"})
     assert spec.ros_name == "/a" and NodeSpec("b", ["true"], ros_name="x").ros_name == "/x"
     assert NodeSpec("c", ["true"], ros_name=None).ros_name is None
@@ -53,6 +61,8 @@ def test_child_env_and_specs(tmp_path, ros_env_vars, monkeypatch):
     assert env["ROS_DOMAIN_ID"] == str(ros_env_vars)
     assert env["ROS_LOG_DIR"] == str(tmp_path / "ros_log")
     assert env["FOO"] == "1" and env["PYTHONUNBUFFERED"] == "1"
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "SUBNET")  # a user's choice is kept (env only)
+    assert sup.child_env(spec)["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "SUBNET"
     with pytest.raises(ValueError, match="two nodes"):
         Supervisor([spec, spec], tmp_path)
     with pytest.raises(ValueError):

@@ -351,7 +351,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def record(args) -> int:
     """Run the recorder until SIGINT/SIGTERM (or --max-duration); args from :func:`add_arguments`."""
-    ros_env(domain_id=args.domain_id)  # loopback-only discovery, before rclpy.init
+    ros_env(domain_id=args.domain_id)  # discovery range (LOCALHOST unless the user set one), before rclpy.init
     import rclpy
     from rclpy.signals import SignalHandlerOptions
 

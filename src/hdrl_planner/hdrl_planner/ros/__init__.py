@@ -1,11 +1,12 @@
 """ROS 2 layer of hdrl_planner: nodes, lockstep, process supervisor, ``hdrl run``.
 
 Every process of this project that calls ``rclpy.init`` first calls :func:`ros_env` (or sets the
-same variables itself), so that DDS discovery never leaves the loopback interface.
-
-The one exception is the multi-container deployment in ``docker/`` (each node in its own
-container, one DDS network): there the containers set ``HDRL_DISCOVERY_RANGE=SUBNET``, which
-:func:`ros_env` honours.  Nothing else in the project sets that variable.
+same variables itself).  DDS discovery range: a user's ``ROS_AUTOMATIC_DISCOVERY_RANGE`` is
+respected (OFF, LOCALHOST, SUBNET, SYSTEM_DEFAULT); only when it is unset (or empty) does this
+project choose, and it chooses ``LOCALHOST`` -- discovery stays on the loopback interface unless
+someone asked for more.  ``HDRL_DISCOVERY_RANGE`` (the older opt-in of the docker deployment) is
+still read when ``ROS_AUTOMATIC_DISCOVERY_RANGE`` is unset.  The Makefile, ``.ci/run`` and every
+test set ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` explicitly.
 """
 
 from __future__ import annotations
@@ -14,25 +15,31 @@ import os
 from collections.abc import MutableMapping
 from pathlib import Path
 
-#: Values :func:`ros_env` accepts from ``HDRL_DISCOVERY_RANGE`` (docker/compose.yaml only).
-DISCOVERY_RANGES = ("LOCALHOST", "SUBNET")
+#: Values of ``ROS_AUTOMATIC_DISCOVERY_RANGE`` that rmw understands (rmw/discovery_options.h).
+DISCOVERY_RANGES = ("OFF", "LOCALHOST", "SUBNET", "SYSTEM_DEFAULT")
+#: What this project uses when the user has not set ``ROS_AUTOMATIC_DISCOVERY_RANGE``.
+DEFAULT_DISCOVERY_RANGE = "LOCALHOST"
 
 
 def discovery_range(env: MutableMapping[str, str] | None = None) -> str:
-    """LOCALHOST, unless the environment explicitly opts into SUBNET via HDRL_DISCOVERY_RANGE."""
+    """The user's ``ROS_AUTOMATIC_DISCOVERY_RANGE`` if set, else ``HDRL_DISCOVERY_RANGE`` if set,
+    else LOCALHOST.  ValueError for a value rmw does not know (rather than rmw's silent default)."""
     env = os.environ if env is None else env
-    wanted = env.get("HDRL_DISCOVERY_RANGE", "LOCALHOST").strip().upper() or "LOCALHOST"
-    if wanted not in DISCOVERY_RANGES:
-        raise ValueError(f"HDRL_DISCOVERY_RANGE must be one of {', '.join(DISCOVERY_RANGES)}, got {wanted!r}")
-    return wanted
+    for var in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "HDRL_DISCOVERY_RANGE"):
+        wanted = env.get(var, "").strip().upper()
+        if wanted:
+            if wanted not in DISCOVERY_RANGES:
+                raise ValueError(f"{var} must be one of {', '.join(DISCOVERY_RANGES)}, got {env[var]!r}")
+            return wanted
+    return DEFAULT_DISCOVERY_RANGE
 
 
 def ros_env(domain_id: int | None = None, log_dir: str | os.PathLike | None = None,
             env: MutableMapping[str, str] | None = None) -> MutableMapping[str, str]:
     """Set the ROS 2 environment variables in ``env`` (default: ``os.environ``) and return it.
 
-    - ``ROS_AUTOMATIC_DISCOVERY_RANGE`` = LOCALHOST (always, overriding an inherited value; see
-      the module docstring for the docker exception),
+    - ``ROS_AUTOMATIC_DISCOVERY_RANGE`` = :func:`discovery_range` (the user's value is kept;
+      LOCALHOST when unset),
     - ``ROS_DOMAIN_ID`` = ``domain_id`` when given (else left as inherited),
     - ``ROS_LOG_DIR`` = ``log_dir`` when given (created).
 

@@ -3,8 +3,8 @@
 Why: every bringup graph uses the same node names and the same (root-namespace) topic names --
 that is the external contract a user of a single graph sees (``ros2 topic echo /uav/pose``, the
 bag's topic names).  Two such graphs on one ``ROS_DOMAIN_ID`` would hear each other: the nodes
-would take commands from both planners and the recorders would record both missions.  Since
-discovery never leaves the loopback interface (:func:`hdrl_planner.ros.ros_env`), a graph can
+would take commands from both planners and the recorders would record both missions.  With the
+default discovery range LOCALHOST (:func:`hdrl_planner.ros.ros_env`), a graph can
 only ever meet graphs of this machine, so a machine-wide lock per domain is enough to keep them
 apart:
 

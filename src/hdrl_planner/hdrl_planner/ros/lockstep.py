@@ -165,7 +165,7 @@ def make_ros_sim(scenario: Scenario | str | int = 1, config: Config | None = Non
     echo:         print the nodes' output, prefixed with their names
     node_args:    extra ``--ros-args`` for the spawned nodes (e.g. ``("--log-level", "debug")``)
     """
-    ros_env()  # loopback-only discovery, for our context and (inherited) the nodes
+    ros_env()  # discovery range (LOCALHOST when unset), for our context and (inherited) the nodes
     config = config or load_config()
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario, config)

@@ -143,9 +143,9 @@ class LockstepServer:
 # ---- main ----------------------------------------------------------------------------------------
 @contextmanager
 def node_session(make_node: Callable[[], Node], args: list[str] | None = None) -> Iterator[tuple[Node, SingleThreadedExecutor]]:
-    """Loopback-only DDS, ``rclpy.init``, the node in a single-threaded executor; on exit (normal or
+    """The ROS environment (:func:`ros_env`), ``rclpy.init``, the node in a single-threaded executor; on exit (normal or
     not) the executor, the node and rclpy are shut down.  Every node ``main()`` runs inside one."""
-    ros_env()  # ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST before rclpy.init
+    ros_env()  # ROS_AUTOMATIC_DISCOVERY_RANGE (LOCALHOST when unset) before rclpy.init
     rclpy.init(args=args)
     node = executor = None
     try:

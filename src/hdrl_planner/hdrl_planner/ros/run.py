@@ -125,7 +125,7 @@ def exec_node(package: str, executable: str, args: Sequence[str] = ()) -> None:
     from . import ros_env
 
     argv = command_for(package, executable, args)
-    ros_env(env=os.environ)  # loopback-only discovery for the node we become
+    ros_env(env=os.environ)  # discovery range (LOCALHOST when unset) for the node we become
     sys.stdout.flush()
     sys.stderr.flush()
     os.execv(argv[0], argv)

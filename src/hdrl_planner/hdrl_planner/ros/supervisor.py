@@ -1,8 +1,8 @@
 """A small process supervisor for the ROS 2 graph (this project's stand-in for ``ros2 launch``).
 
 Each node runs as its own OS process, in its own process group (``start_new_session=True``), with
-``ROS_DOMAIN_ID``, ``ROS_LOG_DIR`` and ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` in its
-environment.  Its stdout and stderr go to ``<run_dir>/logs/<name>.log`` and (``echo=True``) to our
+``ROS_DOMAIN_ID``, ``ROS_LOG_DIR`` and ``ROS_AUTOMATIC_DISCOVERY_RANGE`` (the user's, LOCALHOST when
+unset) in its environment.  Its stdout and stderr go to ``<run_dir>/logs/<name>.log`` and (``echo=True``) to our
 stdout, each line prefixed with ``[name]``.
 
 Typical use::
@@ -243,7 +243,8 @@ class Supervisor:
 
     # ---- environment ------------------------------------------------------------------------
     def child_env(self, spec: NodeSpec) -> dict[str, str]:
-        """Our environment + ``spec.env`` + the ROS variables (which ``spec.env`` cannot change)."""
+        """Our environment + ``spec.env`` + the ROS variables (domain and log dir: ``spec.env`` cannot
+        change them; the discovery range is the user's, LOCALHOST when unset)."""
         env = dict(os.environ)
         env.update({k: str(v) for k, v in spec.env.items()})
         ros_env(self.domain_id, self.ros_log_dir, env)
