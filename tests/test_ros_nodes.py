@@ -254,11 +254,17 @@ def test_views_published_by_the_nodes(graph):
     x, y = sim.cell
     assert pose.header.frame_id == "map"
     assert (pose.pose.position.x, pose.pose.position.y, pose.pose.position.z) == ((x + 0.5) * 20, (y + 0.5) * 20, 30.0)
-    assert (pose.header.stamp.sec, pose.header.stamp.nanosec) == (0, 0)  # period 0 starts at t = 0
+    assert (pose.header.stamp.sec, pose.header.stamp.nanosec) == (1, 0)  # the pose after period 0 holds at its end
+    assert (got[T.UAV_POSE.name][0].header.stamp.sec, got[T.UAV_POSE.name][0].header.stamp.nanosec) == (0, 0)  # reset
     assert pose.pose.orientation.w == pytest.approx(1.0)  # heading east: yaw 0
     bat = got[T.UAV_BATTERY.name][-1]
-    assert bat.percentage == pytest.approx(sim.energy / 90.0) and bat.charge == pytest.approx(sim.energy)
-    assert bat.capacity == pytest.approx(90.0) and math.isnan(bat.voltage)
+    # sensor_msgs semantics: E / E_max in [0, 1]; the model's energy has no Ah: charge etc. unknown (NaN)
+    assert bat.percentage == pytest.approx(sim.energy / 90.0) and 0.0 < bat.percentage < 1.0
+    assert all(math.isnan(v) for v in (bat.charge, bat.capacity, bat.design_capacity, bat.voltage, bat.current,
+                                       bat.temperature))
+    assert bat.header.frame_id == "base_link" and bat.present and bat.header.stamp == pose.header.stamp
+    assert bat.power_supply_status == BatteryState.POWER_SUPPLY_STATUS_DISCHARGING
+    assert bat.power_supply_health == BatteryState.POWER_SUPPLY_HEALTH_GOOD
     status = json.loads(got[T.UAV_STATUS.name][-1].data)
     assert status["cell"] == list(sim.cell) and status["energy"] == sim.energy and status["option"] == "east"
     assert status["collision"] is False and status["crashed"] is False and status["landed"] is False

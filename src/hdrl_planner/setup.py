@@ -15,7 +15,9 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
         ("share/" + package_name + "/scenarios", glob("hdrl_planner/scenarios/*.yaml")),
+        # default.yaml (the model config) and planner.yaml (the node's parameter file)
         ("share/" + package_name + "/config", glob("hdrl_planner/config/*.yaml")),
+        ("share/" + package_name + "/launch", glob("launch/*.launch.py")),
     ],
     package_data={package_name: ["scenarios/*.yaml", "config/*.yaml", "config/presets/*.yaml", "models/*"]},
     install_requires=["setuptools"],

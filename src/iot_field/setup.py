@@ -14,9 +14,10 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
-
+        # the node's parameter file, found through the ament index (hdrl_planner.ros.graph.params_file)
+        ("share/" + package_name + "/config", glob(package_name + "/config/*.yaml")),
     ],
-    package_data={package_name: ["scenarios/*.yaml", "config/*.yaml", "models/*"]},
+    package_data={package_name: ["config/*.yaml"]},
     install_requires=["setuptools"],
     zip_safe=True,
     description="IoT field core (data, channel eqs. 1-5, jammers, collection eq. 8) and its ROS 2 node",

@@ -38,7 +38,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from hdrl_planner.config import ConfigError
 from hdrl_planner.ros import topics as T
-from hdrl_planner.ros.node_common import LockstepServer, declare, declare_mission, run_node
+from hdrl_planner.ros.node_common import LockstepServer, declare, declare_mission, nonnegative, run_node
 from hdrl_planner.ros.protocol import HEADER, field_schemas, grid_array, node_array, stamp_msg
 
 from .channel import beam_radius_m, gain_from_loss_db, sinr
@@ -69,10 +69,12 @@ class IoTFieldNode(Node):
         # exactly the arguments MissionSim gives its in-process field
         self.sim = IoTFieldSim(self.world, list(sc.node_cells), list(sc.initial_data_mb), list(sc.jammer_cells),
                                cfg.uav.altitude_m, cfg.channel, cfg.field_params())
-        marker_rate = declare(self, "marker_rate_hz", 2.0,
-                              "re-publish the markers at this wall-clock rate while data changes (0 = only at reset)")
+        self._marker_timer = None
+        marker_rate = declare(self, "marker_rate_hz", 2.0, "re-publish the markers at this wall-clock rate while "
+                              "data changes (0 = only at reset; writable)", check=nonnegative,
+                              on_set=self._set_marker_rate)
         lo_hi = declare(self, "sinr_grid_range_db", [-50.0, 70.0],
-                        "SINR range [lo, hi] in dB mapped to 0..100 in iot_field/sinr_map", read_only=True)
+                        "SINR range [lo, hi] in dB mapped to 0..100 in iot_field/sinr_map")
         if len(lo_hi) != 2 or not lo_hi[0] < lo_hi[1]:
             raise ConfigError([f"parameter sinr_grid_range_db: must be [lo, hi] with lo < hi, got {list(lo_hi)}"])
         self.sinr_range_db = (float(lo_hi[0]), float(lo_hi[1]))
@@ -101,10 +103,18 @@ class IoTFieldNode(Node):
         self.slot_cell: tuple[int, int] | None = None  # the cell the pending slot was begun at
         self.stamp_ns = 0
         self.markers_dirty = False
-        if marker_rate > 0.0:
-            self.create_timer(1.0 / marker_rate, self._marker_tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._set_marker_rate(marker_rate)
         self.get_logger().info(f"ready: {sc.name}, {self.sim.num_nodes} nodes, {len(sc.jammer_cells)} jammers, "
                                f"fingerprint {self.fingerprint:012x}")
+
+    def _set_marker_rate(self, rate_hz: float) -> None:
+        """(Re)create the marker timer (marker_rate_hz, writable)."""
+        if self._marker_timer is not None:
+            self.destroy_timer(self._marker_timer)
+            self._marker_timer = None
+        if rate_hz > 0.0:
+            self._marker_timer = self.create_timer(1.0 / rate_hz, self._marker_tick,
+                                                   clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     # ---- lockstep commands ---------------------------------------------------------------------
     @staticmethod

@@ -2,16 +2,19 @@
 
 It executes the lockstep commands of the planner (``uav/cmd/reset``, ``uav/cmd/fly``), answers each
 on ``uav/state`` (exact float64 record, see :mod:`hdrl_planner.ros.protocol`) and then publishes
-the views: ``uav/pose`` (PoseStamped, cell centre in m, z = altitude), ``uav/battery``
-(BatteryState: percentage = E / E_max, charge = E in normalised energy units), ``uav/path`` (the
-flown path, latched) and ``uav/status`` (std_msgs/String JSON: collision, landed, crashed ...).
+the views: ``uav/pose`` (PoseStamped in ``map``, cell centre in m, z = altitude), ``uav/battery``
+(BatteryState in ``base_link``: percentage = E / E_max in [0, 1]; charge, capacity and voltage
+unknown, NaN), ``uav/path`` (the flown path, latched) and ``uav/status`` (std_msgs/String JSON:
+energy, collision, landed, crashed ...).
 Topic names and QoS: :mod:`hdrl_planner.ros.topics`.
 
 Parameters: ``scenario``, ``config``, ``overrides`` (must match the planner's; checked with a
 fingerprint at every reset), ``viewer_rate_hz`` (re-publish pose and battery at this wall-clock
 rate for viewers; 0 = only on events), ``path_rate_hz`` (the growing path is published at most at
-this wall-clock rate, and always at reset, landing and empty battery), ``use_sim_time``.  Message
-stamps are the lockstep sim time of the command.
+this wall-clock rate, and always at reset, landing and empty battery), ``use_sim_time``;
+``viewer_rate_hz`` and ``path_rate_hz`` are writable at runtime, the others read-only.  Message
+stamps are the sim time at which the pose/energy holds: the episode start after a reset, the end
+of the period after a flight (the fly command itself is stamped with the period's start).
 
 Run: ``hdrl run uav_sim uav_sim_node --ros-args -p scenario:=2`` (or ``python -m uav_sim.node``).
 """
@@ -31,8 +34,8 @@ from sensor_msgs.msg import BatteryState
 from std_msgs.msg import String
 
 from hdrl_planner.ros import topics as T
-from hdrl_planner.ros.node_common import LockstepServer, declare, declare_mission, run_node
-from hdrl_planner.ros.protocol import stamp_msg, uav_schemas
+from hdrl_planner.ros.node_common import LockstepServer, declare, declare_mission, nonnegative, run_node
+from hdrl_planner.ros.protocol import SimTime, stamp_msg, uav_schemas
 
 from .flight import MOVES, NUM_OPTIONS, Option, UavSim
 
@@ -50,13 +53,17 @@ class UavSimNode(Node):
         self.config = setup.config
         self.altitude_m = setup.config.uav.altitude_m
         self.sim = UavSim(self.world, setup.config.uav_params())
+        self._viewer_timer = None
         viewer_rate = declare(self, "viewer_rate_hz", 0.0,
-                              "re-publish pose and battery at this wall-clock rate (0 = only on events)")
+                              "re-publish pose and battery at this wall-clock rate (0 = only on events; writable)",
+                              check=nonnegative, on_set=self._set_viewer_rate)
         path_rate = declare(self, "path_rate_hz", 2.0, "publish uav/path at most at this wall-clock rate, and at "
-                            "reset, landing and empty battery (0 = every period)")
-        self.path_interval_s = 1.0 / path_rate if path_rate > 0.0 else 0.0
+                            "reset, landing and empty battery (0 = every period; writable)", check=nonnegative,
+                            on_set=self._set_path_rate)
+        self._set_path_rate(path_rate)
         self._path_published = -math.inf
 
+        self.period_ns = SimTime(setup.config).period_ns
         self.schemas = uav_schemas()
         self.server = LockstepServer(self, T.UAV_NODE, T.UAV_ERROR)
         self.state_pub = self.create_publisher(T.UAV_STATE.msg_type, T.UAV_STATE.name, T.UAV_STATE.qos)
@@ -75,11 +82,21 @@ class UavSimNode(Node):
         self.yaw = 0.0
         self.period = -1
         self.stamp_ns = 0
-        if viewer_rate > 0.0:
-            self.create_timer(1.0 / viewer_rate, self.publish_pose_battery,
-                              clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._set_viewer_rate(viewer_rate)
         self.get_logger().info(f"ready: {setup.scenario.name}, start {self.world.default_start()}, "
                                f"fingerprint {self.fingerprint:012x}")
+
+    # ---- writable parameters (node_common.declare on_set) -----------------------------------------
+    def _set_path_rate(self, rate_hz: float) -> None:
+        self.path_interval_s = 1.0 / rate_hz if rate_hz > 0.0 else 0.0
+
+    def _set_viewer_rate(self, rate_hz: float) -> None:
+        if self._viewer_timer is not None:
+            self.destroy_timer(self._viewer_timer)
+            self._viewer_timer = None
+        if rate_hz > 0.0:
+            self._viewer_timer = self.create_timer(1.0 / rate_hz, self.publish_pose_battery,
+                                                   clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     # ---- lockstep commands ---------------------------------------------------------------------
     def on_reset(self, msg) -> None:
@@ -110,7 +127,9 @@ class UavSimNode(Node):
             return
         option = Option(int(option))
         res = self.sim.fly(option)
-        self.period, self.stamp_ns = int(cmd["period"]), int(cmd["stamp_ns"])
+        # the command is stamped with the start of its period; the pose, energy and status after
+        # the period's flight hold at its end (MODEL.md 3: position p_u(delta_{n+1}))
+        self.period, self.stamp_ns = int(cmd["period"]), int(cmd["stamp_ns"]) + self.period_ns
         if option in MOVES and not res.collided:
             dx, dy = MOVES[option]
             self.yaw = math.atan2(dy, dx)
@@ -136,14 +155,17 @@ class UavSimNode(Node):
         return pose
 
     def _battery(self) -> BatteryState:
+        """sensor_msgs/BatteryState semantics: the model's energy is not in Ah, so charge, capacity
+        and design_capacity are unknown (NaN), as are voltage, current and temperature; percentage
+        = E / E_max in [0, 1].  The energy itself is in uav/status and the uav/state record."""
         e, e_max = self.sim.energy, self.sim.params.energy_max
         msg = BatteryState()
-        msg.header.frame_id = T.FRAME_ID
+        msg.header.frame_id = T.UAV_FRAME_ID
         msg.header.stamp = stamp_msg(self.stamp_ns)
-        msg.voltage = msg.temperature = msg.current = float("nan")
-        msg.charge = float(e)  # normalised energy (one hover period = 1), not Ah
-        msg.capacity = msg.design_capacity = float(e_max)
-        msg.percentage = float(e / e_max)  # 0..1
+        nan = float("nan")
+        msg.voltage = msg.temperature = msg.current = nan
+        msg.charge = msg.capacity = msg.design_capacity = nan
+        msg.percentage = float(min(max(e / e_max, 0.0), 1.0))
         msg.power_supply_status = (BatteryState.POWER_SUPPLY_STATUS_NOT_CHARGING if self.sim.landed
                                    else BatteryState.POWER_SUPPLY_STATUS_DISCHARGING)
         msg.power_supply_health = (BatteryState.POWER_SUPPLY_HEALTH_DEAD if e <= 0.0

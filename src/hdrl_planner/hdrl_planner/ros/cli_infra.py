@@ -13,8 +13,10 @@ so that /clock, mission/*, uav/cmd/* and iot_field/cmd/* are recorded from the f
 the planner waits until mission/summary is acknowledged and then lingers ``linger_s`` (default 1 s)
 before it exits; the recorder is stopped last.
 
-Node parameters: ``ros2_ws/config/<node>.yaml`` (``--params-dir``) as ``--params-file``, then the
-options given here as ``-p name:=value`` (they win).  Node names are fixed with
+Node parameters: each node's own parameter file (``share/<pkg>/config/<node>.yaml`` through the
+ament index, else the same file as package data; ``--params-dir DIR`` uses ``DIR/<node>.yaml``
+instead) as ``--params-file``, then the options given here as ``-p name:=value`` (they win).  The
+graph (:mod:`hdrl_planner.ros.graph`) is the one ``launch/bringup.launch.py`` starts.  Node names are fixed with
 ``-r __node:=<name>`` so that readiness checks and the YAML keys always match.
 """
 
@@ -24,87 +26,44 @@ import os
 import sys
 from pathlib import Path
 
+from . import graph as G
 from .run import command_for, register as register_run
 from .supervisor import NodeSpec, make_run_dir, run_supervised
 
-#: bringup label -> (package, executable, ROS node name, parameters it declares that bringup sets).
-#: The nodes' own parameters are documented in their modules (uav_sim.node, iot_field.node,
-#: hdrl_planner.ros.planner_node); scenario/config/overrides must be equal for all three.
-GRAPH = {
-    "uav_sim": ("uav_sim", "uav_sim_node", "uav_sim", ("scenario", "config", "overrides")),
-    "iot_field": ("iot_field", "iot_field_node", "iot_field", ("scenario", "config", "overrides")),
-    "planner": ("hdrl_planner", "planner", "planner",
-                ("scenario", "config", "overrides", "seed", "policy", "model_path", "real_time_factor",
-                 "step_timeout_s", "startup_timeout_s", "extra_subscribers", "linger_s")),
-}
-STRING_PARAMS = ("scenario", "config", "policy", "model_path")
-FLOAT_PARAMS = ("real_time_factor", "step_timeout_s", "startup_timeout_s", "linger_s")
+# The graph itself (nodes, parameter files, typed parameters) is described once, in .graph, for
+# this command and for launch/bringup.launch.py; these names are kept for existing importers.
+GRAPH, STRING_PARAMS, FLOAT_PARAMS = G.GRAPH, G.STRING_PARAMS, G.FLOAT_PARAMS
+param_args = G.param_args
 
 
 def default_params_dir() -> Path | None:
-    """ros2_ws/config of the source tree (editable install) or of the current directory."""
-    candidates = [Path.cwd() / "ros2_ws" / "config", Path(__file__).resolve().parents[4] / "ros2_ws" / "config"]
-    for c in candidates:
-        if c.is_dir():
-            return c
+    """None: each node's own parameter file (``share/<pkg>/config`` via the ament index, else the
+    package data; :func:`hdrl_planner.ros.graph.params_file`).  ``--params-dir`` overrides it."""
     return None
 
 
-def _yaml_str(value: str) -> str:
-    return "'" + str(value).replace("'", "''") + "'"
-
-
-def param_args(values: dict) -> list[str]:
-    """``-p name:=value`` pairs with explicit YAML types (a scenario "1" stays a string)."""
-    out: list[str] = []
-    for name, value in values.items():
-        if value is None:
-            continue
-        if name in STRING_PARAMS:
-            text = _yaml_str(value)
-        elif name in FLOAT_PARAMS:
-            text = repr(float(value))
-        elif name == "overrides":
-            if not value:
-                continue  # ROS 2 cannot type an empty list; the node's default applies
-            text = "[" + ", ".join(_yaml_str(v) for v in value) + "]"
-        else:
-            text = str(int(value))
-        out += ["-p", f"{name}:={text}"]
-    return out
-
-
 def node_command(label: str, values: dict, params_dir: Path | None) -> list[str]:
-    package, executable, node_name, accepted = GRAPH[label]
-    ros_args = ["--ros-args", "-r", f"__node:={node_name}"]
-    if params_dir is not None and (params_dir / f"{label}.yaml").is_file():
-        ros_args += ["--params-file", str(params_dir / f"{label}.yaml")]
-    ros_args += param_args({k: v for k, v in values.items() if k in accepted})
-    return command_for(package, executable, ros_args)
+    node = next(n for n in G.graph_nodes(values, params_dir=params_dir) if n.label == label)
+    return command_for(node.package, node.executable, G.ros_args(node))
 
 
 def bringup_specs(values: dict, run_dir: Path, *, record: bool = True, params_dir: Path | None = None,
                   stamp: str = "receive") -> list[NodeSpec]:
-    """The supervised graph: recorder (stage 0, stopped last), sims (stage 1), planner (stage 2).
+    """The supervised graph: recorder (stage 0, stopped last), then :func:`graph.graph_nodes`
+    (sims stage 1, planner stage 2; the planner may exit).
 
     With ``record``, the planner gets ``extra_subscribers`` = 1 (0 without, unless ``values`` sets
     it): it waits until the recorder subscribes to every lockstep and mission topic before its first
     message, so that the bag holds the whole mission, /clock, mission/*, uav/cmd/* and
     iot_field/cmd/* included.
     """
-    if values.get("extra_subscribers") is None:
-        values = {**values, "extra_subscribers": 1 if record else 0}
     specs = []
     if record:
-        specs.append(NodeSpec(
-            "recorder", [sys.executable, "-m", "hdrl_planner.bag.recorder", "--out", str(run_dir / "bag"),
-                         "--stamp", stamp, "--preset", "hdrl"],
-            ros_name="/hdrl_recorder", stage=0, stop_order=1))
-    for label in ("uav_sim", "iot_field"):
-        specs.append(NodeSpec(label, node_command(label, values, params_dir), ros_name="/" + GRAPH[label][2],
-                              stage=1))
-    specs.append(NodeSpec("planner", node_command("planner", values, params_dir),
-                          ros_name="/" + GRAPH["planner"][2], stage=2, may_exit=True))
+        specs.append(NodeSpec("recorder", [sys.executable, *G.recorder_args(run_dir / "bag", stamp)],
+                              ros_name="/" + G.RECORDER_NAME, stage=0, stop_order=1))
+    for node in G.graph_nodes(values, record=record, params_dir=params_dir):
+        specs.append(NodeSpec(node.label, command_for(node.package, node.executable, G.ros_args(node)),
+                              ros_name="/" + node.name, stage=node.stage, may_exit=node.label == "planner"))
     return specs
 
 
@@ -136,7 +95,8 @@ def cmd_bringup(args) -> int:
         domain = lock.domain
         if note:
             print(f"bringup: {note}", file=sys.stderr, flush=True)
-        print(f"bringup: run directory {run_dir} (ROS_DOMAIN_ID {domain}, params {params_dir or 'none'})",
+        where = params_dir or "each package's config/<node>.yaml"
+        print(f"bringup: run directory {run_dir} (ROS_DOMAIN_ID {domain}, params {where})",
               file=sys.stderr, flush=True)
         rc = run_supervised(specs, run_dir, wait_for=["planner"], domain_id=domain, echo=not args.quiet,
                             ready_timeout=args.ready_timeout, must_stop_cleanly=[] if args.no_record else ["recorder"])
@@ -199,7 +159,8 @@ def register(sub) -> None:
     where = p.add_mutually_exclusive_group()
     where.add_argument("--run-dir", default=None, help="run directory (default: RUNS_ROOT/<timestamp>)")
     where.add_argument("--runs-root", default="runs")
-    p.add_argument("--params-dir", default=None, help="directory with <node>.yaml (default: ros2_ws/config)")
+    p.add_argument("--params-dir", default=None,
+                   help="directory with <node>.yaml (default: each package's config/<node>.yaml, via the ament index)")
     p.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID (default: inherited or 0)")
     p.add_argument("--no-record", action="store_true", help="do not start the bag recorder")
     p.add_argument("--stamp", default="receive", choices=("receive", "sim"), help="bag timestamps")

@@ -11,8 +11,8 @@ from dataclasses import dataclass
 from typing import Any, Callable
 
 import rclpy
-from rcl_interfaces.msg import ParameterDescriptor, ParameterType
-from rclpy.exceptions import ParameterException, ParameterUninitializedException
+from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParametersResult
+from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -26,47 +26,111 @@ from .protocol import fingerprint, header_of
 
 
 # ---- parameters ----------------------------------------------------------------------------------
-def declare(node: Node, name: str, default: Any, description: str, *, read_only: bool = False) -> Any:
-    """Declare a parameter with a descriptor and return its value.
+# Every parameter is read-only (ParameterDescriptor.read_only) unless the node honours a change at
+# runtime: those are declared with ``on_set``, and one on-set-parameters callback per node checks a
+# new value (type, ``check``) and applies it (``on_set``) or refuses the whole set with a reason.
+Check = Callable[[Any], "str | None"]
 
-    Float parameters accept integers too (``-p real_time_factor:=0`` works) and are returned as
-    float; string parameters accept numbers (``-p scenario:=2``) and are returned as str.
+
+def nonnegative(value: float) -> str | None:
+    return None if value >= 0 else f"must be >= 0, got {value:g}"
+
+
+def positive(value: float) -> str | None:
+    return None if value > 0 else f"must be > 0, got {value:g}"
+
+
+def _as_float(name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError([f"parameter {name}: expected a number, got {value!r}"])
+    return float(value)
+
+
+def _writable(node: Node) -> dict[str, tuple[Callable[[Any], Any], Check | None, Callable[[Any], None]]]:
+    """name -> (convert, check, apply) of the node's writable parameters; installs the callback once."""
+    handlers = getattr(node, "_hdrl_writable", None)
+    if handlers is None:
+        handlers = node._hdrl_writable = {}
+
+        def on_set(params: list[Parameter]) -> SetParametersResult:
+            changes = []
+            for p in params:
+                if p.name not in handlers:
+                    continue  # declared now, or not ours (use_sim_time: rclpy's own)
+                convert, check, apply = handlers[p.name]
+                try:
+                    value = convert(p.value)
+                except ConfigError as exc:
+                    return SetParametersResult(successful=False, reason="; ".join(exc.problems))
+                problem = check(value) if check is not None else None
+                if problem:
+                    return SetParametersResult(successful=False, reason=f"parameter {p.name}: {problem}")
+                changes.append((p.name, apply, value))
+            for name, apply, value in changes:  # all checked: apply them
+                apply(value)
+                node.get_logger().info(f"parameter {name} set to {value!r}")
+            return SetParametersResult(successful=True)
+
+        node.add_on_set_parameters_callback(on_set)
+    return handlers
+
+
+def declare(node: Node, name: str, default: Any, description: str, *, check: Check | None = None,
+            on_set: Callable[[Any], None] | None = None) -> Any:
+    """Declare a parameter with a descriptor and return its value (ConfigError if ``check`` fails).
+
+    Read-only unless ``on_set`` is given: then a runtime set is checked (type, ``check``) and
+    ``on_set(value)`` applies it.  Float parameters accept integers too (``-p real_time_factor:=0``
+    works) and are returned as float; string parameters accept numbers (``-p scenario:=2``) and are
+    returned as str.
     """
+    read_only = on_set is None
+    convert: Callable[[Any], Any] = lambda v: v  # noqa: E731
     if isinstance(default, (float, str)):
         desc = ParameterDescriptor(description=description, read_only=read_only, dynamic_typing=True)
         value = node.declare_parameter(name, default, desc).value
         if isinstance(default, str):
             if isinstance(value, (list, tuple, bytes)) or value is None:
                 raise ConfigError([f"parameter {name}: expected a string, got {value!r}"])
-            return str(value)
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ConfigError([f"parameter {name}: expected a number, got {value!r}"])
-        return float(value)
-    if isinstance(default, list) and all(isinstance(v, float) for v in default):
+            value = str(value)
+        else:
+            convert = lambda v: _as_float(name, v)  # noqa: E731
+            value = convert(value)
+    elif isinstance(default, list) and all(isinstance(v, float) for v in default):
         desc = ParameterDescriptor(description=description, read_only=read_only, dynamic_typing=True)
         value = node.declare_parameter(name, default, desc).value
         try:
-            return [float(v) for v in value]
+            value = [float(v) for v in value]
         except (TypeError, ValueError):
             raise ConfigError([f"parameter {name}: expected a list of numbers, got {value!r}"]) from None
-    desc = ParameterDescriptor(description=description, read_only=read_only)
-    try:
-        return node.declare_parameter(name, default, desc).value
-    except ParameterException as exc:
-        raise ConfigError([f"parameter {name}: {exc}"]) from None
+    else:
+        desc = ParameterDescriptor(description=description, read_only=read_only)
+        try:
+            value = node.declare_parameter(name, default, desc).value
+        except ParameterException as exc:
+            raise ConfigError([f"parameter {name}: {exc}"]) from None
+    problem = check(value) if check is not None else None
+    if problem:
+        raise ConfigError([f"parameter {name}: {problem}"])
+    if on_set is not None:
+        _writable(node)[name] = (convert, check, on_set)
+    return value
 
 
 def declare_string_array(node: Node, name: str, description: str) -> list[str]:
-    """A string-array parameter that defaults to [] (rclpy cannot infer a type from [])."""
-    desc = ParameterDescriptor(description=description, type=ParameterType.PARAMETER_STRING_ARRAY, read_only=True)
+    """A read-only string-array parameter that defaults to [] -- with that value, typed: rclpy
+    cannot infer a type from [], and a parameter left unset would make every GetParameters request
+    that names it (``ros2 param dump``) answer nothing at all."""
+    desc = ParameterDescriptor(description=description, type=ParameterType.PARAMETER_STRING_ARRAY)
     try:
-        node.declare_parameter(name, Parameter.Type.STRING_ARRAY, desc)
+        param = node.declare_parameter(name, Parameter.Type.STRING_ARRAY, desc)
+        if param.type_ == Parameter.Type.NOT_SET:  # no override: set the typed empty default
+            node.set_parameters([Parameter(name, Parameter.Type.STRING_ARRAY, [])])
     except ParameterException as exc:
         raise ConfigError([f"parameter {name}: {exc}"]) from None
-    try:
-        return list(node.get_parameter(name).value or [])
-    except ParameterUninitializedException:
-        return []
+    node.set_descriptor(name, ParameterDescriptor(description=description, read_only=True,
+                                                  type=ParameterType.PARAMETER_STRING_ARRAY))
+    return list(node.get_parameter(name).value or [])
 
 
 @dataclass(frozen=True)
@@ -78,8 +142,8 @@ class MissionSetup:
 
 def declare_mission(node: Node) -> MissionSetup:
     """Declare ``scenario``, ``config`` and ``overrides`` and load them (ConfigError on bad input)."""
-    scenario_ref = declare(node, "scenario", "1", "1, 2, 3 (built-in) or a scenario YAML path", read_only=True)
-    config_path = declare(node, "config", "", "config YAML path ('' = the packaged default.yaml)", read_only=True)
+    scenario_ref = declare(node, "scenario", "1", "1, 2, 3 (built-in) or a scenario YAML path")
+    config_path = declare(node, "config", "", "config YAML path ('' = the packaged default.yaml)")
     overrides = declare_string_array(node, "overrides", "config overrides KEY=VALUE, e.g. channel.bandwidth_hz=350000")
     config = load_config(config_path or None, overrides)
     scenario = load_scenario(str(scenario_ref), config)

@@ -14,6 +14,8 @@ Parameters: ``scenario``, ``config``, ``overrides`` (as the other nodes), ``seed
 it ends the mission with an error naming it, exit status 1), ``startup_timeout_s``,
 ``extra_subscribers`` (wait for e.g. a bag recorder on every mission topic before starting),
 ``linger_s`` (stay up after the summary so that late subscribers of the latched summary get it).
+Writable at runtime (``ros2 param set``; an on-set callback checks and applies them):
+``real_time_factor``, ``step_timeout_s``, ``linger_s``; the others are read-only.
 
 Run: ``hdrl run hdrl_planner planner --ros-args -p scenario:=1 -p policy:=greedy -p real_time_factor:=0.0``
 with ``uav_sim_node`` and ``iot_field_node`` running (``hdrl bringup`` starts all three).
@@ -32,7 +34,7 @@ from ..config import ConfigError
 from ..runner import run_episode
 from . import topics as T
 from .lockstep import make_ros_mission
-from .node_common import declare, declare_mission, node_session, print_problems
+from .node_common import declare, declare_mission, node_session, nonnegative, positive, print_problems
 from .policy import load_policy
 from .proxies import LockstepError
 
@@ -40,31 +42,43 @@ from .proxies import LockstepError
 class PlannerNode(Node):
     def __init__(self, **kwargs) -> None:
         super().__init__(T.PLANNER_NODE, **kwargs)
+        # read-only: scenario, config, overrides, seed, policy, model_path, startup_timeout_s,
+        # extra_subscribers (they are used once, at start-up); writable: real_time_factor,
+        # step_timeout_s, linger_s
         self.setup = declare_mission(self)
-        self.seed = int(declare(self, "seed", 0, "episode seed (jammer draw, shadowing, random policy)",
-                                read_only=True))
-        self.policy_name = declare(self, "policy", "greedy", "hover, random, greedy, learned or package.module:factory",
-                                   read_only=True)
+        self.link = None  # the LockstepLink of the mission, once it runs (fly_mission)
+        self.seed = int(declare(self, "seed", 0, "episode seed (jammer draw, shadowing, random policy)"))
+        self.policy_name = declare(self, "policy", "greedy", "hover, random, greedy, learned or package.module:factory")
         self.model_path = declare(self, "model_path", "", "trained actors file for policy 'learned' "
-                                  "('' = the shipped model)", read_only=True)
+                                  "('' = the shipped model)")
+        # writable at runtime (checked and applied by node_common's on-set callback)
         self.real_time_factor = declare(self, "real_time_factor", 1.0,
-                                        "sim time speed: 1 = wall clock, larger = faster, 0 = as fast as possible")
-        self.step_timeout_s = declare(self, "step_timeout_s", 5.0, "max wait for a node's answer to one step, s")
-        self.startup_timeout_s = declare(self, "startup_timeout_s", 30.0, "max wait for the nodes to come up, s")
+                                        "sim time speed: 1 = wall clock, larger = faster, 0 = as fast as possible "
+                                        "(writable: applies from the next sim time step)",
+                                        check=nonnegative, on_set=self._set_real_time_factor)
+        self.step_timeout_s = declare(self, "step_timeout_s", 5.0, "max wait for a node's answer to one step, s "
+                                      "(writable: applies from the next request)", check=positive,
+                                      on_set=self._set_step_timeout)
+        self.startup_timeout_s = declare(self, "startup_timeout_s", 30.0, "max wait for the nodes to come up, s",
+                                         check=positive)
         self.extra_subscribers = int(declare(self, "extra_subscribers", 0,  # one line: test_colcon greps it
                                              "before starting, wait until every topic of the mission has this "
                                              "many subscribers besides the planner and the simulator nodes "
-                                             "(1 with a bag recorder)", read_only=True))
+                                             "(1 with a bag recorder)", check=nonnegative))
         self.linger_s = declare(self, "linger_s", 1.0, "stay up this long after the summary, s (late subscribers "
-                                "of the latched mission/summary still get it)")
-        problems = [f"parameter {k}: must be > 0, got {v}" for k, v in
-                    (("step_timeout_s", self.step_timeout_s), ("startup_timeout_s", self.startup_timeout_s)) if v <= 0]
-        problems += [f"parameter {k}: must be >= 0, got {v}" for k, v in
-                     (("real_time_factor", self.real_time_factor), ("extra_subscribers", self.extra_subscribers),
-                      ("linger_s", self.linger_s)) if v < 0]
-        if problems:
-            raise ConfigError(problems)
+                                "of the latched mission/summary still get it; writable)", check=nonnegative,
+                                on_set=lambda v: setattr(self, "linger_s", v))
         self.policy = load_policy(self.policy_name, self.model_path, self.setup.config)
+
+    def _set_real_time_factor(self, value: float) -> None:
+        self.real_time_factor = value
+        if self.link is not None:
+            self.link.set_real_time_factor(value)
+
+    def _set_step_timeout(self, value: float) -> None:
+        self.step_timeout_s = value
+        if self.link is not None:
+            self.link.step_timeout_s = value
 
 
 def fly_mission(node: PlannerNode, executor) -> int:
@@ -73,6 +87,7 @@ def fly_mission(node: PlannerNode, executor) -> int:
     sc, cfg = node.setup.scenario, node.setup.config
     sim = make_ros_mission(sc, cfg, node, executor, step_timeout_s=node.step_timeout_s, publish_clock=True,
                            real_time_factor=node.real_time_factor)
+    node.link = sim.link  # runtime changes of real_time_factor / step_timeout_s now reach it
     sim.link.wait_for_graph(node.startup_timeout_s, extra_subscribers=node.extra_subscribers)
     log.info(f"mission: {sc.name}, policy {node.policy_name}, seed {node.seed}, "
              f"real_time_factor {node.real_time_factor:g}")

@@ -146,15 +146,26 @@ class LockstepLink:
     def end_episode(self, periods: int) -> None:
         self.tick(self.time.end_of(periods))
 
+    def set_real_time_factor(self, factor: float) -> None:
+        """Change the pace from now on (the next tick re-anchors sim time to the wall clock)."""
+        if not factor >= 0:
+            raise ValueError(f"real_time_factor must be >= 0 (0 = as fast as possible), got {factor}")
+        self.real_time_factor = float(factor)
+        self._wall0 = None
+
     def tick(self, stamp_ns: int) -> None:
-        """Publish /clock (if enabled) and keep the real-time pace (if real_time_factor > 0)."""
-        if self.real_time_factor > 0.0:
+        """Publish /clock (if enabled) and keep the real-time pace (if real_time_factor > 0).
+
+        The factor is read on every wait, so a change while waiting (the planner's parameter
+        callback runs in ``spin_once``) applies at once."""
+        while self.real_time_factor > 0.0:
             now = time.monotonic()
             if self._wall0 is None:
                 self._wall0, self._sim0 = now, stamp_ns
-            target = self._wall0 + (stamp_ns - self._sim0) / 1e9 / self.real_time_factor
-            while (left := target - time.monotonic()) > 0.0:
-                self.executor.spin_once(timeout_sec=min(left, 0.05))
+            left = self._wall0 + (stamp_ns - self._sim0) / 1e9 / self.real_time_factor - now
+            if left <= 0.0:
+                break
+            self.executor.spin_once(timeout_sec=min(left, 0.05))
         if self.clock_pub is not None:
             msg = Clock()
             msg.clock = stamp_msg(stamp_ns)

@@ -35,6 +35,8 @@ from std_msgs.msg import Float64MultiArray, String
 from visualization_msgs.msg import MarkerArray
 
 FRAME_ID = "map"
+#: The UAV's body frame (REP-105): frame of uav/battery.
+UAV_FRAME_ID = "base_link"
 
 #: Lockstep commands/replies and per-event topics: nothing may be lost or reordered.
 EVENT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE,
@@ -94,10 +96,11 @@ UAV_STATE = _t("uav/state", Float64MultiArray, EVENT_QOS, UAV_NODE, _PLANNER, "r
 UAV_ERROR = _t("uav/error", String, EVENT_QOS, UAV_NODE, _PLANNER, "reply",
                "JSON {session, seq, node, error}: a refused command")
 UAV_POSE = _t("uav/pose", PoseStamped, EVENT_QOS, UAV_NODE, "", "view",
-              "cell centre in m, z = altitude H; yaw = last move's heading; one per reset and period")
+              "cell centre in m, z = altitude H; yaw = last move's heading; one per reset and period, "
+              "stamped with the sim time it holds (period end)")
 UAV_BATTERY = _t("uav/battery", BatteryState, EVENT_QOS, UAV_NODE, "", "view",
-                 "percentage = E / E_max (0..1), charge = E and capacity = E_max in normalised energy "
-                 "units (one hover period = 1), not Ah; voltage/current NaN")
+                 "frame base_link; percentage = E / E_max (0..1); charge, capacity, design_capacity, "
+                 "voltage, current, temperature unknown (NaN); DISCHARGING, NOT_CHARGING when landed")
 UAV_PATH = _t("uav/path", Path, LATCHED_QOS, UAV_NODE, "", "view", "the flown path of this episode")
 UAV_STATUS = _t("uav/status", String, EVENT_QOS, UAV_NODE, "", "view",
                 "JSON {stamp_ns, period, option, cell, position_m, energy, energy_used, collision, "
