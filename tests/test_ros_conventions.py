@@ -110,11 +110,12 @@ def _expected_parameters() -> dict[str, dict]:
     planner = {**common, "seed": (PT.PARAMETER_INTEGER, 0), "policy": (PT.PARAMETER_STRING, "hover"),
                "model_path": (PT.PARAMETER_STRING, ""), "real_time_factor": (PT.PARAMETER_DOUBLE, 1.0),
                "step_timeout_s": (PT.PARAMETER_DOUBLE, 5.0), "startup_timeout_s": (PT.PARAMETER_DOUBLE, 30.0),
-               "extra_subscribers": (PT.PARAMETER_INTEGER, 0), "linger_s": (PT.PARAMETER_DOUBLE, 0.0)}
+               "extra_subscribers": (PT.PARAMETER_INTEGER, 1), "linger_s": (PT.PARAMETER_DOUBLE, 0.0)}
+    recorder = {k: common[k] for k in ("use_sim_time", "start_type_description_service")}  # no parameters of its own
     for label, want in (("uav_sim", uav), ("iot_field", field)):
         for k, v in files[label].items():  # the files' values are what the nodes hold
             assert want[k][1] == v, (label, k)
-    return {"uav_sim": uav, "iot_field": field, "planner": planner}
+    return {"uav_sim": uav, "iot_field": field, "planner": planner, G.RECORDER_NAME: recorder}
 
 
 def _value(pv):
@@ -135,6 +136,7 @@ def test_parameter_services_and_runtime_changes(tmp_path, ros_env_vars):
     import rclpy
     from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
     from rcl_interfaces.srv import GetParameters, ListParameters, SetParameters
+    from rclpy.executors import SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
     from rosgraph_msgs.msg import Clock
 
@@ -144,12 +146,16 @@ def test_parameter_services_and_runtime_changes(tmp_path, ros_env_vars):
 
     expected = _expected_parameters()
     values = {"policy": "hover", "real_time_factor": 1.0, "linger_s": 0.0}
-    specs = [NodeSpec(n.label, command_for(n.package, n.executable, G.ros_args(n)), ros_name="/" + n.name,
-                      stage=n.stage, may_exit=n.label == "planner")
-             for n in G.graph_nodes(values, record=False)]
+    specs = [NodeSpec("recorder", [sys.executable, *G.recorder_args(tmp_path / "bag")], ros_name="/" + G.RECORDER_NAME,
+                      stage=0, stop_order=1)]  # the graph of `hdrl bringup`
+    specs += [NodeSpec(n.label, command_for(n.package, n.executable, G.ros_args(n)), ros_name="/" + n.name,
+                       stage=n.stage, may_exit=n.label == "planner")
+              for n in G.graph_nodes(values, record=True)]
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=ros_env_vars, signal_handler_options=SignalHandlerOptions.NO)
     client = rclpy.create_node("param_probe", context=ctx)
+    executor = SingleThreadedExecutor(context=ctx)
+    executor.add_node(client)
     clock: list[tuple[float, int]] = []
     client.create_subscription(Clock, T.CLOCK.name, lambda m: clock.append(
         (time.monotonic(), m.clock.sec * 10**9 + m.clock.nanosec)), T.CLOCK.qos)
@@ -159,7 +165,7 @@ def test_parameter_services_and_runtime_changes(tmp_path, ros_env_vars):
         try:
             assert cli.wait_for_service(timeout_sec=timeout), f"no service {name}"
             fut = cli.call_async(request)
-            rclpy.spin_until_future_complete(client, fut, timeout_sec=timeout)
+            executor.spin_until_future_complete(fut, timeout_sec=timeout)
             assert fut.done(), f"{name} did not answer"
             return fut.result()
         finally:
@@ -190,10 +196,10 @@ def test_parameter_services_and_runtime_changes(tmp_path, ros_env_vars):
             deadline = time.monotonic() + 20
             while len(clock) < 2 or clock[-1][1] < 2 * 10**9:
                 assert time.monotonic() < deadline and sup.alive("planner"), "no /clock from the planner"
-                rclpy.spin_once(client, timeout_sec=0.05)
+                executor.spin_once(timeout_sec=0.05)
             t0, s0 = clock[-1]
             while time.monotonic() < t0 + 1.5:
-                rclpy.spin_once(client, timeout_sec=0.05)
+                executor.spin_once(timeout_sec=0.05)
             t1, s1 = clock[-1]
             rate = (s1 - s0) / 1e9 / (t1 - t0)
             assert 0.3 < rate < 1.7, f"sim/wall rate {rate:.2f} at real_time_factor 1"
@@ -209,5 +215,45 @@ def test_parameter_services_and_runtime_changes(tmp_path, ros_env_vars):
             assert "parameter real_time_factor set to 0.0" in log and "after 90 flight periods" in log
             assert "parameter path_rate_hz set to 4.0" in (tmp_path / "logs" / "uav_sim.log").read_text()
     finally:
+        executor.shutdown()
         client.destroy_node()
+        ctx.try_shutdown()
+
+
+@pytest.mark.ros
+def test_writable_rates_are_applied_and_checked(ros_env_vars):
+    """In-process: the writable rate parameters (re)create their timers; bad values are refused."""
+    import rclpy
+    from rclpy.parameter import Parameter
+    from rclpy.signals import SignalHandlerOptions
+
+    from iot_field.node import IoTFieldNode
+    from uav_sim.node import UavSimNode
+
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=ros_env_vars, signal_handler_options=SignalHandlerOptions.NO)
+    nodes = []
+    try:
+        uav = UavSimNode(context=ctx, namespace=f"/w{os.getpid()}")
+        field = IoTFieldNode(context=ctx, namespace=f"/w{os.getpid()}")
+        nodes += [uav, field]
+        assert uav._viewer_timer is None and uav.path_interval_s == 0.5
+        assert uav.set_parameters([Parameter("viewer_rate_hz", value=4.0)])[0].successful
+        assert uav._viewer_timer.timer_period_ns == 250_000_000
+        assert uav.set_parameters([Parameter("path_rate_hz", value=0)])[0].successful  # an int is a number
+        assert uav.path_interval_s == 0.0 and uav.get_parameter("path_rate_hz").value == 0
+        res = uav.set_parameters([Parameter("viewer_rate_hz", value=-1.0)])[0]
+        assert not res.successful and res.reason == "parameter viewer_rate_hz: must be >= 0, got -1"
+        res = uav.set_parameters([Parameter("path_rate_hz", value="fast")])[0]
+        assert not res.successful and "expected a number" in res.reason and uav.path_interval_s == 0.0
+        assert uav.set_parameters([Parameter("viewer_rate_hz", value=0.0)])[0].successful
+        assert uav._viewer_timer is None
+        assert field._marker_timer.timer_period_ns == 500_000_000
+        assert field.set_parameters([Parameter("marker_rate_hz", value=10.0)])[0].successful
+        assert field._marker_timer.timer_period_ns == 100_000_000
+        res = field.set_parameters([Parameter("sinr_grid_range_db", value=[0.0, 1.0])])[0]
+        assert not res.successful and "read-only" in res.reason
+    finally:
+        for n in nodes:
+            n.destroy_node()
         ctx.try_shutdown()
