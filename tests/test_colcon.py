@@ -103,6 +103,12 @@ def test_ros2_ws_layout_and_parameter_files():
         assert set(params[name]) <= declared, (name, set(params[name]) - declared)
 
 
+def test_package_lint_files_are_identical():
+    """src/<pkg>/test/test_package_lint.py (what `colcon test` runs) is one file in three copies."""
+    copies = {pkg: (REPO / "src" / pkg / "test" / "test_package_lint.py").read_text() for pkg in PACKAGES}
+    assert len(set(copies.values())) == 1, "edit src/hdrl_planner/test/test_package_lint.py and copy it"
+
+
 def sourced_env(install: Path) -> dict[str, str]:
     out = subprocess.run(["bash", "-c", f"source '{install}/setup.bash' && env -0"], capture_output=True,
                          check=True, env={**os.environ, "PATH": f"{VENV_BIN}{os.pathsep}{os.environ['PATH']}"})
@@ -133,6 +139,19 @@ def test_colcon_build_and_run_the_built_graph(tmp_path, ros_env_vars):
         assert (install / pkg / "share" / "ament_index" / "resource_index" / "packages" / pkg).is_file()
         assert (install / pkg / "share" / pkg / "package.xml").is_file()
     assert (install / "hdrl_planner" / "share" / "hdrl_planner" / "scenarios" / "scenario_1.yaml").is_file()
+    assert (install / "hdrl_planner" / "share" / "hdrl_planner" / "launch" / "bringup.launch.py").is_file()
+    for label, pkg in (("uav_sim", "uav_sim"), ("iot_field", "iot_field"), ("planner", "hdrl_planner")):
+        installed = install / pkg / "share" / pkg / "config" / f"{label}.yaml"
+        assert installed.read_text() == (WS / "config" / f"{label}.yaml").read_text(), installed
+
+    # colcon test runs every package's test/ (the ament-style lint), 3 tests each
+    res = subprocess.run([str(VENV_BIN / "colcon"), "--log-base", str(log), "test", "--base-paths", "src",
+                          "--build-base", str(build), "--install-base", str(install)],
+                         cwd=WS, env=env, capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stdout + res.stderr
+    res = subprocess.run([str(VENV_BIN / "colcon"), "test-result", "--test-result-base", str(build)],
+                         cwd=WS, env=env, capture_output=True, text=True, timeout=60)
+    assert "Summary: 9 tests, 0 errors, 0 failures, 0 skipped" in res.stdout, res.stdout + res.stderr
 
     senv = sourced_env(install)
     for pkg in PACKAGES:
@@ -144,6 +163,9 @@ def test_colcon_build_and_run_the_built_graph(tmp_path, ros_env_vars):
     for (pkg, exe) in EXECUTABLES:  # `hdrl run` now resolves to the install space, like `ros2 run`
         r = resolve(pkg, exe, senv)
         assert r.kind == "ament" and r.target == str(install / pkg / "lib" / pkg / exe)
+    from hdrl_planner.ros.graph import params_file  # and the parameter files to share/<pkg>/config
+
+    assert params_file("planner", env=senv) == install / "hdrl_planner" / "share" / "hdrl_planner" / "config" / "planner.yaml"
 
     # run the built executables: the whole graph, as `hdrl bringup` does, one mission
     present = [(pkg, exe) for (pkg, exe), target in EXECUTABLES.items()

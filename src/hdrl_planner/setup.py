@@ -21,6 +21,7 @@ setup(
     ],
     package_data={package_name: ["scenarios/*.yaml", "config/*.yaml", "config/presets/*.yaml", "models/*"]},
     install_requires=["setuptools"],
+    extras_require={"test": ["pytest"]},  # colcon test runs test/ with pytest
     zip_safe=True,
     description="Mission logic, rewards, observation, reference and learned policies (TBH-DDPG), planner node, CLI",
     license="Apache-2.0",

@@ -19,6 +19,7 @@ setup(
     ],
     package_data={package_name: ["config/*.yaml"]},
     install_requires=["setuptools"],
+    extras_require={"test": ["pytest"]},  # colcon test runs test/ with pytest
     zip_safe=True,
     description="UAV simulator core (grid world, kinematics, energy eq. 7) and its ROS 2 node",
     license="Apache-2.0",
