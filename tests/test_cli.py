@@ -161,15 +161,15 @@ def test_bad_counts_are_usage_errors(capsys, tmp_path, args, message):
 
 
 def test_json_output_never_holds_nan_or_infinity(capsys):
-    # growth 1e308 overflows the generated and lost totals to inf (issue 8: '"lost_mb": Infinity'
-    # is not JSON); the CLI writes null instead, and the rest of the summary stays exact
+    # growth 1e308 overflowed the generated and lost totals to inf ('"lost_mb": Infinity' is not
+    # JSON, issue 8): the CLI writes null for any non-finite number, and the config range of
+    # field.growth_mb now refuses the value before an episode runs
     from hdrl_planner.cli import json_text, main
 
     assert json_text({"a": float("inf"), "b": [1.5, float("nan")], "c": {"d": -float("inf")}}) == (
         '{"a": null, "b": [1.5, null], "c": {"d": null}}')
-    with pytest.warns(RuntimeWarning):  # the overflow itself (a config range check is issue 8's)
-        assert main(["episode", "--policy", "hover", "--set", "field.growth_mb=1.0e+308", "--json"]) == 0
-    out = capsys.readouterr().out
-    assert "Infinity" not in out and "NaN" not in out
-    s = json.loads(out)
-    assert s["generated_mb"] is None and s["lost_mb"] is None and s["flight_periods"] == 90
+    assert main(["episode", "--policy", "hover", "--set", "field.growth_mb=1.0e+308", "--json"]) == 2
+    out, err = capsys.readouterr()
+    assert out == ""
+    assert err == ("error: --set field.growth_mb=1.0e+308: field.growth_mb: out of range [0, 10000] Mb per slot, "
+                   "got 1e+308\n")

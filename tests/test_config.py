@@ -116,10 +116,11 @@ def test_bad_values_in_file(write_yaml, section, key, value, word):
 
 @pytest.mark.parametrize("override,field,word", [
     ("uav.energy_max=0", "uav.energy_max", "greater than 0"),
-    ("episode.slots_per_period=0", "episode.slots_per_period", "greater than 0"),
+    ("episode.slots_per_period=0", "episode.slots_per_period", "out of range [1, 100] slots, got 0"),
     ("agent.upper.gamma=1.5", "agent.upper.gamma", "[0, 1]"),
     ("agent.lower.tau=0", "agent.lower.tau", "(0, 1]"),
-    ("channel.jammer_beamwidth_deg_choices=[30, 180]", "channel.jammer_beamwidth_deg_choices", "(0, 180)"),
+    ("channel.jammer_beamwidth_deg_choices=[30, 180]", "channel.jammer_beamwidth_deg_choices[1]",
+     "out of range [1, 179] deg, got 180"),
     ("agent.upper.buffer_size=10", "agent.upper.buffer_size", "at least one batch"),
     ("uav.energy_max=.nan", "uav.energy_max", "finite"),
 ])

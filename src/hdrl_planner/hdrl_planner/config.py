@@ -1,7 +1,9 @@
 """Typed, validated configuration: every parameter of Tables 2 and 4 and every MODEL.md choice.
 
-A config is a tree of frozen dataclasses.  :func:`load_config` reads YAML, applies ``--set`` style
-overrides, and refuses unknown keys, wrong types, negative or non-finite numbers with a
+A config is a tree of frozen dataclasses.  :func:`load_config` reads YAML (:mod:`.inputs`: size,
+encoding, duplicate-key and alias limits), applies ``--set`` style overrides, and refuses unknown
+keys, wrong types, non-finite numbers, numbers outside their physical range (:data:`RANGES`) and
+configs whose episode could be longer than :data:`MAX_FLIGHT_PERIODS` / :data:`MAX_SLOTS` with a
 :class:`ConfigError` that lists every problem as ``file: field: problem``.
 """
 
@@ -15,22 +17,13 @@ from dataclasses import field as dc_field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from . import PACKAGE_DIR
+from .inputs import ConfigError, load_yaml_value, read_yaml_file, short
 
 from iot_field.channel import ChannelParams
 from iot_field.field import FieldParams
 from uav_sim.energy import RotorcraftParams
 from uav_sim.flight import UavParams
-
-
-class ConfigError(ValueError):
-    """A bad config or scenario file.  ``problems`` holds one ``file: field: problem`` line each."""
-
-    def __init__(self, problems: list[str]) -> None:
-        super().__init__("\n".join(problems))
-        self.problems = problems
 
 
 def signed(default: float) -> Any:
@@ -140,19 +133,139 @@ class Config:
                            threshold_mb=f.threshold_mb)
 
 
+# ---- physical ranges (issue 8) -------------------------------------------------------------------
+@dataclass(frozen=True)
+class Range:
+    """The values a numeric field may take: [lo, hi], an end open where ``*_open``.  For a list
+    field the range holds for each item.  ``why`` says what breaks outside it (README table)."""
+
+    lo: float
+    hi: float
+    unit: str = ""
+    why: str = ""
+    lo_open: bool = False
+
+    def __contains__(self, v: float) -> bool:
+        return (self.lo < v if self.lo_open else self.lo <= v) and v <= self.hi
+
+    def text(self) -> str:
+        return f"{'(' if self.lo_open else '['}{self.lo:g}, {self.hi:g}]"
+
+
+MAX_FLIGHT_PERIODS = 2000  # cap on ceil(E_max / min(1, P(v)/P(0))): the longest possible episode
+MAX_SLOTS = 10_000  # cap on that times M (a greedy episode costs ~0.15 ms per slot)
+MIN_HOVER_POWER_W = 1.0  # P0 + P1 = P(0): the unit of the normalised energy (MODEL.md 6)
+MAX_LIST_ITEMS = 100  # jammer power / beamwidth choices
+
+_LEVEL_RANGES = {
+    "buffer_size": Range(1, 2_000_000, "transitions", "replay memory is allocated up front"),
+    "gamma": Range(0, 1, "", "discount factor"),
+    "tau": Range(0, 1, "", "soft update, eq. (17); 0 never updates the targets", lo_open=True),
+    "actor_lr": Range(0, 1), "critic_lr": Range(0, 1),
+    "exploration_noise": Range(0, 100, "", "std of the Gaussian on the scores"),
+    "learning_starts": Range(0, 100_000_000, "transitions"),
+    "noise_anneal_episodes": Range(0, 100_000_000, "episodes"),
+    "exploration_noise_final": Range(0, 100),
+    "expert_weight": Range(0, 1e6),
+}
+
+#: every numeric config field and its range; tests/test_input_limits.py checks that none is missing
+#: and that the README's "Valid ranges" table lists each one.
+RANGES: dict[str, Range] = {
+    "uav.altitude_m": Range(1, 10_000, "m", "3-D distance >= H >= 1 m keeps the path loss (eq. 1) >= 0 dB"),
+    "uav.speed_mps": Range(0.1, 200, "m/s", "slot length d_cell / v / M (v = 0 divides by zero); eq. (7) finite"),
+    "uav.energy_max": Range(0, 2000, "hover periods", "with the episode-length cap", lo_open=True),
+    "uav.rotorcraft.blade_profile_power_w": Range(0, 1e5, "W", "P0; P0 + P1 >= 1 W (hover power, the energy unit)"),
+    "uav.rotorcraft.induced_power_w": Range(0, 1e5, "W", "P1; P0 + P1 >= 1 W"),
+    "uav.rotorcraft.rotor_tip_speed_mps": Range(1, 1000, "m/s", "eq. (7) divides by u_tip^2"),
+    "uav.rotorcraft.mean_induced_speed_mps": Range(0.1, 100, "m/s",
+                                                   "eq. (7) divides by v0^4 and cancels for v >> v0"),
+    "uav.rotorcraft.fuselage_drag_ratio": Range(0, 10, "", "d0"),
+    "uav.rotorcraft.air_density_kgpm3": Range(0, 10, "kg/m^3", "rho (1.225 at sea level)"),
+    "uav.rotorcraft.rotor_solidity": Range(0, 1, "", "s0: blade area / disk area"),
+    "uav.rotorcraft.rotor_disk_area_m2": Range(0, 100, "m^2", "A_r"),
+    "channel.node_tx_power_w": Range(0, 1000, "W", "P_i"),
+    "channel.noise_psd_w_per_hz": Range(1e-25, 1e-6, "W/Hz",
+                                        "S_N > 0: SINR (eq. 4) and the jammer layer divide by B S_N"),
+    "channel.bandwidth_hz": Range(1, 1e11, "Hz", "B"),
+    "channel.alpha_los": Range(0, 10, "", "path-loss exponent"),
+    "channel.alpha_nlos": Range(0, 10, "", "path-loss exponent"),
+    "channel.shadowing_var_los_db2": Range(0, 100, "dB^2", "sigma^2 <= 100: the gains 10^(-L/10) stay finite"),
+    "channel.shadowing_var_nlos_db2": Range(0, 100, "dB^2", "as above"),
+    "channel.path_loss_factor": Range(0, 100, "", "L = factor alpha log10(d)"),
+    "channel.isotropic_gain": Range(0, 1000, "", "G_s"),
+    "channel.jammer_power_dbm_choices": Range(-150, 100, "dBm", "each; 1 fW to 10 MW (1e6 dBm overflows)"),
+    "channel.jammer_beamwidth_deg_choices": Range(1, 179, "deg",
+                                                  "each; G_j = 4 G_s / tan^2(theta/2) (eq. 3) finite"),
+    "channel.jammer_layer_inr_db_max": Range(1, 1000, "dB", "observation: INR dB / this (0 gives NaN)"),
+    "channel.delta_csi_db": Range(0, 100, "dB", "robustness variant"),
+    "channel.delta_inf": Range(0, 1000, "", "robustness variant"),
+    "field.growth_mb": Range(0, 1e4, "Mb per slot", "d_inc; the totals stay finite"),
+    "field.storage_mb": Range(1e-3, 1e6, "Mb", "D_max > 0: the observation divides by it"),
+    "field.threshold_mb": Range(0, 1e6, "Mb", "xi"),
+    "episode.d_cell_m": Range(1, 10_000, "m", "cell side"),
+    "episode.slots_per_period": Range(1, 100, "slots", "M; with the episode-length cap"),
+    "reward.collection_factor": Range(0, 1e4),
+    "reward.loss_penalty": Range(-1e4, 1e4),
+    "reward.collision_penalty": Range(-1e4, 1e4),
+    "reward.return_factor": Range(0, 1e4),
+    "reward.return_threshold": Range(0, 2000, "energy"),
+    "reward.crash_factor_distance": Range(-1e4, 1e4),
+    "reward.crash_factor_constant": Range(-1e6, 1e6),
+    "agent.batch_size": Range(1, 65_536, "transitions"),
+    "agent.hidden_size": Range(1, 4096, "units"),
+    "agent.sac_lower_action_scale": Range(0, 100, "", "scores = scale tanh(u)", lo_open=True),
+    "agent.expert_episodes": Range(0, 100_000_000, "episodes"),
+    **{f"agent.{level}.{k}": r for level in ("upper", "lower") for k, r in _LEVEL_RANGES.items()},
+}
+
+
+def episode_bound(cfg: Config) -> tuple[int, int]:
+    """(flight periods, slots) of the longest possible episode: every period costs at least
+    c_min = min(1, P(v)/P(0)) energy (a hover costs 1, a move P(v)/P(0)), and the episode ends once
+    E <= 0 after a period's slots, so at most ceil(E_max / c_min) periods of M slots (bounds.py)."""
+    from uav_sim.energy import move_cost
+
+    c_min = min(1.0, move_cost(cfg.uav.speed_mps, cfg.uav.rotorcraft))
+    periods = math.ceil(cfg.uav.energy_max / c_min) if c_min > 0 else math.inf
+    return periods, periods * cfg.episode.slots_per_period
+
+
+def ranges_markdown() -> str:
+    """The README's "Valid ranges" table (tests check that the README holds it)."""
+    lines = ["| config key | range | unit | why |", "|---|---|---|---|"]
+    for key, r in RANGES.items():
+        lines.append(f"| `{key}` | {r.text()} | {r.unit} | {r.why} |")
+    return "\n".join(lines)
+
+
 # ---- strict loading ------------------------------------------------------------------------------
-def _check_number(value: Any, want: type, where: str, allow_negative: bool, problems: list[str]) -> Any:
+def _check_number(value: Any, want: type, where: str, allow_negative: bool, problems: list[str],
+                  rng: Range | None = None) -> Any:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        problems.append(f"{where}: expected a number, got {value!r}")
+        problems.append(f"{where}: expected a number, got {short(value)}")
         return None
-    if want is int and not float(value).is_integer():
-        problems.append(f"{where}: expected an integer, got {value!r}")
+    if want is int and isinstance(value, float) and not value.is_integer():
+        problems.append(f"{where}: expected an integer, got {short(value)}")
+        return None
+    if isinstance(value, int) and abs(value) > 1e300:  # float() of it would overflow
+        problems.append(f"{where}: out of range{' ' + rng.text() if rng else ''}, got {short(value)}")
         return None
     if not math.isfinite(value):
-        problems.append(f"{where}: must be finite, got {value!r}")
+        problems.append(f"{where}: must be finite, got {short(value)}")
         return None
-    if value < 0 and not allow_negative:
-        problems.append(f"{where}: must not be negative, got {value!r}")
+    if rng is not None and value not in rng:
+        span = f"(range {rng.text()}{' ' + rng.unit if rng.unit else ''})"
+        if value < 0 <= rng.lo:
+            problems.append(f"{where}: must not be negative, got {short(value)} {span}")
+        elif value == 0 and rng.lo == 0 and rng.lo_open:
+            problems.append(f"{where}: must be greater than 0, got {short(value)} {span}")
+        else:
+            problems.append(f"{where}: out of range {rng.text()}{' ' + rng.unit if rng.unit else ''}, "
+                            f"got {short(value)}")
+        return None
+    if rng is None and value < 0 and not allow_negative:
+        problems.append(f"{where}: must not be negative, got {short(value)}")
         return None
     return int(value) if want is int else float(value)
 
@@ -169,7 +282,8 @@ def build_dataclass(cls: type, data: Any, where: str, problems: list[str]) -> An
     for key in data:
         if key not in fields:
             near = ", ".join(sorted(fields))
-            problems.append(f"{where + '.' if where else ''}{key}: unknown key (allowed here: {near})")
+            name = key if isinstance(key, str) and len(key) <= 60 else short(key)
+            problems.append(f"{where + '.' if where else ''}{name}: unknown key (allowed here: {near})")
     kwargs: dict[str, Any] = {}
     for name, f in fields.items():
         if name not in data:
@@ -183,21 +297,23 @@ def build_dataclass(cls: type, data: Any, where: str, problems: list[str]) -> An
             if isinstance(value, bool):
                 kwargs[name] = value
             else:
-                problems.append(f"{path}: expected true or false, got {value!r}")
+                problems.append(f"{path}: expected true or false, got {short(value)}")
         elif want is str:
             if isinstance(value, str) and len(value) <= 200:
                 kwargs[name] = value
             else:
-                problems.append(f"{path}: expected a string, got {type(value).__name__}")
+                problems.append(f"{path}: expected a string of at most 200 characters, got {short(value)}")
         elif want in (int, float):
-            v = _check_number(value, want, path, f.metadata.get("signed", False), problems)
+            v = _check_number(value, want, path, f.metadata.get("signed", False), problems, RANGES.get(path))
             if v is not None:
                 kwargs[name] = v
         elif typing.get_origin(want) is tuple:
-            if not isinstance(value, list) or not value:
-                problems.append(f"{path}: expected a non-empty list of numbers, got {value!r}")
+            if not isinstance(value, list) or not value or len(value) > MAX_LIST_ITEMS:
+                problems.append(f"{path}: expected a non-empty list of at most {MAX_LIST_ITEMS} numbers, "
+                                f"got {short(value)}")
                 continue
-            items = [_check_number(v, float, f"{path}[{i}]", False, problems) for i, v in enumerate(value)]
+            rng = RANGES.get(path)
+            items = [_check_number(v, float, f"{path}[{i}]", False, problems, rng) for i, v in enumerate(value)]
             if all(i is not None for i in items):
                 kwargs[name] = tuple(items)
         else:  # pragma: no cover - every field type is handled above
@@ -209,12 +325,20 @@ def build_dataclass(cls: type, data: Any, where: str, problems: list[str]) -> An
         return cls()
 
 
+def _override_label(text: str) -> str:
+    return "--set " + (text if len(text) <= 80 else text[:77] + "...")
+
+
 def parse_override(text: str) -> tuple[list[str], Any]:
-    """``a.b.c=value`` -> (["a", "b", "c"], YAML-parsed value)."""
+    """``a.b.c=value`` -> (["a", "b", "c"], YAML-parsed value), with the limits of :mod:`.inputs`."""
     if "=" not in text:
-        raise ConfigError([f"--set {text}: expected KEY=VALUE, e.g. channel.bandwidth_hz=350000"])
+        raise ConfigError([f"{_override_label(text)}: expected KEY=VALUE, e.g. channel.bandwidth_hz=350000"])
     key, raw = text.split("=", 1)
-    return key.strip().split("."), yaml.safe_load(raw)
+    keys = key.strip().split(".")
+    if any(not k or len(k) > 60 for k in keys):
+        raise ConfigError([f"{_override_label(text)}: expected KEY=VALUE with KEY like section.key "
+                           f"(dot-separated names), got key {short(key.strip())}"])
+    return keys, load_yaml_value(raw, _override_label(text))
 
 
 def apply_overrides(data: dict, overrides: list[str]) -> dict:
@@ -235,15 +359,9 @@ def default_config_path() -> Path:
     return PACKAGE_DIR / "config" / "default.yaml"
 
 
-def read_yaml(path: Path) -> Any:
-    try:
-        text = Path(path).read_text()
-    except OSError as exc:
-        raise ConfigError([f"{path}: cannot read: {exc.strerror}"]) from None
-    try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ConfigError([f"{path}: not valid YAML: {exc}"]) from None
+def read_yaml(path: str | Path, allow_empty: bool = False) -> Any:
+    """A user YAML file through the one safe reader (:func:`.inputs.read_yaml_file`)."""
+    return read_yaml_file(path, allow_empty=allow_empty)
 
 
 def config_from_dict(data: Any, source: str = "<config>") -> Config:
@@ -259,33 +377,30 @@ def config_from_dict(data: Any, source: str = "<config>") -> Config:
 
 
 def semantic_problems(cfg: Config) -> list[str]:
+    """Checks across fields (each field's own range is checked while building, :data:`RANGES`)."""
     out = []
-    positive = {
-        "uav.altitude_m": cfg.uav.altitude_m, "uav.speed_mps": cfg.uav.speed_mps,
-        "uav.energy_max": cfg.uav.energy_max, "episode.d_cell_m": cfg.episode.d_cell_m,
-        "episode.slots_per_period": cfg.episode.slots_per_period, "channel.bandwidth_hz": cfg.channel.bandwidth_hz,
-        "channel.noise_psd_w_per_hz": cfg.channel.noise_psd_w_per_hz, "field.storage_mb": cfg.field.storage_mb,
-        "agent.batch_size": cfg.agent.batch_size, "agent.hidden_size": cfg.agent.hidden_size,
-    }
-    out += [f"{k}: must be greater than 0, got {v!r}" for k, v in positive.items() if v <= 0]
-    if any(not 0 < b < 180 for b in cfg.channel.jammer_beamwidth_deg_choices):
-        out.append("channel.jammer_beamwidth_deg_choices: each beamwidth must be in (0, 180) degrees")
+    rc = cfg.uav.rotorcraft
+    if rc.blade_profile_power_w + rc.induced_power_w < MIN_HOVER_POWER_W:
+        out.append(f"uav.rotorcraft: the hover power P(0) = blade_profile_power_w + induced_power_w = "
+                   f"{rc.blade_profile_power_w + rc.induced_power_w:g} W must be at least {MIN_HOVER_POWER_W:g} W "
+                   "(it is the unit of the normalised energy, eq. 7)")
+    else:
+        periods, slots = episode_bound(cfg)
+        if periods > MAX_FLIGHT_PERIODS or slots > MAX_SLOTS:
+            out.append(f"uav.energy_max: an episode could last {periods} flight periods ({slots} slots) with "
+                       f"E_max = {cfg.uav.energy_max:g}, min(1, P(v)/P(0)) per period and M = "
+                       f"{cfg.episode.slots_per_period}; the cap is {MAX_FLIGHT_PERIODS} periods and "
+                       f"{MAX_SLOTS} slots (lower uav.energy_max or episode.slots_per_period)")
     for level in ("upper", "lower"):
         lc: LevelConfig = getattr(cfg.agent, level)
-        if not 0 <= lc.gamma <= 1:
-            out.append(f"agent.{level}.gamma: must be in [0, 1], got {lc.gamma}")
-        if not 0 < lc.tau <= 1:
-            out.append(f"agent.{level}.tau: must be in (0, 1], got {lc.tau}")
-        if lc.noise_anneal_episodes < 0 or lc.exploration_noise_final < 0:
-            out.append(f"agent.{level}: noise_anneal_episodes and exploration_noise_final must be >= 0")
         if lc.buffer_size < cfg.agent.batch_size:
             out.append(f"agent.{level}.buffer_size: must hold at least one batch ({cfg.agent.batch_size})")
     if cfg.agent.upper_inputs not in UPPER_INPUTS:
-        out.append(f"agent.upper_inputs: must be one of {', '.join(UPPER_INPUTS)}, got {cfg.agent.upper_inputs!r}")
+        out.append(f"agent.upper_inputs: must be one of {', '.join(UPPER_INPUTS)}, got {short(cfg.agent.upper_inputs)}")
     if cfg.agent.upper_expert not in ("oracle", "climb"):
-        out.append(f"agent.upper_expert: must be oracle or climb, got {cfg.agent.upper_expert!r}")
+        out.append(f"agent.upper_expert: must be oracle or climb, got {short(cfg.agent.upper_expert)}")
     if cfg.agent.lower_inputs not in LOWER_INPUTS:
-        out.append(f"agent.lower_inputs: must be one of {', '.join(LOWER_INPUTS)}, got {cfg.agent.lower_inputs!r}")
+        out.append(f"agent.lower_inputs: must be one of {', '.join(LOWER_INPUTS)}, got {short(cfg.agent.lower_inputs)}")
     return out
 
 
@@ -297,7 +412,7 @@ def load_config(path: str | Path | None = None, overrides: list[str] | None = No
     if not overrides:
         return cfg
     merged = apply_overrides(data if isinstance(data, dict) else {}, overrides)
-    return config_from_dict(merged, "--set " + " --set ".join(overrides))
+    return config_from_dict(merged, " ".join(_override_label(o) for o in overrides))
 
 
 def config_to_dict(cfg: Any) -> dict:

@@ -28,5 +28,5 @@ def preset_overrides(name: str) -> list[str]:
     if name not in PRESETS:
         raise ConfigError([f"--preset {name}: unknown preset; choose one of {', '.join(PRESETS)}"])
     out: list[str] = []
-    _flatten("", read_yaml(preset_path(name)) or {}, out)
+    _flatten("", read_yaml(preset_path(name), allow_empty=True) or {}, out)
     return [o for o in out if not o.endswith("={}")]
