@@ -102,19 +102,26 @@ def fmt_summary(s: dict[str, Any]) -> str:
 
 
 # ---- episode, validate, plot-episode ------------------------------------------------------------
-def policy_from_args(args, config: Config):
+def policy_from_args(args, config: Config, scenario=None):
     from .ros.policy import load_policy  # no rclpy: the planner node's policy loader, shared
 
-    return load_policy(args.policy, args.model, config)
+    return load_policy(args.policy, args.model, config, scenario)
 
 
 def cmd_episode(args) -> int:
     from .bounds import reward_ceiling, with_ceiling
     from .runner import run_episode
 
-    sim = sim_from_args(args, getattr(args, "backend", "direct"))
+    cfg = config_from_args(args)
+    from .scenario import load_scenario
+
+    scenario = load_scenario(args.scenario, cfg)
+    policy = policy_from_args(args, cfg, scenario)  # a model that does not fit fails before the sim starts
+    from .envs import make_sim
+
+    sim = make_sim(scenario, cfg, getattr(args, "backend", "direct"))
     try:
-        summary = run_episode(sim, policy_from_args(args, sim.config), args.seed)
+        summary = run_episode(sim, policy, args.seed)
         summary = with_ceiling(summary, reward_ceiling(sim.scenario, sim.config, sim.start_cell).reward)
     finally:
         close = getattr(sim, "close", None)
@@ -150,8 +157,9 @@ def cmd_plot_episode(args) -> int:
     from .runner import EpisodeTrace, run_episode
 
     sim = sim_from_args(args)
+    policy = policy_from_args(args, sim.config, sim.scenario)
     trace = EpisodeTrace()
-    summary = run_episode(sim, policy_from_args(args, sim.config), args.seed, trace)
+    summary = run_episode(sim, policy, args.seed, trace)
     a = trace.arrays()
     sc = sim.scenario
     title = (f"{sc.name}, policy {args.policy}, seed {args.seed}: reward {summary['reward']:.1f}, "
@@ -190,6 +198,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    for stream in (sys.stdout, sys.stderr):  # a file name that is not UTF-8 must not break an error message
+        if hasattr(stream, "reconfigure"):
+            stream.reconfigure(errors="backslashreplace")
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

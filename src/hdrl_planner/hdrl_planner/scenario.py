@@ -25,8 +25,15 @@ from uav_sim.world import CELL_CODES, FREE, Cell, GridMap
 
 from . import PACKAGE_DIR
 from .config import Config, ConfigError, read_yaml
+from .inputs import short
 
 SCENARIO_KEYS = {"name", "description", "map", "iot_nodes", "jammers", "start"}
+# Size limits (issue 8; README "Valid ranges"): the LoS table costs cells x ground points x C/B
+# cells, ~2 s at the limits (32 x 32 mostly C/B, 32 nodes, 32 jammers) against 0.1 s for 16 x 16.
+MAX_MAP_SIZE = 32  # cells per side
+MAX_NODES = 32
+MAX_JAMMERS = 32
+MAX_TEXT = 200  # name, description
 BUILTIN = {"1": "scenario_1.yaml", "2": "scenario_2.yaml", "3": "scenario_3.yaml"}
 
 
@@ -62,7 +69,7 @@ def resolve_scenario_path(ref: str | int | Path) -> Path:
 def _cell(value: Any, where: str, problems: list[str]) -> Cell | None:
     if (not isinstance(value, (list, tuple)) or len(value) != 2
             or not all(isinstance(v, int) and not isinstance(v, bool) for v in value)):
-        problems.append(f"{where}: expected a cell [x, y] of two integers, got {value!r}")
+        problems.append(f"{where}: expected a cell [x, y] of two integers, got {short(value)}")
         return None
     return (value[0], value[1])
 
@@ -75,7 +82,12 @@ def scenario_from_dict(data: Any, source: str, config: Config | None = None) -> 
         raise ConfigError([f"{source}: expected a mapping with keys {sorted(SCENARIO_KEYS)}"])
     for key in data:
         if key not in SCENARIO_KEYS:
-            problems.append(f"{source}: {key}: unknown key (allowed: {', '.join(sorted(SCENARIO_KEYS))})")
+            name = key if isinstance(key, str) and len(key) <= 60 else short(key)
+            problems.append(f"{source}: {name}: unknown key (allowed: {', '.join(sorted(SCENARIO_KEYS))})")
+    for key in ("name", "description"):
+        if key in data and (not isinstance(data[key], str) or len(data[key]) > MAX_TEXT):
+            problems.append(f"{source}: {key}: expected a string of at most {MAX_TEXT} characters, "
+                            f"got {short(data[key])}")
     for key in ("map", "iot_nodes"):
         if key not in data:
             problems.append(f"{source}: {key}: missing")
@@ -84,9 +96,11 @@ def scenario_from_dict(data: Any, source: str, config: Config | None = None) -> 
     if rows is not None:
         if not isinstance(rows, list) or not all(isinstance(r, str) for r in rows) or not rows:
             problems.append(f"{source}: map: expected a list of strings (rows north to south)")
+        elif len(rows) > MAX_MAP_SIZE:
+            problems.append(f"{source}: map: {len(rows)} rows; the largest map is {MAX_MAP_SIZE} x {MAX_MAP_SIZE}")
         elif any(len(r) != len(rows) for r in rows):
             lens = sorted({len(r) for r in rows})
-            problems.append(f"{source}: map: wrong map size: {len(rows)} rows but row lengths {lens}; "
+            problems.append(f"{source}: map: wrong map size: {len(rows)} rows but row lengths {short(lens)}; "
                             "the map must be square")
         else:
             codes_ok = True  # only map problems may stop the map checks (an unknown key elsewhere must not)
@@ -95,7 +109,7 @@ def scenario_from_dict(data: Any, source: str, config: Config | None = None) -> 
                 if bad:
                     codes_ok = False
                     problems.append(f"{source}: map[{i}] (y={len(rows) - 1 - i}): unknown cell code(s) "
-                                    f"{''.join(bad)!r}; allowed: {''.join(CELL_CODES)}")
+                                    f"{short(''.join(bad))}; allowed: {''.join(CELL_CODES)}")
             if codes_ok:
                 world = GridMap(tuple(rows), d_cell_m=cfg.episode.d_cell_m)
     if world is not None:
@@ -110,7 +124,7 @@ def scenario_from_dict(data: Any, source: str, config: Config | None = None) -> 
         if not world.inside(cell):
             problems.append(f"{source}: {where}: {what} {list(cell)} is outside the {world.size}x{world.size} map")
         elif world.code(cell) != FREE:
-            problems.append(f"{source}: {where}: {what} {list(cell)} is on a {world.code(cell)!r} cell, "
+            problems.append(f"{source}: {where}: {what} {list(cell)} is on a '{world.code(cell)}' cell, "
                             "not a free '.' cell")
 
     nodes: list[Cell] = []
@@ -119,22 +133,26 @@ def scenario_from_dict(data: Any, source: str, config: Config | None = None) -> 
     if not isinstance(raw_nodes, list) or (not raw_nodes and "iot_nodes" in data):
         problems.append(f"{source}: iot_nodes: expected a non-empty list of {{cell: [x, y], data_mb: N}}")
         raw_nodes = []
+    elif len(raw_nodes) > MAX_NODES:
+        problems.append(f"{source}: iot_nodes: {len(raw_nodes)} nodes; at most {MAX_NODES}")
+        raw_nodes = []
     for i, item in enumerate(raw_nodes):
         where = f"iot_nodes[{i}]"
         if not isinstance(item, dict):
-            problems.append(f"{source}: {where}: expected {{cell: [x, y], data_mb: N}}, got {item!r}")
+            problems.append(f"{source}: {where}: expected {{cell: [x, y], data_mb: N}}, got {short(item)}")
             continue
         for key in item:
             if key not in ("cell", "data_mb"):
-                problems.append(f"{source}: {where}.{key}: unknown key (allowed: cell, data_mb)")
+                problems.append(f"{source}: {where}.{short(key)[1:-1] if isinstance(key, str) else short(key)}: "
+                                "unknown key (allowed: cell, data_mb)")
         cell = _cell(item.get("cell"), f"{source}: {where}.cell", problems) if "cell" in item else None
         if "cell" not in item:
             problems.append(f"{source}: {where}.cell: missing")
         d = item.get("data_mb")
         if isinstance(d, bool) or not isinstance(d, (int, float)):
-            problems.append(f"{source}: {where}.data_mb: expected a number, got {d!r}")
-        elif not math.isfinite(d) or d < 0:
-            problems.append(f"{source}: {where}.data_mb: must be finite and not negative, got {d!r}")
+            problems.append(f"{source}: {where}.data_mb: expected a number, got {short(d)}")
+        elif (isinstance(d, int) and abs(d) > 1e300) or not math.isfinite(d) or d < 0:
+            problems.append(f"{source}: {where}.data_mb: must be finite and not negative, got {short(d)}")
         elif d > cfg.field.storage_mb:
             problems.append(f"{source}: {where}.data_mb: {d} exceeds the storage limit D_max = "
                             f"{cfg.field.storage_mb} Mb")
@@ -151,10 +169,13 @@ def scenario_from_dict(data: Any, source: str, config: Config | None = None) -> 
     if not isinstance(raw_jam, list):
         problems.append(f"{source}: jammers: expected a list of {{cell: [x, y]}}")
         raw_jam = []
+    elif len(raw_jam) > MAX_JAMMERS:
+        problems.append(f"{source}: jammers: {len(raw_jam)} jammers; at most {MAX_JAMMERS}")
+        raw_jam = []
     for i, item in enumerate(raw_jam):
         where = f"jammers[{i}]"
         if not isinstance(item, dict) or set(item) != {"cell"}:
-            problems.append(f"{source}: {where}: expected {{cell: [x, y]}}, got {item!r}")
+            problems.append(f"{source}: {where}: expected {{cell: [x, y]}}, got {short(item)}")
             continue
         cell = _cell(item["cell"], f"{source}: {where}.cell", problems)
         if cell is not None:
@@ -171,7 +192,7 @@ def scenario_from_dict(data: Any, source: str, config: Config | None = None) -> 
                 problems.append(f"{source}: start: {list(start)} is outside the map")
                 start = None
             elif world.code(start) != "T":
-                problems.append(f"{source}: start: {list(start)} is on a {world.code(start)!r} cell, "
+                problems.append(f"{source}: start: {list(start)} is on a '{world.code(start)}' cell, "
                                 "not a take-off 'T' cell")
                 start = None
 

@@ -54,7 +54,11 @@ def evaluate_policy(policy, scenario, config: Config, episodes: int, seed: int =
 
 def evaluate(model: Path, scenario, config: Config, episodes: int, seed: int = 0, backend: str = "direct") -> dict:
     policy = LearnedPolicy.load(model, config.agent)
-    out = evaluate_policy(policy, scenario, config, episodes, seed, backend)
+    from ..scenario import Scenario, load_scenario
+
+    sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario, config)
+    policy.check_scenario(sc, config)  # before the sim (and its LoS table) is built
+    out = evaluate_policy(policy, sc, config, episodes, seed, backend)
     out.update(model=str(model), algo=policy.algo, bandwidth_hz=config.channel.bandwidth_hz,
                delta_csi_db=config.channel.delta_csi_db, delta_inf=config.channel.delta_inf)
     return out

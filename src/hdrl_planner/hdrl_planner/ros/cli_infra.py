@@ -117,6 +117,9 @@ def bringup_values(args) -> dict:
 
 
 def cmd_bringup(args) -> int:
+    from .policy import check_launch_inputs  # bad files fail here, before a run directory exists
+
+    check_launch_inputs(args.scenario, args.config, args.overrides, args.policy, args.model_path)
     run_dir = Path(args.run_dir) if args.run_dir else make_run_dir(args.runs_root)
     run_dir.mkdir(parents=True, exist_ok=True)
     params_dir = Path(args.params_dir) if args.params_dir else default_params_dir()

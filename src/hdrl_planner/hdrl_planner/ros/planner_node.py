@@ -64,7 +64,7 @@ class PlannerNode(Node):
                       ("linger_s", self.linger_s)) if v < 0]
         if problems:
             raise ConfigError(problems)
-        self.policy = load_policy(self.policy_name, self.model_path, self.setup.config)
+        self.policy = load_policy(self.policy_name, self.model_path, self.setup.config, self.setup.scenario)
 
 
 def fly_mission(node: PlannerNode, executor) -> int:

@@ -21,6 +21,7 @@ import importlib
 from typing import Callable
 
 from ..config import Config, ConfigError
+from ..inputs import short
 from ..policies import POLICIES, Policy, make_policy
 
 PolicyLoader = Callable[[str, Config], Policy]
@@ -47,12 +48,21 @@ def policy_names() -> list[str]:
     return [*POLICIES, *sorted(_LOADERS)]
 
 
-def load_policy(name: str, model_path: str = "", config: Config | None = None) -> Policy:
-    """The policy called ``name`` (see the module docstring); ConfigError for a bad name or path."""
-    config = config or Config()
+def load_policy(name: str, model_path: str = "", config: Config | None = None, scenario=None) -> Policy:
+    """The policy called ``name`` (see the module docstring); ConfigError for a bad name or path.
+    With ``scenario``, a policy that has ``check_scenario(scenario, config)`` (trained actors) is
+    checked against it at once: a model for another node count fails here, before any mission."""
+    policy = _load_policy(name, model_path, config or Config())
+    check = getattr(policy, "check_scenario", None)
+    if scenario is not None and check is not None:
+        check(scenario, config or Config())
+    return policy
+
+
+def _load_policy(name: str, model_path: str, config: Config) -> Policy:
     if name in POLICIES:
         if model_path:
-            raise ConfigError([f"policy {name}: a reference policy takes no model_path (got {model_path!r})"])
+            raise ConfigError([f"policy {name}: a reference policy takes no model (got {short(model_path)})"])
         return make_policy(name)
     if name in _LOADERS:
         try:
@@ -64,7 +74,21 @@ def load_policy(name: str, model_path: str = "", config: Config | None = None) -
         try:
             factory = getattr(importlib.import_module(module), attr)
         except (ImportError, AttributeError) as exc:
-            raise ConfigError([f"policy {name}: cannot load {module}:{attr}: {exc}"]) from None
+            raise ConfigError([f"policy {short(name)}: cannot load {module}:{attr}: {str(exc)[:200]}"]) from None
         return factory(model_path, config)
-    raise ConfigError([f"policy {name!r}: unknown; choose one of {', '.join(policy_names())} "
+    raise ConfigError([f"policy {short(name)}: unknown; choose one of {', '.join(policy_names())} "
                        "or give package.module:factory"])
+
+
+def check_launch_inputs(scenario: str | None, config_path: str | None, overrides: list[str], policy: str | None,
+                        model_path: str | None) -> None:
+    """``hdrl bringup``'s own arguments, checked before anything starts or is written: the config
+    and overrides, the scenario, and a learned policy's model against the scenario (ConfigError).
+    Values left to the params file are checked by the nodes themselves."""
+    from ..config import load_config
+    from ..scenario import load_scenario
+
+    config = load_config(config_path or None, overrides or [])
+    sc = load_scenario(scenario, config) if scenario is not None else None
+    if (policy is not None and policy in _LOADERS) or (policy is None and model_path):
+        load_policy(policy or "learned", model_path or "", config, sc)
