@@ -326,6 +326,8 @@ def build_dataclass(cls: type, data: Any, where: str, problems: list[str]) -> An
 
 
 def _override_label(text: str) -> str:
+    if not text.isprintable():
+        return "--set " + short(text)
     return "--set " + (text if len(text) <= 80 else text[:77] + "...")
 
 

@@ -31,6 +31,7 @@ MAX_FILE_BYTES = 1_000_000  # a scenario or config file; the largest legal scena
 MAX_VALUE_CHARS = 10_000  # one --set value
 MAX_NODES = 100_000  # YAML nodes after alias expansion
 MAX_DEPTH = 64  # nesting of sequences and mappings
+MAX_PROBLEMS = 20  # problems listed per error (then "... and N more")
 
 _repr = reprlib.Repr()
 _repr.maxlevel = 2
@@ -53,6 +54,10 @@ class ConfigError(ValueError):
     line each.  (Defined here, re-exported by :mod:`hdrl_planner.config`.)"""
 
     def __init__(self, problems: list[str]) -> None:
+        if len(problems) > MAX_PROBLEMS:  # 20 000 unknown keys are not 20 000 lines of help
+            more = len(problems) - MAX_PROBLEMS
+            head = problems[0].split(": ", 1)[0]
+            problems = [*problems[:MAX_PROBLEMS], f"{head}: ... and {more} more problem{'s' if more > 1 else ''}"]
         super().__init__("\n".join(problems))
         self.problems = problems
 
@@ -76,12 +81,10 @@ def _construct_mapping(loader: _Loader, node: yaml.MappingNode, deep: bool = Fal
             hash(key)
         except TypeError:
             raise yaml.constructor.ConstructorError(
-                "while constructing a mapping", node.start_mark, "found an unhashable key (a list or mapping)",
-                key_node.start_mark) from None
+                None, None, "a key that is a list or mapping", key_node.start_mark) from None
         if key in seen:
             raise yaml.constructor.ConstructorError(
-                "while constructing a mapping", node.start_mark,
-                f"found duplicate key {short(key)} (first on line {seen[key] + 1})", key_node.start_mark)
+                None, None, f"duplicate key {short(key)} (first on line {seen[key] + 1})", key_node.start_mark)
         seen[key] = key_node.start_mark.line
     return yaml.SafeLoader.construct_mapping(loader, node, deep)
 
@@ -123,21 +126,37 @@ def _check_graph(root: yaml.Node) -> None:
 
 def load_yaml_text(text: str, source: str) -> Any:
     """Parse one YAML document with the limits above; ConfigError naming ``source``."""
-    loader = _Loader(text)
+    loader = None
     try:
+        loader = _Loader(text)  # the reader refuses control characters here already
         root = loader.get_single_node()
         if root is None:
             return None
         _check_graph(root)
         return loader.construct_document(root)
     except yaml.YAMLError as exc:
-        raise ConfigError([f"{source}: not valid YAML: {_bounded(str(exc))}"]) from None
+        raise ConfigError([f"{source}: not valid YAML: {_yaml_problem(exc)}"]) from None
     except ValueError as exc:  # _check_graph; int() of a 5000-digit number
         raise ConfigError([f"{source}: refused YAML: {_bounded(str(exc))}"]) from None
     except RecursionError:
         raise ConfigError([f"{source}: refused YAML: nested too deeply"]) from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
+
+
+def _yaml_problem(exc: yaml.YAMLError) -> str:
+    """One line: where (line, column) and what, without PyYAML's multi-line excerpt."""
+    if isinstance(exc, yaml.reader.ReaderError):
+        char = chr(exc.character) if isinstance(exc.character, int) else str(exc.character)
+        return (f"character {char!r} at position {exc.position} is not allowed (control characters and "
+                "bytes that are not UTF-8 are not YAML text)")
+    if isinstance(exc, yaml.MarkedYAMLError):
+        mark = exc.problem_mark or exc.context_mark
+        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
+        what = " ".join(p for p in (exc.context, exc.problem) if p)
+        return _bounded(where + what)
+    return _bounded(" ".join(str(exc).split()))
 
 
 def _bounded(text: str, limit: int = 400) -> str:
