@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from . import PACKAGE_DIR
-from .inputs import ConfigError, load_yaml_value, read_yaml_file, short
+from .inputs import ConfigError, key_text, load_yaml_value, read_yaml_file, short
 
 from iot_field.channel import ChannelParams
 from iot_field.field import FieldParams
@@ -233,9 +233,12 @@ def episode_bound(cfg: Config) -> tuple[int, int]:
 
 def ranges_markdown() -> str:
     """The README's "Valid ranges" table (tests check that the README holds it)."""
+    default_why = {"reward.": "rewards stay finite over the longest episode (eqs. 10-16)",
+                   "agent.": "training hyper-parameter (Table 4)"}
     lines = ["| config key | range | unit | why |", "|---|---|---|---|"]
     for key, r in RANGES.items():
-        lines.append(f"| `{key}` | {r.text()} | {r.unit} | {r.why} |")
+        why = r.why or next((w for prefix, w in default_why.items() if key.startswith(prefix)), "")
+        lines.append(f"| `{key}` | {r.text()} | {r.unit} | {why} |")
     return "\n".join(lines)
 
 
@@ -282,8 +285,7 @@ def build_dataclass(cls: type, data: Any, where: str, problems: list[str]) -> An
     for key in data:
         if key not in fields:
             near = ", ".join(sorted(fields))
-            name = key if isinstance(key, str) and len(key) <= 60 else short(key)
-            problems.append(f"{where + '.' if where else ''}{name}: unknown key (allowed here: {near})")
+            problems.append(f"{where + '.' if where else ''}{key_text(key)}: unknown key (allowed here: {near})")
     kwargs: dict[str, Any] = {}
     for name, f in fields.items():
         if name not in data:

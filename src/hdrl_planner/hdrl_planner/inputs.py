@@ -49,6 +49,13 @@ def short(value: Any) -> str:
         return f"<{type(value).__name__}>"
 
 
+def key_text(key: Any) -> str:
+    """A mapping key for a message: as written when it is a short printable name, else :func:`short`."""
+    if isinstance(key, str) and key and len(key) <= 60 and key.isprintable() and key.strip() == key:
+        return key
+    return short(key)
+
+
 class ConfigError(ValueError):
     """A bad config, scenario or other user input.  ``problems`` holds one ``file: field: problem``
     line each.  (Defined here, re-exported by :mod:`hdrl_planner.config`.)"""

@@ -25,7 +25,7 @@ from uav_sim.world import CELL_CODES, FREE, Cell, GridMap
 
 from . import PACKAGE_DIR
 from .config import Config, ConfigError, read_yaml
-from .inputs import short
+from .inputs import key_text, short
 
 SCENARIO_KEYS = {"name", "description", "map", "iot_nodes", "jammers", "start"}
 # Size limits (issue 8; README "Valid ranges"): the LoS table costs cells x ground points x C/B
@@ -82,8 +82,7 @@ def scenario_from_dict(data: Any, source: str, config: Config | None = None) -> 
         raise ConfigError([f"{source}: expected a mapping with keys {sorted(SCENARIO_KEYS)}"])
     for key in data:
         if key not in SCENARIO_KEYS:
-            name = key if isinstance(key, str) and len(key) <= 60 else short(key)
-            problems.append(f"{source}: {name}: unknown key (allowed: {', '.join(sorted(SCENARIO_KEYS))})")
+            problems.append(f"{source}: {key_text(key)}: unknown key (allowed: {', '.join(sorted(SCENARIO_KEYS))})")
     for key in ("name", "description"):
         if key in data and (not isinstance(data[key], str) or len(data[key]) > MAX_TEXT):
             problems.append(f"{source}: {key}: expected a string of at most {MAX_TEXT} characters, "
@@ -143,7 +142,7 @@ def scenario_from_dict(data: Any, source: str, config: Config | None = None) -> 
             continue
         for key in item:
             if key not in ("cell", "data_mb"):
-                problems.append(f"{source}: {where}.{short(key)[1:-1] if isinstance(key, str) else short(key)}: "
+                problems.append(f"{source}: {where}.{key_text(key)}: "
                                 "unknown key (allowed: cell, data_mb)")
         cell = _cell(item.get("cell"), f"{source}: {where}.cell", problems) if "cell" in item else None
         if "cell" not in item:
