@@ -62,7 +62,7 @@ def load_policy(name: str, model_path: str = "", config: Config | None = None, s
 def _load_policy(name: str, model_path: str, config: Config) -> Policy:
     if name in POLICIES:
         if model_path:
-            raise ConfigError([f"policy {name}: a reference policy takes no model (got {short(model_path)})"])
+            raise ConfigError([f"policy {name}: a reference policy takes no model_path (got {short(model_path)})"])
         return make_policy(name)
     if name in _LOADERS:
         try:
