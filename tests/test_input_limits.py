@@ -350,16 +350,21 @@ def test_model_for_another_algorithm_or_observation(tmp_path):
     p = tmp_path / "sac.pt"
     torch.save(_actors(algo="tbh-sac"), p)
     (line,) = problems_of(LearnedPolicy.load, p)
-    assert line.startswith(f"{p}: damaged or incompatible actors file (tbh-sac for 7 nodes and 4 slots per period, "
-                           "observation 57 upper / 26 lower inputs (planner / nodes)): Error(s) in loading state_dict")
+    assert line == (f"{p}: damaged or incompatible actors file (tbh-sac for 7 nodes and 4 slots per period, "
+                    "observation 57 upper / 26 lower inputs (planner / nodes)): its actors are DDPGLearner networks, "
+                    "but tbh-sac flies SACLearner actors")
     a = _actors()
     a["dims"] = dict(a["dims"], upper_in=62)
     torch.save(a, p)
     (line,) = problems_of(LearnedPolicy.load, p)
-    assert "observation 62 upper / 26 lower inputs" in line and "size mismatch" in line
+    assert line == (f"{p}: damaged or incompatible actors file (tbh-ddpg for 7 nodes and 4 slots per period, "
+                    "observation 62 upper / 26 lower inputs (planner / nodes)): its upper_actor takes 57 inputs, not "
+                    "the 62 its dims record")
     torch.save(_actors(algo="dqn"), p)
     (line,) = problems_of(LearnedPolicy.load, p)
-    assert line.endswith("unknown algorithm 'dqn'; choose one of tbh-ddpg, tbjn-ddpg, tbh-sac, tdma-ddpg")
+    assert line == (f"{p}: damaged or incompatible actors file (dqn for 7 nodes and 4 slots per period, observation "
+                    "57 upper / 26 lower inputs (planner / nodes)): unknown algorithm 'dqn'; this version knows "
+                    "tbh-ddpg, tbjn-ddpg, tbh-sac, tdma-ddpg")
 
 
 def test_model_for_another_node_count(capsys, write_yaml, small_data):

@@ -30,6 +30,7 @@ from uav_sim.flight import NUM_OPTIONS
 from ..config import AgentConfig, ConfigError, LevelConfig
 from ..inputs import short
 from .actions import bandwidth_ratios, select_option
+from .actors_file import describe_actors, fit_problem, read_actors_meta
 from .buffer import ReplayBuffer
 from .ddpg import DDPGConfig, DDPGLearner
 from .encoder import ObservationEncoder
@@ -202,81 +203,18 @@ class Agent:
         return out
 
 
-MAX_MODEL_BYTES = 512 * 2**20  # an actors file is ~0.2-0.6 MB (hidden 128); the largest config's is < 200 MB
-
-
 def read_actors(path) -> dict[str, Any]:
-    """The dict of an actors file (``Agent.export_actors``), or ConfigError saying what the file is.
-
-    A run directory stands for its ``actors.pt``.  Text, truncated or damaged files, a training
-    checkpoint or any other PyTorch file are refused with a one-line reason naming the file."""
-    import os
-    import pickle
-    import stat
-    import zipfile
-    from pathlib import Path
-
-    p = Path(path)
-    if p.is_dir():
-        if not (p / "actors.pt").is_file():
-            raise ConfigError([f"{p}: is a directory, not a model file (a run directory must hold actors.pt)"])
-        p = p / "actors.pt"
-    try:
-        st = os.stat(p)
-        if not stat.S_ISREG(st.st_mode):
-            raise ConfigError([f"{p}: not a model file: not a regular file"])
-        if st.st_size > MAX_MODEL_BYTES:
-            raise ConfigError([f"{p}: not a model file: {st.st_size} bytes, larger than any actors file "
-                               f"({MAX_MODEL_BYTES} bytes)"])
-        with open(p, "rb") as f:
-            head = f.read(64)
-    except FileNotFoundError:
-        raise ConfigError([f"{p}: no such model file"]) from None
-    except OSError as exc:
-        raise ConfigError([f"{p}: cannot read: {exc.strerror or exc}"]) from None
-    if not head:
-        raise ConfigError([f"{p}: not a model file: the file is empty"])
-    if not head.startswith(b"PK\x03\x04"):  # torch.save writes a zip archive
-        try:
-            text = head.decode("utf-8")
-            what = f"it is text ({short(text.splitlines()[0] if text.strip() else text)} ...)"
-        except UnicodeDecodeError:
-            what = "it is not a PyTorch zip archive"
-        raise ConfigError([f"{p}: not a model file: {what}; an actors file is written by hdrl train (actors.pt)"])
-    try:
-        with zipfile.ZipFile(p) as zf:
-            bad = zf.testzip()  # CRC of every member: ~1 ms for an actors file
-    except (zipfile.BadZipFile, OSError, ValueError, EOFError, NotImplementedError) as exc:
-        bad, reason = "", str(exc)[:120]
-        raise ConfigError([f"{p}: not a readable model file: the PyTorch zip archive is truncated or damaged "
-                           f"({st.st_size} bytes; {reason})"]) from None
-    if bad:
-        raise ConfigError([f"{p}: not a readable model file: damaged: {short(bad)} fails its CRC check"])
+    """The dict of an actors file (``Agent.export_actors``), or ConfigError saying what the file is
+    (:func:`.actors_file.read_actors_meta` checks it without torch first)."""
+    p, _ = read_actors_meta(path)
     try:
         data = torch.load(p, map_location="cpu", weights_only=True)
-    except (RuntimeError, pickle.UnpicklingError, EOFError, ValueError, OSError, KeyError, zipfile.BadZipFile,
-            AttributeError, TypeError, ImportError) as exc:
+    except Exception as exc:  # noqa: BLE001 - the checks above passed: a damaged archive of some kind
         reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        if "Weights only load failed" in str(exc):
-            reason = "it holds objects other than tensors (a training checkpoint.pt? export its actors with " \
-                     "hdrl train --resume RUN --export-latest)"
-        raise ConfigError([f"{p}: not a readable model file (truncated or damaged?): {reason[:200]}"]) from None
-    if not isinstance(data, dict) or data.get("format") != "hdrl-actors-1":
-        if isinstance(data, dict) and "upper" in data and "algo" in data:
-            what = "a training checkpoint, not an actors file (hdrl train --resume RUN --export-latest writes one)"
-        else:
-            what = f"a PyTorch file but not an hdrl actors file (format hdrl-actors-1); it holds {short(type(data).__name__)}" \
-                   + (f" with keys {short(sorted(map(str, data))[:8])}" if isinstance(data, dict) else "")
-        raise ConfigError([f"{p}: {what}"])
+        raise ConfigError([f"{p}: not a readable model file (damaged?): {reason[:200]}"]) from None
+    if not isinstance(data, dict):  # pragma: no cover - read_actors_meta saw a dict
+        raise ConfigError([f"{p}: not an hdrl actors file"])
     return data
-
-
-def describe_actors(actors: dict[str, Any]) -> str:
-    """What a model was trained for, in words (for error messages)."""
-    d = actors.get("dims") or {}
-    return (f"{actors.get('algo')} for {d.get('num_nodes')} nodes and {d.get('num_slots')} slots per period, "
-            f"observation {d.get('upper_in')} upper / {d.get('lower_in')} lower inputs "
-            f"({actors.get('upper_inputs', 'maps')} / {actors.get('lower_inputs', 'maps')})")
 
 
 class LearnedPolicy:
@@ -330,22 +268,8 @@ class LearnedPolicy:
     source = "model"
 
     def fit_problem(self, num_nodes: int, num_slots: int, map_size: int, where: str) -> str | None:
-        """Why these actors cannot fly ``where`` (or None): node count, slots per period, and the
-        map size where a level sees the maps (the CNN input is 2Y - 1 wide)."""
-        need = []
-        if num_nodes != self.dims.num_nodes:
-            need.append(f"{num_nodes} node{'s' if num_nodes != 1 else ''}")
-        if num_slots != self.dims.num_slots:
-            need.append(f"{num_slots} slots per period")
-        uses_maps = "maps" in str(self.meta.get("upper_inputs", "maps")) or (
-            self.agent.needs_lower_features and "maps" in str(self.meta.get("lower_inputs", "maps")))
-        if uses_maps and 2 * map_size - 1 != self.encoder.map_size:
-            need.append(f"a {map_size} x {map_size} map (the model's maps are "
-                        f"{(self.encoder.map_size + 1) // 2} x {(self.encoder.map_size + 1) // 2})")
-        if not need:
-            return None
-        return (f"{self.source}: the model does not fit {where}: it was trained as {describe_actors(self.meta)}; "
-                f"{where} has {', '.join(need)}")
+        """Why these actors cannot fly ``where`` (or None), :func:`.actors_file.fit_problem`."""
+        return fit_problem(self.source, self.meta, num_nodes, num_slots, map_size, where)
 
     def check_scenario(self, scenario, config) -> None:
         """ConfigError unless these actors can fly ``scenario`` under ``config`` (before a mission)."""

@@ -67,9 +67,14 @@ def resolve_model(ref: str | None) -> Path:
 
 
 def cmd_eval(args) -> int:
+    cfg = config_from_args(args)
+    if not args.policy:  # a file that is not a model, or a model for another scenario: refused before torch loads
+        from ..scenario import load_scenario
+        from .actors_file import check_actors_fit
+
+        check_actors_fit(resolve_model(args.model), load_scenario(args.scenario, cfg), cfg)
     from .evaluate import evaluate, evaluate_policy, format_eval
 
-    cfg = config_from_args(args)
     if args.policy:
         if args.model:
             raise UsageError("eval: give a MODEL or --policy, not both")

@@ -52,6 +52,15 @@ def load_policy(name: str, model_path: str = "", config: Config | None = None, s
     """The policy called ``name`` (see the module docstring); ConfigError for a bad name or path.
     With ``scenario``, a policy that has ``check_scenario(scenario, config)`` (trained actors) is
     checked against it at once: a model for another node count fails here, before any mission."""
+    if _LOADERS.get(name) is _learned:  # not a model, or one for another scenario: refused before torch loads
+        from ..learning.actors_file import check_actors_fit, read_actors_meta
+        from ..learning.default_model import default_model_path
+
+        path = model_path or default_model_path()
+        if scenario is not None:
+            check_actors_fit(path, scenario, config or Config())
+        else:
+            read_actors_meta(path)
     policy = _load_policy(name, model_path, config or Config())
     check = getattr(policy, "check_scenario", None)
     if scenario is not None and check is not None:

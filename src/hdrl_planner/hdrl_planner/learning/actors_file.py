@@ -1,0 +1,195 @@
+"""What an actors file is, without importing torch (issue 8): file checks, the zip archive and its
+CRCs, and the metadata of ``Agent.export_actors`` (format, algorithm, dims, inputs) read from the
+archive's pickle with tensors replaced by shape stubs.  A file that is not a model, or a model
+trained for another scenario, is refused in well under a second (importing torch takes 1-3 s);
+:func:`hdrl_planner.learning.agents.read_actors` loads the weights afterwards."""
+
+from __future__ import annotations
+
+import os
+import pickle
+import stat
+import zipfile
+from pathlib import Path
+from typing import Any
+
+from ..config import ConfigError
+from ..inputs import short
+from .algos import ALGOS
+
+MAX_MODEL_BYTES = 512 * 2**20  # an actors file is ~0.2-0.6 MB (hidden 128); the largest config's is < 200 MB
+FORMAT = "hdrl-actors-1"
+
+
+class _TensorStub:
+    """Stands for a tensor or storage in the metadata pickle (never used as one)."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        self.args = args
+
+    def __setstate__(self, state: Any) -> None:
+        self.state = state
+
+
+def _stub_factory(*args: Any, **kwargs: Any) -> _TensorStub:
+    return _TensorStub(*args)
+
+
+class _MetaUnpickler(pickle.Unpickler):
+    """Plain containers as themselves, anything from torch as a stub, everything else refused."""
+
+    def find_class(self, module: str, name: str) -> Any:
+        if module == "collections" and name == "OrderedDict":
+            import collections
+
+            return collections.OrderedDict
+        if module == "torch" or module.startswith("torch."):
+            return _stub_factory if not name[:1].isupper() or name.endswith("Storage") else _TensorStub
+        raise pickle.UnpicklingError(f"global {module}.{name} is not allowed in an actors file")
+
+    def persistent_load(self, pid: Any) -> Any:
+        return None
+
+
+def resolve_actors_path(path) -> Path:
+    """A run directory stands for its actors.pt; ConfigError for anything that is not a readable
+    regular file."""
+    p = Path(path)
+    if p.is_dir():
+        if not (p / "actors.pt").is_file():
+            raise ConfigError([f"{p}: is a directory, not a model file (a run directory must hold actors.pt)"])
+        p = p / "actors.pt"
+    return p
+
+
+def read_actors_meta(path) -> tuple[Path, dict[str, Any]]:
+    """(the file, its metadata dict: every entry but the weights) or ConfigError saying what it is."""
+    p = resolve_actors_path(path)
+    try:
+        st = os.stat(p)
+        if not stat.S_ISREG(st.st_mode):
+            raise ConfigError([f"{p}: not a model file: not a regular file"])
+        if st.st_size > MAX_MODEL_BYTES:
+            raise ConfigError([f"{p}: not a model file: {st.st_size} bytes, larger than any actors file "
+                               f"({MAX_MODEL_BYTES} bytes)"])
+        with open(p, "rb") as f:
+            head = f.read(64)
+    except FileNotFoundError:
+        raise ConfigError([f"{p}: no such model file"]) from None
+    except OSError as exc:
+        raise ConfigError([f"{p}: cannot read: {exc.strerror or exc}"]) from None
+    if not head:
+        raise ConfigError([f"{p}: not a model file: the file is empty"])
+    if not head.startswith(b"PK\x03\x04"):  # torch.save writes a zip archive
+        try:
+            text = head.decode("utf-8")
+            what = f"it is text ({short(text.splitlines()[0] if text.strip() else text)} ...)"
+        except UnicodeDecodeError:
+            what = "it is not a PyTorch zip archive"
+        raise ConfigError([f"{p}: not a model file: {what}; an actors file is written by hdrl train (actors.pt)"])
+    try:
+        with zipfile.ZipFile(p) as zf:
+            bad = zf.testzip()  # CRC of every member: ~1 ms for an actors file
+            pkl = [n for n in zf.namelist() if n.endswith("/data.pkl") and n.count("/") == 1]
+            raw = zf.read(pkl[0]) if pkl and not bad else b""
+    except (zipfile.BadZipFile, OSError, ValueError, EOFError, NotImplementedError) as exc:
+        raise ConfigError([f"{p}: not a readable model file: the PyTorch zip archive is truncated or damaged "
+                           f"({st.st_size} bytes; {str(exc)[:120]})"]) from None
+    if bad:
+        raise ConfigError([f"{p}: not a readable model file: damaged: {short(bad)} fails its CRC check"])
+    if not raw:
+        raise ConfigError([f"{p}: not a model file: a zip archive without the data.pkl of torch.save"])
+    try:
+        data = _MetaUnpickler(__import__("io").BytesIO(raw)).load()
+    except Exception as exc:  # noqa: BLE001 - any unpickling failure means: not our file
+        raise ConfigError([f"{p}: not an hdrl actors file: {str(exc)[:200] or type(exc).__name__}"]) from None
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        if isinstance(data, dict) and "upper" in data and "algo" in data:
+            what = "a training checkpoint, not an actors file (hdrl train --resume RUN --export-latest writes one)"
+        else:
+            what = (f"a PyTorch file but not an hdrl actors file (format {FORMAT}); it holds "
+                    f"{short(type(data).__name__)}"
+                    + (f" with keys {short(sorted(map(str, data))[:8])}" if isinstance(data, dict) else ""))
+        raise ConfigError([f"{p}: {what}"])
+    meta = {k: v for k, v in data.items() if not isinstance(v, (dict, _TensorStub)) or k in ("dims", "encoder_args")}
+    problems = []
+    if meta.get("algo") not in ALGOS:
+        problems.append(f"unknown algorithm {short(meta.get('algo'))}; this version knows {', '.join(ALGOS)}")
+    dims = meta.get("dims")
+    keys = ("upper_in", "lower_in", "num_nodes", "num_slots")
+    if not isinstance(dims, dict) or any(not isinstance(dims.get(k), int) or dims[k] < 1 for k in keys):
+        problems.append(f"dims must hold positive integers {', '.join(keys)}, got {short(dims)}")
+    needed = ["upper_actor", "encoder", "encoder_args"] + (["lower_actor"] if meta.get("algo") in ("tbh-ddpg", "tbh-sac")
+                                                           else [])
+    missing = [k for k in needed if not isinstance(data.get(k), dict)]
+    if missing:
+        problems.append(f"missing entr{'ies' if len(missing) > 1 else 'y'} {', '.join(missing)}")
+    mode = data.get("upper_mode")
+    want_mode = "SACLearner" if meta.get("algo") == "tbh-sac" else "DDPGLearner"
+    if meta.get("algo") in ALGOS and mode is not None and mode != want_mode:
+        problems.append(f"its actors are {short(mode)[1:-1] if isinstance(mode, str) else short(mode)} networks, "
+                        f"but {meta['algo']} flies {want_mode} actors")
+    hidden = data.get("hidden")
+    if not isinstance(hidden, int) or isinstance(hidden, bool) or not 1 <= hidden <= 65_536:
+        problems.append(f"hidden must be a positive integer, got {short(hidden)}")
+    if not problems and isinstance(dims, dict):
+        for level, key in (("upper_actor", "upper_in"), ("lower_actor", "lower_in")):
+            shape = _first_weight_shape(data.get(level))
+            if shape is not None and shape != (hidden, dims[key]):
+                problems.append(f"its {level} takes {shape[1]} inputs, not the {dims[key]} its dims record")
+    if problems:
+        raise ConfigError([f"{p}: damaged or incompatible actors file ({describe_actors(meta)}): "
+                           f"{'; '.join(problems)}"])
+    return p, meta
+
+
+def _first_weight_shape(state: Any) -> tuple[int, ...] | None:
+    """The size of the first 2-D weight of a state dict of tensor stubs (torch._utils._rebuild_tensor_v2
+    is called with (storage, offset, size, stride, ...))."""
+    if not isinstance(state, dict):
+        return None
+    for name, t in state.items():
+        if str(name).endswith("weight") and isinstance(t, _TensorStub) and len(t.args) > 2:
+            size = tuple(t.args[2]) if isinstance(t.args[2], (tuple, list)) else None
+            if size is not None and len(size) == 2:
+                return size
+    return None
+
+
+def describe_actors(actors: dict[str, Any]) -> str:
+    """What a model was trained for, in words (for error messages)."""
+    d = actors.get("dims") or {}
+    return (f"{actors.get('algo')} for {d.get('num_nodes')} nodes and {d.get('num_slots')} slots per period, "
+            f"observation {d.get('upper_in')} upper / {d.get('lower_in')} lower inputs "
+            f"({actors.get('upper_inputs', 'maps')} / {actors.get('lower_inputs', 'maps')})")
+
+
+def fit_problem(source: str, meta: dict[str, Any], num_nodes: int, num_slots: int, map_size: int,
+                where: str) -> str | None:
+    """Why a model with metadata ``meta`` cannot fly ``where`` (or None): node count, slots per
+    period, and the map size where a level sees the maps (the CNN input is 2Y - 1 wide)."""
+    d = meta["dims"]
+    need = []
+    if num_nodes != d["num_nodes"]:
+        need.append(f"{num_nodes} node{'s' if num_nodes != 1 else ''}")
+    if num_slots != d["num_slots"]:
+        need.append(f"{num_slots} slots per period")
+    has_lower = meta.get("algo") in ("tbh-ddpg", "tbh-sac")
+    uses_maps = "maps" in str(meta.get("upper_inputs", "maps")) or (
+        has_lower and "maps" in str(meta.get("lower_inputs", "maps")))
+    enc = (meta.get("encoder_args") or {}).get("map_size")
+    if uses_maps and isinstance(enc, int) and 2 * map_size - 1 != enc:
+        need.append(f"a {map_size} x {map_size} map (the model's maps are {(enc + 1) // 2} x {(enc + 1) // 2})")
+    if not need:
+        return None
+    return f"{source}: the model does not fit {where}: it was trained as {describe_actors(meta)}; {where} has " \
+           + ", ".join(need)
+
+
+def check_actors_fit(path, scenario, config) -> None:
+    """ConfigError unless the actors file at ``path`` is a model that can fly ``scenario``."""
+    p, meta = read_actors_meta(path)
+    problem = fit_problem(str(path), meta, scenario.num_nodes, config.episode.slots_per_period,
+                          scenario.world.size, f"scenario {scenario.name}")
+    if problem:
+        raise ConfigError([problem])
