@@ -47,6 +47,7 @@ class Case:
     args: list[str]  # {d} is replaced by the case directory
     files: dict[str, str | bytes] = field(default_factory=dict)
     good: bool = False  # a valid control: must be accepted
+    timeout: float | None = None  # a valid control that imports torch and flies a learned episode may take longer
 
 
 def ydump(data) -> str:
@@ -220,7 +221,8 @@ def cases() -> list[Case]:
     set_case("valid-exponent", "channel.bandwidth_hz=3.5e5", good=True)
     set_case("valid-energy-1000", "uav.energy_max=1000", good=True)
     set_case("valid-slots-8", "episode.slots_per_period=8", good=True)
-    out.append(Case("episode:valid-default-learned", ["episode", "--policy", "learned", "--json"], good=True))
+    out.append(Case("episode:valid-default-learned", ["episode", "--policy", "learned", "--json"], good=True,
+                    timeout=20.0))
 
     # ---- model files -------------------------------------------------------------------------------------
     model_files = {"text.pt": "hello, I am not a model\n", "empty.pt": "", "yaml.pt": ydump(SMALL),
@@ -328,7 +330,7 @@ def main() -> int:
     results = []
     with tempfile.TemporaryDirectory() as root:
         for c in todo:
-            res = classify(c, a.timeout, Path(root))
+            res = classify(c, c.timeout or a.timeout, Path(root))
             res["expected"] = "ok" if c.good else "clear"
             results.append(res)
             if a.v or res["outcome"] != res["expected"]:
