@@ -27,8 +27,10 @@ import torch
 
 from uav_sim.flight import NUM_OPTIONS
 
-from ..config import AgentConfig, LevelConfig
+from ..config import AgentConfig, ConfigError, LevelConfig
+from ..inputs import short
 from .actions import bandwidth_ratios, select_option
+from .actors_file import describe_actors, fit_problem, read_actors_meta
 from .buffer import ReplayBuffer
 from .ddpg import DDPGConfig, DDPGLearner
 from .encoder import ObservationEncoder
@@ -211,6 +213,20 @@ def _lower_actor_arch(actors: dict[str, Any]) -> str:
     return "per_node" if "embed.weight" in (actors.get("lower_actor") or {}) else "mlp"
 
 
+def read_actors(path) -> dict[str, Any]:
+    """The dict of an actors file (``Agent.export_actors``), or ConfigError saying what the file is
+    (:func:`.actors_file.read_actors_meta` checks it without torch first)."""
+    p, _ = read_actors_meta(path)
+    try:
+        data = torch.load(p, map_location="cpu", weights_only=True)
+    except Exception as exc:  # noqa: BLE001 - the checks above passed: a damaged archive of some kind
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ConfigError([f"{p}: not a readable model file (damaged?): {reason[:200]}"]) from None
+    if not isinstance(data, dict):  # pragma: no cover - read_actors_meta saw a dict
+        raise ConfigError([f"{p}: not an hdrl actors file"])
+    return data
+
+
 class LearnedPolicy:
     """Trained actors as a :class:`~hdrl_planner.policies.Policy` (noise-free)."""
 
@@ -243,12 +259,43 @@ class LearnedPolicy:
 
     @classmethod
     def load(cls, path, agent_config: AgentConfig | None = None) -> LearnedPolicy:
-        return cls(torch.load(path, map_location="cpu", weights_only=True), agent_config)
+        """The actors file at ``path``; ConfigError (naming the file) for anything that is not a
+        model this version can fly (:func:`read_actors`, then the build of the actors)."""
+        actors = read_actors(path)
+        try:
+            policy = cls(actors, agent_config)
+        except (KeyError, TypeError, ValueError, RuntimeError, AttributeError) as exc:
+            if isinstance(exc, ConfigError):
+                raise
+            lines = [ln.strip() for ln in str(exc).strip().splitlines() if ln.strip()]
+            reason = "; ".join(lines[:2]).replace(":;", ":") if lines else type(exc).__name__
+            if isinstance(exc, KeyError):
+                reason = f"missing entry {reason}"
+            raise ConfigError([f"{path}: damaged or incompatible actors file ({describe_actors(actors)}): "
+                               f"{reason[:300]}"]) from None
+        policy.source = str(path)
+        return policy
+
+    source = "model"
+
+    def fit_problem(self, num_nodes: int, num_slots: int, map_size: int, where: str) -> str | None:
+        """Why these actors cannot fly ``where`` (or None), :func:`.actors_file.fit_problem`."""
+        return fit_problem(self.source, self.meta, num_nodes, num_slots, map_size, where)
+
+    def check_scenario(self, scenario, config) -> None:
+        """ConfigError unless these actors can fly ``scenario`` under ``config`` (before a mission)."""
+        problem = self.fit_problem(scenario.num_nodes, config.episode.slots_per_period, scenario.world.size,
+                                   f"scenario {scenario.name}")
+        if problem:
+            raise ConfigError([problem])
 
     def check_compatible(self, sim) -> None:
-        if sim.num_nodes != self.dims.num_nodes or sim.slots_per_period != self.dims.num_slots:
-            raise ValueError(f"model was trained for {self.dims.num_nodes} nodes and {self.dims.num_slots} slots; "
-                             f"this scenario has {sim.num_nodes} nodes and {sim.slots_per_period} slots")
+        scenario = getattr(sim, "scenario", None)
+        size = scenario.world.size if scenario is not None else sim.world.size
+        problem = self.fit_problem(sim.num_nodes, sim.slots_per_period, size,
+                                   f"scenario {scenario.name}" if scenario is not None else "this scenario")
+        if problem:
+            raise ConfigError([problem])
 
     def reset(self, sim, seed: int) -> None:
         self.check_compatible(sim)

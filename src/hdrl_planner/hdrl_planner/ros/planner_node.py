@@ -68,7 +68,7 @@ class PlannerNode(Node):
         self.linger_s = declare(self, "linger_s", 1.0, "stay up this long after the summary, s (late subscribers "
                                 "of the latched mission/summary still get it; writable)", check=nonnegative,
                                 on_set=lambda v: setattr(self, "linger_s", v))
-        self.policy = load_policy(self.policy_name, self.model_path, self.setup.config)
+        self.policy = load_policy(self.policy_name, self.model_path, self.setup.config, self.setup.scenario)
 
     def _set_real_time_factor(self, value: float) -> None:
         self.real_time_factor = value
