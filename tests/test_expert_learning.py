@@ -92,7 +92,8 @@ def test_expert_buffer_round_trips_and_refuses_a_plain_state():
 def test_presets():
     assert preset_overrides("paper") == []
     cfg = load_config(None, preset_overrides("default"))
-    assert cfg.agent.upper_inputs == "planner" and cfg.agent.lower.expert_weight > 0
+    assert cfg.agent.upper_inputs == "planner+scaled" and cfg.agent.lower.expert_weight > 0
+    assert (cfg.agent.lower_inputs, cfg.agent.lower_actor) == ("nodes+risk", "per_node")
     paper = load_config()
     assert (paper.agent.upper.learning_starts, paper.agent.lower.tau, paper.agent.upper.exploration_noise) == (
         30000, 1e-5, 3.0)  # Table 4 / Algorithm 1 untouched
