@@ -22,8 +22,7 @@ from .mission import ActionError
 COMMAND_MODULES = ["hdrl_planner.cli", "hdrl_planner.learning.cli", "hdrl_planner.ros.cli_infra", "hdrl_planner.bag.cli", "hdrl_planner.ros.cli", "hdrl_planner.layouts_cli"]
 
 
-class UsageError(Exception):
-    """A user mistake that is not a config problem (e.g. a missing run directory)."""
+from .inputs import UsageError  # noqa: E402,F401  (defined below the CLI, so no layer imports the CLI for it)
 
 
 # ---- shared arguments ------------------------------------------------------------------------

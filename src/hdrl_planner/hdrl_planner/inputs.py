@@ -56,6 +56,10 @@ def key_text(key: Any) -> str:
     return short(key)
 
 
+class UsageError(Exception):
+    """A user mistake that is not a config problem (e.g. a missing run directory); exit 2."""
+
+
 class ConfigError(ValueError):
     """A bad config, scenario or other user input.  ``problems`` holds one ``file: field: problem``
     line each.  (Defined here, re-exported by :mod:`hdrl_planner.config`.)"""

@@ -26,7 +26,7 @@ from uav_sim.energy import move_cost
 from uav_sim.flight import FlightResult, UavParams
 from uav_sim.world import Cell, GridMap
 
-from ..cli import UsageError
+from ..inputs import UsageError
 from ..config import Config
 from ..scenario import Scenario
 from . import topics as T
