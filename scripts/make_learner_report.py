@@ -192,6 +192,24 @@ def markdown(report: dict) -> str:
                              f"{100 * np.mean([x['landed'] for x in u]):.0f}% | {np.mean([x['collisions'] for x in u]):.2f} | "
                              f"{ge}/{len(u)} | {ge95}/{len(u)} | {min(x['reward'] / x['oracle'] for x in u):.3f} |")
             lines.append("")
+            misses = [f"{r['run']} on {x['layout']}: {x['reward']:.1f} (greedy {x['greedy']:.1f}, 95% of the oracle "
+                      f"{0.95 * x['oracle']:.1f})" for r in rows for x in r.get("unseen", [])
+                      if x["reward"] < x["greedy"] - 1e-9 or x["reward"] < 0.95 * x["oracle"]]
+            lines += (["Below greedy or below 95% of the oracle:", ""] + [f"* {m}" for m in misses]
+                      if misses else ["Every run reaches greedy and 95% of the oracle on every unseen layout."]) + [""]
+    eff = OUT / "lower_split_efficiency.json"  # scripts/lower_split_efficiency.py
+    if eff.exists():
+        data = json.loads(eff.read_text())
+        names = list(data["models"])
+        lines += ["## The lower level alone", "",
+                  "`python scripts/lower_split_efficiency.py` (`docs/results/lower_split_efficiency.json`): the climb "
+                  "rule flies, and each slot's r_lo of a model's split is divided by that of the reward-aware split "
+                  f"on the same channel (one episode per layout, seed {data['seed']}; summed over the episode).", "",
+                  "| model | median | min | layouts |", "|---|---|---|---|"]
+        for n in names:
+            v = [row[n] for row in data["layouts"].values()]
+            lines.append(f"| {n} (`{data['models'][n]}`) | {np.median(v):.3f} | {min(v):.3f} | {len(v)} |")
+        lines.append("")
     ceiling = next(iter(report["presets"].values()))[0]["eval"]
     lines += ["## References (same seeds)", "", "| | S1 | S2 | S3 |", "|---|---|---|---|"]
     for name, vals in refs.items():
@@ -204,6 +222,9 @@ def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--default", nargs="*", default=[], metavar="RUN")
     p.add_argument("--paper", nargs="*", default=[], metavar="RUN")
+    p.add_argument("--previous", nargs="*", default=[], metavar="RUN",
+                   help="runs of the previous default preset (agent.upper_inputs=planner, lower_inputs=nodes, "
+                        "lower_actor=mlp)")
     p.add_argument("--gated", nargs="*", default=[], metavar="RUN",
                    help="default-preset runs with agent.upper_inputs=planner+gated")
     p.add_argument("--per-scenario", nargs="*", default=[], metavar="RUN",
@@ -227,8 +248,9 @@ def main() -> int:
     else:
         groups = {name: [copy_run(Path(r), args.select if name.startswith("default") else "final") for r in runs]
                   for name, runs in (("default", args.default), ("paper", args.paper),
+                                     ("default, previous inputs (planner / nodes / mlp)", args.previous),
                                      ("default + planner+gated", args.gated),
-                                     ("default, one scenario each", args.per_scenario)) if runs}
+                                     ("default with the previous inputs, one scenario each", args.per_scenario)) if runs}
         report = {"episodes": args.episodes, "seed": args.seed,
                   "presets": {name: evaluate_runs(runs, args.episodes, args.seed, unseen=name.startswith("default")
                                                   and "one scenario" not in name)

@@ -1,15 +1,15 @@
 train:
   algo: tbh-ddpg
   scenario: random
-  episodes: 600
+  episodes: 700
   seed: 1
   backend: direct
   checkpoint_every: 50
   encoder_seed: 0
   tensorboard: false
   preset: default
-  eval_every: 25
-  eval_episodes: 1
+  eval_every: 50
+  eval_episodes: 3
 config:
   uav:
     altitude_m: 30.0
@@ -67,10 +67,12 @@ config:
     batch_size: 128
     hidden_size: 128
     sac_lower_action_scale: 5.0
-    upper_inputs: planner
-    lower_inputs: nodes
+    upper_inputs: planner+scaled
+    lower_inputs: nodes+risk
+    lower_actor: per_node
     expert_episodes: 40
     upper_expert: climb
+    expert_flies_upper: false
     upper:
       buffer_size: 30000
       gamma: 0.99
@@ -94,8 +96,8 @@ config:
       exploration_noise_final: 0.05
       expert_weight: 50.0
 dims:
-  upper_in: 57
-  lower_in: 26
+  upper_in: 66
+  lower_in: 47
   num_nodes: 7
   num_slots: 4
 torch: 2.13.0+cpu
