@@ -17,7 +17,7 @@ from hdrl_planner.cli import main as hdrl_main
 from hdrl_planner.ros.run import EXECUTABLES, RunError, command_for, resolve
 
 ROS_TEST_DOMAIN = 25
-PACKAGES = ("uav_sim", "iot_field", "hdrl_planner")
+PACKAGES = ("hdrl_interfaces", "uav_sim", "iot_field", "hdrl_planner")
 VENV_BIN = Path(sys.executable).parent
 WS = REPO / "ros2_ws"
 
@@ -93,7 +93,7 @@ def test_ros2_ws_layout_and_parameter_files():
     sources = {"uav_sim": REPO / "src/uav_sim/uav_sim/node.py",
                "iot_field": REPO / "src/iot_field/iot_field/node.py",
                "planner": REPO / "src/hdrl_planner/hdrl_planner/ros/planner_node.py"}
-    common = (REPO / "src/hdrl_planner/hdrl_planner/ros/node_common.py").read_text()
+    common = (REPO / "src/hdrl_interfaces/hdrl_interfaces/runtime.py").read_text()
     mission = set(re.findall(r'declare(?:_string_array)?\(node, "(\w+)"', common))
     assert {"scenario", "config", "overrides"} <= mission
     for name, src in sources.items():
@@ -104,7 +104,7 @@ def test_ros2_ws_layout_and_parameter_files():
 
 
 def test_package_lint_files_are_identical():
-    """src/<pkg>/test/test_package_lint.py (what `colcon test` runs) is one file in three copies."""
+    """src/<pkg>/test/test_package_lint.py (what `colcon test` runs) is one file in four copies."""
     copies = {pkg: (REPO / "src" / pkg / "test" / "test_package_lint.py").read_text() for pkg in PACKAGES}
     assert len(set(copies.values())) == 1, "edit src/hdrl_planner/test/test_package_lint.py and copy it"
 
@@ -129,7 +129,7 @@ def test_colcon_build_and_run_the_built_graph(tmp_path, ros_env_vars):
                           "--build-base", str(build), "--install-base", str(install)],
                          cwd=WS, env=env, capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stdout + res.stderr
-    assert "Summary: 3 packages finished" in res.stdout
+    assert "Summary: 4 packages finished" in res.stdout
     assert {d: (WS / d).exists() for d in in_ws_before} == in_ws_before  # nothing written into ros2_ws
     assert not list((REPO / "src").glob("*/build")) and not list((REPO / "src").glob("*/*.egg-info"))
     for (pkg, exe) in EXECUTABLES:
@@ -138,26 +138,28 @@ def test_colcon_build_and_run_the_built_graph(tmp_path, ros_env_vars):
     for pkg in PACKAGES:
         assert (install / pkg / "share" / "ament_index" / "resource_index" / "packages" / pkg).is_file()
         assert (install / pkg / "share" / pkg / "package.xml").is_file()
-    assert (install / "hdrl_planner" / "share" / "hdrl_planner" / "scenarios" / "scenario_1.yaml").is_file()
+    assert (install / "hdrl_interfaces" / "share" / "hdrl_interfaces" / "scenarios" / "scenario_1.yaml").is_file()
+    assert (install / "hdrl_interfaces" / "share" / "hdrl_interfaces" / "config" / "default.yaml").is_file()
     assert (install / "hdrl_planner" / "share" / "hdrl_planner" / "launch" / "bringup.launch.py").is_file()
     for label, pkg in (("uav_sim", "uav_sim"), ("iot_field", "iot_field"), ("planner", "hdrl_planner")):
         installed = install / pkg / "share" / pkg / "config" / f"{label}.yaml"
         assert installed.read_text() == (WS / "config" / f"{label}.yaml").read_text(), installed
 
-    # colcon test runs every package's test/ (the ament-style lint), 3 tests each
+    # colcon test runs every package's test/ (the ament-style lint), 3 tests each, 4 packages
     res = subprocess.run([str(VENV_BIN / "colcon"), "--log-base", str(log), "test", "--base-paths", "src",
                           "--build-base", str(build), "--install-base", str(install)],
                          cwd=WS, env=env, capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stdout + res.stderr
     res = subprocess.run([str(VENV_BIN / "colcon"), "test-result", "--test-result-base", str(build)],
                          cwd=WS, env=env, capture_output=True, text=True, timeout=60)
-    assert "Summary: 9 tests, 0 errors, 0 failures, 0 skipped" in res.stdout, res.stdout + res.stderr
+    assert "Summary: 12 tests, 0 errors, 0 failures, 0 skipped" in res.stdout, res.stdout + res.stderr
 
     senv = sourced_env(install)
     for pkg in PACKAGES:
         assert str(install / pkg) in senv["AMENT_PREFIX_PATH"].split(os.pathsep)
-    where = subprocess.run([sys.executable, "-c", "import hdrl_planner, uav_sim, iot_field; "
-                            "print(hdrl_planner.__file__, uav_sim.__file__, iot_field.__file__)"],
+    where = subprocess.run([sys.executable, "-c", "import hdrl_planner, uav_sim, iot_field, hdrl_interfaces; "
+                            "print(hdrl_planner.__file__, uav_sim.__file__, iot_field.__file__, "
+                            "hdrl_interfaces.__file__)"],
                            env=senv, capture_output=True, text=True, check=True).stdout.split()
     assert all(p.startswith(str(install)) for p in where), where  # the built code, not the source tree
     for (pkg, exe) in EXECUTABLES:  # `hdrl run` now resolves to the install space, like `ros2 run`

@@ -10,6 +10,7 @@
        are pip-installed by rosdep (docker/Dockerfile installs them pinned into its venv instead) -->
   <exec_depend>rclpy</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>hdrl_interfaces</exec_depend>
   <exec_depend>uav_sim</exec_depend>
   <exec_depend>iot_field</exec_depend>
   <exec_depend>builtin_interfaces</exec_depend>

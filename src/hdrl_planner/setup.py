@@ -14,12 +14,11 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
-        ("share/" + package_name + "/scenarios", glob("hdrl_planner/scenarios/*.yaml")),
-        # default.yaml (the model config) and planner.yaml (the node's parameter file)
+        # planner.yaml (the node's parameter file); default.yaml and the scenarios: hdrl_interfaces
         ("share/" + package_name + "/config", glob("hdrl_planner/config/*.yaml")),
         ("share/" + package_name + "/launch", glob("launch/*.launch.py")),
     ],
-    package_data={package_name: ["scenarios/*.yaml", "config/*.yaml", "config/presets/*.yaml", "models/*"]},
+    package_data={package_name: ["config/*.yaml", "config/presets/*.yaml", "models/*"]},
     install_requires=["setuptools"],
     extras_require={"test": ["pytest"]},  # colcon test runs test/ with pytest
     zip_safe=True,

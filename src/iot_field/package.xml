@@ -6,12 +6,10 @@
   <description>IoT field core (data, channel eqs. 1-5, jammers, collection eq. 8) and its ROS 2 node</description>
   <maintainer email="maintainers@example.invalid">uav-hdrl maintainers</maintainer>
   <license>Apache-2.0</license>
-  <!-- everything the package imports (test/test_package_lint.py checks it), except hdrl_planner:
-       the node imports hdrl_planner's ROS layer (topics, protocol, node_common), and hdrl_planner
-       exec_depends on this package; colcon refuses cyclic packages ("Unable to order packages
-       topologically"), so that import stays undeclared until the layer moves to its own package -->
+  <!-- everything the package imports (test/test_package_lint.py checks it); of this project's
+       packages only hdrl_interfaces (tests/test_layers.py: never hdrl_planner, nor the other core) -->
+  <exec_depend>hdrl_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>
-  <exec_depend>uav_sim</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>

@@ -38,11 +38,11 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from uav_sim.energy import move_cost
-from uav_sim.world import Cell
+from hdrl_interfaces.energy import move_cost
+from hdrl_interfaces.world import Cell
 
-from .config import Config
-from .scenario import Scenario
+from hdrl_interfaces.config import Config
+from hdrl_interfaces.scenario import Scenario
 
 
 @dataclass(frozen=True)

@@ -16,13 +16,13 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from .config import Config, ConfigError, load_config, read_yaml
+from hdrl_interfaces.config import Config, ConfigError, load_config, read_yaml
 from .mission import ActionError
 
 COMMAND_MODULES = ["hdrl_planner.cli", "hdrl_planner.learning.cli", "hdrl_planner.ros.cli_infra", "hdrl_planner.bag.cli", "hdrl_planner.ros.cli", "hdrl_planner.layouts_cli"]
 
 
-from .inputs import UsageError  # noqa: E402,F401  (defined below the CLI, so no layer imports the CLI for it)
+from hdrl_interfaces.inputs import UsageError  # noqa: E402,F401  (defined below the CLI, so no layer imports the CLI for it)
 
 
 # ---- shared arguments ------------------------------------------------------------------------
@@ -113,7 +113,7 @@ def cmd_episode(args) -> int:
     from .runner import run_episode
 
     cfg = config_from_args(args)
-    from .scenario import load_scenario
+    from hdrl_interfaces.scenario import load_scenario
 
     scenario = load_scenario(args.scenario, cfg)
     policy = policy_from_args(args, cfg, scenario)  # a model that does not fit fails before the sim starts
@@ -132,7 +132,7 @@ def cmd_episode(args) -> int:
 
 
 def cmd_validate(args) -> int:
-    from .scenario import scenario_from_dict
+    from hdrl_interfaces.scenario import scenario_from_dict
 
     path = Path(args.file)
     try:
@@ -141,7 +141,7 @@ def cmd_validate(args) -> int:
             cfg = load_config(args.config) if args.config else Config()
             scenario_from_dict(data, str(path), cfg)
         else:
-            from .config import config_from_dict
+            from hdrl_interfaces.config import config_from_dict
 
             config_from_dict(data, str(path))
     except ConfigError as exc:

@@ -20,9 +20,9 @@ from gymnasium import spaces
 
 from uav_sim.flight import NUM_OPTIONS
 
-from .config import Config, load_config
+from hdrl_interfaces.config import Config, load_config
 from .mission import ActionError, MissionSim
-from .scenario import Scenario, load_scenario
+from hdrl_interfaces.scenario import Scenario, load_scenario
 
 ENV_ID = "UavDataCollection-v0"
 BACKENDS = ("direct", "ros")

@@ -47,11 +47,11 @@ from typing import Any
 
 import numpy as np
 
-from uav_sim.energy import move_cost
-from uav_sim.world import FREE, LANDING, TAKEOFF, Cell, GridMap
+from hdrl_interfaces.energy import move_cost
+from hdrl_interfaces.world import FREE, LANDING, TAKEOFF, Cell, GridMap
 
-from .config import Config, read_yaml
-from .scenario import BUILTIN, Scenario, resolve_scenario_path, scenario_from_dict
+from hdrl_interfaces.config import Config, read_yaml
+from hdrl_interfaces.scenario import BUILTIN, Scenario, resolve_scenario_path, scenario_from_dict
 
 NUM_SYMMETRIES = 8
 OBSTACLE_CODES = ("C", "F", "B")
@@ -231,7 +231,7 @@ def unseen_layouts(root, config: Config | None = None, count: int = 4) -> list[t
     :data:`UNSEEN_LAYOUT_SEED` + k, then every YAML file of :data:`UNSEEN_LAYOUT_DIRS` under ``root``."""
     from pathlib import Path
 
-    from .scenario import load_scenario
+    from hdrl_interfaces.scenario import load_scenario
 
     out = []
     for k in range(count):

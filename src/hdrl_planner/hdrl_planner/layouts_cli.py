@@ -7,9 +7,9 @@ from .cli import UsageError
 
 def cmd_layouts(args) -> int:
     """Write ``--count`` layouts of ``--seed`` into ``--out`` and print one line per file."""
-    from .config import Config, load_config
+    from hdrl_interfaces.config import Config, load_config
     from .layouts import write_layouts
-    from .scenario import load_scenario
+    from hdrl_interfaces.scenario import load_scenario
 
     if args.seed < 0:
         raise UsageError(f"--seed must not be negative, got {args.seed}")

@@ -20,12 +20,12 @@ import numpy as np
 from iot_field.channel import SlotChannel
 from iot_field.field import IoTFieldSim, JammerDraw, SlotOutcome
 from uav_sim.flight import NUM_OPTIONS, FlightResult, Option, UavSim
-from uav_sim.world import Cell
+from hdrl_interfaces.world import Cell
 
 from . import rewards
-from .config import Config
+from hdrl_interfaces.config import Config
 from .observation import ObservationBuilder
-from .scenario import Scenario
+from hdrl_interfaces.scenario import Scenario
 
 
 class ActionError(ValueError):

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from uav_sim.world import Cell, GridMap
+from hdrl_interfaces.world import Cell, GridMap
 
 NUM_LAYERS = 5
 NO_FLY, COMM, TAKEOFF_LANDING, IOT, JAMMER = range(NUM_LAYERS)

@@ -37,7 +37,7 @@ import numpy as np
 from iot_field.bandwidth import expected_capacity_mb
 from iot_field.channel import ChannelModel
 from uav_sim.flight import MOVES, Option
-from uav_sim.world import Cell, GridMap
+from hdrl_interfaces.world import Cell, GridMap
 
 from .policies import land_now, reward_split, step_towards
 

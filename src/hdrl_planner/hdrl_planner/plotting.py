@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.colors import ListedColormap  # noqa: E402
 
-from uav_sim.world import GridMap  # noqa: E402
+from hdrl_interfaces.world import GridMap  # noqa: E402
 
 ZONE_COLOURS = {".": "#ffffff", "C": "#8fd18f", "F": "#f08c8c", "B": "#9a9a9a", "T": "#8cb8f0", "L": "#f5d67a"}
 ZONE_NAMES = {"C": "comm. obstacle", "F": "no-fly", "B": "both", "T": "take-off", "L": "landing"}

@@ -15,7 +15,7 @@ import numpy as np
 from iot_field.bandwidth import optimal_split
 from iot_field.channel import rate_bps
 from uav_sim.flight import MOVES, Option
-from uav_sim.world import Cell, GridMap
+from hdrl_interfaces.world import Cell, GridMap
 
 POLICIES = ("hover", "random", "greedy", "climb", "oracle")
 

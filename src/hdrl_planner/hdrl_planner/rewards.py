@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .config import RewardParams
+from hdrl_interfaces.config import RewardParams
 
 
 def lower_reward(collected_mb: float, nodes_at_capacity: int, p: RewardParams) -> float:

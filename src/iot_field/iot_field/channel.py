@@ -11,28 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_sim.world import Cell, GridMap
-
-
-@dataclass(frozen=True)
-class ChannelParams:
-    """Table 2 radio parameters (bandwidth in Hz, powers in W) and MODEL.md 4 choices."""
-
-    node_tx_power_w: float = 0.1  # P_i
-    noise_psd_w_per_hz: float = 1e-17  # S_N
-    bandwidth_hz: float = 0.5e6  # B
-    alpha_los: float = 2.27
-    alpha_nlos: float = 3.64
-    shadowing_var_los_db2: float = 2.0  # sigma^2_LoS
-    shadowing_var_nlos_db2: float = 5.0  # sigma^2_NLoS
-    path_loss_factor: float = 10.0  # L = factor * alpha * log10(d); the paper's eq. (1) omits it (MODEL.md 4)
-    isotropic_gain: float = 1.0  # G_s
-    jammer_power_dbm_choices: tuple[float, ...] = (10.0, 20.0, 30.0, 40.0, 50.0)
-    jammer_beamwidth_deg_choices: tuple[float, ...] = (30.0, 60.0, 90.0)
-    jammer_layer_inr_db_max: float = 150.0  # observation: INR in dB / this, clipped to [0, 1]
-    # Robustness variant (paper 4.2.8): 0 disables each part.
-    delta_csi_db: float = 0.0
-    delta_inf: float = 0.0
+from hdrl_interfaces.params import ChannelParams
+from hdrl_interfaces.world import Cell, GridMap
 
 
 # ---- single equations (one implementation each, used everywhere) -----------------------------

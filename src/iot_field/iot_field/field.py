@@ -10,19 +10,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_sim.world import Cell, GridMap
+from hdrl_interfaces.params import FieldParams
+from hdrl_interfaces.world import Cell, GridMap
 
 from .channel import ChannelModel, ChannelParams, SlotChannel, dbm_to_w
-
-
-@dataclass(frozen=True)
-class FieldParams:
-    """Table 2 data parameters."""
-
-    slot_s: float = 0.25  # delta_{n,m} = d_cell / v / M
-    growth_mb: float = 0.2  # d_inc per slot
-    storage_mb: float = 65.0  # D_max
-    threshold_mb: float = 0.001  # xi
 
 
 def collected_mb(q_mb: np.ndarray, remaining_mb: np.ndarray, threshold_mb: float) -> np.ndarray:

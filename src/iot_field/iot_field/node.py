@@ -1,6 +1,6 @@
 """The ``iot_field`` ROS 2 node: a thin adapter over :class:`iot_field.field.IoTFieldSim`.
 
-Lockstep commands (records, :mod:`hdrl_planner.ros.protocol`):
+Lockstep commands (records, :mod:`hdrl_interfaces.records`):
 
 * ``iot_field/cmd/reset`` (seed) -> ``iot_field/episode``: jammer draw, jammer layer, initial data;
   then the per-episode views (jammer and SINR maps, markers) are published, latched;
@@ -36,10 +36,10 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from visualization_msgs.msg import Marker, MarkerArray
 
-from hdrl_planner.config import ConfigError
-from hdrl_planner.ros import topics as T
-from hdrl_planner.ros.node_common import LockstepServer, declare, declare_mission, nonnegative, run_node
-from hdrl_planner.ros.protocol import HEADER, field_schemas, grid_array, node_array, stamp_msg
+from hdrl_interfaces.config import ConfigError
+from hdrl_interfaces import topics as T
+from hdrl_interfaces.runtime import LockstepServer, declare, declare_mission, nonnegative, run_node
+from hdrl_interfaces.records import HEADER, field_schemas, grid_array, node_array, stamp_msg
 
 from .channel import beam_radius_m, gain_from_loss_db, sinr
 from .field import IoTFieldSim

@@ -8,7 +8,7 @@ available to this project, so this is a stdlib stand-in):
   description, maintainer, license, ``ament_python`` build type);
 * ``package.xml`` declares (depend / exec_depend) every non-stdlib module the package imports, by
   its ROS package name or its rosdep key (:data:`ROSDEP_KEYS`), except the listed cycle
-  (:data:`UNDECLARED`).
+  (:data:`UNDECLARED`, empty).
 
 This file is identical in every package of the workspace (``tests/test_colcon.py`` checks it).
 """
@@ -29,10 +29,9 @@ ROSDEP_KEYS = {"numpy": "python3-numpy", "yaml": "python3-yaml", "matplotlib": "
                "rosbags": "python3-rosbags-pip"}
 #: Imported only by setup.py (the build tool of ament_python).
 BUILD_ONLY = {"setuptools"}
-#: package -> imports it may not declare, with the reason.  The nodes import hdrl_planner's ROS
-#: layer while hdrl_planner exec_depends on them: declared, the cycle stops colcon ("Unable to
-#: order packages topologically").  Goes away when that layer is a package of its own.
-UNDECLARED = {"uav_sim": {"hdrl_planner": "dependency cycle"}, "iot_field": {"hdrl_planner": "dependency cycle"}}
+#: package -> imports it may not declare, with the reason.  Empty: the nodes' shared layer is the
+#: hdrl_interfaces package (issue 9), so no package imports one that depends on it.
+UNDECLARED: dict[str, dict[str, str]] = {}
 
 
 def sources() -> list[Path]:

@@ -1,35 +1,6 @@
-"""UAV propulsion power, eq. (7), and the normalised energy costs of MODEL.md section 6."""
+"""Eq. (7) and the normalised move cost: re-exported from :mod:`hdrl_interfaces.energy` (its one home)."""
 
-from __future__ import annotations
+from hdrl_interfaces.energy import move_cost, propulsion_power_w
+from hdrl_interfaces.params import RotorcraftParams
 
-import math
-from dataclasses import dataclass
-
-
-@dataclass(frozen=True)
-class RotorcraftParams:
-    """Table 2 rotorcraft parameters (from Zeng et al. 2019, cited by the paper)."""
-
-    blade_profile_power_w: float = 79.85  # P0
-    induced_power_w: float = 88.62  # P1
-    rotor_tip_speed_mps: float = 120.0  # u_tip
-    mean_induced_speed_mps: float = 4.03  # v0
-    fuselage_drag_ratio: float = 0.6  # d0
-    air_density_kgpm3: float = 1.225  # rho
-    rotor_solidity: float = 0.05  # s0
-    rotor_disk_area_m2: float = 0.503  # A_r
-
-
-def propulsion_power_w(speed_mps: float, p: RotorcraftParams = RotorcraftParams()) -> float:
-    """P_UAV(v) of eq. (7) in W.  P_UAV(0) = P0 + P1 (hover)."""
-    v = speed_mps
-    blade = p.blade_profile_power_w * (1.0 + 3.0 * v**2 / p.rotor_tip_speed_mps**2)
-    v0 = p.mean_induced_speed_mps
-    induced = p.induced_power_w * math.sqrt(math.sqrt(1.0 + v**4 / (4.0 * v0**4)) - v**2 / (2.0 * v0**2))
-    parasite = 0.5 * p.fuselage_drag_ratio * p.air_density_kgpm3 * p.rotor_solidity * p.rotor_disk_area_m2 * v**3
-    return blade + induced + parasite
-
-
-def move_cost(speed_mps: float, p: RotorcraftParams = RotorcraftParams()) -> float:
-    """Normalised energy of one move period, P(v) / P(0) (one hover period costs 1; MODEL.md 6)."""
-    return propulsion_power_w(speed_mps, p) / propulsion_power_w(0.0, p)
+__all__ = ["RotorcraftParams", "move_cost", "propulsion_power_w"]

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from enum import IntEnum
 
-from .energy import RotorcraftParams, move_cost
-from .world import Cell, GridMap
+from hdrl_interfaces.energy import move_cost
+from hdrl_interfaces.params import UavParams
+from hdrl_interfaces.world import Cell, GridMap
 
 
 class Option(IntEnum):
@@ -22,16 +23,6 @@ class Option(IntEnum):
 
 NUM_OPTIONS = len(Option)
 MOVES: dict[Option, Cell] = {Option.NORTH: (0, 1), Option.EAST: (1, 0), Option.SOUTH: (0, -1), Option.WEST: (-1, 0)}
-
-
-@dataclass(frozen=True)
-class UavParams:
-    """UAV parameters of Table 2 and MODEL.md 1 and 6."""
-
-    altitude_m: float = 30.0  # H
-    speed_mps: float = 20.0  # v
-    energy_max: float = 90.0  # E_max, in hover periods
-    rotorcraft: RotorcraftParams = field(default_factory=RotorcraftParams)
 
 
 @dataclass(frozen=True)

@@ -1,12 +1,12 @@
 """The ``uav_sim`` ROS 2 node: a thin adapter over :class:`uav_sim.flight.UavSim`.
 
 It executes the lockstep commands of the planner (``uav/cmd/reset``, ``uav/cmd/fly``), answers each
-on ``uav/state`` (exact float64 record, see :mod:`hdrl_planner.ros.protocol`) and then publishes
+on ``uav/state`` (exact float64 record, see :mod:`hdrl_interfaces.records`) and then publishes
 the views: ``uav/pose`` (PoseStamped in ``map``, cell centre in m, z = altitude), ``uav/battery``
 (BatteryState in ``base_link``: percentage = E / E_max in [0, 1]; charge, capacity and voltage
 unknown, NaN), ``uav/path`` (the flown path, latched) and ``uav/status`` (std_msgs/String JSON:
 energy, collision, landed, crashed ...).
-Topic names and QoS: :mod:`hdrl_planner.ros.topics`.
+Topic names and QoS: :mod:`hdrl_interfaces.topics`.
 
 Parameters: ``scenario``, ``config``, ``overrides`` (must match the planner's; checked with a
 fingerprint at every reset), ``viewer_rate_hz`` (re-publish pose and battery at this wall-clock
@@ -33,9 +33,9 @@ from rclpy.node import Node
 from sensor_msgs.msg import BatteryState
 from std_msgs.msg import String
 
-from hdrl_planner.ros import topics as T
-from hdrl_planner.ros.node_common import LockstepServer, declare, declare_mission, nonnegative, run_node
-from hdrl_planner.ros.protocol import SimTime, stamp_msg, uav_schemas
+from hdrl_interfaces import topics as T
+from hdrl_interfaces.runtime import LockstepServer, declare, declare_mission, nonnegative, run_node
+from hdrl_interfaces.records import SimTime, stamp_msg, uav_schemas
 
 from .flight import MOVES, NUM_OPTIONS, Option, UavSim
 

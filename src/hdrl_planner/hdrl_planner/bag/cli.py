@@ -92,7 +92,7 @@ def _replay_mission(bag_dir, args) -> int:
 
 
 def _republish(bag_dir, args, out=None) -> int:
-    from ..ros import ros_env
+    from hdrl_interfaces.rosenv import ros_env
 
     ros_env(domain_id=args.domain_id)
     import rclpy

@@ -62,7 +62,7 @@ from typing import Any
 
 from rosbags.rosbag2 import StoragePlugin, Writer
 
-from ..ros import ros_env
+from hdrl_interfaces.rosenv import ros_env
 from .qos import rclpy_to_rosbags, subscription_qos
 from .reader import ensure_type, new_typestore
 
@@ -300,7 +300,7 @@ def _abandon(writer) -> None:
 # ---- presets ------------------------------------------------------------------------------------
 def hdrl_topics() -> list[tuple[str, str, Any]]:
     """(absolute topic, type, QoS) of every topic of this project's graph (root namespace)."""
-    from ..ros import topics as T
+    from hdrl_interfaces import topics as T
 
     return [(spec.name if spec.name.startswith("/") else "/" + spec.name, spec.type_name, spec.qos)
             for spec in T.TOPICS]

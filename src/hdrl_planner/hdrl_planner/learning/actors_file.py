@@ -13,8 +13,8 @@ import zipfile
 from pathlib import Path
 from typing import Any
 
-from ..config import ConfigError
-from ..inputs import short
+from hdrl_interfaces.config import ConfigError
+from hdrl_interfaces.inputs import short
 from .algos import ALGOS
 
 MAX_MODEL_BYTES = 512 * 2**20  # an actors file is ~0.2-0.6 MB (hidden 128); the largest config's is < 200 MB

@@ -27,8 +27,8 @@ import torch
 
 from uav_sim.flight import NUM_OPTIONS
 
-from ..config import AgentConfig, ConfigError, LevelConfig
-from ..inputs import short
+from hdrl_interfaces.config import AgentConfig, ConfigError, LevelConfig
+from hdrl_interfaces.inputs import short
 from .actions import bandwidth_ratios, select_option
 from .actors_file import describe_actors, fit_problem, read_actors_meta
 from .buffer import ReplayBuffer

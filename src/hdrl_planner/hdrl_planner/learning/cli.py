@@ -19,7 +19,7 @@ def cmd_train(args) -> int:
         if args.episodes is not None:
             targs.episodes = args.episodes
     else:
-        from ..config import load_config
+        from hdrl_interfaces.config import load_config
         from .presets import preset_overrides
 
         cfg = load_config(args.config, preset_overrides(args.preset) + list(args.overrides))
@@ -80,7 +80,7 @@ def resolve_model(ref: str | None) -> Path:
 def cmd_eval(args) -> int:
     cfg = config_from_args(args)
     if not args.policy:  # a file that is not a model, or a model for another scenario: refused before torch loads
-        from ..scenario import load_scenario
+        from hdrl_interfaces.scenario import load_scenario
         from .actors_file import check_actors_fit
 
         check_actors_fit(resolve_model(args.model), load_scenario(args.scenario, cfg), cfg)

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from ..bounds import reward_ceiling, with_ceiling
-from ..config import Config
+from hdrl_interfaces.config import Config
 from ..runner import run_episode
 from .agents import LearnedPolicy
 
@@ -54,7 +54,7 @@ def evaluate_policy(policy, scenario, config: Config, episodes: int, seed: int =
 
 def evaluate(model: Path, scenario, config: Config, episodes: int, seed: int = 0, backend: str = "direct") -> dict:
     policy = LearnedPolicy.load(model, config.agent)
-    from ..scenario import Scenario, load_scenario
+    from hdrl_interfaces.scenario import Scenario, load_scenario
 
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario, config)
     policy.check_scenario(sc, config)  # before the sim (and its LoS table) is built

@@ -41,7 +41,7 @@ import numpy as np
 from iot_field.bandwidth import slot_data_mb
 from uav_sim.flight import MOVES
 
-from ..config import LOWER_INPUTS, UPPER_INPUTS  # noqa: F401  (the choices live with the config)
+from hdrl_interfaces.config import LOWER_INPUTS, UPPER_INPUTS  # noqa: F401  (the choices live with the config)
 
 
 def upper_planner_dim(num_nodes: int) -> int:

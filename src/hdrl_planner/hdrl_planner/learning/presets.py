@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 
 from .. import PACKAGE_DIR
-from ..config import ConfigError, read_yaml
+from hdrl_interfaces.config import ConfigError, read_yaml
 
 PRESETS = ("default", "paper")
 

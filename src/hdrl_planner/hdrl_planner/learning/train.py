@@ -32,13 +32,13 @@ import yaml
 
 from uav_sim.flight import NUM_OPTIONS
 
-from ..config import Config, config_from_dict, config_to_dict
+from hdrl_interfaces.config import Config, config_from_dict, config_to_dict
 from ..envs import HierarchicalUavEnv
 from ..mission import MissionSim
 from ..oracle import ClimbPolicy, OraclePolicy
 from ..policies import reward_split
 from ..runner import run_episode
-from ..scenario import load_scenario
+from hdrl_interfaces.scenario import load_scenario
 from .agents import ALGOS, Agent, Dims, LearnedPolicy
 from .encoder import ObservationEncoder
 from .features import StateEncoder
@@ -283,7 +283,7 @@ class Trainer:
         training: scenarios 1-3 and three generator layouts of the validation seed
         ``VALIDATION_LAYOUT_SEED``; else the training scenario), ``eval_episodes`` episodes each."""
         from ..layouts import random_scenario_dict
-        from ..scenario import scenario_from_dict
+        from hdrl_interfaces.scenario import scenario_from_dict
         from .evaluate import EVAL_SEED_BASE
 
         scenarios = [self.scenario]

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 
 def cmd_ros_graph(args) -> int:
-    from . import topics as T
+    from hdrl_interfaces import topics as T
 
     if args.markdown:
         print(T.markdown_table())

@@ -125,7 +125,7 @@ def _print_recorded_summary(bag: Path) -> None:
     import json
 
     from ..cli import fmt_summary
-    from . import topics as T
+    from hdrl_interfaces import topics as T
 
     try:
         from ..bag.reader import iter_messages

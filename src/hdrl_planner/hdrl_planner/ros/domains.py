@@ -87,7 +87,7 @@ def holder(domain: int, directory: Path | None = None) -> str:
 
 def domain_has_nodes(domain: int, wait_s: float = 1.0) -> bool:
     """Whether a probe node on ``domain`` sees any other ROS node within ``wait_s``."""
-    from . import ros_env
+    from hdrl_interfaces.rosenv import ros_env
 
     ros_env(env=os.environ)
     import rclpy

@@ -26,12 +26,12 @@ from typing import Any, Callable
 
 import yaml
 
-from ..config import Config, config_from_dict, config_to_dict, load_config
+from hdrl_interfaces.config import Config, config_from_dict, config_to_dict, load_config
 from ..mission import FlightStep, MissionSim, SlotStep
-from ..scenario import Scenario, load_scenario, scenario_from_dict
-from . import ros_env
-from . import topics as T
-from .protocol import fingerprint, mission_period_schema, scenario_to_dict
+from hdrl_interfaces.scenario import Scenario, load_scenario, scenario_from_dict
+from hdrl_interfaces.rosenv import ros_env
+from hdrl_interfaces import topics as T
+from hdrl_interfaces.records import fingerprint, mission_period_schema, scenario_to_dict
 from .proxies import LockstepError, LockstepLink, RosFieldProxy, RosUavProxy
 
 __all__ = ["LockstepError", "RosMissionSim", "make_ros_mission", "make_ros_sim"]

@@ -30,11 +30,11 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
 from ..cli import fmt_summary
-from ..config import ConfigError
+from hdrl_interfaces.config import ConfigError
 from ..runner import run_episode
-from . import topics as T
+from hdrl_interfaces import topics as T
 from .lockstep import make_ros_mission
-from .node_common import declare, declare_mission, node_session, nonnegative, positive, print_problems
+from hdrl_interfaces.runtime import declare, declare_mission, node_session, nonnegative, positive, print_problems
 from .policy import load_policy
 from .proxies import LockstepError
 

@@ -20,8 +20,8 @@ from __future__ import annotations
 import importlib
 from typing import Callable
 
-from ..config import Config, ConfigError
-from ..inputs import short
+from hdrl_interfaces.config import Config, ConfigError
+from hdrl_interfaces.inputs import short
 from ..policies import POLICIES, Policy, make_policy
 
 PolicyLoader = Callable[[str, Config], Policy]
@@ -94,8 +94,8 @@ def check_launch_inputs(scenario: str | None, config_path: str | None, overrides
     """``hdrl bringup``'s own arguments, checked before anything starts or is written: the config
     and overrides, the scenario, and a learned policy's model against the scenario (ConfigError).
     Values left to the params file are checked by the nodes themselves."""
-    from ..config import load_config
-    from ..scenario import load_scenario
+    from hdrl_interfaces.config import load_config
+    from hdrl_interfaces.scenario import load_scenario
 
     config = load_config(config_path or None, overrides or [])
     sc = load_scenario(scenario, config) if scenario is not None else None

@@ -22,16 +22,16 @@ from rosgraph_msgs.msg import Clock
 
 from iot_field.channel import SlotChannel
 from iot_field.field import JammerDraw, SlotOutcome
-from uav_sim.energy import move_cost
+from hdrl_interfaces.energy import move_cost
 from uav_sim.flight import FlightResult, UavParams
-from uav_sim.world import Cell, GridMap
+from hdrl_interfaces.world import Cell, GridMap
 
-from ..inputs import UsageError
-from ..config import Config
-from ..scenario import Scenario
-from . import topics as T
-from .fastwait import DirectWaiter
-from .protocol import SimTime, check_exact_int, field_schemas, header_of, stamp_msg, uav_schemas
+from hdrl_interfaces.inputs import UsageError
+from hdrl_interfaces.config import Config
+from hdrl_interfaces.scenario import Scenario
+from hdrl_interfaces import topics as T
+from hdrl_interfaces.fastwait import DirectWaiter
+from hdrl_interfaces.records import SimTime, check_exact_int, field_schemas, header_of, stamp_msg, uav_schemas
 
 
 class LockstepError(UsageError, RuntimeError):

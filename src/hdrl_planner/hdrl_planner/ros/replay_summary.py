@@ -26,13 +26,13 @@ from iot_field.channel import SlotChannel
 from iot_field.field import JammerDraw, SlotOutcome
 from uav_sim.flight import FlightResult
 
-from ..config import config_from_dict
-from ..config import Config
+from hdrl_interfaces.config import config_from_dict
+from hdrl_interfaces.config import Config
 from ..mission import MissionSim
 from ..runner import EpisodeTrace
-from ..scenario import Scenario, scenario_from_dict
-from . import topics as T
-from .protocol import read_record
+from hdrl_interfaces.scenario import Scenario, scenario_from_dict
+from hdrl_interfaces import topics as T
+from hdrl_interfaces.records import read_record
 
 _NEEDED = (T.MISSION_EPISODE, T.UAV_CMD_FLY, T.UAV_STATE, T.FIELD_EPISODE, T.FIELD_CMD_SPLIT, T.FIELD_SLOT)
 

@@ -122,7 +122,7 @@ def command_for(package: str, executable: str, args: Sequence[str] = (),
 
 def exec_node(package: str, executable: str, args: Sequence[str] = ()) -> None:
     """Replace this process with the node (never returns; RunError if unknown)."""
-    from . import ros_env
+    from hdrl_interfaces.rosenv import ros_env
 
     argv = command_for(package, executable, args)
     ros_env(env=os.environ)  # discovery range (LOCALHOST when unset) for the node we become

@@ -44,7 +44,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any
 
-from . import ros_env
+from hdrl_interfaces.rosenv import ros_env
 
 __all__ = [
     "NodeExitedError", "NodeNotReadyError", "NodeSpec", "Supervisor", "SupervisorError",

@@ -1,0 +1,435 @@
+"""Typed, validated configuration: every parameter of Tables 2 and 4 and every MODEL.md choice.
+
+A config is a tree of frozen dataclasses.  :func:`load_config` reads YAML (:mod:`.inputs`: size,
+encoding, duplicate-key and alias limits), applies ``--set`` style overrides, and refuses unknown
+keys, wrong types, non-finite numbers, numbers outside their physical range (:data:`RANGES`) and
+configs whose episode could be longer than :data:`MAX_FLIGHT_PERIODS` / :data:`MAX_SLOTS` with a
+:class:`ConfigError` that lists every problem as ``file: field: problem``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import typing
+from dataclasses import dataclass
+from dataclasses import field as dc_field
+from pathlib import Path
+from typing import Any
+
+from . import PACKAGE_DIR
+from .inputs import ConfigError, key_text, load_yaml_value, read_yaml_file, short
+
+from .energy import move_cost
+from .params import ChannelParams, FieldParams, RotorcraftParams, UavParams
+
+
+def signed(default: float) -> Any:
+    """A numeric field that may be negative (penalties)."""
+    return dc_field(default=default, metadata={"signed": True})
+
+
+@dataclass(frozen=True)
+class FieldConfig:
+    """IoT data parameters (Table 2).  The slot length follows from d_cell, v and M."""
+
+    growth_mb: float = 0.2  # d_inc
+    storage_mb: float = 65.0  # D_max
+    threshold_mb: float = 0.001  # xi
+
+
+@dataclass(frozen=True)
+class EpisodeConfig:
+    d_cell_m: float = 20.0
+    slots_per_period: int = 4  # M
+    randomize_start: bool = False  # MODEL.md 2: random take-off cell instead of the one nearest the centre
+
+
+@dataclass(frozen=True)
+class RewardParams:
+    """Table 4 reward constants (eqs. 10-16)."""
+
+    collection_factor: float = 1.5  # epsilon_cen
+    loss_penalty: float = signed(-1.0)  # r_ls, per node at D_max
+    collision_penalty: float = signed(-7.0)  # r_csn
+    return_factor: float = 10.0  # epsilon_re
+    return_threshold: float = 10.0  # E_tsd
+    crash_factor_distance: float = signed(-10.0)  # epsilon_ld1
+    crash_factor_constant: float = signed(-100.0)  # epsilon_ld2
+
+
+UPPER_INPUTS = ("maps", "maps+planner", "planner", "planner+gated", "planner+scaled")  # learning/features.py
+LOWER_INPUTS = ("maps", "maps+nodes", "nodes", "nodes+risk")
+LOWER_ACTORS = ("mlp", "per_node")  # learning/networks.py
+
+
+@dataclass(frozen=True)
+class LevelConfig:
+    """One DDPG/SAC level (Table 4)."""
+
+    buffer_size: int = 30000
+    gamma: float = 0.99
+    tau: float = 0.005  # soft update epsilon, eq. (17)
+    actor_lr: float = 1e-4
+    critic_lr: float = 1e-4
+    exploration_noise: float = 3.0  # std of the Gaussian added to the actor's scores
+    learning_starts: int = 30000  # Algorithm 1: update once the buffer holds U (resp. L) transitions
+    # ---- beyond Table 4 (the default preset turns these on; 0 = the paper's algorithm) ----
+    noise_anneal_episodes: int = 0  # anneal the noise linearly to exploration_noise_final over this many episodes
+    exploration_noise_final: float = 0.0
+    expert_weight: float = 0.0  # weight of the auxiliary cross-entropy toward the expert's action (DDPG only)
+
+
+def _lower_default() -> LevelConfig:
+    return LevelConfig(gamma=0.995, tau=1e-5, exploration_noise=1.0)
+
+
+@dataclass(frozen=True)
+class AgentConfig:
+    batch_size: int = 128
+    hidden_size: int = 128
+    sac_lower_action_scale: float = 5.0  # TBH-SAC lower level: scores = scale * tanh(u) before the softmax
+    upper_inputs: str = "maps"  # maps (paper: CNN features + E), maps+planner, planner (learning/features.py)
+    lower_inputs: str = "maps"  # maps (paper: CNN features + E + slot), maps+nodes, nodes, nodes+risk
+    lower_actor: str = "mlp"  # mlp (paper: one MLP over all inputs) or per_node (networks.PerNodeActor; nodes inputs only)
+    expert_episodes: int = 0  # the first N training episodes are flown by the experts (demonstrations)
+    upper_expert: str = "oracle"  # who labels the upper level's states: oracle or climb (policies)
+    expert_flies_upper: bool = False  # diagnostics: the upper expert flies every episode (trains the lower level alone)
+    upper: LevelConfig = dc_field(default_factory=LevelConfig)
+    lower: LevelConfig = dc_field(default_factory=_lower_default)
+
+
+@dataclass(frozen=True)
+class UavConfig:
+    altitude_m: float = 30.0
+    speed_mps: float = 20.0
+    energy_max: float = 90.0
+    rotorcraft: RotorcraftParams = dc_field(default_factory=RotorcraftParams)
+
+
+@dataclass(frozen=True)
+class Config:
+    uav: UavConfig = dc_field(default_factory=UavConfig)
+    channel: ChannelParams = dc_field(default_factory=ChannelParams)
+    field: FieldConfig = dc_field(default_factory=FieldConfig)  # noqa: A003
+    episode: EpisodeConfig = dc_field(default_factory=EpisodeConfig)
+    reward: RewardParams = dc_field(default_factory=RewardParams)
+    agent: AgentConfig = dc_field(default_factory=AgentConfig)
+
+    # ---- views for the cores -----------------------------------------------------------------
+    @property
+    def slot_s(self) -> float:
+        """delta_{n,m}: one flight period (d_cell / v) split into M slots (MODEL.md 1)."""
+        return self.episode.d_cell_m / self.uav.speed_mps / self.episode.slots_per_period
+
+    def uav_params(self) -> UavParams:
+        u = self.uav
+        return UavParams(altitude_m=u.altitude_m, speed_mps=u.speed_mps, energy_max=u.energy_max,
+                         rotorcraft=u.rotorcraft)
+
+    def field_params(self) -> FieldParams:
+        f = self.field
+        return FieldParams(slot_s=self.slot_s, growth_mb=f.growth_mb, storage_mb=f.storage_mb,
+                           threshold_mb=f.threshold_mb)
+
+
+# ---- physical ranges (issue 8) -------------------------------------------------------------------
+@dataclass(frozen=True)
+class Range:
+    """The values a numeric field may take: [lo, hi], an end open where ``*_open``.  For a list
+    field the range holds for each item.  ``why`` says what breaks outside it (README table)."""
+
+    lo: float
+    hi: float
+    unit: str = ""
+    why: str = ""
+    lo_open: bool = False
+
+    def __contains__(self, v: float) -> bool:
+        return (self.lo < v if self.lo_open else self.lo <= v) and v <= self.hi
+
+    def text(self) -> str:
+        return f"{'(' if self.lo_open else '['}{self.lo:g}, {self.hi:g}]"
+
+
+MAX_FLIGHT_PERIODS = 2000  # cap on ceil(E_max / min(1, P(v)/P(0))): the longest possible episode
+MAX_SLOTS = 10_000  # cap on that times M (a greedy episode costs ~0.15 ms per slot)
+MIN_HOVER_POWER_W = 1.0  # P0 + P1 = P(0): the unit of the normalised energy (MODEL.md 6)
+MAX_LIST_ITEMS = 100  # jammer power / beamwidth choices
+
+_LEVEL_RANGES = {
+    "buffer_size": Range(1, 2_000_000, "transitions", "replay memory is allocated up front"),
+    "gamma": Range(0, 1, "", "discount factor"),
+    "tau": Range(0, 1, "", "soft update, eq. (17); 0 never updates the targets", lo_open=True),
+    "actor_lr": Range(0, 1), "critic_lr": Range(0, 1),
+    "exploration_noise": Range(0, 100, "", "std of the Gaussian on the scores"),
+    "learning_starts": Range(0, 100_000_000, "transitions"),
+    "noise_anneal_episodes": Range(0, 100_000_000, "episodes"),
+    "exploration_noise_final": Range(0, 100),
+    "expert_weight": Range(0, 1e6),
+}
+
+#: every numeric config field and its range; tests/test_input_limits.py checks that none is missing
+#: and that the README's "Valid ranges" table lists each one.
+RANGES: dict[str, Range] = {
+    "uav.altitude_m": Range(1, 10_000, "m", "3-D distance >= H >= 1 m keeps the path loss (eq. 1) >= 0 dB"),
+    "uav.speed_mps": Range(0.1, 200, "m/s", "slot length d_cell / v / M (v = 0 divides by zero); eq. (7) finite"),
+    "uav.energy_max": Range(0, 2000, "hover periods", "with the episode-length cap", lo_open=True),
+    "uav.rotorcraft.blade_profile_power_w": Range(0, 1e5, "W", "P0; P0 + P1 >= 1 W (hover power, the energy unit)"),
+    "uav.rotorcraft.induced_power_w": Range(0, 1e5, "W", "P1; P0 + P1 >= 1 W"),
+    "uav.rotorcraft.rotor_tip_speed_mps": Range(1, 1000, "m/s", "eq. (7) divides by u_tip^2"),
+    "uav.rotorcraft.mean_induced_speed_mps": Range(0.1, 100, "m/s",
+                                                   "eq. (7) divides by v0^4 and cancels for v >> v0"),
+    "uav.rotorcraft.fuselage_drag_ratio": Range(0, 10, "", "d0"),
+    "uav.rotorcraft.air_density_kgpm3": Range(0, 10, "kg/m^3", "rho (1.225 at sea level)"),
+    "uav.rotorcraft.rotor_solidity": Range(0, 1, "", "s0: blade area / disk area"),
+    "uav.rotorcraft.rotor_disk_area_m2": Range(0, 100, "m^2", "A_r"),
+    "channel.node_tx_power_w": Range(0, 1000, "W", "P_i"),
+    "channel.noise_psd_w_per_hz": Range(1e-25, 1e-6, "W/Hz",
+                                        "S_N > 0: SINR (eq. 4) and the jammer layer divide by B S_N"),
+    "channel.bandwidth_hz": Range(1, 1e11, "Hz", "B"),
+    "channel.alpha_los": Range(0, 10, "", "path-loss exponent"),
+    "channel.alpha_nlos": Range(0, 10, "", "path-loss exponent"),
+    "channel.shadowing_var_los_db2": Range(0, 100, "dB^2", "sigma^2 <= 100: the gains 10^(-L/10) stay finite"),
+    "channel.shadowing_var_nlos_db2": Range(0, 100, "dB^2", "as above"),
+    "channel.path_loss_factor": Range(0, 100, "", "L = factor alpha log10(d)"),
+    "channel.isotropic_gain": Range(0, 1000, "", "G_s"),
+    "channel.jammer_power_dbm_choices": Range(-150, 100, "dBm", "each; 1 fW to 10 MW (1e6 dBm overflows)"),
+    "channel.jammer_beamwidth_deg_choices": Range(1, 179, "deg",
+                                                  "each; G_j = 4 G_s / tan^2(theta/2) (eq. 3) finite"),
+    "channel.jammer_layer_inr_db_max": Range(1, 1000, "dB", "observation: INR dB / this (0 gives NaN)"),
+    "channel.delta_csi_db": Range(0, 100, "dB", "robustness variant"),
+    "channel.delta_inf": Range(0, 1000, "", "robustness variant"),
+    "field.growth_mb": Range(0, 1e4, "Mb per slot", "d_inc; the totals stay finite"),
+    "field.storage_mb": Range(1e-3, 1e6, "Mb", "D_max > 0: the observation divides by it"),
+    "field.threshold_mb": Range(0, 1e6, "Mb", "xi"),
+    "episode.d_cell_m": Range(1, 10_000, "m", "cell side"),
+    "episode.slots_per_period": Range(1, 100, "slots", "M; with the episode-length cap"),
+    "reward.collection_factor": Range(0, 1e4),
+    "reward.loss_penalty": Range(-1e4, 1e4),
+    "reward.collision_penalty": Range(-1e4, 1e4),
+    "reward.return_factor": Range(0, 1e4),
+    "reward.return_threshold": Range(0, 2000, "energy"),
+    "reward.crash_factor_distance": Range(-1e4, 1e4),
+    "reward.crash_factor_constant": Range(-1e6, 1e6),
+    "agent.batch_size": Range(1, 65_536, "transitions"),
+    "agent.hidden_size": Range(1, 4096, "units"),
+    "agent.sac_lower_action_scale": Range(0, 100, "", "scores = scale tanh(u)", lo_open=True),
+    "agent.expert_episodes": Range(0, 100_000_000, "episodes"),
+    **{f"agent.{level}.{k}": r for level in ("upper", "lower") for k, r in _LEVEL_RANGES.items()},
+}
+
+
+def episode_bound(cfg: Config) -> tuple[int, int]:
+    """(flight periods, slots) of the longest possible episode: every period costs at least
+    c_min = min(1, P(v)/P(0)) energy (a hover costs 1, a move P(v)/P(0)), and the episode ends once
+    E <= 0 after a period's slots, so at most ceil(E_max / c_min) periods of M slots (bounds.py)."""
+    c_min = min(1.0, move_cost(cfg.uav.speed_mps, cfg.uav.rotorcraft))
+    periods = math.ceil(cfg.uav.energy_max / c_min) if c_min > 0 else math.inf
+    return periods, periods * cfg.episode.slots_per_period
+
+
+def ranges_markdown() -> str:
+    """The README's "Valid ranges" table (tests check that the README holds it)."""
+    default_why = {"reward.": "rewards stay finite over the longest episode (eqs. 10-16)",
+                   "agent.": "training hyper-parameter (Table 4)"}
+    lines = ["| config key | range | unit | why |", "|---|---|---|---|"]
+    for key, r in RANGES.items():
+        why = r.why or next((w for prefix, w in default_why.items() if key.startswith(prefix)), "")
+        lines.append(f"| `{key}` | {r.text()} | {r.unit} | {why} |")
+    return "\n".join(lines)
+
+
+# ---- strict loading ------------------------------------------------------------------------------
+def _check_number(value: Any, want: type, where: str, allow_negative: bool, problems: list[str],
+                  rng: Range | None = None) -> Any:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        problems.append(f"{where}: expected a number, got {short(value)}")
+        return None
+    if want is int and isinstance(value, float) and not value.is_integer():
+        problems.append(f"{where}: expected an integer, got {short(value)}")
+        return None
+    if isinstance(value, int) and abs(value) > 1e300:  # float() of it would overflow
+        problems.append(f"{where}: out of range{' ' + rng.text() if rng else ''}, got {short(value)}")
+        return None
+    if not math.isfinite(value):
+        problems.append(f"{where}: must be finite, got {short(value)}")
+        return None
+    if rng is not None and value not in rng:
+        span = f"(range {rng.text()}{' ' + rng.unit if rng.unit else ''})"
+        if value < 0 <= rng.lo:
+            problems.append(f"{where}: must not be negative, got {short(value)} {span}")
+        elif value == 0 and rng.lo == 0 and rng.lo_open:
+            problems.append(f"{where}: must be greater than 0, got {short(value)} {span}")
+        else:
+            problems.append(f"{where}: out of range {rng.text()}{' ' + rng.unit if rng.unit else ''}, "
+                            f"got {short(value)}")
+        return None
+    if rng is None and value < 0 and not allow_negative:
+        problems.append(f"{where}: must not be negative, got {short(value)}")
+        return None
+    return int(value) if want is int else float(value)
+
+
+def build_dataclass(cls: type, data: Any, where: str, problems: list[str]) -> Any:
+    """Build ``cls`` from a mapping, checking every key and value; problems are appended."""
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        problems.append(f"{where or '<top>'}: expected a mapping, got {type(data).__name__}")
+        return cls()
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
+    for key in data:
+        if key not in fields:
+            near = ", ".join(sorted(fields))
+            problems.append(f"{where + '.' if where else ''}{key_text(key)}: unknown key (allowed here: {near})")
+    kwargs: dict[str, Any] = {}
+    for name, f in fields.items():
+        if name not in data:
+            continue
+        path = f"{where}.{name}" if where else name
+        want = hints[name]
+        value = data[name]
+        if dataclasses.is_dataclass(want):
+            kwargs[name] = build_dataclass(want, value, path, problems)
+        elif want is bool:
+            if isinstance(value, bool):
+                kwargs[name] = value
+            else:
+                problems.append(f"{path}: expected true or false, got {short(value)}")
+        elif want is str:
+            if isinstance(value, str) and len(value) <= 200:
+                kwargs[name] = value
+            else:
+                problems.append(f"{path}: expected a string of at most 200 characters, got {short(value)}")
+        elif want in (int, float):
+            v = _check_number(value, want, path, f.metadata.get("signed", False), problems, RANGES.get(path))
+            if v is not None:
+                kwargs[name] = v
+        elif typing.get_origin(want) is tuple:
+            if not isinstance(value, list) or not value or len(value) > MAX_LIST_ITEMS:
+                problems.append(f"{path}: expected a non-empty list of at most {MAX_LIST_ITEMS} numbers, "
+                                f"got {short(value)}")
+                continue
+            rng = RANGES.get(path)
+            items = [_check_number(v, float, f"{path}[{i}]", False, problems, rng) for i, v in enumerate(value)]
+            if all(i is not None for i in items):
+                kwargs[name] = tuple(items)
+        else:  # pragma: no cover - every field type is handled above
+            raise TypeError(f"unsupported config field type {want}")
+    try:
+        return cls(**kwargs)
+    except (TypeError, ValueError) as exc:  # pragma: no cover - defensive
+        problems.append(f"{where}: {exc}")
+        return cls()
+
+
+def _override_label(text: str) -> str:
+    if not text.isprintable():
+        return "--set " + short(text)
+    return "--set " + (text if len(text) <= 80 else text[:77] + "...")
+
+
+def parse_override(text: str) -> tuple[list[str], Any]:
+    """``a.b.c=value`` -> (["a", "b", "c"], YAML-parsed value), with the limits of :mod:`.inputs`."""
+    if "=" not in text:
+        raise ConfigError([f"{_override_label(text)}: expected KEY=VALUE, e.g. channel.bandwidth_hz=350000"])
+    key, raw = text.split("=", 1)
+    keys = key.strip().split(".")
+    if any(not k or len(k) > 60 for k in keys):
+        raise ConfigError([f"{_override_label(text)}: expected KEY=VALUE with KEY like section.key "
+                           f"(dot-separated names), got key {short(key.strip())}"])
+    return keys, load_yaml_value(raw, _override_label(text))
+
+
+def apply_overrides(data: dict, overrides: list[str]) -> dict:
+    data = dict(data)
+    for text in overrides:
+        keys, value = parse_override(text)
+        node = data
+        for k in keys[:-1]:
+            child = node.get(k)
+            child = dict(child) if isinstance(child, dict) else {}
+            node[k] = child
+            node = child
+        node[keys[-1]] = value
+    return data
+
+
+def default_config_path() -> Path:
+    return PACKAGE_DIR / "config" / "default.yaml"
+
+
+def read_yaml(path: str | Path, allow_empty: bool = False) -> Any:
+    """A user YAML file through the one safe reader (:func:`.inputs.read_yaml_file`)."""
+    return read_yaml_file(path, allow_empty=allow_empty)
+
+
+def config_from_dict(data: Any, source: str = "<config>") -> Config:
+    problems: list[str] = []
+    cfg = build_dataclass(Config, data, "", problems)
+    if not problems:
+        problems += [f"{source}: {p}" for p in semantic_problems(cfg)]
+    else:
+        problems = [f"{source}: {p}" for p in problems]
+    if problems:
+        raise ConfigError(problems)
+    return cfg
+
+
+def semantic_problems(cfg: Config) -> list[str]:
+    """Checks across fields (each field's own range is checked while building, :data:`RANGES`)."""
+    out = []
+    rc = cfg.uav.rotorcraft
+    if rc.blade_profile_power_w + rc.induced_power_w < MIN_HOVER_POWER_W:
+        out.append(f"uav.rotorcraft: the hover power P(0) = blade_profile_power_w + induced_power_w = "
+                   f"{rc.blade_profile_power_w + rc.induced_power_w:g} W must be at least {MIN_HOVER_POWER_W:g} W "
+                   "(it is the unit of the normalised energy, eq. 7)")
+    else:
+        periods, slots = episode_bound(cfg)
+        if periods > MAX_FLIGHT_PERIODS or slots > MAX_SLOTS:
+            out.append(f"uav.energy_max: an episode could last {periods} flight periods ({slots} slots) with "
+                       f"E_max = {cfg.uav.energy_max:g}, min(1, P(v)/P(0)) per period and M = "
+                       f"{cfg.episode.slots_per_period}; the cap is {MAX_FLIGHT_PERIODS} periods and "
+                       f"{MAX_SLOTS} slots (lower uav.energy_max or episode.slots_per_period)")
+    for level in ("upper", "lower"):
+        lc: LevelConfig = getattr(cfg.agent, level)
+        if lc.buffer_size < cfg.agent.batch_size:
+            out.append(f"agent.{level}.buffer_size: must hold at least one batch ({cfg.agent.batch_size})")
+    if cfg.agent.upper_inputs not in UPPER_INPUTS:
+        out.append(f"agent.upper_inputs: must be one of {', '.join(UPPER_INPUTS)}, got {short(cfg.agent.upper_inputs)}")
+    if cfg.agent.upper_expert not in ("oracle", "climb"):
+        out.append(f"agent.upper_expert: must be oracle or climb, got {short(cfg.agent.upper_expert)}")
+    if cfg.agent.lower_inputs not in LOWER_INPUTS:
+        out.append(f"agent.lower_inputs: must be one of {', '.join(LOWER_INPUTS)}, got {short(cfg.agent.lower_inputs)}")
+    if cfg.agent.lower_actor not in LOWER_ACTORS:
+        out.append(f"agent.lower_actor: must be one of {', '.join(LOWER_ACTORS)}, got {short(cfg.agent.lower_actor)}")
+    elif cfg.agent.lower_actor == "per_node" and "maps" in str(cfg.agent.lower_inputs).split("+"):
+        out.append("agent.lower_actor: per_node needs per-node inputs only (agent.lower_inputs nodes or nodes+risk), "
+                   f"got {short(cfg.agent.lower_inputs)}")
+    return out
+
+
+def load_config(path: str | Path | None = None, overrides: list[str] | None = None) -> Config:
+    """Load the default config (or ``path``), apply ``KEY=VALUE`` overrides, validate."""
+    path = Path(path) if path is not None else default_config_path()
+    data = read_yaml(path)
+    cfg = config_from_dict(data, str(path))  # the file's own problems name the file
+    if not overrides:
+        return cfg
+    merged = apply_overrides(data if isinstance(data, dict) else {}, overrides)
+    return config_from_dict(merged, " ".join(_override_label(o) for o in overrides))
+
+
+def config_to_dict(cfg: Any) -> dict:
+    out = dataclasses.asdict(cfg)
+
+    def fix(x):
+        if isinstance(x, dict):
+            return {k: fix(v) for k, v in x.items()}
+        if isinstance(x, tuple):
+            return [fix(v) for v in x]
+        return x
+
+    return fix(out)
