@@ -1,4 +1,5 @@
-"""The topic table (names, types, QoS, publishers): re-exported from :mod:`hdrl_interfaces.topics`, their one home (issue 9)."""
+"""Re-exports :mod:`hdrl_interfaces.topics`, its one home since issue 9:
+the topic table (names, types, QoS, publishers)."""
 
 from hdrl_interfaces.topics import *  # noqa: F401,F403
 from hdrl_interfaces.topics import REPLAY_TOPICS, TOPICS  # noqa: F401
