@@ -15,7 +15,7 @@ ENV DEBIAN_FRONTEND=noninteractive \
     MPLBACKEND=Agg \
     HDRL_VENV=/opt/hdrl-venv
 
-# The workspace's package.xml files name every dependency; rosdep installs the apt ones (rclpy,
+# The workspace's package.xml files (hdrl_interfaces, uav_sim, iot_field, hdrl_planner) name every dependency; rosdep installs the apt ones (rclpy,
 # the message packages, launch_ros, ament_index_python, python3-numpy, python3-yaml, ...).  The
 # python3-*-pip keys are skipped: they are installed pinned into the venv below.
 WORKDIR /ws
@@ -39,7 +39,7 @@ RUN echo "numpy<2" > /etc/hdrl-pip-constraints.txt \
 ENV PATH=$HDRL_VENV/bin:$PATH
 
 # colcon under the venv's python: the node executables' shebangs are that python (torch,
-# gymnasium found).  Parameter files: share/<pkg>/config/<node>.yaml of the install space.
+# gymnasium found).  It builds hdrl_interfaces first (default.yaml and the scenarios are its package data).  Parameter files: share/<pkg>/config/<node>.yaml of the install space.
 RUN source /opt/ros/jazzy/setup.bash \
  && python -m colcon build --base-paths src \
  && rm -rf build log

@@ -33,7 +33,8 @@ import yaml
 REPO = Path(__file__).resolve().parents[1]
 PKG = REPO / "src" / "hdrl_planner" / "hdrl_planner"
 MODEL = PKG / "models" / "tbh_ddpg_default.pt"
-SC1 = PKG / "scenarios" / "scenario_1.yaml"
+SHARED = REPO / "src" / "hdrl_interfaces" / "hdrl_interfaces"  # default.yaml and the scenarios
+SC1 = SHARED / "scenarios" / "scenario_1.yaml"
 HDRL = [sys.executable, "-c", "import sys; from hdrl_planner.cli import main; sys.exit(main())"]
 
 SMALL = {"name": "small", "map": ["...L.", ".....", "..C..", ".F...", "T...."],
@@ -211,7 +212,7 @@ def cases() -> list[Case]:
                     {"s.yaml": ydump(SMALL), "c.yaml": "uav: {altitude_m: 0}\n"}))
 
     # ---- valid controls ---------------------------------------------------------------------------------
-    cfg_case("valid-default", (PKG / "config" / "default.yaml").read_text(), good=True)
+    cfg_case("valid-default", (SHARED / "config" / "default.yaml").read_text(), good=True)
     cfg_case("valid-partial", "uav: {energy_max: 80}\n", good=True)
     cfg_case("valid-yaml12-exponent", "uav: {energy_max: 9e1}\nchannel: {noise_psd_w_per_hz: 1e-17}\n", good=True)
     cfg_case("valid-negative-jammer-dbm", "channel: {jammer_power_dbm_choices: [-10, 0, 10]}\n", good=True)
