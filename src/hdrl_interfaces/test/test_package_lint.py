@@ -7,8 +7,8 @@ available to this project, so this is a stdlib stand-in):
 * ``package.xml`` is a valid format-3 manifest of this package (name = directory, version,
   description, maintainer, license, ``ament_python`` build type);
 * ``package.xml`` declares (depend / exec_depend) every non-stdlib module the package imports, by
-  its ROS package name or its rosdep key (:data:`ROSDEP_KEYS`), except the listed cycle
-  (:data:`UNDECLARED`, empty).
+  its ROS package name or its rosdep key (:data:`ROSDEP_KEYS`), except the imports listed in
+  :data:`UNDECLARED` (none since hdrl_interfaces, issue 9).
 
 This file is identical in every package of the workspace (``tests/test_colcon.py`` checks it).
 """
