@@ -58,7 +58,7 @@ class RewardParams:
     crash_factor_constant: float = signed(-100.0)  # epsilon_ld2
 
 
-UPPER_INPUTS = ("maps", "maps+planner", "planner", "planner+gated", "planner+scaled")  # learning/features.py
+UPPER_INPUTS = ("maps", "maps+planner", "planner", "planner+gated", "planner+scaled", "planner+scaled+land")  # learning/features.py
 LOWER_INPUTS = ("maps", "maps+nodes", "nodes", "nodes+risk")
 LOWER_ACTORS = ("mlp", "per_node")  # learning/networks.py
 

@@ -31,7 +31,8 @@ Lower ("nodes" features), per slot:
 
 Optional parts appended after these (each documented at its method): ``planner+gated``
 (:meth:`PlannerFeatures.upper_gated`), ``planner+scaled`` (:meth:`PlannerFeatures.upper_scaled`) and
-``nodes+risk`` (:meth:`PlannerFeatures.lower_risk`).
+``nodes+risk`` (:meth:`PlannerFeatures.lower_risk`); ``planner+scaled+land`` appends the land-now flag
+(on an L cell with E <= 1), the one period per episode whose expert option is LAND.
 """
 
 from __future__ import annotations
@@ -54,6 +55,10 @@ def upper_gated_dim() -> int:
 
 def upper_scaled_dim() -> int:
     return 2 * len(MOVES) + 1
+
+
+def upper_land_dim() -> int:
+    return 1
 
 
 #: Below this gain in collection potential a move is not worth it (the climb rule's hover margin).
@@ -238,7 +243,8 @@ class StateEncoder:
         self.upper_dim = ((encoder.feature_dim if "maps" in self.upper_parts else 0)
                           + (upper_planner_dim(num_nodes) if "planner" in self.upper_parts else 0)
                           + (upper_gated_dim() if "gated" in self.upper_parts else 0)
-                          + (upper_scaled_dim() if "scaled" in self.upper_parts else 0))
+                          + (upper_scaled_dim() if "scaled" in self.upper_parts else 0)
+                          + (upper_land_dim() if "land" in self.upper_parts else 0))
         self.lower_dim = ((encoder.lower_feature_dim(num_slots) if "maps" in self.lower_parts else 0)
                           + (lower_nodes_dim(num_nodes, num_slots) if "nodes" in self.lower_parts else 0)
                           + (lower_risk_dim(num_nodes) if "risk" in self.lower_parts else 0))
@@ -255,6 +261,8 @@ class StateEncoder:
                 parts.append(self.features.upper_gated(planner))
             if "scaled" in self.upper_parts:
                 parts.append(self.features.upper_scaled(planner))
+            if "land" in self.upper_parts:  # on an L cell with E <= 1 (policies.land_now): the one landing period
+                parts.append(np.array([planner[3] * planner[4]], dtype=np.float32))
         return parts[0] if len(parts) == 1 else np.concatenate(parts)
 
     def lower(self, sim, slot: int) -> np.ndarray:

@@ -78,11 +78,18 @@ def try_lock(domain: int, directory: Path | None = None) -> DomainLock | None:
 
 def holder(domain: int, directory: Path | None = None) -> str:
     """The pid written into a domain's lock file by its holder ("?" if unknown)."""
+    import time
+
     directory = lock_dir() if directory is None else Path(directory)
-    try:
-        return (directory / f"domain-{domain}.lock").read_text().strip() or "?"
-    except OSError:
-        return "?"
+    for _ in range(20):  # the holder truncates, then writes its pid: wait out that gap (at most 0.2 s)
+        try:
+            pid = (directory / f"domain-{domain}.lock").read_text().strip()
+        except OSError:
+            return "?"
+        if pid:
+            return pid
+        time.sleep(0.01)
+    return "?"
 
 
 def domain_has_nodes(domain: int, wait_s: float = 1.0) -> bool:
