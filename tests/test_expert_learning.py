@@ -92,7 +92,7 @@ def test_expert_buffer_round_trips_and_refuses_a_plain_state():
 def test_presets():
     assert preset_overrides("paper") == []
     cfg = load_config(None, preset_overrides("default"))
-    assert cfg.agent.upper_inputs == "planner+scaled" and cfg.agent.lower.expert_weight > 0
+    assert cfg.agent.upper_inputs == "planner+scaled+land" and cfg.agent.lower.expert_weight > 0
     assert (cfg.agent.lower_inputs, cfg.agent.lower_actor) == ("nodes+risk", "per_node")
     paper = load_config()
     assert (paper.agent.upper.learning_starts, paper.agent.lower.tau, paper.agent.upper.exploration_noise) == (
@@ -299,3 +299,17 @@ def test_per_node_actor_config_and_model_round_trip(tmp_path):
     assert isinstance(policy.agent.lower.actor, PerNodeActor)
     x = torch.randn(2, enc.lower_dim)
     assert torch.equal(policy.agent.lower.actor(x), agent.lower.actor(x))
+
+
+def test_land_flag_is_set_exactly_on_an_l_cell_with_e_at_most_1():
+    # scenario 1's landing zone holds (14, 1) (see the gated test above): there with E = 0.5 the flag
+    # is 1 (policies.land_now); with E = 1.5 on the same cell, or E = 0.5 one cell off L, it is 0
+    from hdrl_planner.policies import land_now
+
+    sim = make_sim(1)
+    sim.reset(0)
+    enc = StateEncoder(ObservationEncoder(), "planner+scaled+land", "nodes", 7, 4)
+    assert enc.upper_dim == upper_planner_dim(7) + 9 + 1
+    for cell, energy, want in (((14, 1), 0.5, 1.0), ((14, 1), 1.5, 0.0), ((14, 3), 0.5, 0.0)):
+        sim.uav.cell, sim.uav.energy = cell, energy
+        assert enc.upper(sim)[-1] == want == float(land_now(sim))
