@@ -222,6 +222,8 @@ def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--default", nargs="*", default=[], metavar="RUN")
     p.add_argument("--paper", nargs="*", default=[], metavar="RUN")
+    p.add_argument("--no-land", nargs="*", default=[], metavar="RUN",
+                   help="default-preset runs with agent.upper_inputs=planner+scaled (no land-now flag)")
     p.add_argument("--previous", nargs="*", default=[], metavar="RUN",
                    help="runs of the previous default preset (agent.upper_inputs=planner, lower_inputs=nodes, "
                         "lower_actor=mlp)")
@@ -248,6 +250,7 @@ def main() -> int:
     else:
         groups = {name: [copy_run(Path(r), args.select if name.startswith("default") else "final") for r in runs]
                   for name, runs in (("default", args.default), ("paper", args.paper),
+                                     ("default without the land flag (planner+scaled)", args.no_land),
                                      ("default, previous inputs (planner / nodes / mlp)", args.previous),
                                      ("default + planner+gated", args.gated),
                                      ("default with the previous inputs, one scenario each", args.per_scenario)) if runs}

@@ -67,7 +67,7 @@ config:
     batch_size: 128
     hidden_size: 128
     sac_lower_action_scale: 5.0
-    upper_inputs: planner+scaled
+    upper_inputs: planner+scaled+land
     lower_inputs: nodes+risk
     lower_actor: per_node
     expert_episodes: 40
@@ -96,7 +96,7 @@ config:
       exploration_noise_final: 0.05
       expert_weight: 50.0
 dims:
-  upper_in: 66
+  upper_in: 67
   lower_in: 47
   num_nodes: 7
   num_slots: 4
