@@ -172,7 +172,8 @@ def test_signal_to_supervisor_stops_children_and_exits_130(tmp_path, ros_env_var
         members = group_members(pids["talker_0"])
         assert len(members) == 2
         proc.send_signal(sig)
-        assert reader.wait_for("interrupted, all nodes stopped", timeout=20), reader.text()
+        # stop() may take sigint 3 s + sigterm 2 s + kill 5 s per stubborn child; 40 s leaves room on a loaded machine
+        assert reader.wait_for("interrupted, all nodes stopped", timeout=40), reader.text()
         assert proc.wait(timeout=10) == 130, reader.text()
         assert_all_gone([*pids.values(), *members], timeout=2)
     finally:
