@@ -8,6 +8,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 from ros_helpers.fixtures import (REPO, LineReader, group_members, pid_alive, ros_env_vars,  # noqa: F401
@@ -149,6 +150,15 @@ def test_two_nodes_come_up_and_stop_cleanly(tmp_path, ros_env_vars):
     assert (tmp_path / "ros_log").is_dir()
 
 
+def _signal_state(pid: int) -> str:
+    """SigBlk / SigIgn / SigCgt of a process (/proc/PID/status), for a failure message."""
+    try:
+        lines = Path(f"/proc/{pid}/status").read_text().splitlines()
+    except OSError as exc:
+        return str(exc)
+    return ", ".join(line for line in lines if line.startswith(("SigBlk", "SigIgn", "SigCgt", "State")))
+
+
 def _start_supervise(tmp_path, domain, *extra):
     proc = subprocess.Popen([sys.executable, str(SUPERVISE), str(tmp_path / "run"), str(domain), *extra],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
@@ -173,7 +183,11 @@ def test_signal_to_supervisor_stops_children_and_exits_130(tmp_path, ros_env_var
         assert len(members) == 2
         proc.send_signal(sig)
         # stop() may take sigint 3 s + sigterm 2 s + kill 5 s per stubborn child; 40 s leaves room on a loaded machine
-        assert reader.wait_for("interrupted, all nodes stopped", timeout=40), reader.text()
+        if not reader.wait_for("interrupted, all nodes stopped", timeout=40):
+            os.kill(proc.pid, signal.SIGUSR1)  # faulthandler in supervise.py: where it is stuck
+            time.sleep(1.0)
+            pytest.fail(f"no stop after {sig.name}; supervisor signal state "
+                        f"{_signal_state(proc.pid)}:\n" + reader.text())
         assert proc.wait(timeout=10) == 130, reader.text()
         assert_all_gone([*pids.values(), *members], timeout=2)
     finally:

@@ -22,6 +22,10 @@ from hdrl_planner.ros.supervisor import NodeSpec, run_supervised  # noqa: E402
 
 
 def main() -> int:
+    import faulthandler
+    import signal
+
+    faulthandler.register(signal.SIGUSR1, all_threads=True)  # a test that times out dumps our stacks
     p = argparse.ArgumentParser()
     p.add_argument("run_dir")
     p.add_argument("domain", type=int)

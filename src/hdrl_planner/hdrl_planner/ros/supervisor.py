@@ -472,8 +472,10 @@ class Supervisor:
         """start_all(); on any failure (or Ctrl-C) everything started is stopped again."""
         self._old_sigterm = None
         if threading.current_thread() is threading.main_thread():
-            # SIGTERM to the supervisor behaves like Ctrl-C: unwind and stop the children
+            # SIGTERM to the supervisor behaves like Ctrl-C: unwind and stop the children; a mask
+            # inherited from the parent must not hold these signals back
             self._old_sigterm = signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT, signal.SIGTERM})
         try:
             self.start_all()
         except BaseException:
