@@ -26,6 +26,9 @@ def main() -> int:
     import signal
 
     faulthandler.register(signal.SIGUSR1, all_threads=True)  # a test that times out dumps our stacks
+    # A shell starts background jobs with SIGINT ignored, and Python then keeps it ignored; the
+    # tests send SIGINT on purpose, so take the default Ctrl-C behaviour back.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     p = argparse.ArgumentParser()
     p.add_argument("run_dir")
     p.add_argument("domain", type=int)
