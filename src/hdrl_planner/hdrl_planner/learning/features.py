@@ -178,7 +178,19 @@ class PlannerFeatures:
         terms = np.stack([-per_move[:, 1] * due, gain / scale * (1.0 - due)], axis=1).reshape(-1)
         return np.concatenate([terms, [climb]]).astype(np.float32)
 
-    def lower(self, sim, slot: int) -> np.ndarray:
+    @staticmethod
+    def full_band_mb(sim) -> np.ndarray | None:
+        """q_i: the Mb each node could send in this slot with the whole band B (eqs. 4, 5); None
+        between periods (no channel yet).  Both lower parts read it; :class:`StateEncoder` computes
+        it once per slot and passes it to both."""
+        ch, cfg = sim.slot_channel, sim.config
+        if ch is None:
+            return None
+        return slot_data_mb(np.full(sim.num_nodes, cfg.channel.bandwidth_hz), ch.signal_w, ch.interference_w,
+                            cfg.channel.noise_psd_w_per_hz, ch.noise_factor, cfg.slot_s)
+
+    def lower(self, sim, slot: int, q: np.ndarray | None = None) -> np.ndarray:
+        """The ``nodes`` features; ``q`` = :meth:`full_band_mb` when the caller has it already."""
         cfg = sim.config
         ch = sim.slot_channel
         n = sim.num_nodes
@@ -191,13 +203,11 @@ class PlannerFeatures:
         b = cfg.channel.bandwidth_hz
         noise = ch.noise_factor * b * cfg.channel.noise_psd_w_per_hz + ch.interference_w
         snr_db = 10.0 * np.log10(np.maximum(ch.signal_w / noise, 1e-30))
-        q = slot_data_mb(np.full(n, b), ch.signal_w, ch.interference_w, cfg.channel.noise_psd_w_per_hz,
-                         ch.noise_factor, cfg.slot_s)
+        q = self.full_band_mb(sim) if q is None else q
         nodes = np.stack([rem, np.clip(snr_db / 50.0, -2.0, 3.0), np.log1p(q) / 3.0], axis=1).reshape(-1)
         return np.concatenate([nodes, [sim.energy / cfg.uav.energy_max], onehot]).astype(np.float32)
 
-
-    def lower_risk(self, sim) -> np.ndarray:
+    def lower_risk(self, sim, q: np.ndarray | None = None) -> np.ndarray:
         """``nodes+risk``: per node, the two caps of the lower reward as shares of this slot's band.
 
         * The storage cap (eq. 12): node i is at risk when D_i + d_inc >= D_max; after this slot's
@@ -209,18 +219,17 @@ class PlannerFeatures:
 
         Per node [at-risk flag, min(max(need_i, xi) / q_i, 2) when at risk else 0, min(D_i / q_i, 2)],
         q_i the Mb node i could send in this slot with the whole band B (> 1: the whole band cannot
-        save / empty it); the two ratios are 0 between periods (no channel yet)."""
+        save / empty it); the two ratios are 0 between periods (no channel yet).  ``q`` =
+        :meth:`full_band_mb` when the caller has it already."""
         cfg = sim.config
         d = np.asarray(sim.field.remaining_mb, dtype=np.float64)
         need = d + cfg.field.growth_mb - cfg.field.storage_mb
         at_risk = need >= 0.0
         need_share = np.zeros(sim.num_nodes)
         empty_share = np.zeros(sim.num_nodes)
-        ch = sim.slot_channel
-        if ch is not None:
-            b = cfg.channel.bandwidth_hz
-            q = np.maximum(slot_data_mb(np.full(sim.num_nodes, b), ch.signal_w, ch.interference_w,
-                                        cfg.channel.noise_psd_w_per_hz, ch.noise_factor, cfg.slot_s), 1e-12)
+        q = self.full_band_mb(sim) if q is None else q
+        if q is not None:
+            q = np.maximum(q, 1e-12)
             target = np.maximum(need, cfg.field.threshold_mb)  # eq. 8: below xi nothing is collected
             need_share = np.where(at_risk, np.minimum(target / q, 2.0), 0.0)
             empty_share = np.minimum(d / q, 2.0)
@@ -270,8 +279,10 @@ class StateEncoder:
         if "maps" in self.lower_parts:
             maps, energy = sim.upper_features()
             parts.append(self.encoder.encode_lower(maps, energy, slot, self.num_slots))
+        per_node = {"nodes", "risk"} & set(self.lower_parts)
+        q = self.features.full_band_mb(sim) if per_node else None  # once per slot, read by both parts
         if "nodes" in self.lower_parts:
-            parts.append(self.features.lower(sim, slot))
+            parts.append(self.features.lower(sim, slot, q))
         if "risk" in self.lower_parts:
-            parts.append(self.features.lower_risk(sim))
+            parts.append(self.features.lower_risk(sim, q))
         return parts[0] if len(parts) == 1 else np.concatenate(parts)
