@@ -221,25 +221,35 @@ def test_bag_replay_of_a_bag_without_a_mission_fails_clearly(tmp_path, capsys):
     assert captured.out == "" and "no recorded mission" in captured.err and "mission/episode" in captured.err
 
 
-# ---- Ctrl-C --------------------------------------------------------------------------------------
-def test_ctrl_c_stops_everything_with_130(tmp_path):
-    run = tmp_path / "run"
-    cmd = [*HDRL, "bringup", "--scenario", "1", "--policy", "greedy", "--seed", "0", "--real-time-factor", "1",
-           "--run-dir", str(run), "--quiet", "--domain-id", str(DOMAIN_SIGINT)]
+def _bringup_in_flight(tmp_path, run, domain: int, real_time_factor: str):
+    """Start ``hdrl bringup`` (greedy, scenario 1, seed 0) and return (proc, reader, pids) once the
+    supervisor is up and the planner has started the mission (past the discovery wait); the process
+    group is killed if it never gets there."""
+    cmd = [*HDRL, "bringup", "--scenario", "1", "--policy", "greedy", "--seed", "0", "--real-time-factor",
+           real_time_factor, "--run-dir", str(run), "--quiet", "--domain-id", str(domain)]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True,
-                            env=ros_environ(DOMAIN_SIGINT, tmp_path / "ros_log"))
+                            env=ros_environ(domain, tmp_path / "ros_log"))
     reader = LineReader(proc)
-    pids: dict[str, int] = {}
     try:
         up = reader.wait_for(r"supervisor: up: .*planner \(pid \d+\)", timeout=60)
         assert up, reader.text()
-        pids = supervised_pids(up.string)
-        assert set(pids) == {"recorder", "uav_sim", "iot_field", "planner"}
         log = run / "logs" / "planner.log"
         deadline = time.monotonic() + 30
-        while not (log.is_file() and "mission: scenario-1" in log.read_text()):  # past the discovery wait
+        while not (log.is_file() and "mission: scenario-1" in log.read_text()):
             assert time.monotonic() < deadline and proc.poll() is None, reader.text()
             time.sleep(0.1)
+    except BaseException:
+        kill_group(proc)
+        raise
+    return proc, reader, supervised_pids(up.string)
+
+
+# ---- Ctrl-C --------------------------------------------------------------------------------------
+def test_ctrl_c_stops_everything_with_130(tmp_path):
+    run = tmp_path / "run"
+    proc, reader, pids = _bringup_in_flight(tmp_path, run, DOMAIN_SIGINT, "1")
+    try:
+        assert set(pids) == {"recorder", "uav_sim", "iot_field", "planner"}
         time.sleep(1.5)  # the mission is flying (real time: ~85 s)
         assert proc.poll() is None, reader.text()
         t0 = time.monotonic()
@@ -378,21 +388,8 @@ def test_two_bringups_on_one_domain_both_complete_with_their_own_bags(tmp_path, 
 # ---- the recorder dies or cannot write ----------------------------------------------------------
 def test_killing_the_recorder_mid_mission_fails_bringup_and_leaves_a_readable_bag(tmp_path, capsys):
     run = tmp_path / "run"
-    cmd = [*HDRL, "bringup", "--scenario", "1", "--policy", "greedy", "--seed", "0", "--real-time-factor", "4",
-           "--run-dir", str(run), "--quiet", "--domain-id", str(DOMAIN_KILL)]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True,
-                            env=ros_environ(DOMAIN_KILL, tmp_path / "ros_log"))
-    reader = LineReader(proc)
-    pids: dict[str, int] = {}
+    proc, reader, pids = _bringup_in_flight(tmp_path, run, DOMAIN_KILL, "4")
     try:
-        up = reader.wait_for(r"supervisor: up: .*planner \(pid \d+\)", timeout=60)
-        assert up, reader.text()
-        pids = supervised_pids(up.string)
-        log = run / "logs" / "planner.log"
-        deadline = time.monotonic() + 30
-        while not (log.is_file() and "mission: scenario-1" in log.read_text()):
-            assert time.monotonic() < deadline and proc.poll() is None, reader.text()
-            time.sleep(0.1)
         time.sleep(3.0)  # ~12 flight periods at 4x real time
         assert proc.poll() is None, reader.text()
         os.kill(pids["recorder"], signal.SIGKILL)
