@@ -110,7 +110,7 @@ def _expected_parameters() -> dict[str, dict]:
     planner = {**common, "seed": (PT.PARAMETER_INTEGER, 0), "policy": (PT.PARAMETER_STRING, "hover"),
                "model_path": (PT.PARAMETER_STRING, ""), "real_time_factor": (PT.PARAMETER_DOUBLE, 1.0),
                "step_timeout_s": (PT.PARAMETER_DOUBLE, 5.0), "startup_timeout_s": (PT.PARAMETER_DOUBLE, 30.0),
-               "extra_subscribers": (PT.PARAMETER_INTEGER, 1), "linger_s": (PT.PARAMETER_DOUBLE, 0.0)}
+               "extra_subscribers": (PT.PARAMETER_INTEGER, 1), "linger_s": (PT.PARAMETER_DOUBLE, 3.0)}
     recorder = {k: common[k] for k in ("use_sim_time", "start_type_description_service")}  # no parameters of its own
     for label, want in (("uav_sim", uav), ("iot_field", field)):
         for k, v in files[label].items():  # the files' values are what the nodes hold
@@ -145,7 +145,9 @@ def test_parameter_services_and_runtime_changes(tmp_path, ros_env_vars):
     from hdrl_planner.ros.run import command_for
 
     expected = _expected_parameters()
-    values = {"policy": "hover", "real_time_factor": 1.0, "linger_s": 0.0}
+    # linger_s 3: after real_time_factor is set to 0 the rest of the mission takes about a second, and
+    # the read-back below must reach a planner that is still up (with 0 it raced the planner's exit)
+    values = {"policy": "hover", "real_time_factor": 1.0, "linger_s": 3.0}
     specs = [NodeSpec("recorder", [sys.executable, *G.recorder_args(tmp_path / "bag")], ros_name="/" + G.RECORDER_NAME,
                       stage=0, stop_order=1)]  # the graph of `hdrl bringup`
     specs += [NodeSpec(n.label, command_for(n.package, n.executable, G.ros_args(n)), ros_name="/" + n.name,
