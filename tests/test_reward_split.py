@@ -129,3 +129,17 @@ def test_reward_aware_split_random(n, data, interference):
     # 0 < q < xi collects nothing, at most CF * XI per node (module docstring); 1e-6 covers rounding.
     grid = _grid_best(s, interference, d, 200 if n == 2 else 20)
     assert r >= grid - (CF * XI * n + 1e-6)
+
+
+def test_a_reservation_that_falls_an_ulp_short_is_raised():
+    # found by hypothesis: node 2 (s = 2.99e-14 W, D = 64.80078125 Mb, I = 1.38e-16 W) is saved by
+    # delivering xi = 0.001 Mb; the band whose q(b (1 - 1e-15)) reaches 0.001 had q(b) =
+    # 0.0009999999999999998 (log2 rounding), so eq. 8 collected nothing and the split paid r_ls = -1.
+    # Saving it is worth it (grid best 1.389 against 0.435), so the split must now deliver >= xi.
+    s = np.array([1e-9, 2.987019850245958e-14])
+    d = np.array([1.0, 64.80078125])
+    interference = 1.3823722273578997e-16
+    b = reward_aware_split(s, interference, d, B, N0)
+    q = slot_data_mb(b, s, interference, N0, 1.0, 0.25)
+    assert q[1] >= XI
+    assert _reward(b, s, interference, d) >= _grid_best(s, interference, d, 200) - (CF * XI * 2 + 1e-6)

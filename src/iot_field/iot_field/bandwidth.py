@@ -154,7 +154,10 @@ def _caps(s, d, interference, n0, kappa, total, noise_psd, noise_factor, slot_s)
     bb = np.minimum(np.exp(x) * (1.0 + 1e-14), total)
     grow = 1e-14
     for _ in range(40):
-        short = slot_data_mb(bb * (1.0 - 1e-15), sf, interference, noise_psd, noise_factor, slot_s) < df
+        # both b and b (1 - 1e-15): the simulator's q is not monotone at the last bit (log2 of 1 + x),
+        # so a band whose slightly smaller neighbour empties the node may itself fall an ulp short
+        short = np.minimum(slot_data_mb(bb * (1.0 - 1e-15), sf, interference, noise_psd, noise_factor, slot_s),
+                           slot_data_mb(bb, sf, interference, noise_psd, noise_factor, slot_s)) < df
         if not short.any():
             break
         bb = np.where(short, np.minimum(bb * (1.0 + grow), total), bb)
