@@ -92,7 +92,7 @@ def test_expert_buffer_round_trips_and_refuses_a_plain_state():
 def test_presets():
     assert preset_overrides("paper") == []
     cfg = load_config(None, preset_overrides("default"))
-    assert cfg.agent.upper_inputs == "planner+scaled+land" and cfg.agent.lower.expert_weight > 0
+    assert cfg.agent.upper_inputs == "planner+reach+land" and cfg.agent.upper_expert == "reach" and cfg.agent.lower.expert_weight > 0
     assert (cfg.agent.lower_inputs, cfg.agent.lower_actor) == ("nodes+risk", "per_node")
     paper = load_config()
     assert (paper.agent.upper.learning_starts, paper.agent.lower.tau, paper.agent.upper.exploration_noise) == (
@@ -221,6 +221,81 @@ def test_scaled_terms_encode_the_climb_rule(key):
         while sim.in_period and not sim.done:
             sim.slot_step(climb.split(sim))
     assert checked > 20
+
+
+@pytest.mark.parametrize("key", ["1", "3", "tests/data/layouts/hand_c.yaml"])
+def test_reach_terms_encode_the_reach_rule(key):
+    # invariant: away from the return and the landing, the reach expert's option is read off the
+    # reach terms alone (argmax of the scaled gains when the flag is set, else hover), every period
+    from pathlib import Path
+
+    from hdrl_planner.mission import MissionSim
+    from hdrl_planner.oracle import reach_policy, return_due
+    from hdrl_planner.policies import land_now
+    from hdrl_planner.scenario import load_scenario
+
+    cfg = load_config()
+    ref = str(Path(__file__).parents[1] / key) if key.endswith(".yaml") else key
+    sim = MissionSim(load_scenario(ref, cfg), cfg)
+    enc = StateEncoder(ObservationEncoder(), "planner+reach+land", "nodes", 7, 4)
+    expert = reach_policy()
+    sim.reset(3)
+    expert.reset(sim, 3)
+    checked = moves = 0
+    while not sim.done:
+        option = expert.option(sim)
+        if not land_now(sim) and not return_due(sim):
+            s = enc.upper(sim)[-10:-1]
+            assert option == (int(np.argmax(s[1:8:2])) if s[8] == 1.0 else 4)
+            checked += 1
+            moves += option < 4
+        if sim.flight_step(option).terminated:
+            break
+        while sim.in_period and not sim.done:
+            sim.slot_step(expert.split(sim))
+    assert checked > 20 and moves > 0
+
+
+class _FlatPotential:
+    """ExpectedChannel stand-in: the collection potential of a flat cell index is a given table."""
+
+    def __init__(self, table):
+        self.table = np.asarray(table, dtype=float)
+
+    def potential(self, sim, remaining_mb, cells):
+        return self.table[np.asarray(cells)]
+
+
+def test_reach_gains_by_hand():
+    # 16 x 16 free map, UAV at (5, 5) (flat 5 * 16 + 5 = 85).  Potential 0 everywhere except
+    # P(5, 8) = 0.05 (3 moves north), P(7, 5) = 0.02 (2 moves east) and P(5, 4) = 0.001 (1 south);
+    # move cost 0.003 per move.  Radius 4:
+    #   N: reaches (5, 8) on a shortest path: 0.05 - 3 x 0.003 = 0.041;
+    #   E: (7, 5): 0.02 - 2 x 0.003 = 0.014; (5, 8) is not ahead (d from (6, 5) is 4, not 2);
+    #      but the zero cells 1 move away cost 0.003, so the best is 0.014;
+    #   S: (5, 4): 0.001 - 0.003 = -0.002, a zero cell at 1 move also gives -0.003: best -0.002;
+    #   W: only zero-potential cells, the nearest at 1 move: -0.003.
+    # Radius 2: N sees no better than zero cells (-0.003), so E (0.014) is the best move.
+    from types import SimpleNamespace
+
+    from hdrl_interfaces.world import GridMap
+    from hdrl_planner.oracle import reach_gains
+
+    rows = ["." * 16] * 16
+    world = GridMap(tuple(rows))
+    pot = np.zeros(256)
+    pot[8 * 16 + 5], pot[5 * 16 + 7], pot[4 * 16 + 5] = 0.05, 0.02, 0.001
+    sim = SimpleNamespace(world=world, cell=(5, 5), field=SimpleNamespace(remaining_mb=np.ones(7)))
+    assert reach_gains(sim, _FlatPotential(pot), 4, 0.003).tolist() == pytest.approx([0.041, 0.014, -0.002, -0.003])
+    assert reach_gains(sim, _FlatPotential(pot), 2, 0.003).tolist() == pytest.approx([-0.003, 0.014, -0.002, -0.003])
+    # radius 1, cost 0: the one-step climb change P(n_m) - P(c): N 0, E 0, S 0.001, W 0
+    assert reach_gains(sim, _FlatPotential(pot), 1, 0.0).tolist() == pytest.approx([0.0, 0.0, 0.001, 0.0])
+    # a no-fly neighbour is -inf (blocked)
+    rows = ["." * 16] * 16
+    rows[15 - 5] = "....." + "." + "F" + "." * 9  # (6, 5) is a flight obstacle: row index 15 - y
+    sim.world = GridMap(tuple(rows))
+    g = reach_gains(sim, _FlatPotential(pot), 4, 0.003)
+    assert g[1] == -np.inf and g[0] == pytest.approx(0.041)
 
 
 def test_storage_risk_terms_by_hand():

@@ -102,8 +102,11 @@ def test_random_policy_is_reproducible(sims):
 
 
 def test_make_policy():
-    assert POLICIES == ("hover", "random", "greedy", "climb", "oracle")
+    assert POLICIES == ("hover", "random", "greedy", "climb", "reach", "oracle")
     assert isinstance(make_policy("hover"), HoverPolicy)
+    reach = make_policy("reach")  # the climb rule looking 4 moves ahead at 0.003 potential per move
+    assert (reach.radius_moves, reach.move_cost) == (4, 0.003)
+    assert (make_policy("climb").radius_moves, make_policy("climb").move_cost) == (1, 0.0)
     assert isinstance(make_policy("greedy"), GreedyPolicy)
     with pytest.raises(ValueError, match="unknown policy"):
         make_policy("smart")

@@ -171,17 +171,64 @@ def return_due(sim) -> bool:
     return sim.energy - 1.0 - max(k - 1.0, 0.0) * sim.uav.move_cost <= sim.config.reward.return_threshold
 
 
+#: The reach rule (``--policy reach``, the default preset's upper expert): look this many moves ahead ...
+REACH_RADIUS_MOVES = 4
+#: ... and charge each move this much collection potential (so a nearer cell wins a near tie).
+REACH_MOVE_COST = 0.003
+#: Below this gain in collection potential a move is not worth it (the climb rule's hover margin).
+POTENTIAL_MARGIN = 1e-3
+
+
+def reach_gains(sim, knowledge: ExpectedChannel, radius_moves: int, move_cost: float) -> np.ndarray:
+    """Per move N/E/S/W (:data:`MOVES` order): the best gain in collection potential the UAV can reach
+    within ``radius_moves`` moves with this move first, ``[4]``, -inf for a blocked move,
+
+        g_m = max_t [P(t) - move_cost * d(c, t)] - P(c)   over cells t with 1 <= d(c, t) <= radius
+                                                          and d(n_m, t) = d(c, t) - 1,
+
+    P the collection potential (:meth:`ExpectedChannel.potential`), c the UAV's cell, n_m the cell
+    move m enters, d the fewest moves over flyable cells.  Radius 1 and cost 0 give the one-step
+    change P(n_m) - P(c) of the climb rule.  Only what the planner's inputs hold is used (map,
+    remaining data, the mean channel of the episode's jammer draw)."""
+    world = sim.world
+    size = world.size
+    x, y = sim.cell
+    here = y * size + x
+    dist = world.all_moves  # [source, y, x]
+    d_here = dist[here].reshape(-1)
+    ball = np.nonzero((d_here >= 1) & (d_here <= radius_moves))[0]
+    pot = knowledge.potential(sim, sim.field.remaining_mb, np.concatenate(([here], ball)))
+    score = pot[1:] - move_cost * d_here[ball]
+    gains = np.full(len(MOVES), -np.inf)
+    for j, (dx, dy) in enumerate(MOVES.values()):
+        nx, ny = x + dx, y + dy
+        if not world.inside((nx, ny)) or world.no_fly[ny, nx]:
+            continue
+        ahead = dist[ny * size + nx].reshape(-1)[ball] == d_here[ball] - 1  # t is on a shortest path via n_m
+        gains[j] = float(score[ahead].max()) - float(pot[0])
+    return gains
+
+
 class ClimbPolicy:
     """Climb the collection potential, come home on time: a local rule that uses only what the
     learned planner's inputs show (the training expert of the default preset's upper level).
 
     Each period: on an L cell with E <= 1, land; once :func:`return_due`, step along a shortest path to
-    the nearest L cell (hover on it); otherwise move to the neighbour with the highest collection
-    potential (:meth:`ExpectedChannel.potential`) if it beats the current cell by 1e-3, else hover.
-    Reward-aware split per slot."""
+    the nearest L cell (hover on it); otherwise take the move with the largest :func:`reach_gains`
+    if it exceeds :data:`POTENTIAL_MARGIN` (the first in N/E/S/W order on a tie), else hover.
+    Reward-aware split per slot.
 
-    def __init__(self) -> None:
+    ``radius_moves=1, move_cost=0`` (``--policy climb``): move to the neighbour with the highest
+    potential.  It stops on a local maximum: on hand-written layout C it hovers 53 periods next to a
+    jammer in 2 of 5 episodes and scores below greedy.  ``radius_moves=4, move_cost=0.003``
+    (:func:`reach_policy`, ``--policy reach``) heads for the best cell within 4 moves instead; over the
+    3 scenarios and the 16 unseen layouts and 20 more generator layouts it scored at least greedy on
+    all but one (measured in ``docs/LEARNER.md``), where the one-step rule lost to greedy on five."""
+
+    def __init__(self, radius_moves: int = 1, move_cost: float = 0.0) -> None:
         self.knowledge = ExpectedChannel()
+        self.radius_moves = radius_moves
+        self.move_cost = move_cost
 
     def reset(self, sim, seed: int) -> None:
         self.knowledge.update(sim)
@@ -195,19 +242,17 @@ class ClimbPolicy:
             if world.moves_to_landing[y, x] == 0:
                 return int(Option.HOVER)
             return step_towards(world, sim.cell, world.moves_to_landing)
-        size = world.size
-        options, cells = [int(Option.HOVER)], [y * size + x]
-        for opt, (dx, dy) in MOVES.items():
-            nx, ny = x + dx, y + dy
-            if world.inside((nx, ny)) and not world.no_fly[ny, nx]:
-                options.append(int(opt))
-                cells.append(ny * size + nx)
-        pot = self.knowledge.potential(sim, sim.field.remaining_mb, np.array(cells))
-        best = int(np.argmax(pot[1:])) + 1 if len(pot) > 1 else 0
-        return options[best] if pot[best] > pot[0] + 1e-3 else int(Option.HOVER)
+        gains = reach_gains(sim, self.knowledge, self.radius_moves, self.move_cost)
+        best = int(np.argmax(gains))
+        return list(MOVES)[best].value if gains[best] > POTENTIAL_MARGIN else int(Option.HOVER)
 
     def split(self, sim) -> np.ndarray:
         return reward_split(sim)
+
+
+def reach_policy() -> ClimbPolicy:
+    """The reach rule: :class:`ClimbPolicy` looking :data:`REACH_RADIUS_MOVES` moves ahead."""
+    return ClimbPolicy(REACH_RADIUS_MOVES, REACH_MOVE_COST)
 
 
 class OraclePolicy:

@@ -17,7 +17,7 @@ from iot_field.channel import rate_bps
 from uav_sim.flight import MOVES, Option
 from hdrl_interfaces.world import Cell, GridMap
 
-POLICIES = ("hover", "random", "greedy", "climb", "oracle")
+POLICIES = ("hover", "random", "greedy", "climb", "reach", "oracle")
 
 
 class Policy(Protocol):
@@ -165,4 +165,8 @@ def make_policy(name: str) -> Policy:
         from .oracle import ClimbPolicy
 
         return ClimbPolicy()
+    if name == "reach":
+        from .oracle import reach_policy
+
+        return reach_policy()
     raise ValueError(f"unknown policy {name!r}; choose one of {', '.join(POLICIES)}")

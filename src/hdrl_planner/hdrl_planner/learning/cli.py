@@ -144,7 +144,7 @@ def register(sub) -> None:
     p.add_argument("model", nargs="?", default=None, help="actors file or run directory")
     add_common(p, policy=False)
     p.add_argument("--episodes", type=count(1), default=20)
-    p.add_argument("--policy", default="", help="evaluate a reference policy instead (greedy, climb, oracle, hover, random)")
+    p.add_argument("--policy", default="", help="evaluate a reference policy instead (greedy, climb, reach, oracle, hover, random)")
     p.add_argument("--backend", default="direct", choices=("direct", "ros"))
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_eval)

@@ -32,7 +32,9 @@ Lower ("nodes" features), per slot:
 Optional parts appended after these (each documented at its method): ``planner+gated``
 (:meth:`PlannerFeatures.upper_gated`), ``planner+scaled`` (:meth:`PlannerFeatures.upper_scaled`) and
 ``nodes+risk`` (:meth:`PlannerFeatures.lower_risk`); ``planner+scaled+land`` appends the land-now flag
-(on an L cell with E <= 1), the one period per episode whose expert option is LAND.
+(on an L cell with E <= 1), the one period per episode whose expert option is LAND;
+``planner+reach+land`` (:meth:`PlannerFeatures.upper_reach`) has the reach rule's terms in place of
+the one-step climb terms.
 """
 
 from __future__ import annotations
@@ -43,6 +45,7 @@ from iot_field.bandwidth import slot_data_mb
 from uav_sim.flight import MOVES
 
 from hdrl_interfaces.config import LOWER_INPUTS, UPPER_INPUTS  # noqa: F401  (the choices live with the config)
+from ..oracle import POTENTIAL_MARGIN, REACH_MOVE_COST, REACH_RADIUS_MOVES, reach_gains
 
 
 def upper_planner_dim(num_nodes: int) -> int:
@@ -61,8 +64,8 @@ def upper_land_dim() -> int:
     return 1
 
 
-#: Below this gain in collection potential a move is not worth it (the climb rule's hover margin).
-POTENTIAL_MARGIN = 1e-3
+def upper_reach_dim() -> int:
+    return 2 * len(MOVES) + 1
 
 
 def lower_nodes_dim(num_nodes: int, num_slots: int) -> int:
@@ -178,6 +181,24 @@ class PlannerFeatures:
         terms = np.stack([-per_move[:, 1] * due, gain / scale * (1.0 - due)], axis=1).reshape(-1)
         return np.concatenate([terms, [climb]]).astype(np.float32)
 
+    def upper_reach(self, sim, planner: np.ndarray) -> np.ndarray:
+        """``planner+reach``: the terms of the reach rule (:func:`hdrl_planner.oracle.reach_gains`
+        with radius :data:`REACH_RADIUS_MOVES` and move cost :data:`REACH_MOVE_COST`), laid out and
+        scaled as :meth:`upper_scaled`: per move, -(change in moves to L) x return-due and the reach
+        gain divided by max(the largest |gain|, POTENTIAL_MARGIN) x (1 - return-due), -1 for a
+        blocked move; then the flag "some move gains more than the margin" x (1 - return-due).  The
+        reach rule's option is the argmax of the gain terms whenever the flag is 1 (hover otherwise)."""
+        self._tables_for(sim)  # the episode's channel knowledge
+        due = planner[5]
+        per_move = planner[6:6 + 5 * len(MOVES)].reshape(len(MOVES), 5)
+        gains = reach_gains(sim, self.knowledge, REACH_RADIUS_MOVES, REACH_MOVE_COST)
+        valid = np.isfinite(gains)
+        scale = max(float(np.abs(gains[valid]).max()) if valid.any() else 0.0, POTENTIAL_MARGIN)
+        scaled = np.where(valid, gains / scale, -1.0) if valid.any() else np.full(len(MOVES), -1.0)
+        climb = float(valid.any() and gains[valid].max() > POTENTIAL_MARGIN) * (1.0 - due)
+        terms = np.stack([-per_move[:, 1] * due, scaled * (1.0 - due)], axis=1).reshape(-1)
+        return np.concatenate([terms, [climb]]).astype(np.float32)
+
     @staticmethod
     def full_band_mb(sim) -> np.ndarray | None:
         """q_i: the Mb each node could send in this slot with the whole band B (eqs. 4, 5); None
@@ -253,6 +274,7 @@ class StateEncoder:
                           + (upper_planner_dim(num_nodes) if "planner" in self.upper_parts else 0)
                           + (upper_gated_dim() if "gated" in self.upper_parts else 0)
                           + (upper_scaled_dim() if "scaled" in self.upper_parts else 0)
+                          + (upper_reach_dim() if "reach" in self.upper_parts else 0)
                           + (upper_land_dim() if "land" in self.upper_parts else 0))
         self.lower_dim = ((encoder.lower_feature_dim(num_slots) if "maps" in self.lower_parts else 0)
                           + (lower_nodes_dim(num_nodes, num_slots) if "nodes" in self.lower_parts else 0)
@@ -270,6 +292,8 @@ class StateEncoder:
                 parts.append(self.features.upper_gated(planner))
             if "scaled" in self.upper_parts:
                 parts.append(self.features.upper_scaled(planner))
+            if "reach" in self.upper_parts:
+                parts.append(self.features.upper_reach(sim, planner))
             if "land" in self.upper_parts:  # on an L cell with E <= 1 (policies.land_now): the one landing period
                 parts.append(np.array([planner[3] * planner[4]], dtype=np.float32))
         return parts[0] if len(parts) == 1 else np.concatenate(parts)

@@ -35,7 +35,7 @@ from uav_sim.flight import NUM_OPTIONS
 from hdrl_interfaces.config import Config, config_from_dict, config_to_dict
 from ..envs import HierarchicalUavEnv
 from ..mission import MissionSim
-from ..oracle import ClimbPolicy, OraclePolicy
+from ..oracle import ClimbPolicy, OraclePolicy, reach_policy
 from ..policies import reward_split
 from ..runner import run_episode
 from hdrl_interfaces.scenario import load_scenario
@@ -147,7 +147,7 @@ class Trainer:
                         or self.agent.lower_expert)
         self.oracle = None  # the upper level's expert (oracle, or the climb rule)
         if self.experts:
-            self.oracle = OraclePolicy() if a.upper_expert == "oracle" else ClimbPolicy()
+            self.oracle = {"oracle": OraclePolicy, "climb": ClimbPolicy, "reach": reach_policy}[a.upper_expert]()
         self.best_eval = -float("inf")
         self.episode = 0  # next episode to run
         self.writer = None
