@@ -123,3 +123,20 @@ def test_climb_flies_any_layout_without_collision(cfg):
         s = run_episode(sim, ClimbPolicy(), 5)
         assert s["landed"] and s["collisions"] == 0 and s["lost_mb"] == 0.0, sc.name
         assert s["reward"] >= 0.9 * reward_ceiling(sc, cfg).reward, sc.name
+
+
+def test_oracle_takes_a_tour_when_one_waypoint_loses(cfg):
+    # Generator layout 557001 spreads its data so that no single hover waypoint does as well as
+    # greedy's tour of the nodes (measured: plan alone 1004.8, greedy 1014.0 on the hdrl eval seeds).
+    # The rollout check flies both in the expected world (no shadowing, this episode's jammer draw)
+    # and keeps the better one, so the oracle is never below greedy here.
+    sc = scenario_from_dict(random_scenario_dict(557001), "g557001", cfg)
+    seed = 1_000_000 + 424242 * 10_007
+    greedy = run_episode(MissionSim(sc, cfg), GreedyPolicy(), seed)["reward"]
+    plan_only = run_episode(MissionSim(sc, cfg), OraclePolicy(alternatives=()), seed)["reward"]
+    oracle = OraclePolicy()
+    checked = run_episode(MissionSim(sc, cfg), oracle, seed)["reward"]
+    assert plan_only < greedy - 1.0  # the single-waypoint plan loses here ...
+    assert checked >= greedy - 1e-9  # ... and the checked oracle does not
+    assert set(oracle.rollout_rewards) == {"plan", "greedy", "reach"}
+    assert oracle.rollout_rewards["greedy"] > oracle.rollout_rewards["plan"] + 1.0

@@ -23,7 +23,10 @@ values per (w, L*), then every h for the best pair).
 Acting (any state, so it can label states a learner visits): with E_arr the plan's energy on
 arrival at L*, the UAV heads home as soon as E - moves(cell, L*) * c_move <= E_arr, else it flies to
 w (hovering there); on L* it hovers until E <= 1 (one hover would crash, MODEL.md 6), then lands.
-Moves follow shortest flyable paths (never a collision).  Bandwidth: the reward-aware split of the
+Moves follow shortest flyable paths (never a collision).  Before it flies, the plan is checked
+against greedy and the reach rule in a twin of the episode with the mean channel
+(:meth:`OraclePolicy.choose_by_rollout`): one waypoint cannot express a tour, so where a reference
+does better the oracle flies that one instead.  Bandwidth: the reward-aware split of the
 current slot (perfect CSI, as eq. 4 assumes; under the CSI-error variant it sees what the simulator
 gives the allocator).
 """
@@ -42,6 +45,10 @@ from hdrl_interfaces.world import Cell, GridMap
 from .policies import land_now, reward_split, step_towards
 
 _NUM_H = 5  # h values per (w, L*) in the coarse search
+#: Reference policies the oracle's plan is checked against in the expected world (OraclePolicy.choose_by_rollout).
+ALTERNATIVES = ("greedy", "reach")
+#: An alternative replaces the plan only when it beats it by more than this reward in the expected world.
+ROLLOUT_MARGIN = 1.0
 POTENTIAL_HORIZON_SLOTS = 16  # T of the collection potential
 
 
@@ -258,15 +265,21 @@ def reach_policy() -> ClimbPolicy:
 class OraclePolicy:
     """Waypoint-and-return planner with full knowledge of map, models and jammer draw."""
 
-    def __init__(self, num_h: int = _NUM_H, latest_departure: bool = True) -> None:
+    def __init__(self, num_h: int = _NUM_H, latest_departure: bool = True,
+                 alternatives: tuple[str, ...] = ALTERNATIVES) -> None:
         """``latest_departure`` (default): stay at w as long as the return allows (h = h_max), so the
         UAV heads home at the same energy margin on every layout (E > E_tsd until L).  It scored at
         least as well as searching h with the fluid model on 30 episodes over 15 layouts (the fluid
         model is a lower bound and misjudges some), and its go-home rule is a function of what a
-        learner observes, so it is also the training expert.  False: search h as well."""
+        learner observes, so it is also the training expert.  False: search h as well.
+
+        ``alternatives``: reference policies (:data:`ALTERNATIVES`) the plan is checked against at
+        :meth:`reset` by :meth:`choose_by_rollout`; () plans alone."""
         self.num_h = num_h
         self.latest_departure = latest_departure
+        self.alternatives = tuple(alternatives)
         self.knowledge = ExpectedChannel()
+        self.delegate = None
 
     # ---- planning -----------------------------------------------------------------------------
     def reset(self, sim, seed: int) -> None:
@@ -275,6 +288,45 @@ class OraclePolicy:
         size = sim.world.size
         self._to_landing = moves[self.plan.landing[1] * size + self.plan.landing[0]]
         self._to_waypoint = moves[self.plan.waypoint[1] * size + self.plan.waypoint[0]]
+        self.delegate = self.choose_by_rollout(sim, seed) if self.alternatives else None
+
+    def choose_by_rollout(self, sim, seed: int):
+        """The one-waypoint plan, or a reference policy that does better in the expected world.
+
+        A single hover waypoint cannot express a tour, and on some layouts greedy's tour of the nodes
+        or the reach rule's walk beats every single-waypoint plan (2 of 20 held-out generator layouts
+        before this check).  So each candidate (this plan, then :attr:`alternatives`) flies one whole
+        episode in a twin of the mission that holds exactly what the oracle knows: the map, the
+        models and this episode's jammer draw, with the shadowing variances set to 0 (the mean
+        channel the plans are scored with; future shadowing samples stay unknown).  The best
+        reward wins if it beats the plan by more than :data:`ROLLOUT_MARGIN` (else the plan: on
+        scenario 1 the reach rule ties the plan in the twin but scores less in some real draws).  Returns the winning reference policy, reset on ``sim``,
+        or None for the plan."""
+        from dataclasses import replace
+
+        from .mission import MissionSim
+        from .policies import make_policy
+        from .runner import run_episode
+
+        cfg = sim.config
+        expected = replace(cfg, channel=replace(cfg.channel, shadowing_var_los_db2=0.0, shadowing_var_nlos_db2=0.0))
+        twin = MissionSim(sim.scenario, expected)
+        twin.reset(seed)
+        same_draw = (np.array_equal(twin.jammers.power_w, sim.jammers.power_w)
+                     and np.array_equal(twin.jammers.beamwidth_rad, sim.jammers.beamwidth_rad)
+                     and tuple(twin.cell) == tuple(sim.cell))
+        if not same_draw:  # not at the start of the episode `seed`: keep the plan
+            return None
+        scores = {"plan": run_episode(twin, OraclePolicy(self.num_h, self.latest_departure, ()), seed)["reward"]}
+        for name in self.alternatives:
+            scores[name] = run_episode(twin, make_policy(name), seed)["reward"]
+        best = max(scores, key=scores.get)
+        self.rollout_rewards = scores
+        if best == "plan" or scores[best] <= scores["plan"] + ROLLOUT_MARGIN:
+            return None
+        policy = make_policy(best)
+        policy.reset(sim, seed)
+        return policy
 
     def make_plan(self, sim) -> OraclePlan:
         world = sim.world
@@ -347,6 +399,8 @@ class OraclePolicy:
 
     # ---- acting -------------------------------------------------------------------------------
     def option(self, sim) -> int:
+        if self.delegate is not None:
+            return self.delegate.option(sim)
         cell, energy = sim.cell, sim.energy
         world = sim.world
         x, y = cell
@@ -362,4 +416,4 @@ class OraclePolicy:
         return step_towards(world, cell, self._to_waypoint)
 
     def split(self, sim) -> np.ndarray:
-        return reward_split(sim)
+        return reward_split(sim) if self.delegate is None else self.delegate.split(sim)
