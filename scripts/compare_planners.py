@@ -37,7 +37,7 @@ def run(args) -> dict:
     from hdrl_planner.policies import make_policy
 
     cfg = load_config()
-    policies = {name: (lambda n=name: make_policy(n)) for name in ("greedy", "climb", "oracle")}
+    policies = {name: (lambda n=name: make_policy(n)) for name in ("greedy", "climb", "reach", "oracle")}
     for spec in args.model:
         name, path = spec.split("=", 1)
         policies[name] = (lambda p=path: LearnedPolicy.load(p))

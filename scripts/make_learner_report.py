@@ -177,9 +177,12 @@ def markdown(report: dict) -> str:
                 f"**{np.mean(v):.1f} +- {np.std(v):.1f}**" for v in means.values()) + " | | |")
         lines.append("")
         if any("unseen" in r for r in rows):
-            lines += [f"Layouts the `{preset}` models never saw ({len(rows[0].get('unseen', []))} layouts of "
+            n = len(rows[0].get("unseen", []))
+            lines += [f"Layouts the `{preset}` models never saw ({n} layouts of "
                       "`hdrl_planner.layouts.unseen_layouts`: 4 generator layouts of seed 555000 + k, the "
-                      "hand-written layouts of tests/data/layouts, the generator layouts of docs/results/layouts):", "",
+                      "hand-written layouts of tests/data/layouts, the generator layouts of docs/results/layouts"
+                      + (f", then {n - 16} held-out generator layouts of seed 557000 + k" if n > 16 else
+                         "; evaluated before the held-out layouts joined the set") + "):", "",
                       "| run | mean reward | landed | collisions | >= greedy | >= 95% of oracle | min reward / oracle |",
                       "|---|---|---|---|---|---|---|"]
             for r in rows:
@@ -222,6 +225,11 @@ def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--default", nargs="*", default=[], metavar="RUN")
     p.add_argument("--paper", nargs="*", default=[], metavar="RUN")
+    p.add_argument("--climb", nargs="*", default=[], metavar="RUN",
+                   help="default-preset runs with the one-step climb expert (agent.upper_inputs=planner+scaled+land, "
+                        "agent.upper_expert=climb): the default before the reach rule")
+    p.add_argument("--keep-previous", action="store_true",
+                   help="keep, as they are in learner_report.json, the groups not given on this command line")
     p.add_argument("--no-land", nargs="*", default=[], metavar="RUN",
                    help="default-preset runs with agent.upper_inputs=planner+scaled (no land-now flag)")
     p.add_argument("--previous", nargs="*", default=[], metavar="RUN",
@@ -250,6 +258,7 @@ def main() -> int:
     else:
         groups = {name: [copy_run(Path(r), args.select if name.startswith("default") else "final") for r in runs]
                   for name, runs in (("default", args.default), ("paper", args.paper),
+                                     ("default with the one-step climb expert (planner+scaled+land)", args.climb),
                                      ("default without the land flag (planner+scaled)", args.no_land),
                                      ("default, previous inputs (planner / nodes / mlp)", args.previous),
                                      ("default + planner+gated", args.gated),
@@ -259,6 +268,11 @@ def main() -> int:
                                                   and "one scenario" not in name)
                               for name, runs in groups.items()},
                   "references": references(args.episodes, args.seed)}
+        if args.keep_previous and js.exists():  # groups not re-run keep their rows (and their layout count)
+            for name, rows in json.loads(js.read_text())["presets"].items():
+                if name not in report["presets"] and name != "default":
+                    report["presets"][name] = rows
+                    groups[name] = [LOGS / r["run"] for r in rows]
         plot(groups, OUT / "learner_curves.png")
         js.write_text(json.dumps(report, indent=1))
     (ROOT / "docs" / "LEARNER.md").write_text(markdown(report))

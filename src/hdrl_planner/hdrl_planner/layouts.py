@@ -221,14 +221,21 @@ def training_layout(index: int, seed: int, config: Config | None = None) -> Scen
 #: Generator seeds of the unseen layouts in the learner reports (the training stream draws its
 #: layout seeds from ``default_rng([seed, index, 7])`` and the validation set from 31_337_000 + k).
 UNSEEN_LAYOUT_SEED = 555_000
+#: A second, larger group of unseen generator layouts, held out from every design decision: the reach
+#: rule's radius and move cost were chosen on 556_000 + k (k < 20) and the 16 layouts before it,
+#: never on these.
+HELD_OUT_LAYOUT_SEED = 557_000
+HELD_OUT_LAYOUT_COUNT = 20
 #: Folders (relative to the repository root) whose scenario YAML files join the unseen set: the
 #: hand-written layouts, and generator layouts written by ``hdrl layouts`` (see their headers).
 UNSEEN_LAYOUT_DIRS = ("tests/data/layouts", "docs/results/layouts")
 
 
-def unseen_layouts(root, config: Config | None = None, count: int = 4) -> list[tuple[str, Scenario]]:
+def unseen_layouts(root, config: Config | None = None, count: int = 4,
+                   held_out: int = HELD_OUT_LAYOUT_COUNT) -> list[tuple[str, Scenario]]:
     """(label, scenario) of the layouts no shipped model trained on: ``count`` generator layouts of
-    :data:`UNSEEN_LAYOUT_SEED` + k, then every YAML file of :data:`UNSEEN_LAYOUT_DIRS` under ``root``."""
+    :data:`UNSEEN_LAYOUT_SEED` + k, every YAML file of :data:`UNSEEN_LAYOUT_DIRS` under ``root``,
+    then ``held_out`` generator layouts of :data:`HELD_OUT_LAYOUT_SEED` + k."""
     from pathlib import Path
 
     from hdrl_interfaces.scenario import load_scenario
@@ -241,6 +248,9 @@ def unseen_layouts(root, config: Config | None = None, count: int = 4) -> list[t
         for path in sorted((Path(root) / folder).glob("*.yaml")):
             out.append((f"{'hand' if folder.startswith('tests') else 'file'} {path.stem}",
                         load_scenario(str(path), config)))
+    for k in range(held_out):
+        seed = HELD_OUT_LAYOUT_SEED + k
+        out.append((f"held-out {seed}", scenario_from_dict(random_scenario_dict(seed), f"random-{seed}", config)))
     return out
 
 
