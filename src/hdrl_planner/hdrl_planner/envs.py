@@ -22,6 +22,7 @@ from uav_sim.flight import NUM_OPTIONS
 
 from hdrl_interfaces.config import Config, load_config
 from .mission import ActionError, MissionSim
+from .observation import NUM_LAYERS
 from hdrl_interfaces.scenario import Scenario, load_scenario
 
 ENV_ID = "UavDataCollection-v0"
@@ -103,7 +104,7 @@ class UavDataCollectionEnv(gym.Env):
         sim = self.env.sim
         side = 2 * sim.world.size - 1
         self.observation_space = spaces.Dict({
-            "maps": spaces.Box(0.0, 1.0, (5, side, side), np.float32),
+            "maps": spaces.Box(0.0, 1.0, (NUM_LAYERS, side, side), np.float32),
             "energy": spaces.Box(0.0, 1.0, (1,), np.float32),
         })
         self.action_space = spaces.Dict({

@@ -4,6 +4,9 @@ Layers (channels first, ``[5, 2Y-1, 2Y-1]``, index ``[c, dy, dx]`` with the UAV 
 0 no-fly (F, B), 1 communication obstacle (C, B), 2 take-off/landing, 3 IoT remaining data
 D_rem / D_max at each node's cell, 4 jammer INR (dB, normalised).  Outside the map reads no-fly = 1
 and communication obstacle = 1.  The centred map is a slice of a padded array, never a loop.
+
+:data:`LAYERS` is the one table of the layers: the encoder (``learning/encoder.py``) and the
+Gymnasium spaces (``envs.py``) read :data:`NUM_LAYERS` and :data:`OUTSIDE_VALUE` from here.
 """
 
 from __future__ import annotations
@@ -12,8 +15,18 @@ import numpy as np
 
 from hdrl_interfaces.world import Cell, GridMap
 
-NUM_LAYERS = 5
+#: The observation layers in channel order: (name, value outside the map).
+LAYERS: tuple[tuple[str, float], ...] = (
+    ("no_fly", 1.0),  # F and B cells
+    ("comm_obstacle", 1.0),  # C and B cells
+    ("takeoff_landing", 0.0),  # L cells
+    ("iot_remaining", 0.0),  # D_rem / D_max at each node's cell
+    ("jammer_inr", 0.0),  # jammer INR in dB / channel.jammer_layer_inr_db_max, clipped to [0, 1]
+)
+NUM_LAYERS = len(LAYERS)
 NO_FLY, COMM, TAKEOFF_LANDING, IOT, JAMMER = range(NUM_LAYERS)
+#: Each layer's value outside the map (the padding of the centred map and of the encoder's global view).
+OUTSIDE_VALUE: tuple[float, ...] = tuple(value for _, value in LAYERS)
 
 
 class ObservationBuilder:
@@ -22,9 +35,8 @@ class ObservationBuilder:
         self.size = y
         self.centred = 2 * y - 1
         self.storage_mb = storage_mb
-        pad = np.zeros((NUM_LAYERS, 3 * y - 2, 3 * y - 2), dtype=np.float32)
-        pad[NO_FLY] = 1.0
-        pad[COMM] = 1.0
+        pad = np.empty((NUM_LAYERS, 3 * y - 2, 3 * y - 2), dtype=np.float32)
+        pad[:] = np.asarray(OUTSIDE_VALUE, dtype=np.float32)[:, None, None]
         inner = (slice(None), slice(y - 1, 2 * y - 1), slice(y - 1, 2 * y - 1))
         pad[(NO_FLY,) + inner[1:]] = world.no_fly
         pad[(COMM,) + inner[1:]] = world.comm_obstacle

@@ -32,11 +32,8 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
+from ..observation import NUM_LAYERS, OUTSIDE_VALUE  # noqa: F401  (the layer table: observation.LAYERS)
 from .utils import seeded, set_single_thread
-
-NUM_LAYERS = 5
-# Value of each layer outside the map (MODEL.md 8): no-fly = 1, communication obstacle = 1, others 0.
-OUTSIDE_VALUE = (1.0, 1.0, 0.0, 0.0, 0.0)
 
 
 def _branch(in_ch: int, channels: tuple[int, int]) -> nn.Sequential:
@@ -61,7 +58,7 @@ class ObservationEncoder(nn.Module):
 
     def __init__(self, map_size: int = 31, seed: int = 0, local_crop: int = 11, global_pool: int = 3,
                  channels: tuple[int, int] = (16, 4),
-                 channel_scale: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0, 1.0),
+                 channel_scale: tuple[float, ...] = (1.0,) * NUM_LAYERS,
                  single_thread: bool = True) -> None:
         super().__init__()
         if single_thread:  # tiny convolutions: extra threads only add synchronisation
