@@ -301,13 +301,13 @@ def test_replay_of_several_and_aborted_episodes_says_what_is_there(greedy_run, t
     from rosbags.typesys import Stores, get_typestore
 
     from hdrl_planner.bag.reader import iter_messages
-    from hdrl_planner.bag.replay import _MISSION_TOPICS
+    from hdrl_planner.bag.replay import mission_topics
     from hdrl_planner.ros.replay_summary import summaries_from_messages
 
     run, result, _ = greedy_run
     assert result.returncode == 0, result.stderr
     ts = get_typestore(Stores.ROS2_JAZZY)
-    first = list(iter_messages(run, ["/" + t for t in _MISSION_TOPICS]))
+    first = list(iter_messages(run, ["/" + t for t in mission_topics()]))
 
     def as_session(m, session: int):
         if m.topic == "/mission/episode":

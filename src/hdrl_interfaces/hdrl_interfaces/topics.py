@@ -165,12 +165,16 @@ TOPICS: tuple[TopicSpec, ...] = (
     CLOCK, MISSION_EPISODE, MISSION_PERIOD, MISSION_SUMMARY,
 )
 
-#: What a bag needs so that replay can recompute MissionSim.summary() (see docs/ROS_GRAPH.md).
-#: (:func:`hdrl_planner.ros.replay_summary.summaries_from_messages` uses the first six.)
+#: What a bag needs so that replay can recompute MissionSim.summary() (see docs/ROS_GRAPH.md): the
+#: one list of replay topics (``hdrl bag replay`` reads these and only these).
 REPLAY_TOPICS: tuple[TopicSpec, ...] = (
     MISSION_EPISODE, UAV_CMD_FLY, UAV_STATE, FIELD_EPISODE, FIELD_CMD_SPLIT, FIELD_SLOT, MISSION_PERIOD,
     MISSION_SUMMARY,
 )
+#: The replay topics that drive MissionSim again (:func:`hdrl_planner.ros.replay_summary.summaries_from_messages`);
+#: a recording without one of them holds no mission.  The others (the per-period record and the
+#: published summary) are there to compare with.
+REPLAY_INPUTS: tuple[TopicSpec, ...] = tuple(t for t in REPLAY_TOPICS if t not in (MISSION_PERIOD, MISSION_SUMMARY))
 
 
 def by_name(name: str) -> TopicSpec:

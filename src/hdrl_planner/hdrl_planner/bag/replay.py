@@ -4,7 +4,7 @@
 recorded timestamps.
 
 The mission part (``hdrl bag replay RUN [--json] [--plot out.png]``) needs no ROS graph, only the
-recorded topics (:data:`hdrl_planner.ros.topics.REPLAY_TOPICS`, names with or without a namespace):
+recorded topics (:data:`hdrl_interfaces.topics.REPLAY_TOPICS`, names with or without a namespace):
 
 * :func:`recompute_summaries` / :func:`recompute_summary`: ``MissionSim.summary()`` of every
   recorded episode, recomputed by :func:`hdrl_planner.ros.replay_summary.summaries_from_messages`
@@ -20,6 +20,7 @@ recorded topics (:data:`hdrl_planner.ros.topics.REPLAY_TOPICS`, names with or wi
 
 from __future__ import annotations
 
+import functools
 import os
 import time
 from collections.abc import Callable, Iterable
@@ -105,14 +106,27 @@ def republish(bag_dir: str | os.PathLike, rate: float = 1.0, topics: Iterable[st
 
 
 # ---- the recorded mission ---------------------------------------------------------------------
-#: bag topic suffixes the mission replay reads (relative names of hdrl_planner.ros.topics)
-_MISSION_TOPICS = ("mission/episode", "mission/summary", "uav/cmd/fly", "uav/state", "iot_field/episode",
-                   "iot_field/cmd/split", "iot_field/slot")
+@functools.cache
+def mission_topics() -> tuple[str, ...]:
+    """The relative names of the topics the mission replay reads: the one list,
+    :data:`hdrl_interfaces.topics.REPLAY_TOPICS` (imported here, not at module level: the topic table
+    imports rclpy's QoS and the message types, and bag/ is ROS-free)."""
+    from hdrl_interfaces.topics import REPLAY_TOPICS
+
+    return tuple(t.name for t in REPLAY_TOPICS)
+
+
+@functools.cache
+def _needed_topics() -> tuple[str, ...]:
+    """The replay topics without which a bag holds no mission (:data:`~hdrl_interfaces.topics.REPLAY_INPUTS`)."""
+    from hdrl_interfaces.topics import REPLAY_INPUTS
+
+    return tuple(t.name for t in REPLAY_INPUTS)
 
 
 def _topic_key(topic: str) -> str | None:
-    """The relative topic name of :data:`_MISSION_TOPICS` that ``topic`` (maybe namespaced) is."""
-    for name in _MISSION_TOPICS:
+    """The relative topic name of :func:`mission_topics` that ``topic`` (maybe namespaced) is."""
+    for name in mission_topics():
         if topic.lstrip("/") == name or topic.endswith("/" + name):
             return name
     return None
@@ -132,7 +146,7 @@ def _check_present(bag_dir, messages) -> None:
     from ..ros.replay_summary import ReplayError
 
     have = {_topic_key(t) for t, _ in messages}
-    missing = [t for t in _MISSION_TOPICS if t != "mission/summary" and t not in have]
+    missing = [t for t in _needed_topics() if t not in have]
     if missing:
         raise ReplayError(f"{bag_dir}: no recorded mission: no messages on {', '.join(missing)} "
                           "(record the planner's graph, e.g. with hdrl bringup)")
@@ -155,8 +169,10 @@ def recompute_summaries(bag_dir: str | os.PathLike, messages=None, incomplete: l
 
 def recorded_summaries(bag_dir: str | os.PathLike, messages=None) -> list[str]:
     """The JSON texts published on ``mission/summary`` (the planner's own summaries), in order."""
+    from hdrl_interfaces.topics import MISSION_SUMMARY
+
     messages = mission_messages(bag_dir) if messages is None else messages
-    return [msg.data for t, msg in messages if _topic_key(t) == "mission/summary"]
+    return [msg.data for t, msg in messages if _topic_key(t) == MISSION_SUMMARY.name]
 
 
 def pick_episode(items: list, episode: int | None, what: str):

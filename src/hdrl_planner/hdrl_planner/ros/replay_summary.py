@@ -7,8 +7,9 @@ options and bandwidth splits, its UAV and field answering from the recorded ``ua
 the planner computed (and published on ``mission/summary``), bit for bit, and a recording that
 lacks a message says which.
 
-Needs (topic names relative or absolute, with or without a namespace): ``mission/episode``,
-``uav/cmd/fly``, ``uav/state``, ``iot_field/episode``, ``iot_field/cmd/split``, ``iot_field/slot``.
+Needs (topic names relative or absolute, with or without a namespace) the topics of
+:data:`hdrl_interfaces.topics.REPLAY_INPUTS`: ``mission/episode``, ``uav/cmd/fly``, ``uav/state``,
+``iot_field/episode``, ``iot_field/cmd/split``, ``iot_field/slot``.
 Messages may be rclpy messages or rosbags' deserialized ones (anything with the same fields).
 """
 
@@ -34,7 +35,7 @@ from hdrl_interfaces.scenario import Scenario, scenario_from_dict
 from hdrl_interfaces import topics as T
 from hdrl_interfaces.records import read_record
 
-_NEEDED = (T.MISSION_EPISODE, T.UAV_CMD_FLY, T.UAV_STATE, T.FIELD_EPISODE, T.FIELD_CMD_SPLIT, T.FIELD_SLOT)
+_NEEDED = T.REPLAY_INPUTS
 
 
 class ReplayError(ValueError):
