@@ -21,6 +21,7 @@ import numpy as np
 import torch
 from torch.nn import functional as F
 
+from hdrl_interfaces.config import AgentConfig, LevelConfig
 from .base import Batch, Learner
 from .networks import PerNodeActor, QNetwork, make_action_transform, mlp_actor
 from .polyak import polyak_update
@@ -29,7 +30,9 @@ from .utils import make_adam, seeded, set_single_thread
 
 @dataclass
 class DDPGConfig:
-    """Hyper-parameters of one DDPG level; defaults are Table 4's upper level."""
+    """Hyper-parameters of one DDPG level; defaults are Table 4's upper level.  A level of the config
+    tree (whose defaults are Table 4, both levels: ``hdrl_interfaces.config.AgentConfig``) becomes one
+    through :func:`ddpg_config`."""
 
     obs_dim: int
     action_dim: int
@@ -59,15 +62,25 @@ class DDPGConfig:
             raise ValueError(f"DDPGConfig.exploration_noise must be >= 0, got {self.exploration_noise}")
 
 
+def ddpg_config(level: LevelConfig, agent: AgentConfig, obs_dim: int, action_dim: int, **kw) -> DDPGConfig:
+    """The DDPGConfig of one level of the config tree (``agent.upper`` / ``agent.lower``, Table 4);
+    ``kw`` sets the rest (``action_transform``, ``seed``, ``node_layout``...) or overrides."""
+    values = dict(hidden=agent.hidden_size, actor_lr=level.actor_lr, critic_lr=level.critic_lr, gamma=level.gamma,
+                  tau=level.tau, batch_size=agent.batch_size, exploration_noise=level.exploration_noise,
+                  expert_weight=level.expert_weight)
+    return DDPGConfig(obs_dim=obs_dim, action_dim=action_dim, **{**values, **kw})
+
+
 def table4_upper(obs_dim: int, action_dim: int = 6, **kw) -> DDPGConfig:
-    """Table 4, upper level: gamma 0.99, tau 0.005, lr 1e-4, noise 3, batch 128, hidden 128."""
-    return DDPGConfig(obs_dim=obs_dim, action_dim=action_dim, **kw)
+    """Table 4, upper level (the config's ``agent.upper`` defaults): gamma 0.99, tau 0.005, lr 1e-4,
+    noise 3, batch 128, hidden 128."""
+    return ddpg_config(AgentConfig().upper, AgentConfig(), obs_dim, action_dim, **kw)
 
 
 def table4_lower(obs_dim: int, action_dim: int = 7, **kw) -> DDPGConfig:
-    """Table 4, lower level: gamma 0.995, tau 1e-5, lr 1e-4, noise 1; critic sees softmax(scores)."""
-    kw = {"gamma": 0.995, "tau": 1e-5, "exploration_noise": 1.0, "action_transform": "softmax", **kw}
-    return DDPGConfig(obs_dim=obs_dim, action_dim=action_dim, **kw)
+    """Table 4, lower level (the config's ``agent.lower`` defaults): gamma 0.995, tau 1e-5, lr 1e-4,
+    noise 1; the critic sees softmax(scores)."""
+    return ddpg_config(AgentConfig().lower, AgentConfig(), obs_dim, action_dim, **{"action_transform": "softmax", **kw})
 
 
 class DDPGLearner(Learner):

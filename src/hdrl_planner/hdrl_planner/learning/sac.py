@@ -25,6 +25,7 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
+from hdrl_interfaces.config import AgentConfig, LevelConfig
 from .base import Batch, Learner
 from .networks import DiscreteQNetwork, GaussianActor, QNetwork, make_action_transform, mlp_actor
 from .polyak import polyak_update
@@ -83,6 +84,14 @@ class LogAlpha(nn.Module):
 
     def forward(self) -> torch.Tensor:
         return self.value
+
+
+def sac_config(level: LevelConfig, agent: AgentConfig, obs_dim: int, action_dim: int, mode: str, **kw) -> SACConfig:
+    """The SACConfig of one level of the config tree (``agent.upper`` / ``agent.lower``); the entropy
+    temperature learns at the actor's rate.  ``kw`` sets the rest (``action_transform``, ``seed``...)."""
+    values = dict(hidden=agent.hidden_size, actor_lr=level.actor_lr, critic_lr=level.critic_lr,
+                  alpha_lr=level.actor_lr, gamma=level.gamma, tau=level.tau, batch_size=agent.batch_size)
+    return SACConfig(obs_dim=obs_dim, action_dim=action_dim, mode=mode, **{**values, **kw})
 
 
 class SACLearner(Learner):
