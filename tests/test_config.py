@@ -67,6 +67,21 @@ def test_slot_length():
     assert load_config().field_params().slot_s == 0.25
 
 
+def test_the_config_sections_are_the_core_parameter_classes():
+    """One dataclass each (issue 9): ``uav`` is UavParams and ``field`` FieldParams, whose slot length
+    is derived from d_cell, v and M, so a file cannot set it and config_to_dict does not write it."""
+    from hdrl_interfaces.params import FieldParams, UavParams
+
+    c = load_config(overrides=["episode.slots_per_period=5"])
+    assert type(c.uav) is UavParams and type(c.field) is FieldParams
+    assert c.field.slot_s == pytest.approx(0.2) and c.field_params() is c.field and c.uav_params() is c.uav
+    assert Config(field=FieldParams(slot_s=9.0)).field.slot_s == 0.25
+    assert "slot_s" not in config_to_dict(c)["field"]
+    with pytest.raises(ConfigError) as exc:
+        config_from_dict({"field": {"slot_s": 1.0}}, "c")
+    assert exc.value.problems == ["c: field.slot_s: unknown key (allowed here: growth_mb, storage_mb, threshold_mb)"]
+
+
 def test_overrides():
     c = load_config(overrides=["channel.bandwidth_hz=350000", "reward.collision_penalty=-3",
                                "episode.randomize_start=true", "channel.jammer_beamwidth_deg_choices=[45, 90]"])

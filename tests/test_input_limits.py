@@ -157,6 +157,8 @@ def test_bad_set_values(capsys, override, line):
 def numeric_fields(cls=Config, prefix=""):
     hints = typing.get_type_hints(cls)
     for f in dataclasses.fields(cls):
+        if f.metadata.get("derived"):  # field.slot_s follows from d_cell, v and M: not a setting
+            continue
         t = hints[f.name]
         path = f"{prefix}{f.name}"
         if dataclasses.is_dataclass(t):

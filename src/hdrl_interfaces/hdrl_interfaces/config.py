@@ -30,15 +30,6 @@ def signed(default: float) -> Any:
 
 
 @dataclass(frozen=True)
-class FieldConfig:
-    """IoT data parameters (Table 2).  The slot length follows from d_cell, v and M."""
-
-    growth_mb: float = 0.2  # d_inc
-    storage_mb: float = 65.0  # D_max
-    threshold_mb: float = 0.001  # xi
-
-
-@dataclass(frozen=True)
 class EpisodeConfig:
     d_cell_m: float = 20.0
     slots_per_period: int = 4  # M
@@ -82,6 +73,9 @@ class LevelConfig:
 
 
 def _lower_default() -> LevelConfig:
+    """Table 4's lower level (with :class:`LevelConfig`'s upper-level defaults, the one home of Table 4
+    in code: the learners' configs are built from these, ``learning.ddpg.ddpg_config``; default.yaml
+    says the same, and tests/test_config.py holds the two equal)."""
     return LevelConfig(gamma=0.995, tau=1e-5, exploration_noise=1.0)
 
 
@@ -100,38 +94,42 @@ class AgentConfig:
     lower: LevelConfig = dc_field(default_factory=_lower_default)
 
 
-@dataclass(frozen=True)
-class UavConfig:
-    altitude_m: float = 30.0
-    speed_mps: float = 20.0
-    energy_max: float = 90.0
-    rotorcraft: RotorcraftParams = dc_field(default_factory=RotorcraftParams)
+UavConfig = UavParams  # the old names of the config's uav and field sections: the cores' classes
+FieldConfig = FieldParams
+
+
+def is_derived(f: dataclasses.Field) -> bool:
+    """A field that follows from others (``FieldParams.slot_s``): not read from, nor written to, YAML."""
+    return bool(f.metadata.get("derived"))
 
 
 @dataclass(frozen=True)
 class Config:
-    uav: UavConfig = dc_field(default_factory=UavConfig)
+    uav: UavParams = dc_field(default_factory=UavParams)
     channel: ChannelParams = dc_field(default_factory=ChannelParams)
-    field: FieldConfig = dc_field(default_factory=FieldConfig)  # noqa: A003
+    field: FieldParams = dc_field(default_factory=FieldParams)  # noqa: A003
     episode: EpisodeConfig = dc_field(default_factory=EpisodeConfig)
     reward: RewardParams = dc_field(default_factory=RewardParams)
     agent: AgentConfig = dc_field(default_factory=AgentConfig)
 
+    def __post_init__(self) -> None:
+        # field.slot_s follows from the episode and the UAV (kept when those cannot give a length)
+        if self.uav.speed_mps > 0 and self.episode.slots_per_period > 0 and self.field.slot_s != self.slot_s:
+            object.__setattr__(self, "field", dataclasses.replace(self.field, slot_s=self.slot_s))
+
     # ---- views for the cores -----------------------------------------------------------------
     @property
     def slot_s(self) -> float:
-        """delta_{n,m}: one flight period (d_cell / v) split into M slots (MODEL.md 1)."""
+        """delta_{n,m} in s: one flight period (d_cell / v) split into M slots (MODEL.md 1)."""
         return self.episode.d_cell_m / self.uav.speed_mps / self.episode.slots_per_period
 
     def uav_params(self) -> UavParams:
-        u = self.uav
-        return UavParams(altitude_m=u.altitude_m, speed_mps=u.speed_mps, energy_max=u.energy_max,
-                         rotorcraft=u.rotorcraft)
+        """The UAV core's parameters: the ``uav`` section itself."""
+        return self.uav
 
     def field_params(self) -> FieldParams:
-        f = self.field
-        return FieldParams(slot_s=self.slot_s, growth_mb=f.growth_mb, storage_mb=f.storage_mb,
-                           threshold_mb=f.threshold_mb)
+        """The field core's parameters: the ``field`` section itself (its ``slot_s`` filled in)."""
+        return self.field
 
 
 # ---- physical ranges (issue 8) -------------------------------------------------------------------
@@ -280,7 +278,7 @@ def build_dataclass(cls: type, data: Any, where: str, problems: list[str]) -> An
         problems.append(f"{where or '<top>'}: expected a mapping, got {type(data).__name__}")
         return cls()
     hints = typing.get_type_hints(cls)
-    fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
+    fields = {f.name: f for f in dataclasses.fields(cls) if f.init and not is_derived(f)}
     for key in data:
         if key not in fields:
             near = ", ".join(sorted(fields))
@@ -424,13 +422,16 @@ def load_config(path: str | Path | None = None, overrides: list[str] | None = No
 
 
 def config_to_dict(cfg: Any) -> dict:
-    out = dataclasses.asdict(cfg)
+    """The config as plain YAML/JSON data (lists for tuples), without the derived fields: what
+    :func:`config_from_dict` reads back, and what the scenario fingerprint hashes."""
 
-    def fix(x):
+    def plain(x):
+        if dataclasses.is_dataclass(x):
+            return {f.name: plain(getattr(x, f.name)) for f in dataclasses.fields(x) if not is_derived(f)}
+        if isinstance(x, (tuple, list)):
+            return [plain(v) for v in x]
         if isinstance(x, dict):
-            return {k: fix(v) for k, v in x.items()}
-        if isinstance(x, tuple):
-            return [fix(v) for v in x]
+            return {k: plain(v) for k, v in x.items()}
         return x
 
-    return fix(out)
+    return plain(cfg)

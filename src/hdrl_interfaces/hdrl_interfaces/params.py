@@ -1,4 +1,5 @@
-"""The parameter dataclasses of the simulator cores (Table 2), shared by the config tree and the nodes."""
+"""The parameter dataclasses of the simulator cores (Table 2): the config tree's ``uav``, ``channel`` and
+``field`` sections are these classes (one dataclass each), and the nodes get them from it."""
 
 from __future__ import annotations
 
@@ -52,9 +53,12 @@ class ChannelParams:
 
 @dataclass(frozen=True)
 class FieldParams:
-    """Table 2 data parameters."""
+    """Table 2 data parameters (the config's ``field`` section) and the slot length.
 
-    slot_s: float = 0.25  # delta_{n,m} = d_cell / v / M
+    ``slot_s`` is not a setting: delta_{n,m} = d_cell / v / M (MODEL.md 1) follows from the episode
+    and the UAV, so ``Config`` fills it in and a config file cannot set it (``derived``)."""
+
+    slot_s: float = field(default=0.25, metadata={"derived": True})  # delta_{n,m} in s
     growth_mb: float = 0.2  # d_inc per slot
     storage_mb: float = 65.0  # D_max
     threshold_mb: float = 0.001  # xi
