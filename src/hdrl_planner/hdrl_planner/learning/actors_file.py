@@ -1,8 +1,10 @@
 """What an actors file is, without importing torch (issue 8): file checks, the zip archive and its
-CRCs, and the metadata of ``Agent.export_actors`` (format, algorithm, dims, inputs) read from the
+CRCs, and the metadata of ``HierarchicalAgent.export_actors`` (format, algorithm, dims, inputs) read from the
 archive's pickle with tensors replaced by shape stubs.  A file that is not a model, or a model
 trained for another scenario, is refused in well under a second (importing torch takes 1-3 s);
-:func:`hdrl_planner.learning.agents.read_actors` loads the weights afterwards."""
+:func:`hdrl_planner.learning.learned.read_actors` loads the weights afterwards.  What an algorithm's
+file must hold (a lower actor or not, DDPG or SAC actors) is read off its class in the registry
+(:data:`hdrl_planner.learning.algorithms.ALGORITHMS`), which imports no torch either."""
 
 from __future__ import annotations
 
@@ -15,7 +17,7 @@ from typing import Any
 
 from hdrl_interfaces.config import ConfigError
 from hdrl_interfaces.inputs import short
-from .algos import ALGOS
+from .algorithms import ALGORITHMS
 
 MAX_MODEL_BYTES = 512 * 2**20  # an actors file is ~0.2-0.6 MB (hidden 128); the largest config's is < 200 MB
 FORMAT = "hdrl-actors-1"
@@ -113,20 +115,20 @@ def read_actors_meta(path) -> tuple[Path, dict[str, Any]]:
         raise ConfigError([f"{p}: {what}"])
     meta = {k: v for k, v in data.items() if not isinstance(v, (dict, _TensorStub)) or k in ("dims", "encoder_args")}
     problems = []
-    if meta.get("algo") not in ALGOS:
-        problems.append(f"unknown algorithm {short(meta.get('algo'))}; this version knows {', '.join(ALGOS)}")
+    algo = _algorithm(meta.get("algo"))
+    if algo is None:
+        problems.append(f"unknown algorithm {short(meta.get('algo'))}; this version knows {', '.join(ALGORITHMS)}")
     dims = meta.get("dims")
     keys = ("upper_in", "lower_in", "num_nodes", "num_slots")
     if not isinstance(dims, dict) or any(not isinstance(dims.get(k), int) or dims[k] < 1 for k in keys):
         problems.append(f"dims must hold positive integers {', '.join(keys)}, got {short(dims)}")
-    needed = ["upper_actor", "encoder", "encoder_args"] + (["lower_actor"] if meta.get("algo") in ("tbh-ddpg", "tbh-sac")
-                                                           else [])
+    needed = ["upper_actor", "encoder", "encoder_args"] + (["lower_actor"] if algo and algo.has_lower_actor() else [])
     missing = [k for k in needed if not isinstance(data.get(k), dict)]
     if missing:
         problems.append(f"missing entr{'ies' if len(missing) > 1 else 'y'} {', '.join(missing)}")
     mode = data.get("upper_mode")
-    want_mode = "SACLearner" if meta.get("algo") == "tbh-sac" else "DDPGLearner"
-    if meta.get("algo") in ALGOS and mode is not None and mode != want_mode:
+    want_mode = algo.upper_learner() if algo else None
+    if algo and mode is not None and mode != want_mode:
         problems.append(f"its actors are {short(mode)[1:-1] if isinstance(mode, str) else short(mode)} networks, "
                         f"but {meta['algo']} flies {want_mode} actors")
     hidden = data.get("hidden")
@@ -143,6 +145,11 @@ def read_actors_meta(path) -> tuple[Path, dict[str, Any]]:
         raise ConfigError([f"{p}: damaged or incompatible actors file ({describe_actors(meta)}): "
                            f"{'; '.join(problems)}"])
     return p, meta
+
+
+def _algorithm(name: Any):
+    """The registry's class of algorithm ``name`` (None for a name this version does not know)."""
+    return ALGORITHMS.get(name) if isinstance(name, str) else None
 
 
 def _first_weight_shape(state: Any) -> tuple[int, ...] | None:
@@ -176,7 +183,8 @@ def fit_problem(source: str, meta: dict[str, Any], num_nodes: int, num_slots: in
         need.append(f"{num_nodes} node{'s' if num_nodes != 1 else ''}")
     if num_slots != d["num_slots"]:
         need.append(f"{num_slots} slots per period")
-    has_lower = meta.get("algo") in ("tbh-ddpg", "tbh-sac")
+    algo = _algorithm(meta.get("algo"))
+    has_lower = bool(algo and algo.has_lower_actor())
     uses_maps = "maps" in str(meta.get("upper_inputs", "maps")) or (
         has_lower and "maps" in str(meta.get("lower_inputs", "maps")))
     enc = (meta.get("encoder_args") or {}).get("map_size")

@@ -1,3 +1,4 @@
-"""Names of the four algorithms (kept free of torch so the CLI starts fast)."""
+"""Old home of the algorithm names: re-exports :data:`.algorithms.ALGOS` (the names of the one
+registry, :data:`.algorithms.ALGORITHMS`; no torch, so the CLI starts fast)."""
 
-ALGOS = ("tbh-ddpg", "tbjn-ddpg", "tbh-sac", "tdma-ddpg")
+from .algorithms import ALGOS  # noqa: F401

@@ -65,7 +65,7 @@ def cmd_train(args) -> int:
 
 def resolve_model(ref: str | None) -> Path:
     """A model path: an actors file, a run directory (its actors.pt), or None for the shipped default."""
-    from .default_model import default_model_path
+    from .learned import default_model_path
 
     if ref is None:
         return default_model_path()
@@ -118,7 +118,7 @@ def cmd_cost_table(args) -> int:
 
 
 def register(sub) -> None:
-    from .algos import ALGOS
+    from .algorithms import ALGOS
 
     p = sub.add_parser("train", help="train an algorithm (Algorithm 1), resumable")
     add_common(p, policy=False)

@@ -27,15 +27,15 @@ number is most likely the byte size of a full DDPG training checkpoint, labelled
 from __future__ import annotations
 
 import io
-from dataclasses import dataclass
 
 import torch
 from torch import nn
 from torch.utils.flop_counter import FlopCounterMode
 
+from .algorithms import ALGOS, LevelSpec, algorithm_class  # noqa: F401  (LevelSpec: its old home)
 from .networks import DiscreteQNetwork, GaussianActor, QNetwork, mlp_actor
 
-ALGORITHMS = ("tbh-ddpg", "tbjn-ddpg", "tbh-sac", "tdma-ddpg")
+ALGORITHMS = ALGOS  # the names, in the registry's order
 HIDDEN_SIZES = (128, 256, 512, 1024)
 PAPER_DIMS = {"upper": 1740, "lower": 1744}  # MODEL.md 8
 
@@ -52,31 +52,14 @@ PAPER_TABLE5 = {
 }
 
 
-@dataclass(frozen=True)
-class LevelSpec:
-    """One learner of an algorithm: its kind, dims and actor inferences per flight period."""
-
-    name: str
-    kind: str  # "ddpg" | "sac_discrete" | "sac_continuous"
-    obs_dim: int
-    action_dim: int
-    inferences: int
-
-
 def algorithm_levels(algo: str, upper_in: int, lower_in: int, num_options: int = 6,
                      num_nodes: int = 7, num_slots: int = 4) -> list[LevelSpec]:
-    """The learners of ``algo`` (MODEL.md 9)."""
-    if algo == "tbh-ddpg":
-        return [LevelSpec("upper", "ddpg", upper_in, num_options, 1),
-                LevelSpec("lower", "ddpg", lower_in, num_nodes, num_slots)]
-    if algo == "tbjn-ddpg":
-        return [LevelSpec("joint", "ddpg", upper_in, num_options + num_slots * num_nodes, 1)]
-    if algo == "tbh-sac":
-        return [LevelSpec("upper", "sac_discrete", upper_in, num_options, 1),
-                LevelSpec("lower", "sac_continuous", lower_in, num_nodes, num_slots)]
-    if algo == "tdma-ddpg":
-        return [LevelSpec("upper", "ddpg", upper_in, num_options, 1)]
-    raise ValueError(f"unknown algorithm {algo!r}; expected one of {ALGORITHMS}")
+    """The learners of ``algo`` (MODEL.md 9), as its class in the registry declares them."""
+    try:
+        cls = algorithm_class(algo)
+    except ValueError:
+        raise ValueError(f"unknown algorithm {algo!r}; expected one of {ALGORITHMS}") from None
+    return cls.levels(upper_in, lower_in, num_options, num_nodes, num_slots)
 
 
 def level_networks(spec: LevelSpec, hidden: int) -> tuple[nn.Module, dict[str, nn.Module]]:

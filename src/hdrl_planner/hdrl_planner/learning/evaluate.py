@@ -9,7 +9,7 @@ import numpy as np
 from ..bounds import reward_ceiling, with_ceiling
 from hdrl_interfaces.config import Config
 from ..runner import run_episode
-from .agents import LearnedPolicy
+from .learned import LearnedPolicy
 
 EVAL_SEED_BASE = 1_000_000  # evaluation episodes never reuse training seeds (seed * 100_003 + e)
 

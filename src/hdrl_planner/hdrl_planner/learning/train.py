@@ -39,7 +39,8 @@ from ..oracle import ClimbPolicy, OraclePolicy, reach_policy
 from ..policies import reward_split
 from ..runner import run_episode
 from hdrl_interfaces.scenario import load_scenario
-from .agents import ALGOS, Agent, Dims, LearnedPolicy
+from .algorithms import Dims, algorithm_class, make_agent
+from .learned import LearnedPolicy
 from .encoder import ObservationEncoder
 from .features import StateEncoder
 from .utils import set_single_thread
@@ -127,8 +128,7 @@ class Progress:
 
 class Trainer:
     def __init__(self, args: TrainArgs, config: Config, run_dir: Path, backend_options: dict | None = None) -> None:
-        if args.algo not in ALGOS:
-            raise ValueError(f"unknown algorithm {args.algo!r}; choose one of {', '.join(ALGOS)}")
+        algorithm_class(args.algo)  # ValueError for a name the registry does not know
         set_single_thread()
         self.args, self.config, self.run_dir = args, config, Path(run_dir)
         self.random_layouts = args.scenario == RANDOM_LAYOUTS
@@ -142,7 +142,7 @@ class Trainer:
         a = config.agent
         self.inputs = StateEncoder(self.encoder, a.upper_inputs, a.lower_inputs, self.scenario.num_nodes, m)
         self.dims = Dims(self.inputs.upper_dim, self.inputs.lower_dim, self.scenario.num_nodes, m)
-        self.agent = Agent(args.algo, self.dims, config.agent, args.seed)
+        self.agent = make_agent(args.algo, self.dims, config.agent, args.seed)
         self.experts = (a.expert_episodes > 0 or a.expert_flies_upper or self.agent.upper_expert
                         or self.agent.lower_expert)
         self.oracle = None  # the upper level's expert (oracle, or the climb rule)
