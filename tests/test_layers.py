@@ -41,10 +41,9 @@ FORBIDDEN = {"hdrl_interfaces": {"uav_sim", "iot_field", "hdrl_planner"},
              "uav_sim": {"hdrl_planner", "iot_field"},
              "iot_field": {"hdrl_planner", "uav_sim"}}
 #: Cycles through function-level imports that exist today (each as its sorted module tuple): lazy
-#: imports that keep the CLI and replay fast to start, not import-order hazards.  To shrink.
-KNOWN_FUNCTION_CYCLES: set[tuple[str, ...]] = {
-    ("hdrl_planner.oracle", "hdrl_planner.policies"),  # policies.make_policy loads the oracle by name
-}
+#: imports that keep the CLI and replay fast to start, not import-order hazards.  None left: the
+#: policy registry names the oracle by a "module:Class" string (issue 9).
+KNOWN_FUNCTION_CYCLES: set[tuple[str, ...]] = set()
 
 
 @dataclass(frozen=True)

@@ -103,7 +103,7 @@ def fmt_summary(s: dict[str, Any]) -> str:
 
 # ---- episode, validate, plot-episode ------------------------------------------------------------
 def policy_from_args(args, config: Config, scenario=None):
-    from .ros.policy import load_policy  # no rclpy: the planner node's policy loader, shared
+    from .policies import load_policy  # the one policy registry, shared with the planner node
 
     return load_policy(args.policy, args.model, config, scenario)
 

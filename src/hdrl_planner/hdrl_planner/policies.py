@@ -1,23 +1,50 @@
-"""Reference policies: hover-only, random, the greedy heuristic and the oracle planner.
+"""Reference policies (hover-only, random, the greedy heuristic) and the one policy registry.
 
 A policy picks an option once per flight period (:meth:`Policy.option`) and a bandwidth split in Hz
 once per slot (:meth:`Policy.split`).  Both see the :class:`MissionSim` (or a ROS-side view with
 the same attributes: ``world``, ``cell``, ``energy``, ``field.remaining_mb``, ``slot_channel``,
-``uav.move_cost`` ...), i.e. perfect CSI as the paper's eq. (4) assumes.
+``uav.move_cost`` ...), i.e. perfect CSI as the paper's eq. (4) assumes.  It works unchanged over
+the direct and the ROS backends.
+
+The registry (:func:`load_policy`, used by ``hdrl episode``/``eval``/``plot-episode``, the planner
+node and ``hdrl bringup``) knows these names:
+
+* the reference policies of :data:`REFERENCE_POLICIES` (``model_path`` must be empty): ``hover``,
+  ``random``, ``greedy``, and the oracle planner and its climb and reach rules (:mod:`hdrl_planner.oracle`);
+* ``learned`` (aliases ``model``, ``trained``): trained actors from ``model_path`` (default: the
+  shipped model), :func:`hdrl_planner.learning.learned.load`;
+* any name added with :func:`register_policy_loader`;
+* ``package.module:factory``: ``factory(model_path, config)`` returns the policy (plug-in hook).
+
+Entries are ``"module:attribute"`` strings, imported when the policy is asked for (as Gymnasium's
+``entry_point``): naming a policy imports nothing, and this module imports neither torch nor rclpy.
 """
 
 from __future__ import annotations
 
-from typing import Protocol
+import importlib
+import inspect
+from typing import Callable, Protocol
 
 import numpy as np
 
 from iot_field.bandwidth import optimal_split
 from iot_field.channel import rate_bps
 from uav_sim.flight import MOVES, Option
+from hdrl_interfaces.config import Config, ConfigError
+from hdrl_interfaces.inputs import short
 from hdrl_interfaces.world import Cell, GridMap
 
-POLICIES = ("hover", "random", "greedy", "climb", "reach", "oracle")
+#: The reference policies (no model): name -> "module:Class" (or a factory), called with no arguments.
+REFERENCE_POLICIES: dict[str, str] = {
+    "hover": "hdrl_planner.policies:HoverPolicy",
+    "random": "hdrl_planner.policies:RandomPolicy",
+    "greedy": "hdrl_planner.policies:GreedyPolicy",
+    "climb": "hdrl_planner.oracle:ClimbPolicy",
+    "reach": "hdrl_planner.oracle:reach_policy",
+    "oracle": "hdrl_planner.oracle:OraclePolicy",
+}
+POLICIES = tuple(REFERENCE_POLICIES)
 
 
 class Policy(Protocol):
@@ -150,23 +177,82 @@ class GreedyPolicy:
         return reward_split(sim)
 
 
+# ---- the policy registry ----------------------------------------------------------------------------
+PolicyLoader = Callable[..., Policy]  # loader(model_path, config) or loader(model_path, config, scenario=...)
+LEARNED = "hdrl_planner.learning.learned:load"
+#: Policies a loader builds from a model file: name -> "module:function" or a loader;
+#: :func:`register_policy_loader` adds to it.
+_LOADERS: dict[str, str | PolicyLoader] = {"learned": LEARNED, "model": LEARNED, "trained": LEARNED}
+
+
+def _resolve(entry):
+    """The object a ``"module:attribute"`` entry names (imported now); anything else as it is."""
+    if not isinstance(entry, str):
+        return entry
+    module, _, attr = entry.partition(":")
+    return getattr(importlib.import_module(module), attr)
+
+
+def _call_loader(loader: PolicyLoader, model_path: str, config: Config, scenario) -> Policy:
+    """``loader(model_path, config)``; a loader with a ``scenario`` parameter also gets the scenario,
+    so that it can refuse a model that does not fit it before loading it (``learned`` does)."""
+    try:
+        takes_scenario = "scenario" in inspect.signature(loader).parameters
+    except (TypeError, ValueError):  # pragma: no cover - a builtin without a signature
+        takes_scenario = False
+    return loader(model_path, config, scenario=scenario) if takes_scenario else loader(model_path, config)
+
+
 def make_policy(name: str) -> Policy:
-    if name == "hover":
-        return HoverPolicy()
-    if name == "random":
-        return RandomPolicy()
-    if name == "greedy":
-        return GreedyPolicy()
-    if name == "oracle":
-        from .oracle import OraclePolicy
+    """A new reference policy (:data:`REFERENCE_POLICIES`)."""
+    if name not in REFERENCE_POLICIES:
+        raise ValueError(f"unknown policy {name!r}; choose one of {', '.join(POLICIES)}")
+    return _resolve(REFERENCE_POLICIES[name])()
 
-        return OraclePolicy()
-    if name == "climb":
-        from .oracle import ClimbPolicy
 
-        return ClimbPolicy()
-    if name == "reach":
-        from .oracle import reach_policy
+def register_policy_loader(name: str, loader: str | PolicyLoader) -> None:
+    """Make ``load_policy(name, model_path)`` call ``loader(model_path, config)`` (a loader or its
+    ``"module:function"``)."""
+    _LOADERS[name] = loader
 
-        return reach_policy()
-    raise ValueError(f"unknown policy {name!r}; choose one of {', '.join(POLICIES)}")
+
+def policy_names() -> list[str]:
+    return [*POLICIES, *sorted(_LOADERS)]
+
+
+def loads_model(name: str) -> bool:
+    """Whether ``name`` is built by a loader from a model file (``learned`` and the registered ones)."""
+    return name in _LOADERS
+
+
+def load_policy(name: str, model_path: str = "", config: Config | None = None, scenario=None) -> Policy:
+    """The policy called ``name`` (see the module docstring); ConfigError for a bad name or path.
+    With ``scenario``, a policy that has ``check_scenario(scenario, config)`` (trained actors) is
+    checked against it at once: a model for another node count fails here, before any mission."""
+    config = config or Config()
+    policy = _load_policy(name, model_path, config, scenario)
+    check = getattr(policy, "check_scenario", None)
+    if scenario is not None and check is not None:
+        check(scenario, config)
+    return policy
+
+
+def _load_policy(name: str, model_path: str, config: Config, scenario) -> Policy:
+    if name in REFERENCE_POLICIES:
+        if model_path:
+            raise ConfigError([f"policy {name}: a reference policy takes no model_path (got {short(model_path)})"])
+        return make_policy(name)
+    if name in _LOADERS:
+        try:
+            return _call_loader(_resolve(_LOADERS[name]), model_path, config, scenario)
+        except FileNotFoundError as exc:
+            raise ConfigError([f"policy {name}: {exc}"]) from None
+    if ":" in name:
+        module, _, attr = name.partition(":")
+        try:
+            factory = _resolve(name)
+        except (ImportError, AttributeError) as exc:
+            raise ConfigError([f"policy {short(name)}: cannot load {module}:{attr}: {str(exc)[:200]}"]) from None
+        return _call_loader(factory, model_path, config, scenario)
+    raise ConfigError([f"policy {short(name)}: unknown; choose one of {', '.join(policy_names())} "
+                       "or give package.module:factory"])

@@ -89,7 +89,7 @@ def cmd_eval(args) -> int:
     if args.policy:
         if args.model:
             raise UsageError("eval: give a MODEL or --policy, not both")
-        from ..ros.policy import load_policy  # no rclpy: the one policy registry
+        from ..policies import load_policy  # the one policy registry
 
         policy = load_policy(args.policy, "", cfg)
         result = evaluate_policy(policy, args.scenario, cfg, args.episodes, args.seed, args.backend)

@@ -75,12 +75,27 @@ def bringup_values(args) -> dict:
             "startup_timeout_s": args.startup_timeout_s, "linger_s": args.linger_s}
 
 
+def check_launch_inputs(scenario: str | None, config_path: str | None, overrides: list[str], policy: str | None,
+                        model_path: str | None) -> None:
+    """``hdrl bringup``'s own arguments, checked before anything starts or is written: the config
+    and overrides, the scenario, and a learned policy's model against the scenario (ConfigError).
+    Values left to the params file are checked by the nodes themselves."""
+    from hdrl_interfaces.config import load_config
+    from hdrl_interfaces.scenario import load_scenario
+    from ..policies import load_policy, loads_model
+
+    config = load_config(config_path or None, overrides or [])
+    sc = load_scenario(scenario, config) if scenario is not None else None
+    if (policy is not None and loads_model(policy)) or (policy is None and model_path):
+        load_policy(policy or "learned", model_path or "", config, sc)
+
+
 def cmd_bringup(args) -> int:
     """Exit 0 when the mission finished and (unless --no-record) the recorder closed its bag; 1 when
     a node failed, the recorder died or could not write; 130 on Ctrl-C."""
     from .domains import claim_domain
-    from .policy import check_launch_inputs  # bad files fail here, before a run directory exists
 
+    # bad files fail here, before a run directory exists
     check_launch_inputs(args.scenario, args.config, args.overrides, args.policy, args.model_path)
     run_dir = Path(args.run_dir) if args.run_dir else make_run_dir(args.runs_root)
     run_dir.mkdir(parents=True, exist_ok=True)

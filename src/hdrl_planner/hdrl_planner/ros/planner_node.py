@@ -9,7 +9,7 @@ fast, 0 = as fast as lockstep allows), ``mission/period`` per period and, at the
 ``mission/summary`` (JSON of ``MissionSim.summary()``); then it exits with status 0.
 
 Parameters: ``scenario``, ``config``, ``overrides`` (as the other nodes), ``seed``, ``policy``
-(hover, random, greedy, learned, or package.module:factory; see :mod:`hdrl_planner.ros.policy`),
+(hover, random, greedy, learned, or package.module:factory; see :mod:`hdrl_planner.policies`),
 ``model_path``, ``real_time_factor``, ``step_timeout_s`` (a node that does not answer a step within
 it ends the mission with an error naming it, exit status 1), ``startup_timeout_s``,
 ``extra_subscribers`` (wait for e.g. a bag recorder on every mission topic before starting),
@@ -35,7 +35,7 @@ from ..runner import run_episode
 from hdrl_interfaces import topics as T
 from .lockstep import make_ros_mission
 from hdrl_interfaces.runtime import declare, declare_mission, node_session, nonnegative, positive, print_problems
-from .policy import load_policy
+from ..policies import load_policy
 from .proxies import LockstepError
 
 
