@@ -1,7 +1,9 @@
 """The ``hdrl`` command line.
 
-Subcommands are registered by modules listed in :data:`COMMAND_MODULES`; each has
-``register(subparsers)`` that adds its parsers with ``set_defaults(func=...)``.  User mistakes
+Subcommands are registered by modules listed in :data:`COMMAND_MODULES`, one per command group
+(``episode``/``validate``/``plot-episode`` in :mod:`hdrl_planner.episode_cli`); each has
+``register(subparsers)`` that adds its parsers with ``set_defaults(func=...)``.  This module only
+assembles them and holds the arguments and output helpers they share.  User mistakes
 (bad files, bad values) end with a one-line-per-problem message and exit status 2 (1 for
 ``validate``), never a traceback.
 """
@@ -13,13 +15,13 @@ import importlib
 import json
 import os
 import sys
-from pathlib import Path
 from typing import Any
 
-from hdrl_interfaces.config import Config, ConfigError, load_config, read_yaml
+from hdrl_interfaces.config import Config, ConfigError, load_config
 from .mission import ActionError
+from .runner import format_summary as fmt_summary  # noqa: F401  (the mission summary text; its old name and home)
 
-COMMAND_MODULES = ["hdrl_planner.cli", "hdrl_planner.learning.cli", "hdrl_planner.ros.cli_infra", "hdrl_planner.bag.cli", "hdrl_planner.ros.cli", "hdrl_planner.layouts_cli"]
+COMMAND_MODULES = ["hdrl_planner.episode_cli", "hdrl_planner.learning.cli", "hdrl_planner.ros.cli_infra", "hdrl_planner.bag.cli", "hdrl_planner.ros.cli", "hdrl_planner.layouts_cli"]
 
 
 from hdrl_interfaces.inputs import UsageError  # noqa: E402,F401  (defined below the CLI, so no layer imports the CLI for it)
@@ -83,110 +85,6 @@ def json_text(obj: Any) -> str:
         return x
 
     return json.dumps(clean(obj), allow_nan=False)
-
-
-def fmt_summary(s: dict[str, Any]) -> str:
-    per_node = ", ".join(f"{v:.1f}" for v in s["per_node_collected_mb"])
-    outcome = "landed" if s["landed"] else ("CRASHED (battery empty)" if s["crashed"] else "running")
-    return "\n".join([
-        f"mission summary: {s['scenario']} seed {s['seed']}",
-        f"  outcome        {outcome} after {s['flight_periods']} flight periods ({s['slots']} slots), "
-        f"{s['collisions']} collisions, energy left {s['energy_left']:.2f}",
-        f"  reward         {s['reward']:.2f}"
-        + (f" ({100 * s['reward_fraction_of_ceiling']:.1f}% of the ceiling {s['ceiling']:.1f})"
-           if s.get("reward_fraction_of_ceiling") is not None else ""),
-        f"  data (Mb)      collected {s['collected_mb']:.2f}, lost {s['lost_mb']:.2f}, "
-        f"remaining {s['remaining_mb']:.2f} (initial {s['initial_mb']:.1f} + generated {s['generated_mb']:.1f})",
-        f"  per node (Mb)  {per_node}",
-    ])
-
-
-# ---- episode, validate, plot-episode ------------------------------------------------------------
-def policy_from_args(args, config: Config, scenario=None):
-    from .policies import load_policy  # the one policy registry, shared with the planner node
-
-    return load_policy(args.policy, args.model, config, scenario)
-
-
-def cmd_episode(args) -> int:
-    from .bounds import reward_ceiling, with_ceiling
-    from .runner import run_episode
-
-    cfg = config_from_args(args)
-    from hdrl_interfaces.scenario import load_scenario
-
-    scenario = load_scenario(args.scenario, cfg)
-    policy = policy_from_args(args, cfg, scenario)  # a model that does not fit fails before the sim starts
-    from .envs import make_sim
-
-    sim = make_sim(scenario, cfg, getattr(args, "backend", "direct"))
-    try:
-        summary = run_episode(sim, policy, args.seed)
-        summary = with_ceiling(summary, reward_ceiling(sim.scenario, sim.config, sim.start_cell).reward)
-    finally:
-        close = getattr(sim, "close", None)
-        if close:
-            close()
-    print(json_text(summary) if args.json else fmt_summary(summary))
-    return 0
-
-
-def cmd_validate(args) -> int:
-    from hdrl_interfaces.scenario import scenario_from_dict
-
-    path = Path(args.file)
-    try:
-        data = read_yaml(path)
-        if isinstance(data, dict) and "map" in data:
-            cfg = load_config(args.config) if args.config else Config()
-            scenario_from_dict(data, str(path), cfg)
-        else:
-            from hdrl_interfaces.config import config_from_dict
-
-            config_from_dict(data, str(path))
-    except ConfigError as exc:
-        for p in exc.problems:
-            print(p)
-        return 1
-    print("ok")
-    return 0
-
-
-def cmd_plot_episode(args) -> int:
-    from .plotting import plot_episode
-    from .runner import EpisodeTrace, run_episode
-
-    sim = sim_from_args(args)
-    policy = policy_from_args(args, sim.config, sim.scenario)
-    trace = EpisodeTrace()
-    summary = run_episode(sim, policy, args.seed, trace)
-    a = trace.arrays()
-    sc = sim.scenario
-    title = (f"{sc.name}, policy {args.policy}, seed {args.seed}: reward {summary['reward']:.1f}, "
-             f"collected {summary['collected_mb']:.1f} Mb")
-    out = plot_episode(sc.world, sc.node_cells, sc.jammer_cells, a["cells"], a["cumulative_collected_mb"],
-                       a["bandwidth_ratio"], args.out, title)
-    print(f"wrote {out}")
-    return 0
-
-
-def register(sub) -> None:
-    p = sub.add_parser("episode", help="run one episode and print its summary")
-    add_common(p)
-    p.add_argument("--backend", default="direct", choices=("direct", "ros"),
-                   help="direct: in-process cores; ros: the ROS 2 nodes in lockstep")
-    p.add_argument("--json", action="store_true", help="print exactly one JSON object")
-    p.set_defaults(func=cmd_episode)
-
-    p = sub.add_parser("validate", help="check a scenario or config YAML file")
-    p.add_argument("file")
-    p.add_argument("--config", default=None, help="config to validate a scenario against (energy, D_max)")
-    p.set_defaults(func=cmd_validate)
-
-    p = sub.add_parser("plot-episode", help="run one episode and draw the Fig. 7 row (PNG)")
-    add_common(p)
-    p.add_argument("--out", required=True, help="output PNG path")
-    p.set_defaults(func=cmd_plot_episode)
 
 
 def build_parser() -> argparse.ArgumentParser:

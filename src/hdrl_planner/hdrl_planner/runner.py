@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -48,3 +49,21 @@ def run_episode(sim: MissionSim, policy: Policy, seed: int, trace: EpisodeTrace 
                 trace.cumulative_collected_mb.append(sim.field.collected_total_mb.copy())
                 trace.bandwidth_ratio.append(np.asarray(b) / sim.bandwidth_hz)
     return sim.summary()
+
+
+def format_summary(s: dict[str, Any]) -> str:
+    """The mission summary of :meth:`MissionSim.summary` (``run_episode``'s result) as a few lines of text
+    (``hdrl episode``, ``hdrl bag replay``, the planner node's log)."""
+    per_node = ", ".join(f"{v:.1f}" for v in s["per_node_collected_mb"])
+    outcome = "landed" if s["landed"] else ("CRASHED (battery empty)" if s["crashed"] else "running")
+    return "\n".join([
+        f"mission summary: {s['scenario']} seed {s['seed']}",
+        f"  outcome        {outcome} after {s['flight_periods']} flight periods ({s['slots']} slots), "
+        f"{s['collisions']} collisions, energy left {s['energy_left']:.2f}",
+        f"  reward         {s['reward']:.2f}"
+        + (f" ({100 * s['reward_fraction_of_ceiling']:.1f}% of the ceiling {s['ceiling']:.1f})"
+           if s.get("reward_fraction_of_ceiling") is not None else ""),
+        f"  data (Mb)      collected {s['collected_mb']:.2f}, lost {s['lost_mb']:.2f}, "
+        f"remaining {s['remaining_mb']:.2f} (initial {s['initial_mb']:.1f} + generated {s['generated_mb']:.1f})",
+        f"  per node (Mb)  {per_node}",
+    ])

@@ -42,7 +42,7 @@ def _replay_mission(bag_dir, args) -> int:
     A damaged bag (killed recorder) is replayed as far as it goes, each problem on a ``warning:``
     line; an incomplete episode (its recording ends before the mission does) is named on a
     ``replay:`` line; ``--episode K`` counts the complete episodes."""
-    from ..cli import fmt_summary
+    from ..runner import format_summary as fmt_summary
     from ..ros.replay_summary import ReplayError
     from .reader import open_bag
     from .replay import mission_messages, pick_episode, plot_replay, recompute_summaries, recorded_summaries

@@ -1,6 +1,6 @@
 """CLI commands of the node graph and lockstep: ``hdrl ros-graph``.
 
-(``hdrl episode --backend ros`` is in :mod:`hdrl_planner.cli`; it runs the episode through
+(``hdrl episode --backend ros`` is in :mod:`hdrl_planner.episode_cli`; it runs the episode through
 :func:`hdrl_planner.ros.lockstep.make_ros_sim`.)
 """
 

@@ -139,7 +139,7 @@ def _print_recorded_summary(bag: Path) -> None:
     """The mission summary as recorded on mission/summary (the ``hdrl episode`` text), on stdout."""
     import json
 
-    from ..cli import fmt_summary
+    from ..runner import format_summary as fmt_summary
     from hdrl_interfaces import topics as T
 
     try:

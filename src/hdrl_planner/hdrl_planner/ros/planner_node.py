@@ -29,9 +29,8 @@ import time
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
-from ..cli import fmt_summary
 from hdrl_interfaces.config import ConfigError
-from ..runner import run_episode
+from ..runner import format_summary, run_episode
 from hdrl_interfaces import topics as T
 from .lockstep import make_ros_mission
 from hdrl_interfaces.runtime import declare, declare_mission, node_session, nonnegative, positive, print_problems
@@ -92,7 +91,7 @@ def fly_mission(node: PlannerNode, executor) -> int:
     log.info(f"mission: {sc.name}, policy {node.policy_name}, seed {node.seed}, "
              f"real_time_factor {node.real_time_factor:g}")
     summary = run_episode(sim, node.policy, node.seed)
-    for line in fmt_summary(summary).splitlines():
+    for line in format_summary(summary).splitlines():
         log.info(line)
     if not sim.flush(2.0):
         log.warning("mission/summary was not acknowledged by every subscriber within 2 s")
