@@ -10,7 +10,8 @@ The registry (:func:`load_policy`, used by ``hdrl episode``/``eval``/``plot-epis
 node and ``hdrl bringup``) knows these names:
 
 * the reference policies of :data:`REFERENCE_POLICIES` (``model_path`` must be empty): ``hover``,
-  ``random``, ``greedy``, and the oracle planner and its climb and reach rules (:mod:`hdrl_planner.oracle`);
+  ``random``, ``greedy``, and the oracle planner with its climb and reach rules
+  (:mod:`hdrl_planner.oracle`; they label the upper level's states in training, ``agent.upper_expert``);
 * ``learned`` (aliases ``model``, ``trained``): trained actors from ``model_path`` (default: the
   shipped model), :func:`hdrl_planner.learning.learned.load`;
 * any name added with :func:`register_policy_loader`;

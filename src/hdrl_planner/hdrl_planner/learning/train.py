@@ -35,8 +35,7 @@ from uav_sim.flight import NUM_OPTIONS
 from hdrl_interfaces.config import Config, config_from_dict, config_to_dict
 from ..envs import HierarchicalUavEnv
 from ..mission import MissionSim
-from ..oracle import ClimbPolicy, OraclePolicy, reach_policy
-from ..policies import reward_split
+from ..policies import make_policy, reward_split
 from ..runner import run_episode
 from hdrl_interfaces.scenario import load_scenario
 from .algorithms import Dims, algorithm_class, make_agent
@@ -145,9 +144,9 @@ class Trainer:
         self.agent = make_agent(args.algo, self.dims, config.agent, args.seed)
         self.experts = (a.expert_episodes > 0 or a.expert_flies_upper or self.agent.upper_expert
                         or self.agent.lower_expert)
-        self.oracle = None  # the upper level's expert (oracle, or the climb rule)
+        self.oracle = None  # the upper level's expert: oracle, climb or reach (a reference policy)
         if self.experts:
-            self.oracle = {"oracle": OraclePolicy, "climb": ClimbPolicy, "reach": reach_policy}[a.upper_expert]()
+            self.oracle = make_policy(a.upper_expert)
         self.best_eval = -float("inf")
         self.episode = 0  # next episode to run
         self.writer = None
