@@ -14,12 +14,21 @@ Edges: ``import a.b.c`` and ``from a.b import c`` point at the deepest project m
 (``a.b.c`` when it is a module, else ``a.b``); the parent packages' ``__init__`` are not counted
 (none of them imports its children back, except the ``__init__`` re-exports checked like any module).
 ``if TYPE_CHECKING:`` blocks are skipped.  Run ``python tests/test_layers.py`` for the report.
+
+One home per concept (issue 9), read from the sources too: every algorithm of the registry
+``hdrl_planner.learning.algorithms.ALGORITHMS`` has its own module there, no module outside that
+package compares with an algorithm's name or lists the names again, and the policy registry is
+defined in ``hdrl_planner.policies`` alone.  The registries themselves are imported once, in a
+fresh interpreter, to check that importing them loads neither torch nor rclpy.
 """
 
 from __future__ import annotations
 
 import ast
 import fnmatch
+import json
+import os
+import subprocess
 import sys
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
@@ -297,6 +306,162 @@ def test_the_checker_finds_cycles_undeclared_imports_and_ros_in_a_core(tmp_path)
     assert report.forbidden == ["other must not import top: other.y:2 imports top.x"]
     assert report.package_cycles == [("other", "top")]
     assert report.ros_in_core == ["base.core2 imports ROS through base.core", "base.core:1 imports rclpy at module level"]
+
+
+# ---- one home per concept (issue 9) --------------------------------------------------------------
+ALGORITHMS_PACKAGE = "hdrl_planner.learning.algorithms"
+
+
+def algorithm_names(tree: Tree) -> dict[str, str]:
+    """name -> module of every class in the algorithms package that declares ``algo = "<name>"``."""
+    out: dict[str, str] = {}
+    for module, path in tree.modules.items():
+        if not module.startswith(ALGORITHMS_PACKAGE + "."):
+            continue
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            if isinstance(node, ast.ClassDef):
+                for stmt in node.body:
+                    if (isinstance(stmt, ast.Assign) and [getattr(t, "id", None) for t in stmt.targets] == ["algo"]
+                            and isinstance(stmt.value, ast.Constant) and isinstance(stmt.value.value, str)):
+                        out[stmt.value.value] = module
+    return out
+
+
+def algorithm_name_uses(tree: Tree, names: set[str], home: str = ALGORITHMS_PACKAGE) -> list[str]:
+    """Where a module outside ``home`` compares with an algorithm's name (``algo == "tbh-ddpg"``,
+    ``algo in ("tbh-ddpg", ...)``) or lists two or more of the names (a second list of algorithms)."""
+
+    def strings(node: ast.AST) -> list[str]:
+        if isinstance(node, ast.Constant) and isinstance(node.value, str):
+            return [node.value]
+        if isinstance(node, (ast.Tuple, ast.List, ast.Set)):
+            return [e.value for e in node.elts if isinstance(e, ast.Constant) and isinstance(e.value, str)]
+        return []
+
+    out = []
+    for module, path in sorted(tree.modules.items()):
+        if module == home or module.startswith(home + "."):
+            continue
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            if isinstance(node, ast.Compare):
+                hit = sorted({v for side in (node.left, *node.comparators) for v in strings(side)} & names)
+                if hit:
+                    out.append(f"{module}:{node.lineno} compares with {', '.join(hit)}")
+            elif isinstance(node, (ast.Tuple, ast.List, ast.Set)):
+                hit = sorted(set(strings(node)) & names)
+                if len(hit) >= 2:
+                    out.append(f"{module}:{node.lineno} lists {', '.join(hit)}")
+    return out
+
+
+def definitions(tree: Tree, names: set[str]) -> dict[str, list[str]]:
+    """name -> the modules that define it at module level: a def or class, or an assignment of
+    anything but another name (``ALGORITHMS = ALGOS`` is an alias, not a second home)."""
+    out: dict[str, list[str]] = {n: [] for n in names}
+    for module, path in sorted(tree.modules.items()):
+        for node in ast.parse(path.read_text(), str(path)).body:
+            if isinstance(node, (ast.FunctionDef, ast.ClassDef)) and node.name in names:
+                out[node.name].append(module)
+            targets = (node.targets if isinstance(node, ast.Assign)
+                       else [node.target] if isinstance(node, ast.AnnAssign) and node.value is not None else [])
+            value = getattr(node, "value", None)
+            if value is not None and not isinstance(value, (ast.Name, ast.Attribute)):
+                for t in targets:
+                    if isinstance(t, ast.Name) and t.id in names:
+                        out[t.id].append(module)
+    return out
+
+
+def test_every_algorithm_has_its_own_module_in_the_registry_package():
+    tree = Tree.read(SRC)
+    found = algorithm_names(tree)
+    assert set(found) == {"tbh-ddpg", "tbjn-ddpg", "tbh-sac", "tdma-ddpg"}
+    for name, module in found.items():
+        assert module == f"{ALGORITHMS_PACKAGE}.{name.replace('-', '_')}", (name, module)
+    assert len(set(found.values())) == len(found)  # one module each
+    # the registry lists each of them: what a fresh interpreter finds (see _registry_facts)
+    facts = _registry_facts()
+    assert facts["algorithms"] == {name: f"{module}" for name, module in found.items()}
+
+
+def test_no_algorithm_name_is_compared_or_listed_outside_the_algorithms_package():
+    tree = Tree.read(SRC)
+    assert algorithm_name_uses(tree, set(algorithm_names(tree))) == []
+
+
+def test_one_policy_registry_and_one_algorithm_list():
+    tree = Tree.read(SRC)
+    homes = definitions(tree, {"load_policy", "register_policy_loader", "policy_names", "make_policy", "POLICIES",
+                               "REFERENCE_POLICIES", "_LOADERS"})
+    assert all(where == ["hdrl_planner.policies"] for where in homes.values()), homes
+    homes = definitions(tree, {"ALGORITHMS", "ALGOS", "algorithm_levels", "make_agent", "LearnedPolicy",
+                               "default_model_path", "NUM_LAYERS", "OUTSIDE_VALUE", "REPLAY_TOPICS"})
+    assert homes["ALGORITHMS"] == homes["ALGOS"] == [ALGORITHMS_PACKAGE], homes  # cost.py, algos.py: aliases
+    assert homes["make_agent"] == [ALGORITHMS_PACKAGE]
+    assert homes["LearnedPolicy"] == homes["default_model_path"] == ["hdrl_planner.learning.learned"]
+    assert homes["OUTSIDE_VALUE"] == homes["NUM_LAYERS"] == ["hdrl_planner.observation"]
+    assert homes["REPLAY_TOPICS"] == ["hdrl_interfaces.topics"]
+    facts = _registry_facts()
+    assert facts["ros_policy_is_the_registry"] and facts["learned_is_a_string"]
+
+
+def test_the_registries_import_neither_torch_nor_rclpy():
+    facts = _registry_facts()
+    assert facts["loaded"] == {"torch": False, "rclpy": False}, facts
+    # and what the actors-file checks read off the registry, torch-free
+    assert facts["lower_actor"] == {"tbh-ddpg": True, "tbjn-ddpg": False, "tbh-sac": True, "tdma-ddpg": False}
+    assert facts["upper_learner"] == {"tbh-ddpg": "DDPGLearner", "tbjn-ddpg": "DDPGLearner",
+                                      "tbh-sac": "SACLearner", "tdma-ddpg": "DDPGLearner"}
+
+
+_FACTS: dict | None = None
+_FACTS_SCRIPT = """
+import json, sys
+from hdrl_planner.learning.algorithms import ALGORITHMS
+from hdrl_planner import policies
+from hdrl_planner.learning import actors_file, learned
+from hdrl_planner.ros import policy as ros_policy
+from hdrl_planner.cli import build_parser
+build_parser()  # every command group registered: the CLI starts without torch
+print(json.dumps({
+    "algorithms": {name: cls.__module__ for name, cls in ALGORITHMS.items()},
+    "lower_actor": {name: cls.has_lower_actor() for name, cls in ALGORITHMS.items()},
+    "upper_learner": {name: cls.upper_learner() for name, cls in ALGORITHMS.items()},
+    "ros_policy_is_the_registry": ros_policy.load_policy is policies.load_policy
+        and ros_policy.register_policy_loader is policies.register_policy_loader,
+    "learned_is_a_string": policies._LOADERS["learned"] == "hdrl_planner.learning.learned:load",
+    "loaded": {m: m in sys.modules for m in ("torch", "rclpy")},
+}))
+"""
+
+
+def _registry_facts() -> dict:
+    """What a fresh interpreter sees after importing the registries (run once per session)."""
+    global _FACTS
+    if _FACTS is None:
+        out = subprocess.run([sys.executable, "-c", _FACTS_SCRIPT], capture_output=True, text=True, timeout=120,
+                             env=os.environ.copy(), check=True)
+        _FACTS = json.loads(out.stdout)
+    return _FACTS
+
+
+def test_the_concept_checks_can_fail(tmp_path):
+    src = tmp_path / "src"
+    _package(src, "hdrl_planner", {
+        "__init__.py": "", "learning/__init__.py": "", "learning/algorithms/__init__.py": "",
+        "learning/algorithms/mine.py": 'class Mine:\n    algo = "mine"\n',
+        "learning/algorithms/other.py": 'class Other:\n    algo = "other"\n',
+        "train.py": 'def f(algo):\n    if algo == "mine":\n        return 1\n    return algo in ("x", "other")\n',
+        "names.py": 'NAMES = ("mine", "other")\nONE = ("mine", 1)\n',
+        "policies.py": "def load_policy():\n    pass\n", "ros_policy.py": "def load_policy():\n    pass\n"})
+    tree = Tree.read(src)
+    names = algorithm_names(tree)
+    assert names == {"mine": "hdrl_planner.learning.algorithms.mine", "other": "hdrl_planner.learning.algorithms.other"}
+    assert algorithm_name_uses(tree, set(names)) == ["hdrl_planner.names:1 lists mine, other",
+                                                     "hdrl_planner.train:2 compares with mine",
+                                                     "hdrl_planner.train:4 compares with other"]
+    assert definitions(tree, {"load_policy", "NAMES"}) == {
+        "load_policy": ["hdrl_planner.policies", "hdrl_planner.ros_policy"], "NAMES": ["hdrl_planner.names"]}
 
 
 if __name__ == "__main__":

@@ -40,6 +40,7 @@ from hdrl_planner.learning.cost import (  # noqa: E402
     level_networks,
     linear_macs_closed_form,
 )
+from hdrl_planner.learning.algorithms import ALGORITHMS, Dims, make_agent  # noqa: E402
 from hdrl_planner.learning.networks import mlp_actor  # noqa: E402
 
 set_single_thread()
@@ -486,3 +487,25 @@ def test_paper_saved_size_matches_a_full_ddpg_checkpoint():
     (spec,) = algorithm_levels("tbjn-ddpg", 1740, 1744)
     ours = checkpoint_bytes(spec, 128)
     assert abs(ours - PAPER_TABLE5[("tbjn-ddpg", 128)][2]) / PAPER_TABLE5[("tbjn-ddpg", 128)][2] < 0.01
+
+
+# ---- the algorithm registry -------------------------------------------------------------------------
+@pytest.mark.parametrize("algo", ALGORITHMS)
+def test_each_algorithm_builds_the_learners_its_levels_declare(algo):
+    """``levels()`` is the one description of an algorithm's learners: the agent builds exactly those
+    (what cost.py counts and the actors-file checks expect)."""
+    from hdrl_planner.config import AgentConfig, LevelConfig
+    from hdrl_planner.learning.agents import Agent
+
+    small = LevelConfig(buffer_size=64)
+    agent = make_agent(algo, Dims(20, 24, 3, 2), AgentConfig(hidden_size=8, batch_size=16, upper=small, lower=small))
+    assert type(agent) is ALGORITHMS[algo] and agent.algo == algo and Agent is make_agent
+    specs = agent.level_specs()
+    learners = [agent.upper] + ([agent.lower] if agent.lower is not None else [])
+    assert len(learners) == len(specs) and (agent.lower is not None) == ALGORITHMS[algo].has_lower_actor()
+    for learner, spec in zip(learners, specs):
+        assert type(learner).__name__ == spec.learner
+        assert (learner.config.obs_dim, learner.config.action_dim) == (spec.obs_dim, spec.action_dim)
+    assert algorithm_levels(algo, 20, 24, 6, 3, 2) == specs
+    with pytest.raises(ValueError, match="unknown algorithm 'dqn'; choose one of tbh-ddpg, tbjn-ddpg, tbh-sac, tdma-ddpg"):
+        make_agent("dqn", Dims(20, 24, 3, 2), AgentConfig())
