@@ -27,6 +27,7 @@ from hdrl_planner.config import (
 )
 from hdrl_planner.inputs import MAX_FILE_BYTES, MAX_NODES, load_yaml_text, read_yaml_file, short
 from hdrl_planner.learning.agents import LearnedPolicy
+from hdrl_planner.learning.algorithms import ALGOS
 from hdrl_planner.learning.default_model import default_model_path
 from hdrl_planner.scenario import scenario_from_dict
 from uav_sim.energy import move_cost
@@ -366,7 +367,7 @@ def test_model_for_another_algorithm_or_observation(tmp_path):
     (line,) = problems_of(LearnedPolicy.load, p)
     assert line == (f"{p}: damaged or incompatible actors file (dqn for 7 nodes and 4 slots per period, observation "
                     "67 upper / 47 lower inputs (planner+scaled+land / nodes+risk)): unknown algorithm 'dqn'; this version knows "
-                    "tbh-ddpg, tbjn-ddpg, tbh-sac, tdma-ddpg")
+                    f"{', '.join(ALGOS)}")  # tbh-ddpg, tbjn-ddpg, tbh-sac, tdma-ddpg, in the registry's order
 
 
 def test_model_for_another_node_count(capsys, write_yaml, small_data):

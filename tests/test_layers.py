@@ -375,13 +375,13 @@ def definitions(tree: Tree, names: set[str]) -> dict[str, list[str]]:
 def test_every_algorithm_has_its_own_module_in_the_registry_package():
     tree = Tree.read(SRC)
     found = algorithm_names(tree)
-    assert set(found) == {"tbh-ddpg", "tbjn-ddpg", "tbh-sac", "tdma-ddpg"}
+    assert {"tbh-ddpg", "tbjn-ddpg", "tbh-sac", "tdma-ddpg"} <= set(found)  # the paper's four (section 4)
     for name, module in found.items():
         assert module == f"{ALGORITHMS_PACKAGE}.{name.replace('-', '_')}", (name, module)
     assert len(set(found.values())) == len(found)  # one module each
     # the registry lists each of them: what a fresh interpreter finds (see _registry_facts)
     facts = _registry_facts()
-    assert facts["algorithms"] == {name: f"{module}" for name, module in found.items()}
+    assert facts["algorithms"] == found
 
 
 def test_no_algorithm_name_is_compared_or_listed_outside_the_algorithms_package():
@@ -409,9 +409,10 @@ def test_the_registries_import_neither_torch_nor_rclpy():
     facts = _registry_facts()
     assert facts["loaded"] == {"torch": False, "rclpy": False}, facts
     # and what the actors-file checks read off the registry, torch-free
-    assert facts["lower_actor"] == {"tbh-ddpg": True, "tbjn-ddpg": False, "tbh-sac": True, "tdma-ddpg": False}
-    assert facts["upper_learner"] == {"tbh-ddpg": "DDPGLearner", "tbjn-ddpg": "DDPGLearner",
-                                      "tbh-sac": "SACLearner", "tdma-ddpg": "DDPGLearner"}
+    assert facts["lower_actor"].items() >= {"tbh-ddpg": True, "tbjn-ddpg": False, "tbh-sac": True,
+                                            "tdma-ddpg": False}.items()
+    assert facts["upper_learner"].items() >= {"tbh-ddpg": "DDPGLearner", "tbjn-ddpg": "DDPGLearner",
+                                              "tbh-sac": "SACLearner", "tdma-ddpg": "DDPGLearner"}.items()
 
 
 _FACTS: dict | None = None

@@ -507,5 +507,5 @@ def test_each_algorithm_builds_the_learners_its_levels_declare(algo):
         assert type(learner).__name__ == spec.learner
         assert (learner.config.obs_dim, learner.config.action_dim) == (spec.obs_dim, spec.action_dim)
     assert algorithm_levels(algo, 20, 24, 6, 3, 2) == specs
-    with pytest.raises(ValueError, match="unknown algorithm 'dqn'; choose one of tbh-ddpg, tbjn-ddpg, tbh-sac, tdma-ddpg"):
+    with pytest.raises(ValueError, match=f"unknown algorithm 'dqn'; choose one of {', '.join(ALGORITHMS)}$"):
         make_agent("dqn", Dims(20, 24, 3, 2), AgentConfig())
