@@ -21,7 +21,7 @@ from . import PACKAGE_DIR
 from .inputs import ConfigError, key_text, load_yaml_value, read_yaml_file, short
 
 from .energy import move_cost
-from .params import ChannelParams, FieldParams, RotorcraftParams, UavParams
+from .params import ChannelParams, FieldParams, RotorcraftParams, UavParams  # noqa: F401  (RotorcraftParams: re-exported)
 
 
 def signed(default: float) -> Any:
