@@ -92,7 +92,7 @@ def test_expert_buffer_round_trips_and_refuses_a_plain_state():
 def test_presets():
     assert preset_overrides("paper") == []
     cfg = load_config(None, preset_overrides("default"))
-    assert cfg.agent.upper_inputs == "planner+reach+land" and cfg.agent.upper_expert == "reach" and cfg.agent.lower.expert_weight > 0
+    assert cfg.agent.upper_inputs == "planner+scaled+land" and cfg.agent.upper_expert == "climb" and cfg.agent.lower.expert_weight > 0
     assert (cfg.agent.lower_inputs, cfg.agent.lower_actor) == ("nodes+risk", "per_node")
     paper = load_config()
     assert (paper.agent.upper.learning_starts, paper.agent.lower.tau, paper.agent.upper.exploration_noise) == (

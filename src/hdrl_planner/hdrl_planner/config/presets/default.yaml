@@ -2,13 +2,13 @@
 # below is a documented config option (README, "Learning: presets"); remove a line to fall back to
 # the paper's value (config/presets/paper.yaml keeps Table 4 and Algorithm 1 exactly).
 agent:
-  upper_inputs: planner+reach+land  # moves to L, energy margin, per-move and per-node features (no CNN maps),
-                                  # per-move best potential gain within 4 moves, rescaled per period (the reach
-                                  # rule's terms), land-now flag
+  upper_inputs: planner+scaled+land  # moves to L, energy margin, per-move and per-node features (no CNN maps),
+                                  # per-move potential change rescaled per period (the climb rule's terms), land-now flag
+                                  # (planner+reach+land with upper_expert reach: tried, worse; docs/LEARNER.md)
   lower_inputs: nodes+risk        # per-node remaining data, this slot's CSI and the storage / data caps
   lower_actor: per_node           # one network scores every node (equivariant in the node order)
   expert_episodes: 40             # the first 40 episodes are flown by the experts (demonstrations)
-  upper_expert: reach             # label the upper level with the reach rule (learnable from the inputs)
+  upper_expert: climb             # label the upper level with the climb rule (learnable from the inputs)
   upper:
     learning_starts: 1000         # paper: 30000 (first update at episode ~344)
     actor_lr: 0.001               # paper: 1e-4 (the imitation term learns 10x faster)
