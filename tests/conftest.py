@@ -1,57 +1,23 @@
-"""Shared fixtures for the simulator-core tests (kept small on purpose; ROS fixtures live elsewhere)."""
+"""Fixtures that more than one test folder uses (kept small on purpose): the config, the small
+scenario, ``write_yaml``.  A folder's own fixtures are in its conftest.py (tests/planner: scenario 1
+and its MissionSim; tests/ros: the ROS environment and the ``ros`` marker)."""
 
 from __future__ import annotations
 
-import copy
 from pathlib import Path
 
 import pytest
 import yaml
 
 from hdrl_planner.config import Config, load_config
-from hdrl_planner.mission import MissionSim
-from hdrl_planner.scenario import load_scenario, scenario_from_dict
+from hdrl_planner.scenario import scenario_from_dict
 
-# A 5x5 scenario small enough to reason about by hand.  Rows north to south (first row is y = 4).
-#   T at (0, 0), L at (3, 4): d_re from the start = sqrt(3^2 + 4^2) = 5 cells exactly;
-#   fewest moves from (0, 0) to (3, 4) = 3 + 4 = 7 (no obstacle on the way).
-SMALL_MAP = [
-    "...L.",  # y=4
-    ".....",  # y=3
-    "..C..",  # y=2  C at (2, 2)
-    ".F...",  # y=1  F at (1, 1)
-    "T....",  # y=0
-]
-
-
-def small_scenario_dict() -> dict:
-    return {
-        "name": "small",
-        "map": list(SMALL_MAP),
-        "iot_nodes": [{"cell": [2, 0], "data_mb": 10}, {"cell": [4, 3], "data_mb": 20}],
-        "jammers": [{"cell": [4, 0]}],
-    }
+from small_scenario import small_scenario_dict
 
 
 @pytest.fixture(scope="session")
 def core_config() -> Config:
     return load_config()
-
-
-@pytest.fixture(scope="session")
-def core_scenario1(core_config):
-    return load_scenario(1, core_config)
-
-
-@pytest.fixture(scope="session")
-def _core_sim1_prototype(core_scenario1, core_config) -> MissionSim:
-    return MissionSim(core_scenario1, core_config)  # the LoS table makes this the slow part
-
-
-@pytest.fixture
-def core_sim1(_core_sim1_prototype) -> MissionSim:
-    """A fresh, never-reset MissionSim on scenario 1 (a deep copy of one built per session)."""
-    return copy.deepcopy(_core_sim1_prototype)
 
 
 @pytest.fixture

@@ -1,4 +1,4 @@
-# Hand-written test layout A (tests/test_layouts.py): take-off in the south-east corner, landing in
+# Hand-written test layout A (tests/planner/test_layouts.py): take-off in the south-east corner, landing in
 # the north-west one; long no-fly walls, an L-shaped high-rise, thin communication strips.
 # Rows are north to south (first row is y = 15), columns west to east (x = 0..15).
 # Codes: . free, C communication obstacle, F flight obstacle, B both, T take-off, L landing.

@@ -1,4 +1,4 @@
-# Hand-written test layout B (tests/test_layouts.py): take-off in the south-west corner, landing in
+# Hand-written test layout B (tests/planner/test_layouts.py): take-off in the south-west corner, landing in
 # the south-east one; vertical no-fly walls, a high-rise hook, a wide communication block.
 # Rows are north to south (first row is y = 15), columns west to east (x = 0..15).
 # Codes: . free, C communication obstacle, F flight obstacle, B both, T take-off, L landing.

@@ -1,4 +1,4 @@
-# Hand-written test layout C (tests/test_layouts.py): take-off in the north-east corner, landing in
+# Hand-written test layout C (tests/planner/test_layouts.py): take-off in the north-east corner, landing in
 # the south-east one; L-shaped no-fly and high-rise zones, a high-rise bar, a no-fly wall before landing.
 # Rows are north to south (first row is y = 15), columns west to east (x = 0..15).
 # Codes: . free, C communication obstacle, F flight obstacle, B both, T take-off, L landing.

@@ -11,10 +11,11 @@ from pathlib import Path
 
 import pytest
 import yaml
-from ros_helpers.fixtures import REPO, ros_env_vars  # noqa: F401
 
 from hdrl_planner.cli import main as hdrl_main
 from hdrl_planner.ros.run import EXECUTABLES, RunError, command_for, resolve
+
+from helpers import REPO
 
 ROS_TEST_DOMAIN = 25
 PACKAGES = ("hdrl_interfaces", "uav_sim", "iot_field", "hdrl_planner")
@@ -116,7 +117,6 @@ def sourced_env(install: Path) -> dict[str, str]:
 
 
 @pytest.mark.slow
-@pytest.mark.ros
 def test_colcon_build_and_run_the_built_graph(tmp_path, ros_env_vars):
     from hdrl_planner.ros.cli_infra import bringup_specs
     from hdrl_planner.ros.supervisor import Supervisor

@@ -31,7 +31,7 @@ from hdrl_planner.runner import run_episode
 from hdrl_planner.scenario import load_scenario
 
 ROS_DOMAIN = 12  # this file's ROS_DOMAIN_ID (the lockstep/node tests own 11..19)
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 HDRL = [sys.executable, "-c", "import sys; from hdrl_planner.cli import main; sys.exit(main())"]
 
 pytestmark = pytest.mark.slow

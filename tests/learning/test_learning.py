@@ -12,7 +12,7 @@ import pytest
 import torch
 from torch.nn import functional as F
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src" / "hdrl_planner"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "src" / "hdrl_planner"))
 
 from hdrl_planner.learning import (  # noqa: E402
     DDPGConfig,

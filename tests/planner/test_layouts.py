@@ -23,7 +23,7 @@ from hdrl_planner.layouts import (
 )
 from hdrl_planner.scenario import load_scenario, resolve_scenario_path, scenario_from_dict
 
-LAYOUT_DIR = Path(__file__).parent / "data" / "layouts"
+LAYOUT_DIR = Path(__file__).resolve().parents[1] / "data" / "layouts"
 CFG = Config()
 
 # A 4x4 map small enough to rotate by hand.  Rows north to south (first row is y = 3).

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-spec = importlib.util.spec_from_file_location("make_results", Path(__file__).parents[1] / "scripts" / "make_results.py")
+spec = importlib.util.spec_from_file_location("make_results", Path(__file__).parents[2] / "scripts" / "make_results.py")
 make_results = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(make_results)
 
@@ -28,7 +28,7 @@ def test_a_curve_inside_the_band_from_the_start_converges_at_episode_1():
 
 
 def _script(name):
-    s = importlib.util.spec_from_file_location(name, Path(__file__).parents[1] / "scripts" / f"{name}.py")
+    s = importlib.util.spec_from_file_location(name, Path(__file__).parents[2] / "scripts" / f"{name}.py")
     mod = importlib.util.module_from_spec(s)
     s.loader.exec_module(mod)
     return mod

@@ -21,7 +21,7 @@ from hdrl_planner.policies import make_policy
 from hdrl_planner.runner import run_episode
 from hdrl_planner.scenario import scenario_from_dict
 
-from conftest import small_scenario_dict
+from small_scenario import small_scenario_dict
 
 SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 KEYS = sorted(RANGES) + ["agent.upper_inputs", "agent.lower_inputs", "episode.randomize_start", "uav.bogus",

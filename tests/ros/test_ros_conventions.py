@@ -14,9 +14,10 @@ from pathlib import Path
 
 import pytest
 import yaml
-from ros_helpers.fixtures import REPO, ros_env_vars  # noqa: F401
 
 from hdrl_planner.ros import graph as G
+
+from helpers import REPO
 
 ROS_TEST_DOMAIN = 26
 LAUNCH_FILE = REPO / "src" / "hdrl_planner" / "launch" / "bringup.launch.py"
@@ -128,7 +129,6 @@ def _value(pv):
 
 
 @pytest.mark.slow
-@pytest.mark.ros
 def test_parameter_services_and_runtime_changes(tmp_path, ros_env_vars):
     """Each node a real process: list_parameters + get_parameters return every parameter with its
     declared type and value; a read-only one refuses a set; real_time_factor set at runtime changes
@@ -222,7 +222,6 @@ def test_parameter_services_and_runtime_changes(tmp_path, ros_env_vars):
         ctx.try_shutdown()
 
 
-@pytest.mark.ros
 def test_writable_rates_are_applied_and_checked(ros_env_vars):
     """In-process: the writable rate parameters (re)create their timers; bad values are refused."""
     import rclpy

@@ -1,41 +1,20 @@
-"""pytest fixtures for the ROS infrastructure tests: import them into a test module with
-``from ros_helpers.fixtures import ros_env_vars  # noqa: F401``."""
+"""Helpers for the ROS tests (tests/ros/): process and line-reading utilities and the talker
+command.  Plain functions, no pytest: ``supervise.py`` imports it as a script.  The fixtures
+(``ros_env_vars``) are in ``conftest.py`` next to it.  A test module imports it as
+``from helpers import LineReader``: pytest puts this folder on ``sys.path``."""
 
 from __future__ import annotations
 
 import sys
 from pathlib import Path
 
-import pytest
-
 HELPERS = Path(__file__).resolve().parent
 REPO = HELPERS.parents[1]
 TALKER = HELPERS / "talker.py"
 
-# This project's tests own ROS_DOMAIN_ID 21..29 (other work on the machine uses other domains).
-DOMAINS = range(21, 30)
-
 
 def talker_cmd(*args: str) -> list[str]:
     return [sys.executable, str(TALKER), *args]
-
-
-@pytest.fixture
-def ros_env_vars(request, tmp_path, monkeypatch):
-    """Loopback-only discovery, a per-test temporary ROS_LOG_DIR, and the test module's domain.
-
-    The module picks its domain with ``ROS_TEST_DOMAIN = 2x`` (21..29); default 21.
-    Returns the domain id.
-    """
-    domain = int(getattr(request.module, "ROS_TEST_DOMAIN", 21))
-    assert domain in DOMAINS, f"tests must use ROS_DOMAIN_ID 21..29, not {domain}"
-    log_dir = tmp_path / "ros_log"
-    log_dir.mkdir()
-    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    monkeypatch.setenv("ROS_DOMAIN_ID", str(domain))
-    monkeypatch.setenv("ROS_LOG_DIR", str(log_dir))
-    monkeypatch.delenv("HDRL_DISCOVERY_RANGE", raising=False)
-    return domain
 
 
 def pid_alive(pid: int) -> bool:

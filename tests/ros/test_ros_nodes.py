@@ -21,7 +21,7 @@ from hdrl_planner.policies import make_policy
 from hdrl_planner.scenario import load_scenario
 
 ROS_DOMAIN = 11  # this file's ROS_DOMAIN_ID (the lockstep/node tests own 11..19)
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture

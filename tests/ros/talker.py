@@ -2,7 +2,7 @@
 latched (transient_local) std_msgs/String, then lingers.  Knobs exist to misbehave on purpose
 (exit early, ignore SIGINT/SIGTERM, leave a grandchild behind).
 
-    python tests/ros_helpers/talker.py --name talker --count 20 --rate 50 --wait-subscribers 1
+    python tests/ros/talker.py --name talker --count 20 --rate 50 --wait-subscribers 1
 
 Message i (0-based): String data "msg <i>"; PoseStamped frame_id "map", stamp = i * 0.25 s,
 position (i, 2 i, 30), orientation w = 1.  Latched: String "latched <name>" on --latched-topic.

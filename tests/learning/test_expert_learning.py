@@ -134,7 +134,7 @@ def test_shipped_default_planner_lands_near_the_ceiling(key):
     from hdrl_planner.runner import run_episode
     from hdrl_planner.scenario import load_scenario
 
-    ref = str(Path(__file__).parents[1] / key) if key.endswith(".yaml") else key
+    ref = str(Path(__file__).parents[2] / key) if key.endswith(".yaml") else key
     cfg = load_config()
     sc = load_scenario(ref, cfg)
     s = run_episode(MissionSim(sc, cfg), LearnedPolicy.load(default_model_path()), 1_000_000)
@@ -203,7 +203,7 @@ def test_scaled_terms_encode_the_climb_rule(key):
     from hdrl_planner.scenario import load_scenario
 
     cfg = load_config()
-    ref = str(Path(__file__).parents[1] / key) if key.endswith(".yaml") else key
+    ref = str(Path(__file__).parents[2] / key) if key.endswith(".yaml") else key
     sim = MissionSim(load_scenario(ref, cfg), cfg)
     enc = StateEncoder(ObservationEncoder(), "planner+scaled", "nodes", 7, 4)
     climb = ClimbPolicy()
@@ -235,7 +235,7 @@ def test_reach_terms_encode_the_reach_rule(key):
     from hdrl_planner.scenario import load_scenario
 
     cfg = load_config()
-    ref = str(Path(__file__).parents[1] / key) if key.endswith(".yaml") else key
+    ref = str(Path(__file__).parents[2] / key) if key.endswith(".yaml") else key
     sim = MissionSim(load_scenario(ref, cfg), cfg)
     enc = StateEncoder(ObservationEncoder(), "planner+reach+land", "nodes", 7, 4)
     expert = reach_policy()

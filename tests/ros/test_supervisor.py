@@ -11,15 +11,15 @@ import time
 from pathlib import Path
 
 import pytest
-from ros_helpers.fixtures import (REPO, LineReader, group_members, pid_alive, ros_env_vars,  # noqa: F401
-                                  talker_cmd)
 
 from hdrl_planner.ros import ros_env
 from hdrl_planner.ros.supervisor import (NodeExitedError, NodeNotReadyError, NodeSpec, Supervisor,
                                          make_run_dir)
 
+from helpers import HELPERS, REPO, LineReader, group_members, pid_alive, talker_cmd
+
 ROS_TEST_DOMAIN = 21
-SUPERVISE = REPO / "tests" / "ros_helpers" / "supervise.py"
+SUPERVISE = HELPERS / "supervise.py"
 
 
 def assert_all_gone(pids, timeout=5.0):
@@ -129,7 +129,6 @@ def test_stubborn_process_is_killed(tmp_path, ros_env_vars):
 
 # ---- real ROS nodes -------------------------------------------------------------------------
 @pytest.mark.slow
-@pytest.mark.ros
 def test_two_nodes_come_up_and_stop_cleanly(tmp_path, ros_env_vars):
     specs = [NodeSpec("talker_a", talker_cmd("--name", "talker_a", "--count", "0", "--rate", "5",
                                              "--spawn-grandchild")),
@@ -173,7 +172,6 @@ def _start_supervise(tmp_path, domain, *extra):
 
 
 @pytest.mark.slow
-@pytest.mark.ros
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_signal_to_supervisor_stops_children_and_exits_130(tmp_path, ros_env_vars, sig):
     proc, pids, reader = _start_supervise(tmp_path, ros_env_vars, "--grandchild")
@@ -197,7 +195,6 @@ def test_signal_to_supervisor_stops_children_and_exits_130(tmp_path, ros_env_var
 
 
 @pytest.mark.slow
-@pytest.mark.ros
 def test_children_die_with_a_killed_supervisor(tmp_path, ros_env_vars):
     """PR_SET_PDEATHSIG: even SIGKILL on the supervisor leaves no node behind."""
     proc, pids, _ = _start_supervise(tmp_path, ros_env_vars, "--talkers", "1")
@@ -212,7 +209,6 @@ def test_children_die_with_a_killed_supervisor(tmp_path, ros_env_vars):
 
 
 @pytest.mark.slow
-@pytest.mark.ros
 def test_bringup_flies_one_mission_and_records_it(tmp_path, ros_env_vars):
     """`hdrl bringup`: recorder, uav_sim, iot_field, planner as processes; planner exits -> all stop."""
     from hdrl_planner.bag.reader import read_topic

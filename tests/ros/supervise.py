@@ -1,6 +1,6 @@
 """Driver for the Ctrl-C test: supervise N talkers with run_supervised() until interrupted.
 
-    python tests/ros_helpers/supervise.py RUN_DIR DOMAIN [--talkers 2] [--grandchild]
+    python tests/ros/supervise.py RUN_DIR DOMAIN [--talkers 2] [--grandchild]
 
 Prints "supervisor: up: talker_0 (pid P), ..." once all are up; exits with run_supervised's code
 (130 after SIGINT or SIGTERM).
@@ -11,12 +11,10 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from pathlib import Path
 
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from ros_helpers.fixtures import talker_cmd  # noqa: E402
+# helpers.py sits next to this script, so it is importable (sys.path[0] is this folder)
+from helpers import talker_cmd  # noqa: E402
 
 from hdrl_planner.ros.supervisor import NodeSpec, run_supervised  # noqa: E402
 

@@ -12,7 +12,6 @@ import time
 
 import pytest
 import yaml
-from ros_helpers.fixtures import LineReader, pid_alive, ros_env_vars, talker_cmd  # noqa: F401
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
@@ -20,6 +19,8 @@ from hdrl_planner.bag.info import bag_info, format_info
 from hdrl_planner.bag.reader import BagError, iter_messages, read_topic, resolve_bag_dir, topic_types
 from hdrl_planner.cli import main as hdrl_main
 from hdrl_planner.ros.supervisor import NodeSpec, Supervisor
+
+from helpers import LineReader, pid_alive, talker_cmd
 
 ROS_TEST_DOMAIN = 23
 N = 25  # messages per topic the talker publishes
@@ -147,7 +148,6 @@ def recorded(tmp_path_factory):
 
 
 @pytest.mark.slow
-@pytest.mark.ros
 def test_recorded_metadata_is_rosbag2_v9_mcap(recorded):
     run, _, _ = recorded
     meta = yaml.safe_load((run / "bag" / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
@@ -161,7 +161,6 @@ def test_recorded_metadata_is_rosbag2_v9_mcap(recorded):
 
 
 @pytest.mark.slow
-@pytest.mark.ros
 def test_bag_info_counts_match_what_was_published(recorded, capsys):
     run, t_before, t_after = recorded
     assert hdrl_main(["bag", "info", str(run), "--json"]) == 0
@@ -178,7 +177,6 @@ def test_bag_info_counts_match_what_was_published(recorded, capsys):
 
 
 @pytest.mark.slow
-@pytest.mark.ros
 def test_decoded_messages_match_what_was_published(recorded):
     run, _, _ = recorded
     chatter = read_topic(run, "/chatter")
@@ -197,7 +195,6 @@ def test_decoded_messages_match_what_was_published(recorded):
 
 
 @pytest.mark.slow
-@pytest.mark.ros
 def test_sim_stamp_mode_uses_header_stamps(recorded):
     run, _, _ = recorded
     assert [t for t, _ in read_topic(run / "bag_sim", "/pose")] == [i * 250_000_000 for i in range(N)]
@@ -207,7 +204,6 @@ def test_sim_stamp_mode_uses_header_stamps(recorded):
 
 
 @pytest.mark.slow
-@pytest.mark.ros
 def test_republish_round_trip(recorded, tmp_path, ros_env_vars):
     import rclpy
 
@@ -241,7 +237,6 @@ def test_republish_round_trip(recorded, tmp_path, ros_env_vars):
     assert bag_info(tmp_path)["topics"][1]["durability"] == ["transient_local"]  # /latched stays latched
 
 
-@pytest.mark.ros
 def test_recorder_sigterm_closes_the_bag(tmp_path, ros_env_vars):
     proc = subprocess.Popen(recorder_cmd("--out", str(tmp_path / "bag")), stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True, start_new_session=True)
@@ -288,7 +283,6 @@ def _wait_for_line(sup, name, text, timeout):
 
 
 @pytest.mark.slow
-@pytest.mark.ros
 def test_a_killed_recorder_leaves_a_bag_up_to_its_last_flush(tmp_path, ros_env_vars, capsys):
     bag = tmp_path / "bag"
     cmd = recorder_cmd("--out", str(bag), "--topics", "/chatter", "/pose", "--flush-period", "0.2")
@@ -318,7 +312,6 @@ RLIMIT_EXEC = ("import os, resource, sys; resource.setrlimit(resource.RLIMIT_FSI
 
 
 @pytest.mark.slow
-@pytest.mark.ros
 def test_a_recorder_that_cannot_write_exits_1_and_keeps_what_it_flushed(tmp_path, ros_env_vars):
     bag = tmp_path / "bag"
     # files of at most 24 KiB: a full disk as far as the recorder can tell (EFBIG instead of ENOSPC)

@@ -26,17 +26,18 @@ import time
 from pathlib import Path
 
 import pytest
-from ros_helpers.fixtures import LineReader, group_members, pid_alive
 
 from hdrl_planner.cli import fmt_summary
 from hdrl_planner.learning.default_model import DEFAULT_MODEL
 from hdrl_planner.cli import main as hdrl_main
 
-pytestmark = [pytest.mark.slow, pytest.mark.ros]
+from helpers import LineReader, group_members, pid_alive
+
+pytestmark = pytest.mark.slow
 
 HDRL = [sys.executable, "-c", "import sys; from hdrl_planner.cli import main; sys.exit(main())"]
 DOMAIN_GREEDY, DOMAIN_SIGINT, DOMAIN_LEARNED = 33, 34, 35
-MODEL = Path(__file__).resolve().parents[1] / "src/hdrl_planner/hdrl_planner/models" / DEFAULT_MODEL
+MODEL = Path(__file__).resolve().parents[2] / "src/hdrl_planner/hdrl_planner/models" / DEFAULT_MODEL
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 BRINGUP_TIMEOUT = 120  # s; a full-speed mission takes ~15 s on the loaded 2-core machine
 

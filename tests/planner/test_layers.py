@@ -13,7 +13,7 @@
 Edges: ``import a.b.c`` and ``from a.b import c`` point at the deepest project module they name
 (``a.b.c`` when it is a module, else ``a.b``); the parent packages' ``__init__`` are not counted
 (none of them imports its children back, except the ``__init__`` re-exports checked like any module).
-``if TYPE_CHECKING:`` blocks are skipped.  Run ``python tests/test_layers.py`` for the report.
+``if TYPE_CHECKING:`` blocks are skipped.  Run ``python tests/planner/test_layers.py`` for the report.
 
 One home per concept (issue 9), read from the sources too: every algorithm of the registry
 ``hdrl_planner.learning.algorithms.ALGORITHMS`` has its own module there, no module outside that
@@ -34,7 +34,7 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 SRC = REPO / "src"
 
 #: Top-level import names that are ROS (a ROS-free module may import none of them at module level).

@@ -32,7 +32,7 @@ from hdrl_planner.learning.default_model import default_model_path
 from hdrl_planner.scenario import scenario_from_dict
 from uav_sim.energy import move_cost
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 BOMB = "a: &a [x,x,x,x,x,x,x,x,x]\n" + "".join(
     f"{chr(98 + i)}: &{chr(98 + i)} [{', '.join(['*' + chr(97 + i)] * 9)}]\n" for i in range(9))  # 9^10 leaves
 
