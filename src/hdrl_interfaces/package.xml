@@ -7,7 +7,7 @@
   <maintainer email="maintainers@example.invalid">uav-hdrl maintainers</maintainer>
   <license>Apache-2.0</license>
   <!-- everything the package imports (test/test_package_lint.py checks it); no package of this
-       project: uav_sim, iot_field and hdrl_planner depend on this one (tests/test_layers.py) -->
+       project: uav_sim, iot_field and hdrl_planner depend on this one (tests/planner/test_layers.py) -->
   <exec_depend>rclpy</exec_depend>
   <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>

@@ -7,7 +7,7 @@
   <maintainer email="maintainers@example.invalid">uav-hdrl maintainers</maintainer>
   <license>Apache-2.0</license>
   <!-- everything the package imports (test/test_package_lint.py checks it); of this project's
-       packages only hdrl_interfaces (tests/test_layers.py: never hdrl_planner, nor the other core) -->
+       packages only hdrl_interfaces (tests/planner/test_layers.py: never hdrl_planner, nor the other core) -->
   <exec_depend>hdrl_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>std_msgs</exec_depend>

@@ -4,7 +4,7 @@ The modules below the line import no ROS: ``world`` (GridMap, cell codes), ``par
 parameter dataclasses), ``energy`` (eq. 7, the unit of the normalised energy), ``inputs`` (the one
 YAML reader), ``config``, ``scenario`` (with the fingerprint), ``rosenv`` (the ROS environment
 variables).  ``topics``, ``records``, ``fastwait`` and ``runtime`` import rclpy / message packages.
-This package imports no other package of the project (tests/test_layers.py checks it).
+This package imports no other package of the project (tests/planner/test_layers.py checks it).
 """
 
 from pathlib import Path

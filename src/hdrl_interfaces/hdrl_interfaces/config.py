@@ -75,7 +75,7 @@ class LevelConfig:
 def _lower_default() -> LevelConfig:
     """Table 4's lower level (with :class:`LevelConfig`'s upper-level defaults, the one home of Table 4
     in code: the learners' configs are built from these, ``learning.ddpg.ddpg_config``; default.yaml
-    says the same, and tests/test_config.py holds the two equal)."""
+    says the same, and tests/interfaces/test_config.py holds the two equal)."""
     return LevelConfig(gamma=0.995, tau=1e-5, exploration_noise=1.0)
 
 
@@ -168,7 +168,7 @@ _LEVEL_RANGES = {
     "expert_weight": Range(0, 1e6),
 }
 
-#: every numeric config field and its range; tests/test_input_limits.py checks that none is missing
+#: every numeric config field and its range; tests/interfaces/test_input_limits.py checks that none is missing
 #: and that the README's "Valid ranges" table lists each one.
 RANGES: dict[str, Range] = {
     "uav.altitude_m": Range(1, 10_000, "m", "3-D distance >= H >= 1 m keeps the path loss (eq. 1) >= 0 dB"),

@@ -10,7 +10,7 @@ available to this project, so this is a stdlib stand-in):
   its ROS package name or its rosdep key (:data:`ROSDEP_KEYS`), except the imports listed in
   :data:`UNDECLARED` (none since hdrl_interfaces, issue 9).
 
-This file is identical in every package of the workspace (``tests/test_colcon.py`` checks it).
+This file is identical in every package of the workspace (``tests/ros/test_colcon.py`` checks it).
 """
 
 from __future__ import annotations

@@ -11,7 +11,7 @@ Concavity.  With u = n0 b + I and w = u + s, f(b) = b ln(w / u) has
     f'(b)  = ln(1 + s/u) - n0 b s / (u w)                        (> 0, decreasing to 0)
     f''(b) = n0 (1/u - 1/w) (b n0 (1/u + 1/w) - 2)               (< 0),
 because 1/u > 1/w and b n0 / u <= 1, b n0 / w < 1.  So every q_i is strictly concave and increasing on
-b >= 0, for I = 0 and I > 0 alike (tests/test_bandwidth.py also checks it numerically), and so is
+b >= 0, for I = 0 and I > 0 alike (tests/iot_field/test_bandwidth.py also checks it numerically), and so is
 min(q_i, D_i) up to its cap.  The problem is concave and the KKT conditions are sufficient:
 
     b_i = 0          if q_i'(0) <= lambda,

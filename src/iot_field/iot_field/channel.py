@@ -100,7 +100,7 @@ def los_table(world: GridMap, ground_cells: list[Cell]) -> np.ndarray:
 
     :func:`is_los` for every pair, vectorised over the UAV cells and the C/B cells with the same
     arithmetic (Liang-Barsky against each open cell square, the same 1e-9 tolerance), so the two
-    agree exactly (tests/test_channel.py).  NLoS when the UAV's own cell is a C/B cell (unless it is
+    agree exactly (tests/iot_field/test_channel.py).  NLoS when the UAV's own cell is a C/B cell (unless it is
     the ground point's cell) or the segment crosses the interior of any other C/B cell but the
     ground point's."""
     size = world.size

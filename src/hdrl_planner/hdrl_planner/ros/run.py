@@ -10,7 +10,7 @@ Resolution of (package, executable), in this order:
    pyproject declares only the ``hdrl`` script): run ``module:function`` with this Python.
 
 :data:`EXECUTABLES` is the one place that lists the node executables outside the per-package
-setup.py files; ``tests/test_colcon.py`` checks that it equals their ``console_scripts``.
+setup.py files; ``tests/ros/test_colcon.py`` checks that it equals their ``console_scripts``.
 
 Arguments after the executable (``--ros-args ...`` included) are passed on untouched.  The process
 is replaced (``os.execv``), so signals reach the node directly.
