@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import glob
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -66,7 +67,9 @@ def test_oracle_reaches_the_ceiling_on_the_paper_layouts(cfg, key):
 
 def test_oracle_flies_any_valid_layout(cfg):
     layouts = [scenario_from_dict(random_scenario_dict(900_000 + k), f"random-{k}", cfg) for k in range(4)]
-    layouts += [load_scenario(p, cfg) for p in sorted(glob.glob("tests/data/layouts/*.yaml"))]
+    hand = sorted(glob.glob(str(Path(__file__).parents[1] / "data" / "layouts" / "*.yaml")))
+    assert len(hand) >= 3  # the hand-written layouts, wherever pytest is started from
+    layouts += [load_scenario(p, cfg) for p in hand]
     for sc in layouts:
         sim = MissionSim(sc, cfg)
         s = run_episode(sim, OraclePolicy(), 11)
