@@ -69,12 +69,13 @@ def test_the_layout_check_can_fail(tmp_path):
 def test_test_folders_do_not_shadow_the_packages():
     # tests/uav_sim and tests/iot_field share their packages' names, and pytest puts tests/ on
     # sys.path; the pyproject's pytest `pythonpath` puts the source folders first, so a lookup
-    # (importlib.util.find_spec, as ros/graph.package_data_dir does) finds the real package.
-    import importlib.util
+    # (importlib.util.find_spec, as ros/graph.package_data_dir does) finds the real package.  The
+    # path-based finder is asked directly: find_spec would answer from sys.modules once imported.
+    import importlib.machinery
     from pathlib import Path
 
     src = Path(__file__).resolve().parents[1] / "src"
     for name in ("uav_sim", "iot_field", "hdrl_interfaces", "hdrl_planner"):
-        spec = importlib.util.find_spec(name)
+        spec = importlib.machinery.PathFinder.find_spec(name)
         assert spec is not None and spec.origin is not None, name  # not a namespace package
         assert Path(spec.origin).resolve().is_relative_to(src), (name, spec.origin)
