@@ -6,7 +6,7 @@ STAMP   := $(VENV)/.installed
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 export MPLBACKEND := Agg
 
-.PHONY: install demo test bench results clean
+.PHONY: install demo test bench results reproduce clean
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -41,3 +41,6 @@ results: install  # regenerate docs/RESULTS.md (evaluates), LEARNER.md and PLANN
 	$(BIN)/python scripts/make_results.py
 	$(BIN)/python scripts/make_learner_report.py --from-json
 	$(BIN)/python scripts/compare_planners.py --from-json
+
+reproduce: install  # regenerate docs/REPRODUCTION.md and its figures from docs/results/reproduce/ (no training)
+	$(BIN)/hdrl reproduce

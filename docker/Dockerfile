@@ -24,7 +24,7 @@ RUN apt-get update \
  && apt-get install -y --no-install-recommends python3-venv python3-pip python3-colcon-common-extensions \
  && rosdep update --rosdistro jazzy \
  && rosdep install --from-paths src --ignore-src --rosdistro jazzy -y \
-        --skip-keys "python3-pytorch-pip python3-gymnasium-pip python3-rosbags-pip" \
+        --skip-keys "python3-pytorch-pip python3-gymnasium-pip python3-rosbags-pip python3-ray-pip" \
  && rm -rf /var/lib/apt/lists/*
 
 # A venv on top of the system site-packages (it sees apt's NumPy 1.26, which the ROS message
@@ -34,7 +34,7 @@ RUN apt-get update \
 RUN echo "numpy<2" > /etc/hdrl-pip-constraints.txt \
  && python3 -m venv --system-site-packages "$HDRL_VENV" \
  && "$HDRL_VENV/bin/pip" install "setuptools>=77" "typing-extensions>=4.12" \
- && "$HDRL_VENV/bin/pip" install gymnasium==1.4.0 matplotlib==3.11.2 rosbags==0.11.9 \
+ && "$HDRL_VENV/bin/pip" install gymnasium==1.4.0 matplotlib==3.11.2 rosbags==0.11.9 "ray[tune]==2.60.0" \
  && "$HDRL_VENV/bin/pip" install --index-url https://download.pytorch.org/whl/cpu torch==2.13.0
 ENV PATH=$HDRL_VENV/bin:$PATH
 

@@ -30,6 +30,8 @@
   <exec_depend>python3-pytorch-pip</exec_depend>
   <exec_depend>python3-gymnasium-pip</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
+  <!-- hdrl reproduce schedules its trials on Ray Tune (imported inside functions only) -->
+  <exec_depend>python3-ray-pip</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <export>
     <build_type>ament_python</build_type>

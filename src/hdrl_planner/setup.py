@@ -18,7 +18,8 @@ setup(
         ("share/" + package_name + "/config", glob("hdrl_planner/config/*.yaml")),
         ("share/" + package_name + "/launch", glob("launch/*.launch.py")),
     ],
-    package_data={package_name: ["config/*.yaml", "config/presets/*.yaml", "models/*"]},
+    package_data={package_name: ["config/*.yaml", "config/presets/*.yaml", "models/*", "reproduce/*.yaml",
+                                 "reproduce/experiments/*.yaml", "reproduce/scenarios/*.yaml"]},
     install_requires=["setuptools"],
     extras_require={"test": ["pytest"]},  # colcon test runs test/ with pytest
     zip_safe=True,

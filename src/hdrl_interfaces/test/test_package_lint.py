@@ -26,7 +26,7 @@ PACKAGE = PACKAGE_DIR.name
 #: Python import name -> rosdep key (the others are ROS packages of the same name).
 ROSDEP_KEYS = {"numpy": "python3-numpy", "yaml": "python3-yaml", "matplotlib": "python3-matplotlib",
                "torch": "python3-pytorch-pip", "gymnasium": "python3-gymnasium-pip",
-               "rosbags": "python3-rosbags-pip"}
+               "rosbags": "python3-rosbags-pip", "ray": "python3-ray-pip"}
 #: Imported only by setup.py (the build tool of ament_python).
 BUILD_ONLY = {"setuptools"}
 #: package -> imports it may not declare, with the reason.  Empty: the nodes' shared layer is the

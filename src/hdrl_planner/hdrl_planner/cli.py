@@ -19,7 +19,7 @@ from typing import Any
 from hdrl_interfaces.config import Config, ConfigError, load_config, read_yaml
 from .mission import ActionError
 
-COMMAND_MODULES = ["hdrl_planner.cli", "hdrl_planner.learning.cli", "hdrl_planner.ros.cli_infra", "hdrl_planner.bag.cli", "hdrl_planner.ros.cli", "hdrl_planner.layouts_cli"]
+COMMAND_MODULES = ["hdrl_planner.cli", "hdrl_planner.learning.cli", "hdrl_planner.ros.cli_infra", "hdrl_planner.bag.cli", "hdrl_planner.ros.cli", "hdrl_planner.layouts_cli", "hdrl_planner.reproduce.cli"]
 
 
 from hdrl_interfaces.inputs import UsageError  # noqa: E402,F401  (defined below the CLI, so no layer imports the CLI for it)

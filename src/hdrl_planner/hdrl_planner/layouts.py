@@ -28,6 +28,14 @@ The generator (:func:`random_scenario_dict`) draws, from ``numpy.random.default_
 5. the IoT nodes, then the jammers, on distinct free ``.`` cells drawn uniformly without replacement;
 6. each node's initial data uniformly from {10, 50} Mb (the two values of Table 3).
 
+Node sets of other sizes (Fig. 11, :func:`node_count_scenario_dict`): a base scenario (by default
+scenario 1) keeps its map, jammers and start; a set of n nodes keeps the first min(n, I) nodes of
+the base (in order), and adds the others from ``numpy.random.default_rng(seed)`` only: one
+permutation of the free ``.`` cells that hold no node or jammer (sorted by (y, x)), then one data
+draw per such cell from {10, 50} Mb; extra node k takes the k-th cell of the permutation and the
+k-th data draw.  So the sets are nested (the set of n nodes is the first n nodes of every larger
+set of the same seed) and the set of I nodes is the base scenario itself.
+
 ``start`` is left out (the simulator takes the take-off cell nearest the centre) and the name is
 ``random-<seed>``.  If a layout cannot be drawn within the bounded tries (a map too small for the
 blocks, or too few free cells for the nodes and jammers) a ValueError says so.
@@ -193,6 +201,34 @@ def random_scenario_dict(seed: int, size: int = 16, num_nodes: int = 7, num_jamm
         "iot_nodes": [{"cell": list(c), "data_mb": d} for c, d in zip(picks[:num_nodes], data_mb)],
         "jammers": [{"cell": list(c)} for c in picks[num_nodes:]],
     }
+
+
+def node_count_scenario_dict(base: dict, count: int, seed: int = 0) -> dict:
+    """``base`` (a scenario dict) with ``count`` IoT nodes, by the nested rule of the module docstring."""
+    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or not 1 <= count <= 32:
+        raise ValueError(f"count must be an integer 1..32, got {count!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    out = copy.deepcopy(base)
+    nodes = list(out.get("iot_nodes") or [])
+    size = len(out["map"])
+    world = GridMap(tuple(out["map"]))
+    taken = {tuple(int(v) for v in n["cell"]) for n in nodes} | {tuple(int(v) for v in j["cell"])
+                                                                  for j in out.get("jammers") or []}
+    free = [c for c in world.cells_with(FREE) if tuple(c) not in taken]
+    rng = np.random.default_rng(int(seed))
+    perm = rng.permutation(len(free))
+    data = rng.integers(len(DATA_CHOICES_MB), size=len(free))
+    extra = max(0, int(count) - len(nodes))
+    if extra > len(free):
+        raise ValueError(f"{count} nodes need {extra} more free cells, the map has {len(free)} (size {size})")
+    nodes = nodes[: int(count)] + [{"cell": list(free[int(perm[k])]), "data_mb": DATA_CHOICES_MB[int(data[k])]}
+                                   for k in range(extra)]
+    out["iot_nodes"] = nodes
+    out["name"] = f"{base.get('name', 'scenario')}-nodes{int(count)}"
+    out["description"] = (f"{base.get('name', 'scenario')} with {int(count)} IoT nodes "
+                          f"(hdrl_planner.layouts.node_count_scenario_dict, seed {int(seed)})")
+    return out
 
 
 # ---- the training stream ------------------------------------------------------------------------

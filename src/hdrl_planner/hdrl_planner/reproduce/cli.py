@@ -1,0 +1,148 @@
+"""``hdrl reproduce``: section 4 of the paper from the experiment files (issue 10).
+
+    hdrl reproduce [--preset auto|quick|full] [--only fig6,table5]      # REPRODUCTION.md + figures, no training
+    hdrl reproduce --status [--json] [--preset full|quick]               # trials planned and done per experiment
+    hdrl reproduce --run [--preset full|quick] [--only ...] [--address HOST:6379] [--max-concurrent N]
+    hdrl reproduce --estimate [--preset ...]                             # compute per experiment (rates.yaml)
+    hdrl reproduce --calibrate                                           # measure the training rates here
+
+Paths are relative to ``--root`` (default: the current directory, the repository root):
+``docs/results/reproduce/`` (committed results), ``docs/REPRODUCTION.md``, ``runs/reproduce/``
+(training runs and checkpoints, not committed; ``--runs-dir`` moves them, e.g. to storage shared
+by the machines of a Ray cluster).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+from ..cli import UsageError, count
+
+
+def _only(text: str | None) -> list[str] | None:
+    if not text:
+        return None
+    return [t.strip() for t in text.split(",") if t.strip()]
+
+
+def _experiments(args):
+    from .spec import load_experiments
+
+    return load_experiments(args.experiments_dir, _only(args.only))
+
+
+def cmd_reproduce(args) -> int:
+    root = Path(args.root).resolve()
+    modes = [m for m in ("run", "status", "estimate", "calibrate") if getattr(args, m)]
+    if len(modes) > 1:
+        raise UsageError(f"reproduce: give at most one of --run, --status, --estimate, --calibrate (got {', '.join(modes)})")
+    if args.json and not args.status and not args.estimate:
+        raise UsageError("reproduce: --json goes with --status or --estimate")
+    exps = _experiments(args)
+    from .plan import make_plan, missing_work, status
+
+    if args.status or args.estimate:
+        preset = "full" if args.preset == "auto" else args.preset
+        plan = make_plan(exps, preset)
+        if args.status:
+            st = status(plan, root)
+            if args.json:
+                print(json.dumps(st))
+            else:
+                for name, c in st["experiments"].items():
+                    print(f"{name:<8} {c['done']:>4} of {c['planned']:>4} trials done ({preset})")
+            return 0
+        from .compute import estimate, load_rates
+
+        est = estimate(plan, load_rates())
+        if args.json:
+            print(json.dumps(est))
+        else:
+            for name, e in est["experiments"].items():
+                hours = "?" if e["cpu_hours"] is None else f"{e['cpu_hours']:.1f}"
+                print(f"{name:<8} {e['planned']:>4} trials ({e['new']:>3} new, {e['shared']:>3} shared), "
+                      f"{e['episodes']:>8,} training episodes, {hours:>7} CPU h")
+            tot = est["total"]
+            hours = "?" if tot["cpu_hours"] is None else f"{tot['cpu_hours']:.1f}"
+            print(f"{'all':<8} {tot['trials']:>4} trials, {tot['episodes']:>8,} training episodes, {hours:>7} CPU h")
+        return 0
+    if args.calibrate:
+        from .compute import calibrate
+
+        path = calibrate([make_plan(exps, p) for p in ("quick", "full")], episodes=args.calibrate_episodes)
+        print(f"wrote {path}")
+        return 0
+    if args.run:
+        preset = "full" if args.preset == "auto" else args.preset
+        plan = make_plan(exps, preset)
+        work = missing_work(plan, root)
+        runs = Path(args.runs_dir).resolve() if args.runs_dir else root / "runs" / "reproduce"
+        st = status(plan, root)["experiments"]
+        done = ", ".join(f"{k} {v['done']}/{v['planned']}" for k, v in st.items())
+        print(f"reproduce --run --preset {preset}: {len(work)} trial(s) to run of {len(plan.trials)} planned "
+              f"({done}); runs in {runs}", file=sys.stderr, flush=True)
+        t0 = time.monotonic()
+        if args.serial:
+            from .sweep import run_serial
+
+            failed = run_serial(work, root, runs)
+        else:
+            from .sweep import run_ray
+
+            failed = run_ray(work, root, runs, address=args.address, max_concurrent=args.max_concurrent,
+                             name=f"reproduce-{preset}")
+        print(f"reproduce --run: {len(work) - failed} of {len(work)} trial(s) finished, {failed} failed, "
+              f"{(time.monotonic() - t0) / 60:.1f} min", file=sys.stderr, flush=True)
+        if not args.no_report:
+            _report(root, exps, args)
+        return 1 if failed else 0
+    _report(root, exps, args)
+    return 0
+
+
+def _report(root: Path, exps, args) -> None:
+    from .report import write_report
+
+    t0 = time.monotonic()
+    out, figures = write_report(root, exps if not args.only else _experiments_all(args), args.preset)
+    print(f"wrote {out} and {len(figures)} figure(s) in {time.monotonic() - t0:.0f} s")
+
+
+def _experiments_all(args):
+    from .spec import load_experiments
+
+    return load_experiments(args.experiments_dir)  # the document always covers every experiment
+
+
+def register(sub) -> None:
+    p = sub.add_parser("reproduce", help="section 4 of the paper: REPRODUCTION.md from the committed results, "
+                                         "or run the missing trials on Ray Tune (--run)")
+    p.add_argument("--run", action="store_true", help="train and evaluate the trials not done yet (Ray Tune)")
+    p.add_argument("--status", action="store_true", help="trials planned and done per experiment")
+    p.add_argument("--estimate", action="store_true", help="training episodes and CPU hours per experiment")
+    p.add_argument("--calibrate", action="store_true", help="measure the training rates of this machine (rates.yaml)")
+    p.add_argument("--json", action="store_true", help="with --status or --estimate: one JSON object")
+    p.add_argument("--preset", default="auto", choices=("auto", "quick", "full"),
+                   help="reproduction preset: quick (1 seed, few episodes) or full (the paper's counts); "
+                        "--run and --status default to full, the report to auto (full where a trial is done)")
+    p.add_argument("--only", default=None, metavar="EXP[,EXP]", help="experiments, e.g. fig6,table5 (default all)")
+    p.add_argument("--address", default=None, metavar="HOST:PORT",
+                   help="join this Ray cluster (ray start --head on one machine); default: a local Ray on this machine")
+    p.add_argument("--max-concurrent", type=count(1), default=None,
+                   help="trials at once (default: as many as Ray has CPUs, one CPU each)")
+    p.add_argument("--serial", action="store_true", help="without Ray: one trial after another in this process")
+    p.add_argument("--root", default=".", help="repository root (default: the current directory)")
+    p.add_argument("--runs-dir", default=None, help="training runs (default ROOT/runs/reproduce)")
+    p.add_argument("--experiments-dir", default=None, help="experiment YAML files (default: the packaged ones)")
+    p.add_argument("--no-report", action="store_true", help="with --run: do not regenerate REPRODUCTION.md after")
+    p.add_argument("--calibrate-episodes", type=count(3), default=8, help=argparse_suppress())
+    p.set_defaults(func=cmd_reproduce)
+
+
+def argparse_suppress():
+    import argparse
+
+    return argparse.SUPPRESS

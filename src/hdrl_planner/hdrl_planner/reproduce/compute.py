@@ -1,0 +1,156 @@
+"""What the experiments cost: measured training rates and the estimate of every experiment.
+
+``hdrl reproduce --calibrate`` trains every class of trial the plans contain (training preset x
+algorithm x hidden size) for a few episodes, one at a time on one thread, with both levels'
+``learning_starts`` lowered to 200 so that the networks update from the first episodes on (the
+expensive part of a long run), and measures the seconds per training episode after the first
+two and the seconds per evaluation episode of the learned planner and of the references.  It
+writes ``reproduce/rates.yaml`` (package data).
+
+:func:`estimate` multiplies each planned trial's episodes by its class's rate.  Trials shared by
+several experiments are charged to the first one in report order (the others list them as
+shared).  The estimate is an upper bound for the paper preset, whose first ~330 episodes do
+not update the upper level (``learning_starts`` 30000 transitions) and cost about half.
+"""
+
+from __future__ import annotations
+
+import os
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import yaml
+
+from .. import PACKAGE_DIR
+from .plan import Plan, TrainSpec
+
+RATES_PATH = PACKAGE_DIR / "reproduce" / "rates.yaml"
+CALIBRATION_EPISODES = 8
+REFERENCE_POLICIES_COST = ("greedy", "oracle")
+
+
+def hidden_of(spec: TrainSpec) -> int:
+    from hdrl_interfaces.config import load_config
+
+    return int(load_config(None, spec.config_overrides()).agent.hidden_size)
+
+
+def rate_key(spec: TrainSpec) -> tuple[str, str, int]:
+    return (spec.training_preset, spec.algo, hidden_of(spec))
+
+
+def load_rates(path: Path = RATES_PATH) -> dict | None:
+    if not Path(path).is_file():
+        return None
+    doc = yaml.safe_load(Path(path).read_text()) or {}
+    doc["by_key"] = {(r["training_preset"], r["algo"], int(r["hidden"])): r for r in doc.get("rates", [])}
+    return doc
+
+
+def calibrate(plans: list[Plan], episodes: int = CALIBRATION_EPISODES, path: Path = RATES_PATH,
+              log=sys.stderr) -> Path:
+    """Measure every rate class of ``plans`` (see the module docstring) and write ``path``."""
+    from hdrl_interfaces.config import load_config
+
+    from ..learning.evaluate import evaluate_policy
+    from ..learning.agents import LearnedPolicy
+    from ..learning.train import TrainArgs, Trainer, read_metrics
+    from ..policies import make_policy
+
+    classes: dict[tuple, TrainSpec] = {}
+    for plan in plans:
+        for trial in plan.trials.values():
+            classes.setdefault(rate_key(trial.spec), trial.spec)
+    rows = []
+    ref_cost = []
+    with tempfile.TemporaryDirectory(prefix="hdrl-calibrate-") as tmp:
+        for k, (key, spec) in enumerate(sorted(classes.items())):
+            overrides = spec.config_overrides() + ["agent.upper.learning_starts=200", "agent.lower.learning_starts=200"]
+            cfg = load_config(None, overrides)
+            run = Path(tmp) / f"{k}"
+            t0 = time.monotonic()
+            trainer = Trainer(TrainArgs(algo=spec.algo, scenario="1", episodes=episodes, seed=0, backend="direct",
+                                        checkpoint_every=10**6, tensorboard=False, preset=spec.training_preset),
+                              cfg, run)
+            try:
+                trainer.train(progress=False)
+            finally:
+                trainer.close()
+            walls = [r["wall_s"] for r in read_metrics(run)][2:]
+            policy = LearnedPolicy.load(run / "actors.pt", cfg.agent)
+            te = time.monotonic()
+            evaluate_policy(policy, "1", cfg, 2)
+            eval_s = (time.monotonic() - te) / 2
+            row = {"training_preset": key[0], "algo": key[1], "hidden": key[2],
+                   "train_s_per_episode": round(statistics.mean(walls), 3),
+                   "eval_s_per_episode": round(eval_s, 3)}
+            rows.append(row)
+            print(f"calibrate {k + 1}/{len(classes)}: {key}: {row['train_s_per_episode']} s/episode training, "
+                  f"{row['eval_s_per_episode']} s/episode evaluation ({time.monotonic() - t0:.0f} s)", file=log,
+                  flush=True)
+        cfg = load_config()
+        for name in REFERENCE_POLICIES_COST:
+            te = time.monotonic()
+            evaluate_policy(make_policy(name), "1", cfg, 3)
+            ref_cost.append((time.monotonic() - te) / 3)
+    doc = {"measured": time.strftime("%Y-%m-%d", time.gmtime()), "cpu_count": os.cpu_count(),
+           "episodes": episodes, "learning_starts": 200,
+           "reference_s_per_episode": {n: round(c, 4) for n, c in zip(REFERENCE_POLICIES_COST, ref_cost)},
+           "rates": rows}
+    header = ("# Written by `hdrl reproduce --calibrate` (hdrl_planner.reproduce.compute): seconds per training\n"
+              "# episode with both levels updating (learning_starts 200), one trial at a time on one torch thread,\n"
+              "# and seconds per noise-free evaluation episode.  Do not edit by hand; rerun the calibration.\n")
+    Path(path).write_text(header + yaml.safe_dump(doc, sort_keys=False))
+    return Path(path)
+
+
+def trial_seconds(spec: TrainSpec, evals: list[tuple[int, int, int]], rates: dict) -> float | None:
+    """Training + evaluation seconds of a trial; ``evals``: (episodes, settings, references) per use."""
+    r = rates["by_key"].get(rate_key(spec))
+    if r is None:
+        return None
+    ref = sum(rates.get("reference_s_per_episode", {}).values()) / max(len(rates.get("reference_s_per_episode", {})), 1)
+    s = spec.episodes * float(r["train_s_per_episode"])
+    for episodes, settings, refs in evals:
+        s += episodes * settings * (float(r["eval_s_per_episode"]) + refs * ref)
+    return s
+
+
+def estimate(plan: Plan, rates: dict | None) -> dict:
+    """Per experiment: trials planned, trials it trains first ("new"), training episodes of those,
+    CPU hours (None without rates), in report order; and the totals."""
+    seen: set[str] = set()
+    out: dict = {"experiments": {}, "total": {"trials": len(plan.trials), "episodes": 0, "cpu_hours": 0.0}}
+    missing_rates = False
+    for exp in plan.experiments:
+        ids = plan.by_experiment[exp.experiment]
+        ev = exp.evaluate
+        n_eval = (ev.episodes_for(plan.reproduction_preset), len(ev.settings), len(ev.references))
+        new = [t for t in ids if t not in seen]
+        seen.update(ids)
+        episodes = sum(plan.trials[t].spec.episodes for t in new)
+        secs = 0.0
+        for tid in ids:
+            trial = plan.trials[tid]
+            uses_eval = [n_eval]
+            if tid in new:
+                s = trial_seconds(trial.spec, [], rates) if rates else None
+                if s is None:
+                    missing_rates = True
+                else:
+                    secs += s
+            if rates:
+                s = trial_seconds(TrainSpec(**{**trial.spec.__dict__, "episodes": 0}), uses_eval, rates)
+                secs += s or 0.0
+        row = {"planned": len(ids), "new": len(new), "shared": len(ids) - len(new), "episodes": episodes,
+               "cpu_hours": None if not rates else secs / 3600.0}
+        out["experiments"][exp.experiment] = row
+        out["total"]["episodes"] += episodes
+        out["total"]["cpu_hours"] += row["cpu_hours"] or 0.0
+    if not rates:
+        out["total"]["cpu_hours"] = None
+    out["incomplete_rates"] = missing_rates
+    return out

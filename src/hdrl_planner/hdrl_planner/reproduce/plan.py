@@ -1,0 +1,236 @@
+"""Trials: an experiment and a reproduction preset expanded into training runs with stable ids.
+
+A trial is one training run, fixed by its :class:`TrainSpec` (training preset, algorithm,
+scenario, node count, ``--set`` overrides, seed, episodes).  Its id is readable and stable::
+
+    <training preset>-<algo>-s<scenario>[n<nodes>][-<override slugs>]-seed<k>-e<episodes>[-<hash>]
+
+(``paper-tbh-ddpg-s1-seed0-e2500``; with overrides a 6-hex hash of the whole spec follows, so two
+specs never share an id).  Experiments whose trials have the same spec share them: the training
+runs once, in ``runs/reproduce/<trial_id>/``, and each experiment evaluates it for itself.
+
+An experiment's planned trials are ``training presets x algorithms x scenarios x variants x
+seeds`` of its train section, restricted by the reproduction preset's ``only`` subsets.  A trial
+is *done* for an experiment when ``docs/results/reproduce/<experiment>/<trial_id>/eval.json``
+exists (the small committed results), and such a trial is never rerun.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from hdrl_interfaces.config import parse_override
+
+from .. import PACKAGE_DIR
+from .spec import Experiment
+
+RESULTS_SUBDIR = Path("docs") / "results" / "reproduce"
+RUNS_SUBDIR = Path("runs") / "reproduce"
+SCENARIOS_DIR = PACKAGE_DIR / "reproduce" / "scenarios"
+NODE_SET_SEED = 11  # the seed of the generated node sets (layouts.node_count_scenario_dict)
+
+
+@dataclass(frozen=True)
+class TrainSpec:
+    training_preset: str
+    algo: str
+    scenario: str  # "1", "2", "3"
+    nodes: int  # 0: the scenario's own nodes; else the generated node set of this size
+    overrides: tuple[str, ...]
+    seed: int
+    episodes: int
+    backend: str = "direct"
+
+    def canonical(self) -> str:
+        return json.dumps(dataclasses.asdict(self), sort_keys=True, separators=(",", ":"))
+
+    @property
+    def trial_id(self) -> str:
+        parts = [self.training_preset, self.algo, f"s{self.scenario}" + (f"n{self.nodes}" if self.nodes else "")]
+        parts += [_slug(o) for o in self.overrides]
+        parts += [f"seed{self.seed}", f"e{self.episodes}"]
+        if self.backend != "direct":
+            parts.append(self.backend)
+        tid = "-".join(parts)
+        if self.overrides:
+            tid += "-" + hashlib.sha1(self.canonical().encode()).hexdigest()[:6]
+        return tid
+
+    def scenario_ref(self) -> str:
+        """What ``hdrl train --scenario`` gets: the built-in key or the generated node-set file."""
+        return self.scenario if not self.nodes else str(node_set_path(self.scenario, self.nodes))
+
+    def config_overrides(self) -> list[str]:
+        from ..learning.presets import preset_overrides
+
+        return preset_overrides(self.training_preset) + list(self.overrides)
+
+
+def _slug(text: str) -> str:
+    keys, value = parse_override(text)
+    if len(keys) > 1 and keys[0] in ("agent", "channel", "field", "reward", "uav", "episode"):
+        keys = keys[1:]
+    v = re.sub(r"[^A-Za-z0-9.]+", "_", json.dumps(value) if not isinstance(value, str) else value).strip("_")
+    return (".".join(keys) + v)[:40]
+
+
+def node_set_path(scenario: str, nodes: int) -> Path:
+    return SCENARIOS_DIR / f"s{scenario}-nodes{nodes}.yaml"
+
+
+def base_node_count(scenario: str) -> int:
+    from hdrl_interfaces.scenario import resolve_scenario_path
+    from hdrl_interfaces.config import read_yaml
+
+    return len(read_yaml(resolve_scenario_path(scenario))["iot_nodes"])
+
+
+@dataclass(frozen=True)
+class Use:
+    """An experiment's use of a trial: its variant and what it evaluates."""
+
+    experiment: str
+    variant: str
+
+
+@dataclass
+class Trial:
+    spec: TrainSpec
+    uses: list[Use] = field(default_factory=list)
+
+    @property
+    def trial_id(self) -> str:
+        return self.spec.trial_id
+
+
+@dataclass
+class Plan:
+    reproduction_preset: str
+    experiments: list[Experiment]
+    trials: dict[str, Trial]  # trial id -> trial, in first-planned order
+    by_experiment: dict[str, list[str]]  # experiment -> its trial ids, in plan order
+
+    def experiment(self, name: str) -> Experiment:
+        return next(e for e in self.experiments if e.experiment == name)
+
+
+def experiment_specs(exp: Experiment, reproduction_preset: str) -> list[tuple[TrainSpec, str]]:
+    """(spec, variant tag) of every trial the experiment plans for ``reproduction_preset``."""
+    rp = exp.preset(reproduction_preset)
+    t = exp.train
+    only = rp.only
+    out = []
+    for preset in t.training_presets:
+        if only.training_presets and preset not in only.training_presets:
+            continue
+        for algo in t.algorithms:
+            if only.algorithms and algo not in only.algorithms:
+                continue
+            for scenario in t.scenarios:
+                if only.scenarios and scenario not in only.scenarios:
+                    continue
+                for v in t.variants:
+                    if only.variants and v.tag not in only.variants:
+                        continue
+                    nodes = v.nodes if v.nodes and v.nodes != base_node_count(scenario) else 0
+                    for seed in rp.seeds:
+                        spec = TrainSpec(preset, algo, scenario, nodes, tuple(t.overrides) + tuple(v.overrides),
+                                         int(seed), rp.episodes_for(preset), t.backend)
+                        out.append((spec, v.tag))
+    return out
+
+
+def make_plan(experiments: list[Experiment], reproduction_preset: str = "full") -> Plan:
+    trials: dict[str, Trial] = {}
+    by_exp: dict[str, list[str]] = {}
+    for exp in experiments:
+        ids = []
+        for spec, tag in experiment_specs(exp, reproduction_preset):
+            tid = spec.trial_id
+            trial = trials.setdefault(tid, Trial(spec))
+            trial.uses.append(Use(exp.experiment, tag))
+            if tid not in ids:
+                ids.append(tid)
+        by_exp[exp.experiment] = ids
+    return Plan(reproduction_preset, experiments, trials, by_exp)
+
+
+# ---- done or not ---------------------------------------------------------------------------------
+def results_dir(root: Path, experiment: str, trial_id: str | None = None) -> Path:
+    base = Path(root) / RESULTS_SUBDIR / experiment
+    return base / trial_id if trial_id else base
+
+
+def run_dir(runs_root: Path, trial_id: str) -> Path:
+    return Path(runs_root) / trial_id
+
+
+def is_done(root: Path, experiment: str, trial_id: str) -> bool:
+    return (results_dir(root, experiment, trial_id) / "eval.json").is_file()
+
+
+def status(plan: Plan, root: Path) -> dict:
+    """``{"experiments": {exp: {"planned": P, "done": D}}}`` (the ``--status --json`` object)."""
+    return {"experiments": {name: {"planned": len(ids), "done": sum(is_done(root, name, t) for t in ids)}
+                            for name, ids in plan.by_experiment.items()}}
+
+
+def missing_work(plan: Plan, root: Path) -> list[dict]:
+    """One work item per trial that some experiment of the plan still needs (not done): the
+    training spec and the experiments to evaluate it for.  Plain data (JSON-able), for Ray."""
+    out = []
+    for tid, trial in plan.trials.items():
+        todo = [u for u in trial.uses if not is_done(root, u.experiment, tid)]
+        if not todo:
+            continue
+        evals = []
+        for u in todo:
+            exp = plan.experiment(u.experiment)
+            ev = exp.evaluate
+            evals.append({
+                "experiment": exp.experiment, "variant": u.variant,
+                "episodes": ev.episodes_for(plan.reproduction_preset), "seed": ev.seed,
+                "settings": [dataclasses.asdict(s) for s in ev.settings],
+                "references": list(ev.references), "trace": ev.trace, "keep_actors": ev.keep_actors,
+                "metrics": ev.metrics, "reproduction_preset": plan.reproduction_preset,
+            })
+        out.append({"trial_id": tid, "train": dataclasses.asdict(trial.spec), "evals": evals})
+    return out
+
+
+# ---- generated node sets (Fig. 11) -------------------------------------------------------------
+def node_set_text(scenario: str, nodes: int) -> str:
+    """The scenario YAML of the generated node set (what ``node_set_path`` holds)."""
+    from ..layouts import builtin_scenario_dict, node_count_scenario_dict, scenario_yaml
+
+    data = node_count_scenario_dict(builtin_scenario_dict(scenario), nodes, NODE_SET_SEED)
+    header = (f"Scenario {scenario} with {nodes} IoT nodes, for Fig. 11 (hdrl reproduce): written by\n"
+              f"hdrl_planner.reproduce.plan.write_node_sets from layouts.node_count_scenario_dict(scenario {scenario}, "
+              f"{nodes}, seed {NODE_SET_SEED});\nthe rule is in the layouts module docstring. Do not edit: "
+              "tests/test_reproduce.py compares this file with the generator.")
+    return scenario_yaml(data, header)
+
+
+def planned_node_sets(experiments: list[Experiment]) -> list[tuple[str, int]]:
+    out = set()
+    for exp in experiments:
+        for v in exp.train.variants:
+            for s in exp.train.scenarios:
+                if v.nodes and v.nodes != base_node_count(s):
+                    out.add((s, v.nodes))
+    return sorted(out)
+
+
+def write_node_sets(experiments: list[Experiment]) -> list[Path]:
+    paths = []
+    for scenario, nodes in planned_node_sets(experiments):
+        path = node_set_path(scenario, nodes)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(node_set_text(scenario, nodes))
+        paths.append(path)
+    return paths

@@ -1,0 +1,1001 @@
+"""docs/REPRODUCTION.md and its figures, from the committed results only (no training, no evaluation).
+
+For each experiment the report reads ``docs/results/reproduce/<experiment>/<trial_id>/``
+(``eval.json``, ``metrics.csv``) of the trials its plan names, for the reproduction preset shown
+(``auto``: ``full`` once one of its trials is done, else ``quick``), and writes one section: what
+was run, the status (``D of P trials``; ``not run yet (0 of P trials)`` when nothing is there), the
+figure (PNG, matplotlib Agg, ``docs/results/reproduce/<experiment>/<experiment>*.png``), the table
+of our numbers beside the paper's (from the experiment YAML), the paper's claims checked against
+ours, and the notes of the YAML.  Every number is computed here from the results, the YAML or
+``hdrl_planner.bounds`` / ``hdrl_planner.learning.cost`` (the reward ceiling, Table 5's cost
+columns); none is typed.
+
+References: wherever a reward is shown, the greedy and oracle planners (evaluated by every trial
+on its own settings and seeds) and the reward ceiling (``hdrl_planner.bounds.reward_ceiling``).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .plan import Plan, RESULTS_SUBDIR, TrainSpec, is_done, make_plan, results_dir
+from .spec import Claim, Experiment
+
+WINDOW = 100  # moving-average window (episodes), as scripts/make_results.py
+TOLERANCE = 0.05  # convergence: the moving average stays within 5 % of its final value
+ALGO_NAMES = {"tbh-ddpg": "TBH-DDPG", "tbjn-ddpg": "TBJN-DDPG", "tbh-sac": "TBH-SAC", "tdma-ddpg": "TDMA-DDPG"}
+COLOURS = {"tbh-ddpg": "tab:red", "tbjn-ddpg": "tab:blue", "tbh-sac": "tab:green", "tdma-ddpg": "tab:orange",
+           "greedy": "0.35", "oracle": "k"}
+PRESET_NAMES = {"paper": "paper preset (Table 4, Algorithm 1)", "default": "default preset (ours)"}
+
+
+# ---- the convergence rule (the same as scripts/make_results.py) ------------------------------------
+def moving_average(x: np.ndarray, window: int = WINDOW) -> np.ndarray:
+    """Trailing mean over up to ``window`` episodes (shorter at the start)."""
+    x = np.asarray(x, dtype=float)
+    c = np.cumsum(np.insert(x, 0, 0.0))
+    n = np.arange(1, len(x) + 1)
+    lo = np.maximum(0, n - window)
+    return (c[n] - c[lo]) / (n - lo)
+
+
+def convergence_episode(rewards: np.ndarray, window: int = WINDOW, tol: float = TOLERANCE) -> int | None:
+    """The first episode (1-based) after which the moving average stays within tol of its final value."""
+    if len(rewards) == 0:
+        return None
+    ma = moving_average(rewards, window)
+    final = ma[-1]
+    inside = np.abs(ma - final) <= tol * max(abs(final), 1e-9)
+    if not inside[-1]:
+        return None
+    outside = np.nonzero(~inside)[0]
+    return int(outside[-1] + 2) if outside.size else 1
+
+
+# ---- loading -------------------------------------------------------------------------------------------
+@dataclass
+class TrialResult:
+    trial_id: str
+    spec: TrainSpec
+    variant: str
+    eval: dict
+    rewards: np.ndarray | None = None  # training rewards per episode
+    demos: int = 0  # expert-driven episodes at the start (default preset)
+
+    @property
+    def learned_rewards(self) -> np.ndarray:
+        return self.rewards[self.demos:] if self.rewards is not None else np.array([])
+
+    @property
+    def final_reward(self) -> float | None:
+        r = self.learned_rewards
+        return float(moving_average(r)[-1]) if len(r) else None
+
+    @property
+    def converged_episode(self) -> int | None:
+        r = self.learned_rewards
+        c = convergence_episode(r) if len(r) else None
+        return None if c is None else c + self.demos
+
+    @property
+    def train_rewards_last100(self) -> np.ndarray:
+        return self.learned_rewards[-WINDOW:]
+
+    def setting(self, k: int = 0) -> dict:
+        return self.eval["settings"][k]
+
+
+def read_metrics_csv(path: Path) -> tuple[np.ndarray, int]:
+    with path.open() as f:
+        rows = list(csv.DictReader(f))
+    rewards = np.array([float(r["reward"]) for r in rows])
+    demos = 0
+    for r in rows:
+        if r.get("expert_driven") in ("1", "1.0"):
+            demos += 1
+        else:
+            break
+    return rewards, demos
+
+
+def load_results(root: Path, plan: Plan, exp: Experiment) -> list[TrialResult]:
+    out = []
+    tags = {}
+    for t in plan.trials.values():
+        for u in t.uses:
+            if u.experiment == exp.experiment:
+                tags[t.trial_id] = u.variant
+    for tid in plan.by_experiment[exp.experiment]:
+        d = results_dir(root, exp.experiment, tid)
+        if not (d / "eval.json").is_file():
+            continue
+        doc = json.loads((d / "eval.json").read_text())
+        res = TrialResult(tid, plan.trials[tid].spec, tags[tid], doc)
+        metrics = d / "metrics.csv"
+        if not metrics.is_file():  # another experiment of the same trial may hold the curve
+            for other in sorted((Path(root) / RESULTS_SUBDIR).glob(f"*/{tid}/metrics.csv")):
+                metrics = other
+                break
+        if metrics.is_file():
+            res.rewards, res.demos = read_metrics_csv(metrics)
+        out.append(res)
+    return out
+
+
+# ---- aggregation -----------------------------------------------------------------------------------------
+def _mean(values) -> float | None:
+    v = [float(x) for x in values if x is not None and not (isinstance(x, float) and math.isnan(x))]
+    return float(np.mean(v)) if v else None
+
+
+def _std(values) -> float | None:
+    v = [float(x) for x in values if x is not None]
+    return float(np.std(v)) if v else None
+
+
+def setting_metric(res: TrialResult, k: int, metric: str) -> float | None:
+    s = res.setting(k)
+    lr = s.get("learned")
+    if lr is None:
+        return None
+    if metric == "eval_reward":
+        return lr["reward"]["mean"]
+    if metric == "median_reward":
+        return lr["reward"]["median"]
+    if metric == "landed_rate":
+        return lr["landed_rate"]
+    if metric in ("collected_mb", "lost_mb", "collisions"):
+        return lr[metric]["mean"]
+    raise KeyError(metric)
+
+
+def trial_metric(res: TrialResult, metric: str, k: int = 0) -> float | None:
+    if metric == "final_reward":
+        return res.final_reward
+    if metric == "converged_episode":
+        c = res.converged_episode
+        return None if c is None else float(c)
+    if metric == "train_median_reward":
+        r = res.train_rewards_last100
+        return float(np.median(r)) if len(r) else None
+    return setting_metric(res, k, metric)
+
+
+@dataclass
+class Row:
+    """One point of an experiment: training preset, algorithm, scenario, variant and setting,
+    aggregated over the seeds that are done."""
+
+    training_preset: str
+    algo: str
+    scenario: str
+    variant: str
+    setting: int
+    x: float | None
+    group: str
+    results: list[TrialResult] = field(default_factory=list)
+
+    def metric(self, name: str) -> float | None:
+        return _mean(trial_metric(r, name, self.setting) for r in self.results)
+
+    def metric_std(self, name: str) -> float | None:
+        """The spread over the seeds (None for one seed)."""
+        vals = [v for v in (trial_metric(r, name, self.setting) for r in self.results) if v is not None]
+        return _std(vals) if len(vals) > 1 else None
+
+    def reference(self, policy: str, key: str = "reward", stat: str = "mean") -> float | None:
+        vals = []
+        for r in self.results:
+            ref = r.setting(self.setting).get(policy)
+            if ref is not None:
+                vals.append(ref[key][stat] if isinstance(ref[key], dict) else ref[key])
+        return _mean(vals)
+
+    def ceiling(self) -> float | None:
+        return _mean(r.setting(self.setting).get("ceiling") for r in self.results)
+
+
+def rows_of(exp: Experiment, results: list[TrialResult]) -> list[Row]:
+    rows: dict[tuple, Row] = {}
+    settings = exp.evaluate.settings
+    for res in results:
+        v = exp.variant(res.variant)
+        for k, s in enumerate(settings):
+            if k >= len(res.eval["settings"]):
+                continue
+            x = s.x if s.x is not None else v.x
+            group = s.group or v.group
+            key = (res.spec.training_preset, res.spec.algo, res.spec.scenario, res.variant, k)
+            row = rows.setdefault(key, Row(*key, x=x, group=group))
+            row.results.append(res)
+    return list(rows.values())
+
+
+# ---- claims -------------------------------------------------------------------------------------------------
+def _fmt(v: float | None, digits: int = 1) -> str:
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return "-"
+    if digits == 0:
+        return f"{v:.0f}"
+    return f"{v:.{digits}f}"
+
+
+def check_claim(claim: Claim, rows: list[Row], preset: str, labels: dict | None = None) -> tuple[str, str]:
+    """(verdict, evidence): verdict one of holds, does not hold, no data.  ``labels``: variant tag -> label."""
+    labels = labels or {}
+    rows = [r for r in rows if r.training_preset == preset]
+    metric = claim.metric
+    digits = 0 if metric == "converged_episode" else (2 if metric == "collisions" else 1)
+    if not rows:
+        return "no data", ""
+
+    def pick(**kw):
+        return [r for r in rows if all(getattr(r, k) == v for k, v in kw.items())]
+
+    if claim.check == "landed":
+        trs = [res for r in pick(algo=claim.algorithm) for res in r.results if "trace" in res.eval]
+        if not trs:
+            return "no data", ""
+        ok = [res.eval["trace"]["landed"] and res.eval["trace"]["collisions"] == 0 for res in trs]
+        ev = ", ".join(f"{ALGO_NAMES.get(res.spec.algo, res.spec.algo)} s{res.spec.scenario}: {'landed' if res.eval['trace']['landed'] else 'did not land'}, "
+                       f"{res.eval['trace']['collisions']} collisions" for res in trs)
+        return ("holds" if all(ok) else "does not hold"), ev
+    if claim.check in ("at_most", "below"):
+        sel = pick(algo=claim.algorithm) if claim.algorithm else rows
+        vals = [(r, r.metric(metric)) for r in sel]
+        vals = [(r, v) for r, v in vals if v is not None]
+        if not vals:
+            return "no data", ""
+        ok = all((v <= claim.value) if claim.check == "at_most" else (v < claim.value) for _, v in vals)
+        ev = ", ".join(f"s{r.scenario}{_xlabel(r)}: {_fmt(v, digits)}" for r, v in vals)
+        return ("holds" if ok else "does not hold"), ev
+    if claim.check == "order":
+        pairs = []
+        if claim.other_variant:
+            a_rows = [r for r in rows if r.variant == claim.variant]
+            for a in a_rows:
+                b = [r for r in rows if r.variant == claim.other_variant and r.algo == a.algo
+                     and r.scenario == a.scenario and r.setting == a.setting]
+                if b:
+                    pairs.append((a, b[0], labels.get(claim.variant, claim.variant),
+                                  labels.get(claim.other_variant, claim.other_variant)))
+        else:
+            for a in pick(algo=claim.algorithm):
+                b = [r for r in rows if r.algo == claim.other and r.variant == a.variant and r.scenario == a.scenario
+                     and r.setting == a.setting]
+                if b:
+                    pairs.append((a, b[0], ALGO_NAMES.get(claim.algorithm, claim.algorithm),
+                                  ALGO_NAMES.get(claim.other, claim.other)))
+        evidence, verdicts = [], []
+        for a, b, na, nb in pairs:
+            va, vb = a.metric(metric), b.metric(metric)
+            if va is None or vb is None:
+                evidence.append(f"{na} {_fmt(va, digits)} vs {nb} {_fmt(vb, digits)}{_xlabel(a)}")
+                continue
+            verdicts.append(va > vb if claim.direction == "greater" else va < vb)
+            evidence.append(f"{na} {_fmt(va, digits)} vs {nb} {_fmt(vb, digits)}{_xlabel(a)}")
+        if not verdicts:
+            return "no data", "; ".join(evidence)
+        return ("holds" if all(verdicts) else "does not hold"), "; ".join(evidence)
+    if claim.check in ("lowest", "highest"):
+        verdicts, evidence = [], []
+        keys = sorted({(r.scenario, r.variant, r.setting) for r in rows}, key=str)
+        for key in keys:
+            group = [r for r in rows if (r.scenario, r.variant, r.setting) == key]
+            vals = {r.algo: r.metric(metric) for r in group}
+            vals = {a: v for a, v in vals.items() if v is not None}
+            if claim.algorithm not in vals or len(vals) < 2:
+                continue
+            best = min(vals.values()) if claim.check == "lowest" else max(vals.values())
+            verdicts.append(vals[claim.algorithm] == best)
+            evidence.append(", ".join(f"{ALGO_NAMES.get(a, a)} {_fmt(v, digits)}" for a, v in vals.items())
+                            + _xlabel(group[0]))
+        if not verdicts:
+            return "no data", ""
+        return ("holds" if all(verdicts) else "does not hold"), "; ".join(evidence)
+    if claim.check == "monotone":
+        algos = [claim.algorithm] if claim.algorithm else sorted({r.algo for r in rows})
+        verdicts, evidence = [], []
+        for algo in algos:
+            for scenario in sorted({r.scenario for r in rows}):
+                sel = [r for r in rows if r.algo == algo and r.scenario == scenario and r.x is not None
+                       and (not claim.group or r.group in (claim.group, ""))]
+                pts = sorted((r.x, r.metric(metric)) for r in sel if r.metric(metric) is not None)
+                if len(pts) < 2:
+                    continue
+                ys = [p[1] for p in pts]
+                d = np.diff(ys)
+                ok = bool(np.all(d >= 0) and ys[-1] > ys[0]) if claim.direction == "increasing" else \
+                    bool(np.all(d <= 0) and ys[-1] < ys[0])
+                verdicts.append(ok)
+                evidence.append(f"{ALGO_NAMES.get(algo, algo)}: " + ", ".join(f"{x:g}: {_fmt(y, digits)}" for x, y in pts))
+        if not verdicts:
+            return "no data", ""
+        return ("holds" if all(verdicts) else "does not hold"), "; ".join(evidence)
+    return "no data", ""  # pragma: no cover - the spec validates the check names
+
+
+def _xlabel(r: Row) -> str:
+    return f" (x = {r.x:g})" if r.x is not None else ""
+
+
+# ---- figures -------------------------------------------------------------------------------------------------
+def _plt():
+    os.environ.setdefault("MPLBACKEND", "Agg")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _presets(results: list[TrialResult], exp: Experiment) -> list[str]:
+    have = {r.spec.training_preset for r in results}
+    return [p for p in exp.train.training_presets if p in have]
+
+
+def _ref_lines(ax, rows: list[Row], key: str = "reward", ceiling: bool = True, horizontal: bool = True) -> None:
+    for name, style in (("greedy", "--"), ("oracle", ":")):
+        v = _mean(r.reference(name, key) for r in rows)
+        if v is not None:
+            ax.axhline(v, color=COLOURS[name], ls=style, lw=1, label=f"{name} ({v:.1f})")
+    if ceiling:
+        c = _mean(r.ceiling() for r in rows)
+        if c is not None:
+            ax.axhline(c, color="tab:purple", ls="-.", lw=1, label=f"ceiling ({c:.1f})")
+
+
+def fig_curves(exp: Experiment, results: list[TrialResult], rows: list[Row], out: Path) -> Path | None:
+    presets = _presets(results, exp)
+    if not presets or not any(r.rewards is not None for r in results):
+        return None
+    plt = _plt()
+    fig, axes = plt.subplots(1, len(presets), figsize=(7.5 * len(presets), 4.8), squeeze=False)
+    for ax, preset in zip(axes[0], presets):
+        for algo in exp.train.algorithms:
+            mine = [r for r in results if r.spec.training_preset == preset and r.spec.algo == algo
+                    and r.rewards is not None and len(r.rewards)]
+            if not mine:
+                continue
+            n = min(len(r.rewards) for r in mine)
+            ma = np.stack([moving_average(r.rewards[:n]) for r in mine])
+            x = np.arange(1, n + 1)
+            mean, std = ma.mean(0), ma.std(0)
+            ax.plot(x, mean, color=COLOURS.get(algo), label=f"{ALGO_NAMES[algo]} ({len(mine)} seed{'s' * (len(mine) > 1)})")
+            if len(mine) > 1:
+                ax.fill_between(x, mean - 0.5 * std, mean + 0.5 * std, color=COLOURS.get(algo), alpha=0.2)
+        _ref_lines(ax, [r for r in rows if r.training_preset == preset])
+        for v in exp.paper.values:
+            if v.reward is not None and v.algorithm:
+                ax.plot([v.converged[0] if v.converged else 0], [v.reward], marker="*", ms=10,
+                        color=COLOURS.get(v.algorithm), ls="none")
+        ax.set_xlabel("episode")
+        ax.set_ylabel(f"training reward ({WINDOW}-episode moving average)")
+        ax.set_title(PRESET_NAMES[preset] + "  (* paper: reward at the start of its convergence range)", fontsize=9)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    return _save(fig, out / f"{exp.experiment}.png")
+
+
+def fig_trajectories(exp: Experiment, results: list[TrialResult], out: Path) -> list[Path]:
+    from hdrl_interfaces.scenario import load_scenario
+
+    from ..plotting import draw_map
+
+    plt = _plt()
+    paths = []
+    for preset in _presets(results, exp):
+        mine = [r for r in results if r.spec.training_preset == preset and "trace" in r.eval]
+        mine.sort(key=lambda r: (exp.train.algorithms.index(r.spec.algo), r.spec.scenario))
+        if not mine:
+            continue
+        fig, axes = plt.subplots(len(mine), 3, figsize=(16, 4.6 * len(mine)), squeeze=False,
+                                 gridspec_kw={"width_ratios": [1, 1.3, 1.4]})
+        for row_axes, res in zip(axes, mine):
+            tr = res.eval["trace"]
+            sc = load_scenario(res.spec.scenario_ref())
+            draw_map(row_axes[0], sc.world, sc.node_cells, sc.jammer_cells, np.asarray(tr["cells"]))
+            row_axes[0].set_title(f"{ALGO_NAMES[res.spec.algo]}, scenario {res.spec.scenario}: trajectory", fontsize=9)
+            cum = np.asarray(tr["cumulative_collected_mb"])
+            if cum.size:
+                for i in range(cum.shape[1]):
+                    row_axes[1].plot(np.arange(1, cum.shape[0] + 1), cum[:, i], label=f"node {i + 1}")
+            row_axes[1].set_xlabel("communication slot")
+            row_axes[1].set_ylabel("cumulative data collected (Mb)")
+            row_axes[1].legend(fontsize=7)
+            row_axes[1].set_title(f"reward {tr['reward']:.1f}, collected {tr['collected_mb']:.1f} Mb, "
+                                  f"{'landed' if tr['landed'] else 'did not land'}, {tr['collisions']} collisions",
+                                  fontsize=9)
+            means = np.asarray(tr["bandwidth_ratio_block"])
+            if means.size:
+                bottom = np.zeros(means.shape[0])
+                x = np.arange(means.shape[0]) * tr["block"]
+                for i in range(means.shape[1]):
+                    row_axes[2].bar(x, means[:, i], width=tr["block"] * 0.9, bottom=bottom, align="edge",
+                                    label=f"node {i + 1}")
+                    bottom += means[:, i]
+            row_axes[2].set_ylim(0, 1)
+            row_axes[2].set_xlabel(f"communication slot (mean over every {tr['block']})")
+            row_axes[2].set_ylabel("bandwidth ratio")
+            row_axes[2].legend(fontsize=6, ncol=2)
+        fig.suptitle(f"{exp.paper_item}: {PRESET_NAMES[preset]}")
+        fig.tight_layout()
+        paths.append(_save(fig, out / f"{exp.experiment}-{preset}.png"))
+    return paths
+
+
+def fig_xy(exp: Experiment, rows: list[Row], metric: str, ylabel: str, out: Path, ref_key: str,
+           xlabel: str, bound=None) -> Path | None:
+    presets = [p for p in exp.train.training_presets if any(r.training_preset == p for r in rows)]
+    if not presets:
+        return None
+    plt = _plt()
+    fig, axes = plt.subplots(1, len(presets), figsize=(7 * len(presets), 4.5), squeeze=False)
+    for ax, preset in zip(axes[0], presets):
+        mine = [r for r in rows if r.training_preset == preset and r.x is not None]
+        for algo in exp.train.algorithms:
+            pts = sorted(((r.x, r.metric(metric), r.metric_std(metric)) for r in mine if r.algo == algo
+                          and r.metric(metric) is not None), key=lambda p: p[0])
+            if pts:
+                xs, ys, es = zip(*pts)
+                es = [np.nan if e is None else e for e in es]
+                ax.errorbar(xs, ys, yerr=es, marker="o", capsize=3, color=COLOURS.get(algo), label=ALGO_NAMES[algo])
+        for name, style in (("greedy", "--"), ("oracle", ":")):
+            by_x: dict[float, list] = {}
+            for r in mine:
+                v = r.reference(name, ref_key)
+                if v is not None:
+                    by_x.setdefault(r.x, []).append(v)
+            if by_x:
+                xs = sorted(by_x)
+                ax.plot(xs, [np.mean(by_x[x]) for x in xs], ls=style, color=COLOURS[name], label=name)
+        if bound is not None:
+            bx = sorted({r.x for r in mine})
+            bv = [bound(preset, x) for x in bx]
+            if any(v is not None for v in bv):
+                ax.plot(bx, bv, ls="-.", color="tab:purple", label="data bound of the ceiling")
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
+        ax.set_title(PRESET_NAMES[preset], fontsize=9)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    return _save(fig, out / f"{exp.experiment}.png")
+
+
+def fig_collisions(exp: Experiment, rows: list[Row], out: Path) -> Path | None:
+    presets = [p for p in exp.train.training_presets if any(r.training_preset == p for r in rows)]
+    if not presets:
+        return None
+    plt = _plt()
+    fig, axes = plt.subplots(1, len(presets), figsize=(7 * len(presets), 4.2), squeeze=False)
+    scenarios = list(exp.train.scenarios)
+    width = 0.8 / max(len(exp.train.algorithms), 1)
+    for ax, preset in zip(axes[0], presets):
+        for k, algo in enumerate(exp.train.algorithms):
+            ys = []
+            for s in scenarios:
+                r = [row for row in rows if row.training_preset == preset and row.algo == algo and row.scenario == s]
+                ys.append(r[0].metric("collisions") if r and r[0].metric("collisions") is not None else np.nan)
+            ax.bar(np.arange(len(scenarios)) + k * width, ys, width=width, color=COLOURS.get(algo), label=ALGO_NAMES[algo])
+        ax.set_xticks(np.arange(len(scenarios)) + width * (len(exp.train.algorithms) - 1) / 2)
+        ax.set_xticklabels([f"scenario {s}" for s in scenarios])
+        ax.set_ylabel("mean collisions per test episode")
+        ax.set_title(PRESET_NAMES[preset], fontsize=9)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    return _save(fig, out / f"{exp.experiment}.png")
+
+
+def fig_hidden(exp: Experiment, rows: list[Row], out: Path) -> Path | None:
+    presets = [p for p in exp.train.training_presets if any(r.training_preset == p for r in rows)]
+    if not presets:
+        return None
+    plt = _plt()
+    fig, axes = plt.subplots(1, len(presets), figsize=(7 * len(presets), 4.2), squeeze=False)
+    for ax, preset in zip(axes[0], presets):
+        for algo in exp.train.algorithms:
+            pts = sorted((r.x, r.metric("final_reward")) for r in rows if r.training_preset == preset
+                         and r.algo == algo and r.metric("final_reward") is not None)
+            if pts:
+                ax.plot(*zip(*pts), marker="o", color=COLOURS.get(algo), label=f"{ALGO_NAMES[algo]} (ours)")
+            paper = sorted((exp.variant(v.variant).x, v.reward) for v in exp.paper.values
+                           if v.algorithm == algo and v.reward is not None and v.variant)
+            if paper:
+                ax.plot(*zip(*paper), marker="*", ls=":", color=COLOURS.get(algo), label=f"{ALGO_NAMES[algo]} (paper)")
+        _ref_lines(ax, [r for r in rows if r.training_preset == preset])
+        ax.set_xscale("log", base=2)
+        ax.set_xlabel("hidden layer size")
+        ax.set_ylabel("final 100-episode average training reward")
+        ax.set_title(PRESET_NAMES[preset], fontsize=9)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    return _save(fig, out / f"{exp.experiment}.png")
+
+
+def fig_ablation(exp: Experiment, rows: list[Row], out: Path) -> Path | None:
+    presets = [p for p in exp.train.training_presets if any(r.training_preset == p for r in rows)]
+    if not presets:
+        return None
+    plt = _plt()
+    tags = [v.tag for v in exp.train.variants]
+    fig, axes = plt.subplots(1, len(presets), figsize=(7 * len(presets), 4.2), squeeze=False)
+    for ax, preset in zip(axes[0], presets):
+        ours = []
+        for t in tags:
+            r = [row for row in rows if row.training_preset == preset and row.variant == t]
+            ours.append(r[0].metric("final_reward") if r and r[0].metric("final_reward") is not None else np.nan)
+        paper = {v.variant: v.reward for v in exp.paper.values if v.reward is not None}
+        x = np.arange(len(tags))
+        ax.bar(x - 0.2, ours, width=0.4, color="tab:red", label="ours (final 100-episode average)")
+        ax.bar(x + 0.2, [paper.get(t, np.nan) for t in tags], width=0.4, color="0.6", label="paper")
+        _ref_lines(ax, [r for r in rows if r.training_preset == preset])
+        ax.set_xticks(x)
+        ax.set_xticklabels([exp.variant(t).label for t in tags], rotation=30, ha="right", fontsize=7)
+        ax.set_ylabel("average reward")
+        ax.set_title(PRESET_NAMES[preset], fontsize=9)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    return _save(fig, out / f"{exp.experiment}.png")
+
+
+def fig_robustness(exp: Experiment, rows: list[Row], out: Path) -> Path | None:
+    presets = [p for p in exp.train.training_presets if any(r.training_preset == p for r in rows)]
+    groups = [g for g in ("csi", "inf") if any(v.group == g for v in exp.train.variants)]
+    if not presets or not groups:
+        return None
+    plt = _plt()
+    fig, axes = plt.subplots(len(presets), len(groups), figsize=(7 * len(groups), 4.3 * len(presets)), squeeze=False)
+    titles = {"csi": "Delta_CSI (dB)", "inf": "Delta_INF"}
+    for i, preset in enumerate(presets):
+        for j, g in enumerate(groups):
+            ax = axes[i][j]
+            mine = sorted((r for r in rows if r.training_preset == preset and r.group in (g, "") and r.x is not None),
+                          key=lambda r: r.x)
+            data, labels, pos, colours = [], [], [], []
+            for k, r in enumerate(mine):
+                train = np.concatenate([res.train_rewards_last100 for res in r.results]) if r.results else np.array([])
+                ev = [np.asarray(res.setting(r.setting)["learned"].get("per_episode_reward", []))
+                      for res in r.results if "learned" in res.setting(r.setting)]
+                ev = np.concatenate(ev) if ev else np.array([])
+                for offset, values, colour in ((-0.18, train, "tab:red"), (0.18, ev, "tab:cyan")):
+                    if len(values):
+                        data.append(values)
+                        pos.append(k + offset)
+                        colours.append(colour)
+                labels.append(f"{r.x:g}")
+            if data:
+                bp = ax.boxplot(data, positions=pos, widths=0.3, patch_artist=True, showfliers=True)
+                for patch, colour in zip(bp["boxes"], colours):
+                    patch.set_facecolor(colour)
+            for name, style in (("greedy", "_"), ("oracle", "x")):
+                ys = [r.reference(name, "reward", "median") for r in mine]
+                ax.plot(range(len(mine)), [np.nan if y is None else y for y in ys], ls="none", marker=style,
+                        ms=12, color=COLOURS[name], label=f"{name} (median)")
+            ax.set_xticks(range(len(mine)))
+            ax.set_xticklabels(labels)
+            ax.set_xlabel(titles[g])
+            ax.set_ylabel("episode reward")
+            ax.set_title(f"{PRESET_NAMES[preset]}: red = last 100 training episodes, cyan = 100 evaluation episodes",
+                         fontsize=8)
+            ax.legend(fontsize=7)
+    fig.tight_layout()
+    return _save(fig, out / f"{exp.experiment}.png")
+
+
+def _save(fig, path: Path) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=90)
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    return path
+
+
+# ---- tables ---------------------------------------------------------------------------------------------------
+def _ms(mean: float | None, std: float | None, digits: int = 1) -> str:
+    if mean is None:
+        return "-"
+    return f"{mean:.{digits}f}" + (f" ± {std:.{digits}f}" if std is not None else "")
+
+
+def _range(values: list[int | None]) -> str:
+    v = [int(x) for x in values if x is not None]
+    n_none = sum(1 for x in values if x is None)
+    if not v:
+        return "not converged" if values else "-"
+    text = f"{min(v)}" if min(v) == max(v) else f"{min(v)}-{max(v)}"
+    return text + (f" ({n_none} not converged)" if n_none else "")
+
+
+def _vs_range(values: list[int | None], paper: tuple[int, ...]) -> str:
+    v = [x for x in values if x is not None]
+    if not paper or not v:
+        return ""
+    m = float(np.mean(v))
+    if m < paper[0]:
+        return "earlier"
+    if m > paper[1]:
+        return "later"
+    return "inside"
+
+
+def _paper_value(exp: Experiment, algo: str = "", variant: str = ""):
+    for v in exp.paper.values:
+        if (not v.algorithm or v.algorithm == algo) and (not v.variant or v.variant == variant):
+            return v
+    return None
+
+
+def _refs_text(row: Row | None, key: str = "reward") -> tuple[str, str, str]:
+    if row is None:
+        return "-", "-", "-"
+    return _fmt(row.reference("greedy", key)), _fmt(row.reference("oracle", key)), _fmt(row.ceiling())
+
+
+def table_curves(exp: Experiment, rows: list[Row]) -> list[str]:
+    lines = ["| training preset | algorithm | seeds | final MA100 (mean ± std) | converged at (range over seeds) | "
+             "vs paper's range | noise-free eval reward | landed | greedy | oracle | ceiling | paper reward | paper range |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for preset in exp.train.training_presets:
+        for algo in exp.train.algorithms:
+            r = [row for row in rows if row.training_preset == preset and row.algo == algo and row.setting == 0]
+            if not r:
+                continue
+            row = r[0]
+            convs = [res.converged_episode for res in row.results]
+            pv = _paper_value(exp, algo, row.variant)
+            g, o, c = _refs_text(row)
+            lines.append(
+                f"| {preset} | {ALGO_NAMES[algo]} | {len(row.results)} | "
+                f"{_ms(row.metric('final_reward'), row.metric_std('final_reward'))} | {_range(convs)} | "
+                f"{_vs_range(convs, pv.converged if pv else ())} | {_fmt(row.metric('eval_reward'))} | "
+                f"{_pct(row.metric('landed_rate'))} | {g} | {o} | {c} | "
+                f"{_fmt(pv.reward, 2) if pv and pv.reward is not None else (pv.text if pv else '-')} | "
+                f"{'-'.join(map(str, pv.converged)) if pv and pv.converged else '-'} |")
+    return lines
+
+
+def _pct(v: float | None) -> str:
+    return "-" if v is None else f"{100 * v:.0f}%"
+
+
+def table_settings(exp: Experiment, rows: list[Row], metric: str, label: str, ref_key: str) -> list[str]:
+    lines = [f"| training preset | algorithm | scenario | setting | seeds | {label} (mean ± std over seeds) | "
+             f"reward | landed | greedy {label} | oracle {label} |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for preset in exp.train.training_presets:
+        for algo in exp.train.algorithms:
+            mine = sorted((r for r in rows if r.training_preset == preset and r.algo == algo),
+                          key=lambda r: (r.scenario, r.x if r.x is not None else -1, r.setting))
+            for row in mine:
+                label_txt = exp.evaluate.settings[row.setting].label if len(exp.evaluate.settings) > 1 else (
+                    exp.variant(row.variant).label or exp.evaluate.settings[row.setting].label)
+                lines.append(f"| {preset} | {ALGO_NAMES[algo]} | {row.scenario} | {label_txt} | {len(row.results)} | "
+                             f"{_ms(row.metric(metric), row.metric_std(metric), 2)} | {_fmt(row.metric('eval_reward'))} | "
+                             f"{_pct(row.metric('landed_rate'))} | {_fmt(row.reference('greedy', ref_key), 2)} | "
+                             f"{_fmt(row.reference('oracle', ref_key), 2)} |")
+    return lines
+
+
+def table_trajectories(exp: Experiment, results: list[TrialResult], rows: list[Row]) -> list[str]:
+    lines = ["| training preset | algorithm | scenario | traced reward | collected Mb | landed | collisions | "
+             "eval reward (mean) | greedy | oracle | ceiling |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for res in sorted(results, key=lambda r: (r.spec.training_preset, exp.train.algorithms.index(r.spec.algo),
+                                              r.spec.scenario)):
+        tr = res.eval.get("trace")
+        if not tr:
+            continue
+        row = next((r for r in rows if res in r.results), None)
+        g, o, c = _refs_text(row)
+        lines.append(f"| {res.spec.training_preset} | {ALGO_NAMES[res.spec.algo]} | {res.spec.scenario} | "
+                     f"{tr['reward']:.1f} | {tr['collected_mb']:.1f} | {'yes' if tr['landed'] else 'no'} | "
+                     f"{tr['collisions']} | {_fmt(row.metric('eval_reward') if row else None)} | {g} | {o} | {c} |")
+    return lines
+
+
+def table_hidden(exp: Experiment, rows: list[Row], results: list[TrialResult]) -> list[str]:
+    from ..learning.cost import cost_table
+
+    algos = list(exp.train.algorithms)
+    sizes = sorted({int(v.x) for v in exp.train.variants if v.x is not None}, reverse=True)
+    paper_cost = {(r["algo"], r["hidden"]): r for r in cost_table(paper_dims=True, hidden_sizes=tuple(sizes),
+                                                                  algorithms=tuple(algos), measure_saved=False,
+                                                                  measure_checkpoint=True)}
+    lines = ["Cost columns at the paper's input sizes (1740 upper / 1744 lower features; "
+             "`hdrl_planner.learning.cost`): checkpoint bytes of the online and target networks and Adam "
+             "moments (the paper's \"saved network size (bit)\", see the notes) and actor multiply-accumulates "
+             "per flight period.", "",
+             "| algorithm | hidden | checkpoint bytes (ours) | paper saved size | ratio | actor FLOPs (ours) | "
+             "paper FLOPs | equal |", "|---|---|---|---|---|---|---|---|"]
+    for algo in algos:
+        for h in sizes:
+            c = paper_cost[(algo, h)]
+            pv = next((v for v in exp.paper.values if v.algorithm == algo and v.variant and exp.variant(v.variant).x == h), None)
+            ratio = f"{c['checkpoint_bytes'] / pv.saved_size:.3f}" if pv and pv.saved_size else "-"
+            eq = "yes" if pv and pv.actor_flops == c["actor_flops"] else ("no" if pv and pv.actor_flops else "-")
+            lines.append(f"| {ALGO_NAMES[algo]} | {h} | {c['checkpoint_bytes']:,} | "
+                         f"{f'{pv.saved_size:,}' if pv and pv.saved_size else '-'} | {ratio} | {c['actor_flops']:,} | "
+                         f"{f'{pv.actor_flops:,}' if pv and pv.actor_flops else '-'} | {eq} |")
+    lines += ["", "Training results (scenario 1):", "",
+              "| training preset | algorithm | hidden | seeds | final MA100 (ours) | paper reward | noise-free eval | "
+              "converged at (ours) | paper range | vs paper | actors.pt bytes | input sizes (ours) | greedy | oracle | ceiling |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for preset in exp.train.training_presets:
+        for algo in algos:
+            for v in sorted(exp.train.variants, key=lambda v: -(v.x or 0)):
+                r = [row for row in rows if row.training_preset == preset and row.algo == algo and row.variant == v.tag]
+                if not r:
+                    continue
+                row = r[0]
+                pv = next((p for p in exp.paper.values if p.algorithm == algo and p.variant == v.tag), None)
+                convs = [res.converged_episode for res in row.results]
+                dims = row.results[0].eval.get("dims") or {}
+                size = _mean(res.eval.get("actors_bytes") for res in row.results)
+                g, o, c = _refs_text(row)
+                lines.append(f"| {preset} | {ALGO_NAMES[algo]} | {v.label} | {len(row.results)} | "
+                             f"{_ms(row.metric('final_reward'), row.metric_std('final_reward'))} | "
+                             f"{_fmt(pv.reward, 2) if pv else '-'} | {_fmt(row.metric('eval_reward'))} | {_range(convs)} | "
+                             f"{'-'.join(map(str, pv.converged)) if pv and pv.converged else '-'} | "
+                             f"{_vs_range(convs, pv.converged if pv else ())} | {_fmt(size, 0)} | "
+                             f"{dims.get('upper_in', '-')} / {dims.get('lower_in', '-')} | {g} | {o} | {c} |")
+    return lines
+
+
+def table_ablation(exp: Experiment, rows: list[Row]) -> list[str]:
+    lines = ["| training preset | row | overrides | seeds | final MA100 (ours) | paper reward | noise-free eval | "
+             "converged at (ours) | paper range | vs paper | greedy | oracle | ceiling |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for preset in exp.train.training_presets:
+        for v in exp.train.variants:
+            r = [row for row in rows if row.training_preset == preset and row.variant == v.tag]
+            if not r:
+                continue
+            row = r[0]
+            pv = next((p for p in exp.paper.values if p.variant == v.tag), None)
+            convs = [res.converged_episode for res in row.results]
+            g, o, c = _refs_text(row)
+            lines.append(f"| {preset} | {v.label} | {', '.join(f'`{o}`' for o in v.overrides) or '(the preset)'} | "
+                         f"{len(row.results)} | {_ms(row.metric('final_reward'), row.metric_std('final_reward'))} | "
+                         f"{_fmt(pv.reward, 2) if pv else '-'} | {_fmt(row.metric('eval_reward'))} | {_range(convs)} | "
+                         f"{'-'.join(map(str, pv.converged)) if pv and pv.converged else '-'} | "
+                         f"{_vs_range(convs, pv.converged if pv else ())} | {g} | {o} | {c} |")
+    return lines
+
+
+def table_robustness(exp: Experiment, rows: list[Row]) -> list[str]:
+    lines = ["| training preset | condition | training: median of the last 100 episodes | IQR | evaluation median | "
+             "evaluation mean ± std | greedy median | oracle median | ceiling |", "|---|---|---|---|---|---|---|---|---|"]
+    for preset in exp.train.training_presets:
+        for v in exp.train.variants:
+            r = [row for row in rows if row.training_preset == preset and row.variant == v.tag]
+            if not r:
+                continue
+            row = r[0]
+            train = np.concatenate([res.train_rewards_last100 for res in row.results]) if row.results else np.array([])
+            iqr = f"{np.percentile(train, 25):.1f} .. {np.percentile(train, 75):.1f}" if len(train) else "-"
+            label = {"csi": "Delta_CSI = ", "inf": "Delta_INF = ", "": "no perturbation: "}[v.group] + v.label
+            lines.append(f"| {preset} | {label} | {_fmt(float(np.median(train)) if len(train) else None)} | {iqr} | "
+                         f"{_fmt(row.metric('median_reward'))} | "
+                         f"{_ms(row.metric('eval_reward'), _mean(res.setting(0)['learned']['reward']['std'] for res in row.results if 'learned' in res.setting(0)))} | "
+                         f"{_fmt(row.reference('greedy', 'reward', 'median'))} | "
+                         f"{_fmt(row.reference('oracle', 'reward', 'median'))} | {_fmt(row.ceiling())} |")
+    return lines
+
+
+# ---- the document ----------------------------------------------------------------------------------------------
+def choose_preset(root: Path, plans: dict[str, Plan], exp: Experiment, want: str) -> str:
+    if want in plans:
+        return want
+    full = plans["full"].by_experiment[exp.experiment]
+    return "full" if any(is_done(root, exp.experiment, t) for t in full) else "quick"
+
+
+def _node_bound(exp: Experiment, plan: Plan):
+    """Fig. 11's data bound (the ceiling's collectable data) per (training preset, node count)."""
+    from hdrl_interfaces.config import load_config
+    from hdrl_interfaces.scenario import load_scenario
+
+    from ..bounds import reward_ceiling
+
+    cache: dict = {}
+
+    def bound(preset: str, x: float):
+        key = (preset, x)
+        if key not in cache:
+            spec = next((t.spec for t in plan.trials.values() if t.spec.training_preset == preset
+                         and any(u.experiment == exp.experiment and exp.variant(u.variant).x == x for u in t.uses)), None)
+            if spec is None:
+                cache[key] = None
+            else:
+                cfg = load_config(None, spec.config_overrides())
+                sc = load_scenario(spec.scenario_ref(), cfg)
+                cache[key] = reward_ceiling(sc, cfg, sc.start_cell).data_bound_land_mb
+        return cache[key]
+
+    return bound
+
+
+def experiment_section(root: Path, exp: Experiment, plans: dict[str, Plan], want: str) -> list[str]:
+    preset = choose_preset(root, plans, exp, want)
+    plan = plans[preset]
+    ids = plan.by_experiment[exp.experiment]
+    results = load_results(root, plan, exp)
+    counts = {p: (sum(is_done(root, exp.experiment, t) for t in pl.by_experiment[exp.experiment]),
+                  len(pl.by_experiment[exp.experiment])) for p, pl in plans.items()}
+    lines = [f"## {exp.paper_item}: {exp.title}", "", exp.description.strip(), ""]
+    t = exp.train
+    lines.append(f"Runs: {', '.join(ALGO_NAMES.get(a, a) for a in t.algorithms)} on scenario"
+                 f"{'s' if len(t.scenarios) > 1 else ''} {', '.join(t.scenarios)}; training presets "
+                 f"{', '.join(t.training_presets)}"
+                 + (f"; variants {', '.join(v.label or v.tag for v in t.variants)}" if len(t.variants) > 1 else "")
+                 + (f"; `--set {' '.join(t.overrides)}`" if t.overrides else "") + ". "
+                 + "; ".join(f"`{p}`: {len(pl.by_experiment[exp.experiment])} trials "
+                             f"(seed{'s' if len(exp.preset(p).seeds) > 1 else ''} {', '.join(str(s) for s in exp.preset(p).seeds)}, "
+                             f"{_episodes_text(exp, p)} episodes, {exp.evaluate.episodes_for(p)} evaluation episodes per setting)"
+                             for p, pl in plans.items()) + ".")
+    lines.append("")
+    done = len(results)
+    lines.append("Status: " + ", ".join(f"`{p}` {d} of {n} trials done" for p, (d, n) in counts.items())
+                 + f". Shown: `{preset}`.")
+    lines.append("")
+    if not results:
+        lines += [f"**Not run yet ({done} of {len(ids)} trials).** `hdrl reproduce --run --preset {preset} "
+                  f"--only {exp.experiment}` runs them.", ""]
+        lines += _paper_lines(exp, [], preset_list=[])
+        return lines
+    if done < len(ids):
+        lines += [f"Partial: {done} of {len(ids)} trials of `{preset}` are done; the numbers below are over those.", ""]
+    rows = rows_of(exp, results)
+    out = Path(root) / RESULTS_SUBDIR / exp.experiment
+    figs: list[Path] = []
+    kind = exp.kind
+    if kind == "curves":
+        figs = [fig_curves(exp, results, rows, out)]
+        table = table_curves(exp, rows)
+    elif kind == "trajectories":
+        figs = fig_trajectories(exp, results, out)
+        table = table_trajectories(exp, results, rows)
+    elif kind == "loss_vs_growth":
+        figs = [fig_xy(exp, rows, "lost_mb", "data lost per episode (Mb)", out, "lost_mb", "data growth per slot d_inc (Mb)")]
+        table = table_settings(exp, rows, "lost_mb", "lost Mb", "lost_mb")
+    elif kind == "collisions":
+        figs = [fig_collisions(exp, rows, out)]
+        table = table_settings(exp, rows, "collisions", "collisions", "collisions")
+    elif kind == "nodes":
+        figs = [fig_xy(exp, rows, "collected_mb", "data collected per episode (Mb)", out, "collected_mb",
+                       "number of IoT nodes", bound=_node_bound(exp, plan))]
+        table = table_settings(exp, rows, "collected_mb", "collected Mb", "collected_mb")
+    elif kind == "hidden":
+        figs = [fig_hidden(exp, rows, out)]
+        table = table_hidden(exp, rows, results)
+    elif kind == "ablation":
+        figs = [fig_ablation(exp, rows, out)]
+        table = table_ablation(exp, rows)
+    else:
+        figs = [fig_robustness(exp, rows, out)]
+        table = table_robustness(exp, rows)
+    for f in figs:
+        if f is not None:
+            lines += [f"![{exp.paper_item}]({f.relative_to(Path(root) / 'docs').as_posix()})", ""]
+    lines += table + [""]
+    lines += _paper_lines(exp, rows, preset_list=_presets(results, exp))
+    return lines
+
+
+def _episodes_text(exp: Experiment, p: str) -> str:
+    rp = exp.preset(p)
+    if isinstance(rp.episodes, dict):
+        return " / ".join(f"{rp.episodes[k]} ({k})" for k in exp.train.training_presets if k in rp.episodes)
+    return str(rp.episodes)
+
+
+def _paper_lines(exp: Experiment, rows: list[Row], preset_list: list[str]) -> list[str]:
+    lines = []
+    if exp.paper.claims:
+        lines += ["The paper's statements against ours:", ""]
+        if preset_list:
+            lines += ["| the paper says | " + " | ".join(preset_list) + " |", "|---|" + "---|" * len(preset_list)]
+            for c in exp.paper.claims:
+                cells = []
+                for p in preset_list:
+                    verdict, ev = check_claim(c, rows, p, {v.tag: v.label or v.tag for v in exp.train.variants})
+                    cells.append(f"**{verdict}**" + (f" ({ev})" if ev else ""))
+                lines.append(f"| {c.text} | " + " | ".join(cells) + " |")
+        else:
+            lines += [f"* {c.text}" for c in exp.paper.claims]
+        lines.append("")
+    if exp.paper.notes:
+        lines += [exp.paper.notes.strip(), ""]
+    return lines
+
+
+def compute_lines(plans: dict[str, Plan]) -> list[str]:
+    from .compute import estimate, load_rates
+
+    rates = load_rates()
+    lines = ["## Compute", ""]
+    if rates is None:
+        return lines + ["No training rates measured yet (`hdrl reproduce --calibrate`).", ""]
+    lines += [f"Estimated from the planned episodes and the rates measured by `hdrl reproduce --calibrate` "
+              f"({rates['measured']}, {rates['cpu_count']} cores, one trial at a time; "
+              "`hdrl_planner/reproduce/rates.yaml`): training plus evaluation, CPU hours (one core each). A trial "
+              "shared by several experiments is charged to the first (\"new\"). Upper bounds for the paper preset, "
+              "whose first ~330 episodes do not update the upper level.", "",
+              "| experiment | " + " | ".join(f"{p}: trials (new) | {p}: episodes | {p}: CPU h" for p in plans) + " |",
+              "|---|" + "---|---|---|" * len(plans)]
+    ests = {p: estimate(pl, rates) for p, pl in plans.items()}
+    names = list(next(iter(plans.values())).by_experiment)
+    for name in names:
+        cells = []
+        for p in plans:
+            e = ests[p]["experiments"][name]
+            cells.append(f"{e['planned']} ({e['new']}) | {e['episodes']:,} | {_fmt(e['cpu_hours'])}")
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    cells = []
+    for p in plans:
+        tot = ests[p]["total"]
+        cells.append(f"{tot['trials']} | {tot['episodes']:,} | {_fmt(tot['cpu_hours'])}")
+    lines.append("| **all** | " + " | ".join(cells) + " |")
+    cores = os.cpu_count() or 1
+    lines += ["", "On this machine (" + f"{cores} cores, {cores} trials at a time): "
+              + ", ".join(f"`{p}` about {_fmt(ests[p]['total']['cpu_hours'] / cores)} h" for p in plans
+                          if ests[p]['total']['cpu_hours'] is not None) + " of wall-clock time."]
+    if any(ests[p]["incomplete_rates"] for p in plans):
+        lines.append("Some trial classes have no measured rate and are left out of the hours.")
+    return lines + [""]
+
+
+def build(root: Path, experiments: list[Experiment], want: str = "auto") -> tuple[str, list[Path]]:
+    plans = {p: make_plan(experiments, p) for p in ("quick", "full")}
+    lines = ["# Section 4 of the paper, reproduced", "",
+             "Generated by `hdrl reproduce` (`make reproduce`) from the results committed under "
+             "`docs/results/reproduce/` and the experiment files `src/hdrl_planner/hdrl_planner/reproduce/experiments/*.yaml` "
+             "(the paper's values come from those files); do not edit by hand. `hdrl reproduce --run --preset quick` "
+             "(a first look) or `--preset full` (the paper's counts) runs the missing trials on Ray Tune.", "",
+             "References beside every reward: **greedy** and **oracle** (README, References), evaluated by each trial "
+             "on its own settings and evaluation seeds, and the **ceiling**, the attainable-reward bound of "
+             "`hdrl_planner.bounds`. Training presets: `paper` keeps Table 4 and Algorithm 1; `default` is ours "
+             "(README, Learning: presets). Convergence: the first episode after which the 100-episode moving "
+             "average of the training reward stays within 5% of its final value (over the learner's own episodes; "
+             "the default preset's expert-flown first episodes are counted but not judged).", "",
+             "## Status", "", "| experiment | paper item | quick | full |", "|---|---|---|---|"]
+    for exp in experiments:
+        cells = []
+        for p, pl in plans.items():
+            ids = pl.by_experiment[exp.experiment]
+            d = sum(is_done(root, exp.experiment, t) for t in ids)
+            cells.append(f"{d} of {len(ids)}" if d else f"not run yet (0 of {len(ids)} trials)")
+        lines.append(f"| [{exp.experiment}](#{_anchor(exp)}) | {exp.paper_item} | {' | '.join(cells)} |")
+    lines.append("")
+    lines += compute_lines(plans)
+    for exp in experiments:
+        lines += experiment_section(root, exp, plans, want)
+    figures = sorted((Path(root) / RESULTS_SUBDIR).glob("*/*.png"))
+    return "\n".join(lines).rstrip() + "\n", figures
+
+
+def _anchor(exp: Experiment) -> str:
+    text = f"{exp.paper_item}: {exp.title}".lower()
+    return "".join(c for c in text.replace(" ", "-") if c.isalnum() or c in "-_")
+
+
+def write_report(root: Path, experiments: list[Experiment], want: str = "auto",
+                 out: Path | None = None) -> tuple[Path, list[Path]]:
+    root = Path(root)
+    for old in (root / RESULTS_SUBDIR).glob("*/*.png"):  # figures are regenerated (or dropped) every time
+        if old.stem.split("-")[0] in {e.experiment for e in experiments}:
+            old.unlink()
+    text, figures = build(root, experiments, want)
+    out = out or root / "docs" / "REPRODUCTION.md"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(text)
+    return out, figures

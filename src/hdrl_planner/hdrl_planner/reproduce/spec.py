@@ -1,0 +1,466 @@
+"""Experiment files: one YAML per experiment of section 4, loaded into typed dataclasses.
+
+A file names what is trained (algorithms x scenarios x training presets x variants, with seeds and
+episodes per reproduction preset), what is evaluated (episodes, settings as ``--set`` overrides,
+traces), and the paper's values to print beside ours.  Loading is strict, in the style of the
+config loader (:mod:`hdrl_interfaces.config`): every YAML goes through the one safe reader
+(:func:`hdrl_interfaces.inputs.read_yaml_file`), unknown keys and wrongly typed values are
+errors, and each problem is one ``file: field: problem`` line of a :class:`ConfigError`.
+
+Layout of a file (``experiments/fig6.yaml`` is a complete example)::
+
+    experiment: fig6              # the id; must equal the file name
+    title: Reward training curves
+    paper_item: Fig. 6
+    kind: curves                  # the report renderer (KINDS)
+    order: 1                      # position in REPRODUCTION.md
+    description: ...
+    train:
+      algorithms: [tbh-ddpg, ...]
+      scenarios: ["1"]            # 1, 2, 3; a variant's ``nodes`` replaces it by a generated node set
+      training_presets: [paper, default]
+      backend: direct
+      overrides: []               # --set KEY=VALUE for every trial
+      variants:                   # one trial per variant (default: one variant, tag "base")
+        - {tag: h256, label: "hidden 256", x: 256, overrides: [agent.hidden_size=256]}
+    reproduction:
+      quick: {seeds: [0], episodes: {paper: 100, default: 60}, only: {variants: [h128]}}
+      full:  {seeds: [0, 1, 2, 3, 4], episodes: 2500}
+    evaluate:
+      episodes: {quick: 5, full: 20}
+      settings: [{label: "B = 0.5 MHz", overrides: []}]
+      references: [greedy, oracle]
+      trace: false                # keep one episode's trajectory, data and split (Figs. 7, 10)
+      keep_actors: false          # commit actors.pt (<= 1 MB) with the results
+    paper:
+      values: [{algorithm: tbh-ddpg, reward: 1009.91, converged: [1100, 1400]}]
+      claims: [{text: "...", check: lowest, metric: final_reward, algorithm: tdma-ddpg}]
+      notes: "..."
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+import types
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Union
+
+from hdrl_interfaces.config import parse_override
+from hdrl_interfaces.inputs import ConfigError, key_text, read_yaml_file, short
+
+from .. import PACKAGE_DIR
+
+EXPERIMENTS_DIR = PACKAGE_DIR / "reproduce" / "experiments"
+REPRODUCTION_PRESETS = ("quick", "full")
+TRAINING_PRESETS = ("paper", "default")
+KINDS = ("curves", "trajectories", "loss_vs_growth", "collisions", "nodes", "hidden", "ablation", "robustness")
+CHECKS = ("order", "lowest", "highest", "monotone", "at_most", "below", "landed")
+METRICS = ("final_reward", "converged_episode", "eval_reward", "collected_mb", "lost_mb", "collisions",
+           "landed_rate", "median_reward", "train_median_reward")
+REFERENCE_POLICIES = ("greedy", "oracle", "climb", "hover")
+SCENARIO_KEYS = ("1", "2", "3")
+MAX_TEXT = 2000
+
+PerPreset = Union[int, dict]  # an int for every training preset, or {paper: N, default: M}
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One point of an experiment's axis: its own ``--set`` overrides (and node count)."""
+
+    tag: str = "base"
+    label: str = ""
+    overrides: tuple[str, ...] = ()
+    nodes: int = 0  # > 0: the generated node set of that size on each scenario (layouts.node_count_scenario_dict)
+    x: float | None = None  # the value on the figure's axis (hidden size, node count, Delta)
+    group: str = ""  # the panel of a figure with several (Fig. 12: csi, inf)
+
+
+@dataclass(frozen=True)
+class Only:
+    """A reproduction preset's subset of the axes (empty: all)."""
+
+    algorithms: tuple[str, ...] = ()
+    scenarios: tuple[str, ...] = ()
+    training_presets: tuple[str, ...] = ()
+    variants: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Reproduction:
+    seeds: tuple[int, ...] = (0,)
+    episodes: PerPreset = 100
+    only: Only = field(default_factory=Only)
+
+    def episodes_for(self, training_preset: str) -> int:
+        if isinstance(self.episodes, dict):
+            return int(self.episodes[training_preset])
+        return int(self.episodes)
+
+
+@dataclass(frozen=True)
+class Train:
+    algorithms: tuple[str, ...] = ("tbh-ddpg",)
+    scenarios: tuple[str, ...] = ("1",)
+    training_presets: tuple[str, ...] = TRAINING_PRESETS
+    backend: str = "direct"
+    overrides: tuple[str, ...] = ()
+    variants: tuple[Variant, ...] = (Variant(),)
+
+
+@dataclass(frozen=True)
+class Setting:
+    """One evaluation condition: ``--set`` overrides on top of the trial's training config."""
+
+    label: str = "as trained"
+    overrides: tuple[str, ...] = ()
+    x: float | None = None
+    group: str = ""
+
+
+@dataclass(frozen=True)
+class Evaluate:
+    episodes: dict = field(default_factory=lambda: {"quick": 5, "full": 20})
+    seed: int = 0
+    settings: tuple[Setting, ...] = (Setting(),)
+    references: tuple[str, ...] = ("greedy", "oracle")
+    trace: bool = False
+    keep_actors: bool = False
+    metrics: bool = True  # commit the training metrics (metrics.csv) with the results
+
+    def episodes_for(self, reproduction_preset: str) -> int:
+        return int(self.episodes[reproduction_preset])
+
+
+@dataclass(frozen=True)
+class PaperValue:
+    """A number (or range) the paper reports, keyed by what it is about."""
+
+    algorithm: str = ""
+    variant: str = ""
+    scenario: str = ""
+    reward: float | None = None
+    converged: tuple[int, ...] = ()  # [lo, hi] episodes
+    saved_size: int | None = None  # Table 5 "saved network size (bit)"
+    actor_flops: int | None = None
+    collisions_at_most: float | None = None
+    collisions_below: float | None = None
+    text: str = ""
+
+
+@dataclass(frozen=True)
+class Claim:
+    """A statement of the paper checked against our numbers (per training preset).
+
+    ``order``: metric of ``algorithm`` is ``direction`` (greater/less) than that of ``other`` (at
+    every x), or, with ``variant`` / ``other_variant``, that of one variant than the other's;
+    ``lowest`` / ``highest``: ``algorithm`` has the lowest / highest metric of the algorithms;
+    ``monotone``: the metric of ``algorithm`` (every algorithm when empty) moves in ``direction``
+    (increasing/decreasing) along the axis x, within ``group`` when given;
+    ``at_most`` / ``below``: the metric of ``algorithm`` (every one when empty) is <= / < ``value``;
+    ``landed``: every traced episode of ``algorithm`` landed without collisions."""
+
+    text: str = ""
+    check: str = ""
+    metric: str = ""
+    algorithm: str = ""
+    other: str = ""
+    variant: str = ""
+    other_variant: str = ""
+    direction: str = ""
+    value: float | None = None
+    group: str = ""
+
+
+@dataclass(frozen=True)
+class Paper:
+    values: tuple[PaperValue, ...] = ()
+    claims: tuple[Claim, ...] = ()
+    notes: str = ""
+
+
+@dataclass(frozen=True)
+class Experiment:
+    experiment: str
+    title: str = ""
+    paper_item: str = ""
+    kind: str = "curves"
+    order: int = 0
+    description: str = ""
+    train: Train = field(default_factory=Train)
+    reproduction: dict = field(default_factory=dict)  # quick / full -> Reproduction
+    evaluate: Evaluate = field(default_factory=Evaluate)
+    paper: Paper = field(default_factory=Paper)
+    source: str = ""
+
+    def preset(self, name: str) -> Reproduction:
+        return self.reproduction[name]
+
+    def variant(self, tag: str) -> Variant:
+        for v in self.train.variants:
+            if v.tag == tag:
+                return v
+        raise KeyError(tag)
+
+
+# ---- the strict builder ----------------------------------------------------------------------
+def _is_optional(tp) -> tuple[bool, Any]:
+    if typing.get_origin(tp) in (Union, types.UnionType):
+        args = [a for a in typing.get_args(tp) if a is not type(None)]
+        if len(args) == 1 and len(typing.get_args(tp)) == 2:
+            return True, args[0]
+    return False, tp
+
+
+def _scalar(value: Any, want: type, where: str, problems: list[str]) -> Any:
+    if want is bool:
+        if isinstance(value, bool):
+            return value
+        problems.append(f"{where}: expected true or false, got {short(value)}")
+        return None
+    if want is str:
+        if isinstance(value, int) and not isinstance(value, bool) and re.search(r"scenarios?(\[\d+\])?$", where):
+            value = str(value)  # scenarios: [1] means "1"
+        if isinstance(value, str) and len(value) <= MAX_TEXT:
+            return value
+        problems.append(f"{where}: expected a string of at most {MAX_TEXT} characters, got {short(value)}")
+        return None
+    if want in (int, float):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            problems.append(f"{where}: expected a number, got {short(value)}")
+            return None
+        if want is int and isinstance(value, float) and not value.is_integer():
+            problems.append(f"{where}: expected an integer, got {short(value)}")
+            return None
+        if value != value or value in (float("inf"), float("-inf")):
+            problems.append(f"{where}: must be finite, got {short(value)}")
+            return None
+        return int(value) if want is int else float(value)
+    raise TypeError(want)  # pragma: no cover
+
+
+def _build(tp: Any, value: Any, where: str, problems: list[str]) -> Any:
+    optional, tp = _is_optional(tp)
+    if value is None:
+        if optional:
+            return None
+        problems.append(f"{where}: must not be empty (null)")
+        return None
+    if dataclasses.is_dataclass(tp):
+        return _build_dataclass(tp, value, where, problems)
+    origin = typing.get_origin(tp)
+    if origin is tuple:
+        (item,) = typing.get_args(tp)[:1]
+        if not isinstance(value, list):
+            problems.append(f"{where}: expected a list, got {short(value)}")
+            return None
+        out = [_build(item, v, f"{where}[{i}]", problems) for i, v in enumerate(value)]
+        return tuple(out)
+    if tp is PerPreset:
+        if isinstance(value, dict):
+            out = {}
+            for k, v in value.items():
+                if k not in TRAINING_PRESETS:
+                    problems.append(f"{where}.{key_text(k)}: unknown training preset (allowed: "
+                                    f"{', '.join(TRAINING_PRESETS)})")
+                    continue
+                out[k] = _scalar(v, int, f"{where}.{k}", problems)
+            return out
+        return _scalar(value, int, where, problems)
+    return _scalar(value, tp, where, problems)
+
+
+def _build_dataclass(cls: type, data: Any, where: str, problems: list[str]) -> Any:
+    if not isinstance(data, dict):
+        problems.append(f"{where or '<top>'}: expected a mapping, got {short(data)}")
+        return None
+    hints = typing.get_type_hints(cls)
+    names = [f.name for f in dataclasses.fields(cls) if f.name != "source"]
+    for key in data:
+        if key not in names:
+            problems.append(f"{where + '.' if where else ''}{key_text(key)}: unknown key "
+                            f"(allowed here: {', '.join(names)})")
+    kwargs = {}
+    for name in names:
+        if name not in data:
+            continue
+        path = f"{where}.{name}" if where else name
+        if cls is Experiment and name == "reproduction":
+            kwargs[name] = _build_reproduction(data[name], path, problems)
+        elif cls is Evaluate and name == "episodes":
+            kwargs[name] = _build_eval_episodes(data[name], path, problems)
+        else:
+            kwargs[name] = _build(hints[name], data[name], path, problems)
+    if cls is Experiment and "experiment" not in data:
+        problems.append("experiment: missing (the experiment id, e.g. fig6)")
+        kwargs["experiment"] = ""
+    kwargs = {k: v for k, v in kwargs.items() if v is not None}
+    try:
+        return cls(**kwargs)
+    except TypeError as exc:  # pragma: no cover - defensive
+        problems.append(f"{where or '<top>'}: {exc}")
+        return None
+
+
+def _build_reproduction(data: Any, where: str, problems: list[str]) -> dict:
+    if not isinstance(data, dict):
+        problems.append(f"{where}: expected a mapping of {', '.join(REPRODUCTION_PRESETS)}, got {short(data)}")
+        return {}
+    out = {}
+    for key, value in data.items():
+        if key not in REPRODUCTION_PRESETS:
+            problems.append(f"{where}.{key_text(key)}: unknown reproduction preset (allowed: "
+                            f"{', '.join(REPRODUCTION_PRESETS)})")
+            continue
+        built = _build_dataclass(Reproduction, value, f"{where}.{key}", problems)
+        if built is not None:
+            out[key] = built
+    for key in REPRODUCTION_PRESETS:
+        if key not in data:
+            problems.append(f"{where}.{key}: missing (every experiment declares quick and full)")
+    return out
+
+
+def _build_eval_episodes(data: Any, where: str, problems: list[str]) -> dict:
+    if not isinstance(data, dict):
+        problems.append(f"{where}: expected a mapping {{quick: N, full: M}}, got {short(data)}")
+        return {}
+    out = {}
+    for key, value in data.items():
+        if key not in REPRODUCTION_PRESETS:
+            problems.append(f"{where}.{key_text(key)}: unknown reproduction preset (allowed: "
+                            f"{', '.join(REPRODUCTION_PRESETS)})")
+            continue
+        out[key] = _scalar(value, int, f"{where}.{key}", problems)
+    for key in REPRODUCTION_PRESETS:
+        if key not in data:
+            problems.append(f"{where}.{key}: missing")
+    return out
+
+
+# ---- semantic checks -------------------------------------------------------------------------
+def _check_overrides(items: tuple[str, ...], where: str, problems: list[str]) -> None:
+    for i, text in enumerate(items):
+        try:
+            parse_override(text)
+        except ConfigError as exc:
+            problems.append(f"{where}[{i}]: {exc.problems[0]}")
+
+
+def semantic_problems(exp: Experiment, stem: str) -> list[str]:
+    from ..learning.algos import ALGOS
+
+    out: list[str] = []
+    if exp.experiment != stem:
+        out.append(f"experiment: {short(exp.experiment)} must equal the file name ({stem})")
+    if exp.kind not in KINDS:
+        out.append(f"kind: must be one of {', '.join(KINDS)}, got {short(exp.kind)}")
+    t = exp.train
+    for i, a in enumerate(t.algorithms):
+        if a not in ALGOS:
+            out.append(f"train.algorithms[{i}]: unknown algorithm {short(a)} (choose from {', '.join(ALGOS)})")
+    for i, s in enumerate(t.scenarios):
+        if s not in SCENARIO_KEYS:
+            out.append(f"train.scenarios[{i}]: must be one of {', '.join(SCENARIO_KEYS)}, got {short(s)}")
+    for i, p in enumerate(t.training_presets):
+        if p not in TRAINING_PRESETS:
+            out.append(f"train.training_presets[{i}]: must be one of {', '.join(TRAINING_PRESETS)}, got {short(p)}")
+    if t.backend not in ("direct", "ros"):
+        out.append(f"train.backend: must be direct or ros, got {short(t.backend)}")
+    if not t.algorithms or not t.scenarios or not t.training_presets or not t.variants:
+        out.append("train: algorithms, scenarios, training_presets and variants must not be empty")
+    _check_overrides(t.overrides, "train.overrides", out)
+    tags = [v.tag for v in t.variants]
+    for i, v in enumerate(t.variants):
+        if not v.tag or not v.tag.replace("-", "").replace(".", "").isalnum():
+            out.append(f"train.variants[{i}].tag: letters, digits, '-' and '.' only, got {short(v.tag)}")
+        if tags.count(v.tag) > 1:
+            out.append(f"train.variants[{i}].tag: {short(v.tag)} is used twice")
+        if v.nodes < 0 or v.nodes > 32:
+            out.append(f"train.variants[{i}].nodes: must be 0 (the scenario's own nodes) .. 32, got {v.nodes}")
+        _check_overrides(v.overrides, f"train.variants[{i}].overrides", out)
+    for name, rp in exp.reproduction.items():
+        where = f"reproduction.{name}"
+        if not rp.seeds or any(s < 0 for s in rp.seeds) or len(set(rp.seeds)) != len(rp.seeds):
+            out.append(f"{where}.seeds: distinct non-negative integers, at least one")
+        eps = rp.episodes if isinstance(rp.episodes, dict) else {p: rp.episodes for p in t.training_presets}
+        for p in t.training_presets:
+            if p not in eps:
+                out.append(f"{where}.episodes: missing the training preset {p}")
+            elif eps[p] is None or eps[p] < 1:
+                out.append(f"{where}.episodes: must be at least 1 for {p}, got {short(eps[p])}")
+        for axis, allowed in (("algorithms", t.algorithms), ("scenarios", t.scenarios),
+                              ("training_presets", t.training_presets), ("variants", tags)):
+            for i, item in enumerate(getattr(rp.only, axis)):
+                if item not in allowed:
+                    out.append(f"{where}.only.{axis}[{i}]: {short(item)} is not one of train.{axis} "
+                               f"({', '.join(map(str, allowed))})")
+    ev = exp.evaluate
+    for k, n in ev.episodes.items():
+        if n is not None and n < 0:
+            out.append(f"evaluate.episodes.{k}: must not be negative, got {n}")
+    for i, s in enumerate(ev.settings):
+        _check_overrides(s.overrides, f"evaluate.settings[{i}].overrides", out)
+    if not ev.settings:
+        out.append("evaluate.settings: at least one setting")
+    for i, r in enumerate(ev.references):
+        if r not in REFERENCE_POLICIES:
+            out.append(f"evaluate.references[{i}]: must be one of {', '.join(REFERENCE_POLICIES)}, got {short(r)}")
+    for i, c in enumerate(exp.paper.claims):
+        where = f"paper.claims[{i}]"
+        if c.check not in CHECKS:
+            out.append(f"{where}.check: must be one of {', '.join(CHECKS)}, got {short(c.check)}")
+        if c.check != "landed" and c.metric not in METRICS:
+            out.append(f"{where}.metric: must be one of {', '.join(METRICS)}, got {short(c.metric)}")
+        if c.algorithm and c.algorithm not in t.algorithms:
+            out.append(f"{where}.algorithm: {short(c.algorithm)} is not one of train.algorithms")
+        if c.check == "order":
+            pair_ok = (c.other in t.algorithms) if not c.other_variant else (
+                c.variant in tags and c.other_variant in tags)
+            if not pair_ok or c.direction not in ("greater", "less"):
+                out.append(f"{where}: order needs other (an algorithm of train.algorithms) or variant and "
+                           "other_variant (tags of train.variants), and direction greater or less")
+        if c.check == "monotone" and c.direction not in ("increasing", "decreasing"):
+            out.append(f"{where}.direction: monotone needs increasing or decreasing, got {short(c.direction)}")
+        if c.check in ("at_most", "below") and c.value is None:
+            out.append(f"{where}.value: {c.check} needs a value")
+        if not c.text:
+            out.append(f"{where}.text: the paper's statement, in words")
+    for i, v in enumerate(exp.paper.values):
+        if v.converged and (len(v.converged) != 2 or v.converged[0] > v.converged[1]):
+            out.append(f"paper.values[{i}].converged: expected [lo, hi] episodes, got {list(v.converged)}")
+        if v.variant and v.variant not in tags:
+            out.append(f"paper.values[{i}].variant: {short(v.variant)} is not a tag of train.variants")
+    return out
+
+
+def experiment_from_dict(data: Any, source: str) -> Experiment:
+    problems: list[str] = []
+    exp = _build_dataclass(Experiment, data, "", problems)
+    if not problems and exp is not None:
+        problems += semantic_problems(exp, Path(source).stem)
+    if problems:
+        raise ConfigError([f"{source}: {p}" for p in problems])
+    return dataclasses.replace(exp, source=str(source))
+
+
+def load_experiment(path: str | Path) -> Experiment:
+    return experiment_from_dict(read_yaml_file(path), str(path))
+
+
+def load_experiments(directory: str | Path | None = None, only: list[str] | None = None) -> list[Experiment]:
+    """Every experiment file of ``directory`` (default: the packaged ones), in report order."""
+    directory = Path(directory) if directory is not None else EXPERIMENTS_DIR
+    exps = [load_experiment(p) for p in sorted(directory.glob("*.yaml"))]
+    exps.sort(key=lambda e: (e.order, e.experiment))
+    if only:
+        known = {e.experiment for e in exps}
+        unknown = [o for o in only if o not in known]
+        if unknown:
+            raise ConfigError([f"--only: unknown experiment{'s' if len(unknown) > 1 else ''} {', '.join(unknown)} "
+                               f"(known: {', '.join(e.experiment for e in exps)})"])
+        exps = [e for e in exps if e.experiment in only]
+    return exps

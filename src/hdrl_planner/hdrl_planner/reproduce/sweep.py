@@ -1,0 +1,121 @@
+"""Scheduling the missing trials: Ray Tune (the real path) or one after another (``--serial``, tests).
+
+Ray Tune: every work item of :func:`.plan.missing_work` is one Tune trial of a grid over trial
+ids, with resources ``{"cpu": 1}``; the trial function runs :func:`.trial.run_trial` on one torch
+thread and reports its progress (phase, episode, reward, 100-episode average, ETA) through
+``tune.report``, which Tune's table shows.  Trials are not restored by Tune: a new ``--run``
+plans again from the committed results, and an interrupted training resumes from its own
+checkpoint in ``runs/reproduce/<trial_id>/``.
+
+* Local (default): ``ray.init(num_cpus=<cores>)`` on this machine only, bound to 127.0.0.1, no
+  dashboard, no usage statistics; so at most <cores> trials run at once (``--max-concurrent``
+  lowers that).
+* ``--address HOST:6379``: joins a running Ray cluster (``ray start --head`` on one machine,
+  ``ray start --address HOST:6379`` on the others) from one of its machines.  Every machine
+  needs the project installed at the same path (the trials write ``runs/reproduce/`` there; put
+  it on shared storage with ``--runs-dir`` so that an interrupted trial resumes wherever it
+  lands).  The small results travel back through a Ray actor pinned to the driver's machine, so
+  they are written into the driver's ``docs/results/reproduce/``.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from pathlib import Path
+
+from .trial import FileSink, print_progress, run_trial
+
+METRIC_COLUMNS = {"phase": "phase", "episode": "episode", "episodes": "of", "reward": "reward",
+                  "avg100": "avg100", "ep_per_min": "ep/min", "eta_min": "ETA min"}
+
+
+def run_serial(work: list[dict], root: Path, runs_root: Path, report=print_progress) -> int:
+    """Every work item in order, in this process (no Ray).  Returns the number of failures."""
+    failures = 0
+    for k, item in enumerate(work, 1):
+        print(f"trial {k}/{len(work)}: {item['trial_id']} ({', '.join(e['experiment'] for e in item['evals'])})",
+              file=sys.stderr, flush=True)
+        try:
+            run_trial(item, root, runs_root, FileSink(root), report)
+        except Exception as exc:  # noqa: BLE001 - one failed trial does not stop the sweep
+            failures += 1
+            print(f"trial {item['trial_id']} failed: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
+    return failures
+
+
+def _quiet_ray_env(local: bool) -> None:
+    os.environ["RAY_USAGE_STATS_ENABLED"] = "0"  # no usage statistics leave the machine
+    os.environ.setdefault("RAY_AIR_NEW_OUTPUT", "0")  # the classic table, with our progress columns
+    os.environ.setdefault("RAY_DEDUP_LOGS", "0")
+    if local:
+        # Ray's single-machine mode (as on macOS / Windows): the node address is 127.0.0.1 and every
+        # Ray process listens on the loopback interface only (without it Ray takes the address of
+        # the default route and its gRPC servers listen on all interfaces).
+        os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"
+
+
+def init_ray(address: str | None, num_cpus: int | None = None):
+    _quiet_ray_env(local=not address)
+    import ray
+
+    if address:
+        return ray.init(address=address, include_dashboard=False, log_to_driver=True, logging_level="WARNING")
+    from ray._private import ray_constants
+
+    ray_constants.ENABLE_RAY_CLUSTER = False  # in case ray was imported before the variable was set
+    return ray.init(num_cpus=num_cpus or os.cpu_count() or 1, include_dashboard=False,
+                    _node_ip_address="127.0.0.1", log_to_driver=True, logging_level="WARNING")
+
+
+def _tune_trial(config: dict, works: dict, root: str, runs_root: str, sink) -> None:
+    from ray import tune
+
+    def report(metrics: dict) -> None:
+        tune.report({k: v for k, v in metrics.items() if k != "trial_id"})
+
+    out = run_trial(works[config["trial_id"]], root, runs_root, sink, report)
+    tune.report({"phase": "done", "episode": 0, "episodes": 0, "reward": float("nan"), "avg100": float("nan"),
+                 "ep_per_min": 0.0, "eta_min": 0.0, "written": len(out["written"])})
+
+
+def run_ray(work: list[dict], root: Path, runs_root: Path, address: str | None = None,
+            max_concurrent: int | None = None, name: str = "reproduce") -> int:
+    """Every work item as one Ray Tune trial (1 CPU each).  Returns the number of failed trials."""
+    if not work:
+        return 0
+    init_ray(address)
+    import ray
+    from ray import tune
+    from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
+
+    try:
+        sink_cls = ray.remote(num_cpus=0)(FileSink)
+        here = ray.get_runtime_context().get_node_id()
+        sink = sink_cls.options(scheduling_strategy=NodeAffinitySchedulingStrategy(here, soft=False)).remote(
+            str(Path(root).resolve()))
+        works = {w["trial_id"]: w for w in work}
+        trainable = tune.with_resources(
+            tune.with_parameters(_tune_trial, works=works, root=str(Path(root).resolve()),
+                                 runs_root=str(Path(runs_root).resolve()), sink=sink),
+            {"cpu": 1})
+        reporter = tune.CLIReporter(metric_columns=METRIC_COLUMNS, parameter_columns={"trial_id": "trial"},
+                                    max_column_length=64, max_report_frequency=15, max_progress_rows=40)
+        storage = Path(runs_root).resolve() / "ray"
+        storage.mkdir(parents=True, exist_ok=True)
+        tuner = tune.Tuner(
+            trainable,
+            param_space={"trial_id": tune.grid_search([w["trial_id"] for w in work])},
+            tune_config=tune.TuneConfig(max_concurrent_trials=max_concurrent, reuse_actors=False,
+                                        trial_dirname_creator=lambda t: t.config["trial_id"]),
+            run_config=tune.RunConfig(name=f"{name}-{time.strftime('%Y%m%d-%H%M%S')}", storage_path=str(storage),
+                                      failure_config=tune.FailureConfig(max_failures=0),
+                                      progress_reporter=reporter, verbose=1))
+        results = tuner.fit()
+        failed = [r for r in results if r.error is not None]
+        for r in failed:
+            print(f"trial {r.config.get('trial_id')} failed: {r.error}", file=sys.stderr)
+        return len(failed)
+    finally:
+        ray.shutdown()

@@ -1,0 +1,287 @@
+"""One trial: train (or resume, or skip when finished), then evaluate for each experiment that needs it.
+
+:func:`run_trial` takes a work item of :func:`.plan.missing_work` (plain data) and needs no Ray, so
+it runs the same in a Ray Tune worker, in the serial fallback and in the tests:
+
+1. Training: ``runs/reproduce/<trial_id>/`` is an ordinary ``hdrl train`` run directory
+   (:class:`~hdrl_planner.learning.train.Trainer`, direct backend, one torch thread, no
+   TensorBoard, checkpoint every 50 episodes).  A directory with ``actors.pt`` and all episodes in
+   ``metrics.csv`` is finished and not touched; one with ``config.yaml`` but no final actors was
+   interrupted and resumes exactly from its last checkpoint (``hdrl train --resume``).
+2. Evaluation, per experiment: every setting of its ``evaluate`` section (``--set`` overrides on
+   top of the training config), ``episodes`` noise-free episodes of the learned planner and of
+   each reference policy (greedy, oracle) on the same seeds, with the reward ceiling; optionally
+   one traced episode (trajectory, cumulative data per node, bandwidth shares per 12 slots).
+3. Results, per experiment, through ``sink.write(relative path, bytes)`` (a Ray actor on the
+   driver's machine when the trial runs on a cluster): ``metrics.csv`` (the training curve,
+   trimmed to the columns the report reads), ``eval.json`` (written last: it marks the trial done)
+   and, where the experiment keeps them and they are at most 1 MB, ``actors.pt``.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import re
+import sys
+import time
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from .plan import RESULTS_SUBDIR, TrainSpec
+
+ACTORS_LIMIT = 2**20  # actors.pt committed only up to 1 MB
+METRIC_COLUMNS = ("episode", "reward", "collected_mb", "lost_mb", "collisions", "landed", "crashed",
+                  "flight_periods", "expert_driven", "wall_s")
+TRACE_BLOCK = 12  # bandwidth shares averaged over every 12 slots (Fig. 7)
+REPORT_EVERY_S = 5.0
+CHECKPOINT_EVERY = 50  # episodes between checkpoints (an interrupted trial loses at most these)
+
+
+class FileSink:
+    """Writes results under a root directory (the serial path, and the Ray sink actor's body)."""
+
+    def __init__(self, root: str | Path) -> None:
+        self.root = Path(root)
+
+    def write(self, relpath: str, data: bytes) -> str:
+        path = self.root / relpath
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_bytes(data)
+        os.replace(tmp, path)
+        return str(path)
+
+
+def print_progress(metrics: dict) -> None:
+    """The serial path's progress line (Ray Tune shows the same metrics in its table)."""
+    print(f"[{metrics['trial_id']}] {metrics['phase']:<5} episode {metrics['episode']}/{metrics['episodes']}  "
+          f"reward {metrics['reward']:9.2f}  avg100 {metrics['avg100']:9.2f}  {metrics['ep_per_min']:6.1f} ep/min  "
+          f"ETA {metrics['eta_min']:.1f} min", file=sys.stderr, flush=True)
+
+
+# ---- training --------------------------------------------------------------------------------------
+def training_complete(run: Path, episodes: int) -> bool:
+    if not (run / "actors.pt").is_file() or not (run / "metrics.csv").is_file():
+        return False
+    with (run / "metrics.csv").open() as f:
+        return sum(1 for _ in csv.DictReader(f)) >= episodes
+
+
+def _trainer_class():
+    from ..learning.train import Trainer
+
+    class ReportingTrainer(Trainer):
+        """Trainer that hands every training episode's row to ``on_episode`` (progress)."""
+
+        on_episode: Callable[[int, dict], None] | None = None
+
+        def run_episode(self, episode, explore=True, learn=True):
+            row = super().run_episode(episode, explore, learn)
+            if learn and self.on_episode is not None:
+                self.on_episode(episode, row)
+            return row
+
+    return ReportingTrainer
+
+
+def train(spec: TrainSpec, run: Path, report: Callable[[dict], None] | None, trial_id: str) -> dict:
+    """Train ``spec`` in ``run`` (fresh, resumed, or already finished); returns what happened."""
+    from hdrl_interfaces.config import load_config
+
+    from ..learning.train import TrainArgs
+    from ..learning.utils import set_single_thread
+
+    set_single_thread()
+    if training_complete(run, spec.episodes):
+        return {"training": "finished before"}
+    cls = _trainer_class()
+    resumed = (run / "config.yaml").is_file()
+    if resumed:
+        targs, cfg = cls.read_run_config(run)
+        want = (spec.algo, str(spec.seed), spec.episodes)
+        have = (targs.algo, str(targs.seed), targs.episodes)
+        if want != have:
+            raise RuntimeError(f"{run}: holds a run of {have}, the trial {trial_id} needs {want}; remove it")
+    else:
+        cfg = load_config(None, spec.config_overrides())
+        targs = TrainArgs(algo=spec.algo, scenario=spec.scenario_ref(), episodes=spec.episodes, seed=spec.seed,
+                          backend=spec.backend, checkpoint_every=CHECKPOINT_EVERY, tensorboard=False,
+                          preset=spec.training_preset)
+    trainer = cls(targs, cfg, run)
+    t0 = time.monotonic()
+    start = {"episode": None}
+    rewards: list[float] = []
+    last = {"t": 0.0}
+
+    def on_episode(episode: int, row: dict) -> None:
+        if start["episode"] is None:
+            start["episode"] = episode
+        rewards.append(float(row["reward"]))
+        now = time.monotonic()
+        done_here = episode + 1 - start["episode"]
+        rate = done_here / max(now - t0, 1e-9) * 60.0
+        final = episode + 1 >= spec.episodes
+        if report is not None and (final or now - last["t"] >= REPORT_EVERY_S):
+            last["t"] = now
+            report({"trial_id": trial_id, "phase": "train", "episode": episode + 1, "episodes": spec.episodes,
+                    "reward": float(row["reward"]), "avg100": float(np.mean(rewards[-100:])),
+                    "ep_per_min": rate, "eta_min": (spec.episodes - episode - 1) / max(rate, 1e-9)})
+
+    trainer.on_episode = on_episode
+    try:
+        trainer.train(resume=resumed, progress=False)
+    finally:
+        trainer.close()
+    return {"training": "resumed" if resumed else "trained", "train_wall_s": time.monotonic() - t0}
+
+
+# ---- evaluation ------------------------------------------------------------------------------------
+def _round(x: Any, digits: int = 3) -> Any:
+    if isinstance(x, float):
+        return round(x, digits) if math.isfinite(x) else None
+    if isinstance(x, dict):
+        return {k: _round(v, digits) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_round(v, digits) for v in x]
+    return x
+
+
+def trace_episode(policy, scenario, cfg, seed: int) -> dict:
+    from ..envs import make_sim
+    from ..plotting import block_mean
+    from ..runner import EpisodeTrace, run_episode
+
+    sim = make_sim(scenario, cfg, "direct")
+    tr = EpisodeTrace()
+    summary = run_episode(sim, policy, seed, tr)
+    a = tr.arrays()
+    return _round({
+        "seed": seed, "reward": summary["reward"], "collected_mb": summary["collected_mb"],
+        "landed": bool(summary["landed"]), "crashed": bool(summary["crashed"]), "collisions": summary["collisions"],
+        "cells": a["cells"].tolist(), "cumulative_collected_mb": a["cumulative_collected_mb"].tolist(),
+        "bandwidth_ratio_block": block_mean(a["bandwidth_ratio"], TRACE_BLOCK).tolist(), "block": TRACE_BLOCK,
+    })
+
+
+def evaluate(spec: TrainSpec, actors: Path, ev: dict, report: Callable[[dict], None] | None,
+             trial_id: str) -> dict:
+    from hdrl_interfaces.config import load_config
+    from hdrl_interfaces.scenario import load_scenario
+
+    from ..learning.agents import LearnedPolicy
+    from ..learning.evaluate import EVAL_SEED_BASE, evaluate_policy
+    from ..policies import make_policy
+
+    out: dict[str, Any] = {"settings": []}
+    n = int(ev["episodes"])
+    for k, setting in enumerate(ev["settings"]):
+        cfg = load_config(None, spec.config_overrides() + list(setting["overrides"]))
+        scenario = load_scenario(spec.scenario_ref(), cfg)
+        policy = LearnedPolicy.load(actors, cfg.agent)
+        policy.check_scenario(scenario, cfg)
+        row: dict[str, Any] = {"label": setting["label"], "overrides": list(setting["overrides"]),
+                               "x": setting.get("x"), "group": setting.get("group", "")}
+        if n > 0:
+            row["learned"] = evaluate_policy(policy, scenario, cfg, n, ev["seed"])
+            for name in ev["references"]:
+                row[name] = evaluate_policy(make_policy(name), scenario, cfg, n, ev["seed"])
+            row["ceiling"] = row["learned"].get("ceiling")
+        if ev.get("trace") and k == 0:
+            out["trace"] = trace_episode(policy, scenario, cfg, EVAL_SEED_BASE + ev["seed"] * 10_007)
+        out["settings"].append(row)
+        if report is not None:
+            report({"trial_id": trial_id, "phase": "eval", "episode": k + 1, "episodes": len(ev["settings"]),
+                    "reward": float(row["learned"]["reward"]["mean"]) if n > 0 else float("nan"),
+                    "avg100": float("nan"), "ep_per_min": 0.0, "eta_min": 0.0})
+    return out
+
+
+def trimmed_metrics(run: Path) -> bytes:
+    """metrics.csv with the report's columns only, numbers rounded (a 2500-episode run: ~120 kB)."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(METRIC_COLUMNS)
+    with (run / "metrics.csv").open() as f:
+        for r in csv.DictReader(f):
+            vals = []
+            for c in METRIC_COLUMNS:
+                v = r.get(c, "")
+                try:
+                    x = float(v)
+                    vals.append(str(int(x)) if x.is_integer() and c != "reward" else f"{x:.3f}".rstrip("0").rstrip("."))
+                except ValueError:
+                    vals.append(v)
+            w.writerow(vals)
+    return buf.getvalue().encode()
+
+
+def run_trial(work: dict, root: str | Path, runs_root: str | Path, sink=None,
+              report: Callable[[dict], None] | None = print_progress) -> dict:
+    """Train and evaluate one work item (see the module docstring); returns a summary dict."""
+    import torch
+
+    torch.set_num_threads(1)
+    spec = TrainSpec(**{**work["train"], "overrides": tuple(work["train"]["overrides"])})
+    tid = work["trial_id"]
+    assert spec.trial_id == tid, (spec.trial_id, tid)
+    sink = sink or FileSink(root)
+    run = Path(runs_root) / tid
+    info = train(spec, run, report, tid)
+    actors = run / "actors.pt"
+    written = []
+    for ev in work["evals"]:
+        t0 = time.monotonic()
+        result = evaluate(spec, actors, ev, report, tid)
+        rel = RESULTS_SUBDIR / ev["experiment"] / tid
+        if ev.get("metrics", True):
+            written.append(_write(sink, rel / "metrics.csv", trimmed_metrics(run)))
+        actors_bytes = actors.stat().st_size
+        if ev.get("keep_actors") and actors_bytes <= ACTORS_LIMIT:
+            written.append(_write(sink, rel / "actors.pt", actors.read_bytes()))
+        wall = _training_wall_s(run)
+        dims = _run_dims(run)
+        doc = {"trial_id": tid, "experiment": ev["experiment"], "variant": ev["variant"],
+               "reproduction_preset": ev["reproduction_preset"], "train": {**work["train"]},
+               "training_wall_s": wall, "eval_wall_s": time.monotonic() - t0, "actors_bytes": actors_bytes,
+               "dims": dims, "eval_episodes": ev["episodes"], "eval_seed": ev["seed"], "cpu_count": os.cpu_count(),
+               "finished": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), **result}
+        written.append(_write(sink, rel / "eval.json", dumps(doc).encode()))
+    return {"trial_id": tid, **info, "written": written}
+
+
+def _write(sink, rel: Path, data: bytes):
+    if hasattr(sink, "write") and hasattr(sink.write, "remote"):  # a Ray actor handle
+        import ray
+
+        return ray.get(sink.write.remote(str(rel), data))
+    return sink.write(str(rel), data)
+
+
+def dumps(doc: dict) -> str:
+    """JSON with one key per line but lists of numbers on one line (per-episode rewards, traces)."""
+    text = json.dumps(_round(doc, 4), indent=1)
+    return re.sub(r"\[[-0-9.eE,\s]*\]", lambda m: re.sub(r"\s+", "", m.group(0)).replace(",", ", "), text) + "\n"
+
+
+def _run_dims(run: Path) -> dict:
+    import yaml
+
+    meta = yaml.safe_load((run / "config.yaml").read_text())
+    return dict(meta.get("dims") or {})
+
+
+def _training_wall_s(run: Path) -> float:
+    with (run / "metrics.csv").open() as f:
+        total = 0.0
+        for r in csv.DictReader(f):
+            try:
+                total += float(r["wall_s"])
+            except (KeyError, ValueError):
+                pass
+    return total

@@ -1,0 +1,479 @@
+"""hdrl reproduce (issue 10): experiment files, trial planning, resume and skip, status, the report, Ray Tune."""
+
+from __future__ import annotations
+
+import csv
+import importlib.util
+import io
+import json
+import time
+from contextlib import redirect_stdout
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from hdrl_interfaces.inputs import ConfigError
+from hdrl_planner.reproduce import plan as planmod
+from hdrl_planner.reproduce import report, trial
+from hdrl_planner.reproduce.plan import TrainSpec, make_plan, missing_work, status
+from hdrl_planner.reproduce.spec import EXPERIMENTS_DIR, load_experiment, load_experiments
+
+ROOT = Path(__file__).resolve().parents[1]
+NAMES = ["fig6", "fig7", "fig8", "fig9", "fig10", "fig11", "table5", "table6", "fig12"]
+
+
+def _yaml(name: str) -> dict:
+    return yaml.safe_load((EXPERIMENTS_DIR / f"{name}.yaml").read_text())
+
+
+def _write(tmp: Path, name: str, data: dict) -> Path:
+    tmp.mkdir(parents=True, exist_ok=True)
+    path = tmp / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def tiny_experiments(tmp: Path, names=("fig6",), episodes=2, eval_episodes=1, algorithms=("tbh-ddpg",),
+                     presets=("default",)) -> Path:
+    """Copies of the packaged experiments whose quick preset trains ``episodes`` episodes of a few
+    algorithms and presets (the real trial path, in seconds)."""
+    d = tmp / "experiments"
+    for name in names:
+        data = _yaml(name)
+        quick = data["reproduction"]["quick"]
+        quick["episodes"] = episodes
+        quick.setdefault("only", {})
+        quick["only"]["algorithms"] = [a for a in data["train"]["algorithms"] if a in algorithms]
+        quick["only"]["training_presets"] = list(presets)
+        data["evaluate"]["episodes"]["quick"] = eval_episodes
+        _write(d, name, data)
+    return d
+
+
+# ---- experiment files --------------------------------------------------------------------------------
+def test_the_packaged_experiments_load_and_cover_section_4():
+    exps = load_experiments()
+    assert [e.experiment for e in exps] == NAMES  # report order (the order field)
+    assert {e.paper_item for e in exps} == {"Fig. 6", "Fig. 7", "Fig. 8", "Fig. 9", "Fig. 10", "Fig. 11",
+                                            "Table 5", "Table 6", "Fig. 12"}
+    for e in exps:
+        assert set(e.reproduction) == {"quick", "full"}
+        assert e.train.training_presets == ("paper", "default")  # every experiment runs for both presets
+
+
+def test_paper_values_are_data_in_the_yaml():
+    t5 = load_experiment(EXPERIMENTS_DIR / "table5.yaml")
+    tbh128 = next(v for v in t5.paper.values if v.algorithm == "tbh-ddpg" and v.variant == "h128")
+    assert (tbh128.reward, tbh128.converged, tbh128.saved_size, tbh128.actor_flops) == (
+        1009.91, (1100, 1400), 15_506_968, 1_201_920)
+    t6 = load_experiment(EXPERIMENTS_DIR / "table6.yaml")
+    assert {v.variant: v.reward for v in t6.paper.values}["noise-low"] == 900.67
+    # the learning.cost copy of Table 5 agrees with the YAML (the report reads the YAML)
+    from hdrl_planner.learning.cost import PAPER_TABLE5
+
+    for v in t5.paper.values:
+        h = int(t5.variant(v.variant).x)
+        reward, conv, saved, flops = PAPER_TABLE5[(v.algorithm, h)]
+        assert (v.reward, f"{v.converged[0]}-{v.converged[1]}", v.saved_size, v.actor_flops) == (reward, conv, saved, flops)
+
+
+def test_an_unknown_key_is_an_error_naming_the_file_and_the_field(tmp_path):
+    data = _yaml("fig6")
+    data["train"]["algoritms"] = data["train"].pop("algorithms")
+    path = _write(tmp_path, "fig6", data)
+    with pytest.raises(ConfigError) as exc:
+        load_experiment(path)
+    assert f"{path}: train.algoritms: unknown key (allowed here: algorithms," in str(exc.value)
+
+
+def test_a_wrongly_typed_value_is_an_error_naming_the_file_and_the_field(tmp_path):
+    data = _yaml("fig7")
+    data["reproduction"]["full"]["seeds"] = "zero"
+    data["evaluate"]["trace"] = 3
+    data["paper"]["claims"][0]["value"] = "many"
+    path = _write(tmp_path, "fig7", data)
+    with pytest.raises(ConfigError) as exc:
+        load_experiment(path)
+    problems = exc.value.problems
+    assert f"{path}: reproduction.full.seeds: expected a list, got 'zero'" in problems
+    assert f"{path}: evaluate.trace: expected true or false, got 3" in problems
+    assert f"{path}: paper.claims[0].value: expected a number, got 'many'" in problems
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda d: d["train"]["algorithms"].append("tbh-ppo"), "train.algorithms[4]: unknown algorithm 'tbh-ppo'"),
+    (lambda d: d.update(experiment="fig66"), "experiment: 'fig66' must equal the file name (fig6)"),
+    (lambda d: d["reproduction"]["quick"].update(only={"variants": ["h99"]}),
+     "reproduction.quick.only.variants[0]: 'h99' is not one of train.variants"),
+    (lambda d: d["reproduction"].pop("full"), "reproduction.full: missing (every experiment declares quick and full)"),
+    (lambda d: d["train"].update(overrides=["channel.bandwidth_hz"]), "train.overrides[0]: --set channel.bandwidth_hz: expected KEY=VALUE"),
+    (lambda d: d["reproduction"]["full"].update(episodes={"paper": 10, "fancy": 3}),
+     "reproduction.full.episodes.fancy: unknown training preset"),
+    (lambda d: d["paper"]["claims"][0].update(check="probably"), "paper.claims[0].check: must be one of"),
+])
+def test_bad_values_are_refused_with_the_field(tmp_path, edit, message):
+    data = _yaml("fig6")
+    edit(data)
+    path = _write(tmp_path, "fig6", data)
+    with pytest.raises(ConfigError) as exc:
+        load_experiment(path)
+    assert any(p.startswith(f"{path}: ") and message in p for p in exc.value.problems), exc.value.problems
+
+
+def test_only_names_known_experiments():
+    with pytest.raises(ConfigError, match="--only: unknown experiment fig99"):
+        load_experiments(only=["fig6", "fig99"])
+    assert [e.experiment for e in load_experiments(only=["table5", "fig6"])] == ["fig6", "table5"]
+
+
+# ---- planning ------------------------------------------------------------------------------------------
+def test_trial_counts_computed_by_hand():
+    exps = load_experiments()
+    full = {k: len(v) for k, v in make_plan(exps, "full").by_experiment.items()}
+    quick = {k: len(v) for k, v in make_plan(exps, "quick").by_experiment.items()}
+    # full: algorithms x seeds x scenarios x variants x training presets (paper, default)
+    assert full["fig6"] == 4 * 5 * 2 == 40  # 4 algorithms x 5 seeds x 2 presets
+    assert full["fig7"] == 4 * 1 * 2 == 8  # seed 0 of each algorithm
+    assert full["fig8"] == 4 * 5 * 2 == 40  # the Fig. 6 models, evaluated at 5 growth values
+    assert full["fig9"] == 4 * 3 * 2 == 24  # 4 algorithms x 3 scenarios x 2 presets, seed 0
+    assert full["fig10"] == 1 * 2 * 2 == 4  # TBH-DDPG x scenarios 2, 3 x 2 presets
+    assert full["fig11"] == 4 * 5 * 2 == 40  # 4 algorithms x 5 node counts x 2 presets
+    assert full["table5"] == 2 * 4 * 5 * 2 == 80  # 2 algorithms x 4 hidden sizes x 5 seeds x 2 presets
+    assert full["table6"] == 7 * 5 * 2 == 70  # 7 rows x 5 seeds x 2 presets
+    assert full["fig12"] == 7 * 2 == 14  # 7 conditions x 2 presets
+    # quick: 1 seed; Fig. 11 3 node counts, Table 5 3 hidden sizes, Fig. 12 3 conditions
+    assert quick == {"fig6": 8, "fig7": 8, "fig8": 8, "fig9": 24, "fig10": 4, "fig11": 4 * 3 * 2,
+                     "table5": 2 * 3 * 2, "table6": 7 * 2, "fig12": 3 * 2}
+    # distinct trainings: Fig. 6's 40; Fig. 9 adds scenarios 2, 3 (4 x 2 x 2 = 16); Fig. 11 adds 4 node
+    # counts (4 x 4 x 2 = 32); Table 5 adds 3 sizes (2 x 3 x 5 x 2 = 60); Table 6 6 rows (6 x 5 x 2 = 60);
+    # Fig. 12 its 14 (B = 0.35 MHz); Figs. 7, 8, 10 add none
+    assert len(make_plan(exps, "full").trials) == 40 + 16 + 32 + 60 + 60 + 14 == 222
+    assert len(make_plan(exps, "quick").trials) == 8 + 16 + 16 + 8 + 12 + 6 == 66
+
+
+def test_experiments_share_the_trainings_they_have_in_common():
+    exps = load_experiments()
+    for preset in ("quick", "full"):
+        p = make_plan(exps, preset)
+        fig6 = set(p.by_experiment["fig6"])
+        assert set(p.by_experiment["fig7"]) <= fig6 and set(p.by_experiment["fig8"]) <= fig6
+        assert set(p.by_experiment["fig10"]) <= set(p.by_experiment["fig9"])
+        seed0 = {t for t in fig6 if "-seed0-" in t}
+        assert {t for t in p.by_experiment["fig9"] if "-s1-" in t} == seed0
+        assert {t for t in p.by_experiment["fig11"] if "-s1-" in t} == seed0  # 7 nodes = scenario 1
+        h128 = [t for t in p.by_experiment["table5"] if t in fig6]
+        assert len(h128) == (2 * 5 * 2 if preset == "full" else 2 * 2)
+        assert sum(t in fig6 for t in p.by_experiment["table6"]) == (5 * 2 if preset == "full" else 2)
+
+
+def test_trial_ids_are_readable_stable_and_unique():
+    base = TrainSpec("paper", "tbh-ddpg", "1", 0, (), 0, 2500)
+    assert base.trial_id == "paper-tbh-ddpg-s1-seed0-e2500"
+    h = TrainSpec("paper", "tbh-ddpg", "1", 0, ("agent.hidden_size=256",), 3, 2500)
+    assert h.trial_id.startswith("paper-tbh-ddpg-s1-hidden_size256-seed3-e2500-") and len(h.trial_id.split("-")[-1]) == 6
+    assert h.trial_id == TrainSpec("paper", "tbh-ddpg", "1", 0, ("agent.hidden_size=256",), 3, 2500).trial_id
+    n = TrainSpec("default", "tdma-ddpg", "1", 9, (), 0, 60)
+    assert n.trial_id == "default-tdma-ddpg-s1n9-seed0-e60"
+    assert n.scenario_ref().endswith("reproduce/scenarios/s1-nodes9.yaml")
+    ids = list(make_plan(load_experiments(), "full").trials)
+    assert len(ids) == len(set(ids))
+
+
+def test_node_sets_are_the_generator_output_and_nested():
+    from hdrl_interfaces.scenario import load_scenario
+    from hdrl_planner.layouts import builtin_scenario_dict, node_count_scenario_dict
+
+    exps = load_experiments()
+    sets = planmod.planned_node_sets(exps)
+    assert sets == [("1", 3), ("1", 5), ("1", 9), ("1", 11)]
+    for scenario, nodes in sets:  # the committed files are exactly what the generator writes
+        assert planmod.node_set_path(scenario, nodes).read_text() == planmod.node_set_text(scenario, nodes)
+        assert load_scenario(str(planmod.node_set_path(scenario, nodes))).num_nodes == nodes
+    base = builtin_scenario_dict("1")
+    big = node_count_scenario_dict(base, 11, 11)["iot_nodes"]
+    assert node_count_scenario_dict(base, 9, 11)["iot_nodes"] == big[:9]
+    assert node_count_scenario_dict(base, 3, 11)["iot_nodes"] == base["iot_nodes"][:3]
+    assert node_count_scenario_dict(base, 7, 11)["iot_nodes"] == base["iot_nodes"]
+    cells = [tuple(n["cell"]) for n in big]
+    assert len(set(cells)) == 11 and not set(cells) & {tuple(j["cell"]) for j in base["jammers"]}
+
+
+# ---- status, skip and resume -----------------------------------------------------------------------------
+def _main(argv) -> tuple[int, str]:
+    from hdrl_planner.cli import main
+
+    buf = io.StringIO()
+    with redirect_stdout(buf):
+        rc = main(argv)
+    return rc, buf.getvalue()
+
+
+def test_status_json_shape(tmp_path):
+    rc, out = _main(["reproduce", "--status", "--json", "--root", str(tmp_path)])
+    assert rc == 0
+    doc = json.loads(out)
+    assert list(doc) == ["experiments"] and list(doc["experiments"]) == NAMES
+    assert all(set(v) == {"planned", "done"} for v in doc["experiments"].values())
+    assert doc["experiments"]["fig6"] == {"planned": 40, "done": 0}  # full by default
+    # a committed result counts as done
+    tid = make_plan(load_experiments(only=["fig6"]), "full").by_experiment["fig6"][0]
+    d = planmod.results_dir(tmp_path, "fig6", tid)
+    d.mkdir(parents=True)
+    (d / "eval.json").write_text("{}")
+    rc, out = _main(["reproduce", "--status", "--json", "--root", str(tmp_path), "--only", "fig6,fig7"])
+    assert json.loads(out) == {"experiments": {"fig6": {"planned": 40, "done": 1}, "fig7": {"planned": 8, "done": 0}}}
+    rc, out = _main(["reproduce", "--status", "--json", "--preset", "quick", "--root", str(tmp_path)])
+    assert json.loads(out)["experiments"]["fig12"] == {"planned": 6, "done": 0}
+
+
+def test_a_done_trial_is_not_rerun_and_a_shared_one_only_evaluates(tmp_path):
+    exps = load_experiments(tiny_experiments(tmp_path, names=("fig6", "fig7")))
+    plan = make_plan(exps, "quick")
+    work = missing_work(plan, tmp_path)
+    assert [w["trial_id"] for w in work] == ["default-tbh-ddpg-s1-seed0-e2"]
+    assert [e["experiment"] for e in work[0]["evals"]] == ["fig6", "fig7"]  # one training, two evaluations
+    runs = tmp_path / "runs"
+    out = trial.run_trial(work[0], tmp_path, runs, report=None)
+    assert out["training"] == "trained"
+    assert status(plan, tmp_path) == {"experiments": {"fig6": {"planned": 1, "done": 1}, "fig7": {"planned": 1, "done": 1}}}
+    assert missing_work(plan, tmp_path) == []  # nothing left: a second --run does nothing
+    fig7 = planmod.results_dir(tmp_path, "fig7", "default-tbh-ddpg-s1-seed0-e2")
+    assert (fig7 / "actors.pt").is_file() and not (fig7 / "metrics.csv").exists()  # fig7 keeps actors, no curve
+    doc = json.loads((fig7 / "eval.json").read_text())
+    from hdrl_interfaces.scenario import load_scenario
+
+    assert doc["trace"]["cells"][0] == list(load_scenario("1").start_cell) and doc["trace"]["block"] == 12
+    assert {"learned", "greedy", "oracle", "ceiling"} <= set(doc["settings"][0])
+    fig6 = planmod.results_dir(tmp_path, "fig6", "default-tbh-ddpg-s1-seed0-e2")
+    with (fig6 / "metrics.csv").open() as f:
+        assert [r["episode"] for r in csv.DictReader(f)] == ["0", "1"]
+    # fig7's result is removed: the next run only evaluates (the training in runs/ is finished)
+    (fig7 / "eval.json").unlink()
+    work = missing_work(plan, tmp_path)
+    assert [e["experiment"] for e in work[0]["evals"]] == ["fig7"]
+    mtime = (runs / work[0]["trial_id"] / "actors.pt").stat().st_mtime_ns
+    assert trial.run_trial(work[0], tmp_path, runs, report=None)["training"] == "finished before"
+    assert (runs / work[0]["trial_id"] / "actors.pt").stat().st_mtime_ns == mtime
+
+
+def test_an_interrupted_trial_resumes_from_its_checkpoint(tmp_path, monkeypatch):
+    monkeypatch.setattr(trial, "CHECKPOINT_EVERY", 1)
+    monkeypatch.setattr(trial, "REPORT_EVERY_S", 0.0)
+    exps = load_experiments(tiny_experiments(tmp_path, names=("fig6",), episodes=4))
+    work = missing_work(make_plan(exps, "quick"), tmp_path)[0]
+
+    class Stop(Exception):
+        pass
+
+    def interrupt(m):
+        if m["phase"] == "train" and m["episode"] == 3:  # killed during episode 3 (checkpoint after 2)
+            raise Stop
+
+    with pytest.raises(Stop):
+        trial.run_trial(work, tmp_path, tmp_path / "runs", report=interrupt)
+    assert not planmod.is_done(tmp_path, "fig6", work["trial_id"])
+    seen = []
+    out = trial.run_trial(work, tmp_path, tmp_path / "runs", report=lambda m: seen.append(m))
+    assert out["training"] == "resumed"
+    assert [m["episode"] for m in seen if m["phase"] == "train"] == [3, 4]  # episodes 1-2 were not redone
+    resumed = [float(r["reward"]) for r in csv.DictReader(open(tmp_path / "runs" / work["trial_id"] / "metrics.csv"))]
+    # the same trial uninterrupted gives the same curve
+    other = tmp_path / "other"
+    trial.run_trial(work, other, other / "runs", report=None)
+    straight = [float(r["reward"]) for r in csv.DictReader(open(other / "runs" / work["trial_id"] / "metrics.csv"))]
+    assert resumed == straight and len(straight) == 4
+
+
+# ---- the report ------------------------------------------------------------------------------------------------
+def _fake_eval(spec: TrainSpec, exp, experiment: str, variant: str, reward: float, lost=(1.0,), collisions=0.0,
+               trace=False) -> dict:
+    def stats(v):
+        return {"mean": v, "std": 1.0, "median": v, "min": v - 1, "max": v + 1}
+
+    settings = []
+    for k, s in enumerate(exp.evaluate.settings):
+        block = {"episodes": 3, "reward": stats(reward - 10 * k), "collected_mb": stats(500.0 + k),
+                 "lost_mb": stats(lost[k % len(lost)]), "collisions": stats(collisions), "flight_periods": stats(88.0),
+                 "landed_rate": 1.0, "crashed_rate": 0.0, "ceiling": 1082.1, "per_episode_reward": [reward] * 3}
+        ref = dict(block, reward=stats(1000.0), per_episode_reward=[1000.0] * 3)
+        settings.append({"label": s.label, "overrides": list(s.overrides), "x": s.x, "group": s.group,
+                         "learned": block, "greedy": ref, "oracle": dict(ref, reward=stats(1080.0)), "ceiling": 1082.1})
+    doc = {"trial_id": spec.trial_id, "experiment": experiment, "variant": variant, "settings": settings,
+           "actors_bytes": 1000, "dims": {"upper_in": 393, "lower_in": 397}}
+    if trace:
+        doc["trace"] = {"seed": 1, "reward": reward, "collected_mb": 600.0, "landed": True, "crashed": False,
+                        "collisions": 0, "cells": [[7, 0], [7, 1]], "cumulative_collected_mb": [[0.1] * 7, [0.2] * 7],
+                        "bandwidth_ratio_block": [[1 / 7] * 7], "block": 12}
+    return doc
+
+
+def _fake_results(root: Path, exps, names, start_reward: float, final_reward: float) -> None:
+    plan = make_plan(exps, "quick")
+    for exp in exps:
+        if exp.experiment not in names:
+            continue
+        for tid in plan.by_experiment[exp.experiment]:
+            t = plan.trials[tid]
+            variant = next(u.variant for u in t.uses if u.experiment == exp.experiment)
+            bonus = {"tbh-ddpg": 0.0, "tbjn-ddpg": -50.0, "tbh-sac": -20.0, "tdma-ddpg": -400.0}[t.spec.algo]
+            d = planmod.results_dir(root, exp.experiment, tid)
+            d.mkdir(parents=True, exist_ok=True)
+            doc = _fake_eval(t.spec, exp, exp.experiment, variant, final_reward + bonus,
+                             lost=(1.0, 2.0, 3.0) if t.spec.algo == "tdma-ddpg" else (0.5,), trace=exp.evaluate.trace)
+            (d / "eval.json").write_text(json.dumps(doc))
+            if exp.evaluate.metrics:
+                n = t.spec.episodes
+                rewards = np.linspace(start_reward, final_reward + bonus, n)
+                lines = ["episode,reward,collected_mb,lost_mb,collisions,landed,crashed,flight_periods,expert_driven,wall_s"]
+                lines += [f"{e},{r:.3f},500,1,0,1,0,88,0,0.5" for e, r in enumerate(rewards)]
+                (d / "metrics.csv").write_text("\n".join(lines) + "\n")
+
+
+def test_the_report_regenerates_from_a_fixture_result_set(tmp_path):
+    exps_dir = tmp_path / "experiments"
+    for name in NAMES:
+        data = _yaml(name)
+        data["reproduction"]["quick"]["episodes"] = 150
+        if name == "fig6":
+            data["paper"]["values"][0]["reward"] = 1234.56  # the paper's numbers come from the YAML
+        _write(exps_dir, name, data)
+    exps = load_experiments(exps_dir)
+    _fake_results(tmp_path, exps, {"fig6", "fig7", "fig8", "fig12"}, start_reward=-500.0, final_reward=1000.0)
+    t0 = time.monotonic()
+    out, figures = report.write_report(tmp_path, exps)
+    assert time.monotonic() - t0 < 60
+    md = out.read_text()
+    assert out == tmp_path / "docs" / "REPRODUCTION.md"
+    assert "| [fig9](#fig-9-mean-collisions-over-500-tests-per-scenario-and-algorithm) | Fig. 9 | not run yet (0 of 24 trials) |" in md
+    assert "**Not run yet (0 of 24 trials).**" in md  # the quick preset is shown when full has nothing
+    assert "1234.56" in md and "1009.91" not in md.split("## Fig. 7")[0]
+    # fig6: a linear curve from -500 to R over 150 episodes; the final 100-episode average is the mean
+    # of its last 100 points, (-500 + 50 (R + 500) / 149 + R) / 2: 501.68 for TBH-DDPG's R = 1000
+    def final(r_end):
+        return (-500 + 50 * (r_end + 500) / 149 + r_end) / 2
+
+    assert f"{final(1000):.2f}" == "501.68"
+    assert f"| paper | TBH-DDPG | 1 | {final(1000):.1f} |" in md
+    assert (f"**holds** (TBH-DDPG {final(1000):.1f}, TBJN-DDPG {final(950):.1f}, TBH-SAC {final(980):.1f}, "
+            f"TDMA-DDPG {final(600):.1f})") in md  # TDMA-DDPG lowest
+    assert "(TDMA-DDPG: 0.1: 1.0, 0.2: 2.0, 0.3: 3.0, 0.4: 1.0, 0.5: 2.0)" in md  # fig8: not monotone
+    names = {f.name for f in figures}
+    assert {"fig6.png", "fig7-paper.png", "fig7-default.png", "fig8.png", "fig12.png"} <= names
+    assert "fig9.png" not in names
+    assert all(f.stat().st_size > 1000 for f in figures)
+    # regenerating gives the same document (no timestamps), and a figure whose results are gone is removed
+    assert report.write_report(tmp_path, exps)[0].read_text() == md
+    import shutil
+
+    shutil.rmtree(tmp_path / "docs" / "results" / "reproduce" / "fig12")
+    (tmp_path / "docs" / "results" / "reproduce" / "fig12").mkdir()
+    (tmp_path / "docs" / "results" / "reproduce" / "fig12" / "fig12.png").write_bytes(b"old")
+    _, figures = report.write_report(tmp_path, exps)
+    assert "fig12.png" not in {f.name for f in figures}
+
+
+def test_the_packaged_report_command_runs_without_results(tmp_path):
+    rc, out = _main(["reproduce", "--root", str(tmp_path)])
+    assert rc == 0 and "wrote" in out
+    md = (tmp_path / "docs" / "REPRODUCTION.md").read_text()
+    for name in NAMES:
+        assert f"| [{name}](" in md
+    assert md.count("not run yet (0 of") >= 2 * len(NAMES)
+
+
+def _row(algo, x, value, metric="lost_mb", variant="base", group=""):
+    r = report.Row("paper", algo, "1", variant, 0, x, group)
+    r.metric = lambda name, v=value: v if name == metric else None  # type: ignore[method-assign]
+    return r
+
+
+def test_claim_checks():
+    from hdrl_planner.reproduce.spec import Claim
+
+    rows = [_row("tdma-ddpg", 0.1, 5.0), _row("tdma-ddpg", 0.2, 9.0), _row("tbh-ddpg", 0.1, 1.0), _row("tbh-ddpg", 0.2, 1.0)]
+    up = Claim(text="t", check="monotone", metric="lost_mb", algorithm="tdma-ddpg", direction="increasing")
+    assert report.check_claim(up, rows, "paper")[0] == "holds"
+    assert report.check_claim(Claim(text="t", check="monotone", metric="lost_mb", direction="increasing"), rows,
+                              "paper")[0] == "does not hold"  # TBH-DDPG is flat
+    assert report.check_claim(Claim(text="t", check="highest", metric="lost_mb", algorithm="tdma-ddpg"), rows,
+                              "paper")[0] == "holds"
+    assert report.check_claim(Claim(text="t", check="order", metric="lost_mb", algorithm="tbh-ddpg", other="tdma-ddpg",
+                                    direction="less"), rows, "paper")[0] == "holds"
+    assert report.check_claim(Claim(text="t", check="below", metric="lost_mb", algorithm="tbh-ddpg", value=1.0),
+                              rows, "paper")[0] == "does not hold"  # 1.0 is not below 1
+    assert report.check_claim(Claim(text="t", check="at_most", metric="lost_mb", algorithm="tbh-ddpg", value=1.0),
+                              rows, "paper")[0] == "holds"
+    assert report.check_claim(up, rows, "default") == ("no data", "")
+
+
+def test_the_convergence_rule_is_the_one_of_make_results():
+    s = importlib.util.spec_from_file_location("make_results", ROOT / "scripts" / "make_results.py")
+    mr = importlib.util.module_from_spec(s)
+    s.loader.exec_module(mr)
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        r = np.cumsum(rng.normal(1, 5, size=int(rng.integers(5, 400))))
+        np.testing.assert_allclose(report.moving_average(r), mr.moving_average(r))
+        assert report.convergence_episode(r) == mr.convergence_episode(r)
+
+
+def test_estimate_from_rates():
+    from hdrl_planner.reproduce.compute import estimate
+
+    exps = load_experiments(only=["fig6", "fig7"])
+    plan = make_plan(exps, "quick")
+    rates = {"by_key": {(p, a, 128): {"train_s_per_episode": 1.0, "eval_s_per_episode": 0.5}
+                        for p in ("paper", "default") for a in ("tbh-ddpg", "tbjn-ddpg", "tbh-sac", "tdma-ddpg")},
+             "reference_s_per_episode": {"greedy": 0.1, "oracle": 0.1}}
+    est = estimate(plan, rates)
+    # fig6: 4 algorithms x (100 paper + 60 default) episodes at 1 s, plus 8 trials x 5 evaluation
+    # episodes x 1 setting x (0.5 + 2 references x 0.1) s
+    assert est["experiments"]["fig6"]["episodes"] == 4 * (100 + 60)
+    assert est["experiments"]["fig6"]["cpu_hours"] == pytest.approx((4 * 160 + 8 * 5 * 0.7) / 3600)
+    # fig7 shares every training: only its evaluation (8 trials x 1 episode x 0.7 s)
+    assert est["experiments"]["fig7"]["new"] == 0 and est["experiments"]["fig7"]["episodes"] == 0
+    assert est["experiments"]["fig7"]["cpu_hours"] == pytest.approx(8 * 0.7 / 3600)
+
+
+def test_the_committed_rates_cover_every_planned_trial():
+    from hdrl_planner.reproduce.compute import RATES_PATH, load_rates, rate_key
+
+    rates = load_rates(RATES_PATH)
+    assert rates is not None, "run hdrl reproduce --calibrate"
+    exps = load_experiments()
+    for preset in ("quick", "full"):
+        for t in make_plan(exps, preset).trials.values():
+            assert rate_key(t.spec) in rates["by_key"], t.trial_id
+
+
+def test_the_command_is_registered():
+    from hdrl_planner import cli
+
+    assert "hdrl_planner.reproduce.cli" in cli.COMMAND_MODULES
+    with pytest.raises(SystemExit) as exc:
+        _main(["reproduce", "--help"])
+    assert exc.value.code == 0
+
+
+# ---- Ray Tune, end to end ---------------------------------------------------------------------------------------
+@pytest.mark.slow
+@pytest.mark.timeout(120)
+def test_ray_tune_runs_one_trial_end_to_end(tmp_path):
+    """A real local Ray Tune run of one trial of 2 episodes (default preset, TBH-DDPG) and its evaluation."""
+    pytest.importorskip("ray")
+    from hdrl_planner.reproduce.sweep import run_ray
+
+    exps = load_experiments(tiny_experiments(tmp_path, names=("fig6",), episodes=2))
+    plan = make_plan(exps, "quick")
+    work = missing_work(plan, tmp_path)
+    assert len(work) == 1
+    t0 = time.monotonic()
+    failed = run_ray(work, tmp_path, tmp_path / "runs" / "reproduce", max_concurrent=1)
+    assert failed == 0 and time.monotonic() - t0 < 60
+    assert status(plan, tmp_path)["experiments"]["fig6"] == {"planned": 1, "done": 1}
+    doc = json.loads((planmod.results_dir(tmp_path, "fig6", work[0]["trial_id"]) / "eval.json").read_text())
+    assert doc["trial_id"] == "default-tbh-ddpg-s1-seed0-e2" and doc["settings"][0]["learned"]["episodes"] == 1
+    assert (tmp_path / "runs" / "reproduce" / work[0]["trial_id"] / "actors.pt").is_file()
+    assert missing_work(plan, tmp_path) == []
