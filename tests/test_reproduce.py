@@ -477,3 +477,27 @@ def test_ray_tune_runs_one_trial_end_to_end(tmp_path):
     assert doc["trial_id"] == "default-tbh-ddpg-s1-seed0-e2" and doc["settings"][0]["learned"]["episodes"] == 1
     assert (tmp_path / "runs" / "reproduce" / work[0]["trial_id"] / "actors.pt").is_file()
     assert missing_work(plan, tmp_path) == []
+
+
+@pytest.mark.slow
+def test_every_algorithm_trains_with_both_presets(tmp_path):
+    """Each trial class of the plans trains (2 episodes): the default preset's expert-flown episodes
+    used to store a 6-score action in TBJN-DDPG's 34-score joint buffer."""
+    from hdrl_interfaces.config import load_config
+    from hdrl_planner.learning.presets import preset_overrides
+    from hdrl_planner.learning.train import TrainArgs, Trainer, read_metrics
+
+    for preset in ("paper", "default"):
+        for algo in ("tbh-ddpg", "tbjn-ddpg", "tbh-sac", "tdma-ddpg"):
+            cfg = load_config(None, preset_overrides(preset) + ["agent.upper.learning_starts=100",
+                                                                "agent.lower.learning_starts=100"])
+            run = tmp_path / f"{preset}-{algo}"
+            t = Trainer(TrainArgs(algo=algo, scenario="1", episodes=2, backend="direct", tensorboard=False,
+                                  preset=preset), cfg, run)
+            try:
+                t.train(progress=False)
+            finally:
+                t.close()
+            rows = read_metrics(run)
+            assert len(rows) == 2 and (run / "actors.pt").is_file()
+            assert rows[-1]["upper_updates"] > 0  # the networks updated (learning_starts 100)

@@ -237,7 +237,9 @@ class Trainer:
                 expert_option = self.oracle.option(sim)
                 e_up = onehot[expert_option]
                 if expert_upper:
-                    option, a_up = expert_option, e_up * 3.0  # scores whose argmax is the expert's option
+                    # scores whose argmax is the expert's option; TBJN-DDPG's joint action keeps the
+                    # actor's bandwidth scores after them (the split its slots fly, agents.act_lower)
+                    option, a_up = expert_option, np.concatenate([e_up * 3.0, a_up[NUM_OPTIONS:]]).astype(np.float32)
             _obs, _r_f, done, info = env.flight_step(option)
             slot = 0
             while not info["period_done"]:

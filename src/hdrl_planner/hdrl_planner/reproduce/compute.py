@@ -60,6 +60,7 @@ def calibrate(plans: list[Plan], episodes: int = CALIBRATION_EPISODES, path: Pat
     from ..learning.train import TrainArgs, Trainer, read_metrics
     from ..policies import make_policy
 
+    load_before = os.getloadavg()[0]
     classes: dict[tuple, TrainSpec] = {}
     for plan in plans:
         for trial in plan.trials.values():
@@ -97,6 +98,7 @@ def calibrate(plans: list[Plan], episodes: int = CALIBRATION_EPISODES, path: Pat
             evaluate_policy(make_policy(name), "1", cfg, 3)
             ref_cost.append((time.monotonic() - te) / 3)
     doc = {"measured": time.strftime("%Y-%m-%d", time.gmtime()), "cpu_count": os.cpu_count(),
+           "load_average": [round(load_before, 2), round(os.getloadavg()[0], 2)],  # 1-min, before / after
            "episodes": episodes, "learning_starts": 200,
            "reference_s_per_episode": {n: round(c, 4) for n, c in zip(REFERENCE_POLICIES_COST, ref_cost)},
            "rates": rows}
