@@ -584,8 +584,8 @@ def fig_robustness(exp: Experiment, rows: list[Row], out: Path) -> Path | None:
             ax.set_xticklabels(labels)
             ax.set_xlabel(titles[g])
             ax.set_ylabel("episode reward")
-            ax.set_title(f"{PRESET_NAMES[preset]}: red = last 100 training episodes, cyan = 100 evaluation episodes",
-                         fontsize=8)
+            ax.set_title(f"{PRESET_NAMES[preset]}: red = last {WINDOW} training episodes, cyan = evaluation "
+                         "episodes", fontsize=8)
             ax.legend(fontsize=7)
     fig.tight_layout()
     return _save(fig, out / f"{exp.experiment}.png")
@@ -642,7 +642,7 @@ def _refs_text(row: Row | None, key: str = "reward") -> tuple[str, str, str]:
 
 
 def table_curves(exp: Experiment, rows: list[Row]) -> list[str]:
-    lines = ["| training preset | algorithm | seeds | final MA100 (mean ± std) | converged at (range over seeds) | "
+    lines = [f"| training preset | algorithm | seeds | final MA{WINDOW} (mean ± std) | converged at (range over seeds) | "
              "vs paper's range | noise-free eval reward | landed | greedy | oracle | ceiling | paper reward | paper range |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for preset in exp.train.training_presets:
@@ -703,14 +703,14 @@ def table_trajectories(exp: Experiment, results: list[TrialResult], rows: list[R
 
 
 def table_hidden(exp: Experiment, rows: list[Row], results: list[TrialResult]) -> list[str]:
-    from ..learning.cost import cost_table
+    from ..learning.cost import PAPER_DIMS, cost_table
 
     algos = list(exp.train.algorithms)
     sizes = sorted({int(v.x) for v in exp.train.variants if v.x is not None}, reverse=True)
     paper_cost = {(r["algo"], r["hidden"]): r for r in cost_table(paper_dims=True, hidden_sizes=tuple(sizes),
                                                                   algorithms=tuple(algos), measure_saved=False,
                                                                   measure_checkpoint=True)}
-    lines = ["Cost columns at the paper's input sizes (1740 upper / 1744 lower features; "
+    lines = [f"Cost columns at the paper's input sizes ({PAPER_DIMS['upper']} upper / {PAPER_DIMS['lower']} lower features; "
              "`hdrl_planner.learning.cost`): checkpoint bytes of the online and target networks and Adam "
              "moments (the paper's \"saved network size (bit)\", see the notes) and actor multiply-accumulates "
              "per flight period.", "",
@@ -726,7 +726,7 @@ def table_hidden(exp: Experiment, rows: list[Row], results: list[TrialResult]) -
                          f"{f'{pv.saved_size:,}' if pv and pv.saved_size else '-'} | {ratio} | {c['actor_flops']:,} | "
                          f"{f'{pv.actor_flops:,}' if pv and pv.actor_flops else '-'} | {eq} |")
     lines += ["", "Training results (scenario 1):", "",
-              "| training preset | algorithm | hidden | seeds | final MA100 (ours) | paper reward | noise-free eval | "
+              f"| training preset | algorithm | hidden | seeds | final MA{WINDOW} (ours) | paper reward | noise-free eval | "
               "converged at (ours) | paper range | vs paper | actors.pt bytes | input sizes (ours) | greedy | oracle | ceiling |",
               "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for preset in exp.train.training_presets:
@@ -751,7 +751,7 @@ def table_hidden(exp: Experiment, rows: list[Row], results: list[TrialResult]) -
 
 
 def table_ablation(exp: Experiment, rows: list[Row]) -> list[str]:
-    lines = ["| training preset | row | overrides | seeds | final MA100 (ours) | paper reward | noise-free eval | "
+    lines = [f"| training preset | row | overrides | seeds | final MA{WINDOW} (ours) | paper reward | noise-free eval | "
              "converged at (ours) | paper range | vs paper | greedy | oracle | ceiling |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for preset in exp.train.training_presets:
@@ -772,7 +772,7 @@ def table_ablation(exp: Experiment, rows: list[Row]) -> list[str]:
 
 
 def table_robustness(exp: Experiment, rows: list[Row]) -> list[str]:
-    lines = ["| training preset | condition | training: median of the last 100 episodes | IQR | evaluation median | "
+    lines = [f"| training preset | condition | training: median of the last {WINDOW} episodes | IQR | evaluation median | "
              "evaluation mean ± std | greedy median | oracle median | ceiling |", "|---|---|---|---|---|---|---|---|---|"]
     for preset in exp.train.training_presets:
         for v in exp.train.variants:
@@ -918,6 +918,18 @@ def _paper_lines(exp: Experiment, rows: list[Row], preset_list: list[str]) -> li
     return lines
 
 
+def _paper_idle_episodes() -> int:
+    """Episodes before the paper preset's upper level first updates: its learning_starts transitions at
+    one per flight period, and at most the episode-length bound of periods per episode."""
+    from hdrl_interfaces.config import episode_bound, load_config
+
+    from ..learning.presets import preset_overrides
+
+    cfg = load_config(None, preset_overrides("paper"))
+    periods, _slots = episode_bound(cfg)
+    return math.ceil(cfg.agent.upper.learning_starts / periods)
+
+
 def compute_lines(plans: dict[str, Plan]) -> list[str]:
     from .compute import estimate, load_rates
 
@@ -929,7 +941,8 @@ def compute_lines(plans: dict[str, Plan]) -> list[str]:
               f"({rates['measured']}, {rates['cpu_count']} cores, one trial at a time; "
               "`hdrl_planner/reproduce/rates.yaml`): training plus evaluation, CPU hours (one core each). A trial "
               "shared by several experiments is charged to the first (\"new\"). Upper bounds for the paper preset, "
-              "whose first ~330 episodes do not update the upper level.", "",
+              f"whose first {_paper_idle_episodes()} or more episodes do not update the upper level (rates assume "
+              "every episode updates both levels).", "",
               "| experiment | " + " | ".join(f"{p}: trials (new) | {p}: episodes | {p}: CPU h" for p in plans) + " |",
               "|---|" + "---|---|---|" * len(plans)]
     ests = {p: estimate(pl, rates) for p, pl in plans.items()}
@@ -964,9 +977,10 @@ def build(root: Path, experiments: list[Experiment], want: str = "auto") -> tupl
              "References beside every reward: **greedy** and **oracle** (README, References), evaluated by each trial "
              "on its own settings and evaluation seeds, and the **ceiling**, the attainable-reward bound of "
              "`hdrl_planner.bounds`. Training presets: `paper` keeps Table 4 and Algorithm 1; `default` is ours "
-             "(README, Learning: presets). Convergence: the first episode after which the 100-episode moving "
-             "average of the training reward stays within 5% of its final value (over the learner's own episodes; "
-             "the default preset's expert-flown first episodes are counted but not judged).", "",
+             f"(README, Learning: presets). Convergence: the first episode after which the {WINDOW}-episode moving "
+             f"average of the training reward stays within {TOLERANCE:.0%} of its final value (scripts/make_results.py; "
+             "over the learner's own episodes: the default preset's expert-flown first episodes are counted but not "
+             "judged).", "",
              "## Status", "", "| experiment | paper item | quick | full |", "|---|---|---|---|"]
     for exp in experiments:
         cells = []

@@ -6,7 +6,7 @@ kind: trajectories
 order: 5
 description: >-
   The TBH-DDPG models trained on scenarios 2 and 3 (the Fig. 9 trials) fly one noise-free episode
-  each (evaluation seed 1000000).
+  each (the first evaluation seed).
 train:
   algorithms: [tbh-ddpg]
   scenarios: ["2", "3"]

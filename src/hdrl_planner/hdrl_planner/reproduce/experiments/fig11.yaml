@@ -6,10 +6,11 @@ kind: nodes
 order: 6
 description: >-
   Every algorithm is retrained for each node count on scenario 1's map and jammers. The node sets
-  come from the documented generator hdrl_planner.layouts.node_count_scenario_dict (seed 11): a set
-  keeps scenario 1's first nodes in order and adds nodes on free cells, so the sets are nested and
-  the 7-node set is scenario 1 itself (its trials are the seed-0 trials of Fig. 6). The files are in
-  hdrl_planner/reproduce/scenarios/. The paper does not list its node counts; it names 5 as small.
+  come from the documented generator hdrl_planner.layouts.node_count_scenario_dict (its seed is
+  hdrl_planner.reproduce.plan.NODE_SET_SEED): a set keeps scenario 1's first nodes in order and adds
+  nodes on free cells, so the sets are nested and the set of scenario 1's own size is scenario 1
+  itself (those trials are Fig. 6's). The files are in hdrl_planner/reproduce/scenarios/. The paper
+  does not list its node counts; it names five as a small number.
 train:
   algorithms: [tbh-ddpg, tbjn-ddpg, tbh-sac, tdma-ddpg]
   scenarios: ["1"]

@@ -6,11 +6,12 @@ paper_item: Fig. 12
 kind: robustness
 order: 9
 description: >-
-  TBH-DDPG trained at B = 0.35 MHz under each condition (channel.delta_csi_db, channel.delta_inf;
-  the robustness variant of MODEL.md 4). As in the paper, the box of a condition holds the rewards
-  of its last 100 training episodes ("100 consecutive episodes in the stable convergence stage");
-  beside it, 100 noise-free evaluation episodes of the trained model under the same condition. The
-  condition without perturbation (0 dB, 0) belongs to both panels.
+  TBH-DDPG trained with the paper's reduced band B = 0.35 MHz under each condition
+  (channel.delta_csi_db, channel.delta_inf; the robustness variant of MODEL.md 4). As in the paper,
+  the box of a condition holds the rewards of its last training episodes (the paper: "100
+  consecutive episodes in the stable convergence stage"); beside it, noise-free evaluation episodes
+  of the trained model under the same condition. The condition without perturbation belongs to both
+  panels.
 train:
   algorithms: [tbh-ddpg]
   scenarios: ["1"]

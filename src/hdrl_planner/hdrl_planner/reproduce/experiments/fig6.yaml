@@ -6,13 +6,11 @@ paper_item: Fig. 6
 kind: curves
 order: 1
 description: >-
-  The four algorithms trained on scenario 1 with five seeds each, for both training presets. The
-  curve is the mean over the seeds of each run's 100-episode moving average of the training reward;
-  the band is the mean plus and minus half a standard deviation across the seeds (the paper shades
-  "the mean plus and minus 50% of the variance", which in reward units we read as spread). The
-  convergence episode of a run is the first after which its moving average stays within 5% of its
-  final value (scripts/make_results.py); episodes flown by the experts (default preset) are left out
-  of the rule but counted.
+  The four algorithms trained on scenario 1 with several seeds each, for both training presets. The
+  curve is the mean over the seeds of each run's moving average of the training reward; the band is
+  the mean plus and minus half a standard deviation across the seeds (the paper shades "the mean plus
+  and minus 50% of the variance", which in reward units we read as spread). Convergence follows the
+  rule stated at the top of this page.
 train:
   algorithms: [tbh-ddpg, tbjn-ddpg, tbh-sac, tdma-ddpg]
   scenarios: ["1"]
@@ -37,6 +35,5 @@ paper:
     - {text: "TDMA-DDPG converges to the lowest reward of the four", check: lowest, metric: final_reward, algorithm: tdma-ddpg}
   notes: >-
     The paper does not give the number of training episodes of Fig. 6; its TBJN-DDPG convergence
-    range ends at episode 2400, so the full preset trains the paper preset for 2500 episodes. The
-    default preset (imitation of the experts, annealed noise) converges within its first hundred
-    learned episodes, so 1500 are enough to show its plateau.
+    range ends at episode 2400, so the full preset trains the paper preset beyond that. The default
+    preset (imitation of the experts, annealed noise) converges early, so it trains for fewer.

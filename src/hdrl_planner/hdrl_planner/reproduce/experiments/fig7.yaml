@@ -6,9 +6,10 @@ paper_item: Fig. 7
 kind: trajectories
 order: 2
 description: >-
-  The seed-0 model of each algorithm (the Fig. 6 trials) flies one noise-free episode on scenario 1
-  (evaluation seed 1000000); the rows show its trajectory, the data collected from each node after
-  every communication slot and the bandwidth shares averaged over every 12 slots, as in the paper.
+  The first seed's model of each algorithm (the Fig. 6 trials) flies one noise-free episode on
+  scenario 1 (the first evaluation seed); the rows show its trajectory, the data collected from each
+  node after every communication slot and the bandwidth shares averaged over blocks of slots (the
+  paper averages every 12 slots).
 train:
   algorithms: [tbh-ddpg, tbjn-ddpg, tbh-sac, tdma-ddpg]
   scenarios: ["1"]

@@ -6,7 +6,7 @@ kind: loss_vs_growth
 order: 3
 description: >-
   The scenario-1 models of Fig. 6 (all seeds) are evaluated noise-free with the data growth per slot
-  d_inc set to each value below (field.growth_mb; trained at 0.2 Mb). The paper does not say whether
+  d_inc set to each value below (field.growth_mb; trained at Table 2's value). The paper does not say whether
   it retrained per growth value; we evaluate the trained models, which isolates the policy's
   bandwidth allocation (TDMA gives the whole band to one node per slot).
 train:

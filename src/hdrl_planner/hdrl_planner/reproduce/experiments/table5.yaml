@@ -6,11 +6,11 @@ paper_item: Table 5
 kind: hidden
 order: 7
 description: >-
-  TBJN-DDPG and TBH-DDPG trained on scenario 1 with hidden sizes 128, 256, 512 and 1024
-  (agent.hidden_size; 128 is Table 4's value, so those trials are Fig. 6's). Average reward: the
-  final 100-episode moving average of the training reward, mean over the seeds, and the noise-free
+  TBJN-DDPG and TBH-DDPG trained on scenario 1 with the hidden sizes of the paper's table
+  (agent.hidden_size; Table 4's size is the preset's own, so those trials are Fig. 6's). Average
+  reward: the final moving average of the training reward, mean over the seeds, and the noise-free
   evaluation beside it; converged: the range of the seeds' convergence episodes. Saved size and
-  actor FLOPs: hdrl_planner.learning.cost at the paper's input sizes (1740 / 1744) and at ours.
+  actor FLOPs: hdrl_planner.learning.cost at the paper's input sizes (MODEL.md 8).
 train:
   algorithms: [tbjn-ddpg, tbh-ddpg]
   scenarios: ["1"]
