@@ -21,7 +21,8 @@ from hdrl_interfaces.config import Config, ConfigError, load_config
 from .mission import ActionError
 from .runner import format_summary as fmt_summary  # noqa: F401  (the mission summary text; its old name and home)
 
-COMMAND_MODULES = ["hdrl_planner.episode_cli", "hdrl_planner.learning.cli", "hdrl_planner.ros.cli_infra", "hdrl_planner.bag.cli", "hdrl_planner.ros.cli", "hdrl_planner.layouts_cli"]
+COMMAND_MODULES = ["hdrl_planner.episode_cli", "hdrl_planner.learning.cli", "hdrl_planner.ros.cli_infra", "hdrl_planner.bag.cli",
+                   "hdrl_planner.ros.cli", "hdrl_planner.layouts_cli", "hdrl_planner.reproduce.cli"]
 
 
 from hdrl_interfaces.inputs import UsageError  # noqa: E402,F401  (defined below the CLI, so no layer imports the CLI for it)
