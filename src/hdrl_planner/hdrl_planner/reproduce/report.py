@@ -854,6 +854,16 @@ def experiment_section(root: Path, exp: Experiment, plans: dict[str, Plan], want
         return lines
     if done < len(ids):
         lines += [f"Partial: {done} of {len(ids)} trials of `{preset}` are done; the numbers below are over those.", ""]
+    if preset == "quick":
+        rp = exp.preset("quick")
+        idle = _paper_idle_episodes()
+        short = [p for p in exp.train.training_presets if p == "paper" and rp.episodes_for(p) < idle]
+        lines += ["A first look (`quick`): one seed and few episodes, so the convergence episodes and the "
+                  "claims below say little yet"
+                  + (f"; the paper preset trains {rp.episodes_for('paper')} episodes, and its upper level first "
+                     f"updates after {idle} or more (Algorithm 1's learning_starts), so its policies are still "
+                     "the untrained ones" if short else "")
+                  + ". The `full` preset has the paper's counts.", ""]
     rows = rows_of(exp, results)
     out = Path(root) / RESULTS_SUBDIR / exp.experiment
     figs: list[Path] = []
