@@ -28,33 +28,15 @@ ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
 OUT = DOCS / "results"
 LOGS = OUT / "logs"
-WINDOW = 100  # moving-average window (episodes)
-TOLERANCE = 0.05  # convergence: the moving average stays within 5 % of its final value
+# The convergence rule has one home, hdrl_planner.reproduce.report (the 100-episode moving average
+# staying within 5 % of its final value); the learner report and tests read it through this module.
+from hdrl_planner.reproduce.report import TOLERANCE, WINDOW, convergence_episode, moving_average  # noqa: E402,F401
 PAPER = {  # section 4.2.1 and Table 5 (hidden 128)
     "tbh-ddpg": {"reward": 1009.91, "converged": "1100-1400"},
     "tbjn-ddpg": {"reward": 846.57, "converged": "2000-2300 (2100-2400 in Fig. 6)"},
     "tbh-sac": {"reward": None, "converged": "about as fast as TBH-DDPG, slightly lower reward"},
     "tdma-ddpg": {"reward": None, "converged": "converges to a suboptimal reward"},
 }
-
-
-def moving_average(x: np.ndarray, window: int = WINDOW) -> np.ndarray:
-    """Trailing mean over up to ``window`` episodes (shorter at the start)."""
-    c = np.cumsum(np.insert(x, 0, 0.0))
-    n = np.arange(1, len(x) + 1)
-    lo = np.maximum(0, n - window)
-    return (c[n] - c[lo]) / (n - lo)
-
-
-def convergence_episode(rewards: np.ndarray, window: int = WINDOW, tol: float = TOLERANCE) -> int | None:
-    """The first episode (1-based) after which the moving average stays within tol of its final value."""
-    ma = moving_average(rewards, window)
-    final = ma[-1]
-    inside = np.abs(ma - final) <= tol * max(abs(final), 1e-9)
-    if not inside[-1]:
-        return None
-    outside = np.nonzero(~inside)[0]
-    return int(outside[-1] + 2) if outside.size else 1
 
 
 def collect(run_dirs: list[Path]) -> list[Path]:
