@@ -2,7 +2,7 @@
 """Training throughput: TBH-DDPG updates/s and episodes/min on both backends, and the floor.
 
     python benchmarks/train_throughput.py [--episodes 3] [--backends direct ros] [--preset paper|default]
-        [--scenario 1|random]
+        [--scenario 1|random] [--set KEY=VALUE ...]
 
 * floor: the same updates (one upper + one lower DDPG update per flight period, Table 4 sizes,
   our feature sizes) on random tensors, no environment, no encoder;
@@ -58,7 +58,8 @@ def floor_updates_per_s(repeats: int = 200) -> float:
     return 2.0 / statistics.median(times)
 
 
-def episodes_per_min(backend: str, episodes: int, preset: str = "paper", scenario: str = "1") -> tuple[float, float]:
+def episodes_per_min(backend: str, episodes: int, preset: str = "paper", scenario: str = "1",
+                     overrides: tuple[str, ...] = ()) -> tuple[float, float]:
     from hdrl_planner.config import load_config
     from hdrl_planner.learning.presets import preset_overrides
     from hdrl_planner.learning.train import TrainArgs, Trainer
@@ -66,7 +67,7 @@ def episodes_per_min(backend: str, episodes: int, preset: str = "paper", scenari
     # the preset, with updates from the third episode on and the learner flying (no demonstrations)
     cfg = load_config(overrides=preset_overrides(preset) + ["agent.upper.learning_starts=128",
                                                            "agent.lower.learning_starts=128",
-                                                           "agent.expert_episodes=0"])
+                                                           "agent.expert_episodes=0", *overrides])
     with tempfile.TemporaryDirectory() as tmp:
         t = Trainer(TrainArgs(algo="tbh-ddpg", scenario=scenario, episodes=episodes + 2, backend=backend,
                               tensorboard=False), cfg, Path(tmp))
@@ -91,19 +92,21 @@ def main() -> None:
     ap.add_argument("--backends", nargs="+", default=["direct", "ros"])
     ap.add_argument("--preset", default="paper", choices=("paper", "default"))
     ap.add_argument("--scenario", default="1", help="1, 2, 3 or random (a new layout per episode, direct only)")
+    ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                    help="config override after the preset, e.g. agent.lower.update_every=2 (repeatable)")
     args = ap.parse_args()
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     torch.set_num_threads(1)
     cpu = next((ln.split(":", 1)[1].strip() for ln in open("/proc/cpuinfo") if ln.startswith("model name")), "?")
     print(f"date {time.strftime('%Y-%m-%d %H:%M:%S %Z')}  machine {platform.node()}  {os.cpu_count()} cores  {cpu}")
     print(f"torch {torch.__version__}, threads {torch.get_num_threads()}, load average {os.getloadavg()[0]:.2f}, "
-          f"preset {args.preset}, scenario {args.scenario}")
+          f"preset {args.preset}, scenario {args.scenario}" + (f", set {' '.join(args.overrides)}" if args.overrides else ""))
     floor = floor_updates_per_s()
     print(f"floor (random tensors, no env): {floor:8.1f} updates/s  ({2000.0 / floor:.2f} ms per upper+lower pair)")
     results = {}
     for backend in args.backends:
         try:
-            rate, ups = episodes_per_min(backend, args.episodes, args.preset, args.scenario)
+            rate, ups = episodes_per_min(backend, args.episodes, args.preset, args.scenario, tuple(args.overrides))
         except Exception as exc:  # the ros backend needs rclpy and working local DDS
             print(f"{backend:>6}: unavailable ({exc})")
             continue

@@ -191,61 +191,36 @@ def test_scaled_potential_terms_by_hand():
     assert s[0:8:2].tolist() == [-1.0, 1.0, 0.0, -1.0] and s[1:8:2].tolist() == [0.0] * 4 and s[8] == 0.0
 
 
-@pytest.mark.parametrize("key", ["1", "tests/data/layouts/hand_c.yaml"])
-def test_scaled_terms_encode_the_climb_rule(key):
-    # invariant: away from the return and the landing, the climb expert's option is read off the
-    # scaled terms alone (argmax of the scaled gains when the flag is set, else hover), every period
+RULE_CASES = [("climb", key) for key in ("1", "tests/data/layouts/hand_c.yaml")] + [
+    ("reach", key) for key in ("1", "3", "tests/data/layouts/hand_c.yaml")]
+
+
+@pytest.mark.parametrize("rule,key", RULE_CASES)
+def test_upper_terms_encode_their_expert_rule(rule, key):
+    # invariant: away from the return and the landing, the expert's option is read off its terms
+    # alone (argmax of the scaled gains when the flag is set, else hover), every period: the climb
+    # rule from planner+scaled (the last 9 inputs), the reach rule from planner+reach+land (the 9
+    # before the land flag)
     from pathlib import Path
 
     from hdrl_planner.mission import MissionSim
-    from hdrl_planner.oracle import ClimbPolicy, return_due
+    from hdrl_planner.oracle import ClimbPolicy, reach_policy, return_due
     from hdrl_planner.policies import land_now
     from hdrl_planner.scenario import load_scenario
 
     cfg = load_config()
     ref = str(Path(__file__).parents[2] / key) if key.endswith(".yaml") else key
     sim = MissionSim(load_scenario(ref, cfg), cfg)
-    enc = StateEncoder(ObservationEncoder(), "planner+scaled", "nodes", 7, 4)
-    climb = ClimbPolicy()
-    sim.reset(3)
-    climb.reset(sim, 3)
-    checked = 0
-    while not sim.done:
-        option = climb.option(sim)
-        if not land_now(sim) and not return_due(sim):
-            s = enc.upper(sim)[-9:]
-            assert option == (int(np.argmax(s[1:8:2])) if s[8] == 1.0 else 4)
-            checked += 1
-        if sim.flight_step(option).terminated:
-            break
-        while sim.in_period and not sim.done:
-            sim.slot_step(climb.split(sim))
-    assert checked > 20
-
-
-@pytest.mark.parametrize("key", ["1", "3", "tests/data/layouts/hand_c.yaml"])
-def test_reach_terms_encode_the_reach_rule(key):
-    # invariant: away from the return and the landing, the reach expert's option is read off the
-    # reach terms alone (argmax of the scaled gains when the flag is set, else hover), every period
-    from pathlib import Path
-
-    from hdrl_planner.mission import MissionSim
-    from hdrl_planner.oracle import reach_policy, return_due
-    from hdrl_planner.policies import land_now
-    from hdrl_planner.scenario import load_scenario
-
-    cfg = load_config()
-    ref = str(Path(__file__).parents[2] / key) if key.endswith(".yaml") else key
-    sim = MissionSim(load_scenario(ref, cfg), cfg)
-    enc = StateEncoder(ObservationEncoder(), "planner+reach+land", "nodes", 7, 4)
-    expert = reach_policy()
+    inputs, terms, expert = {"climb": ("planner+scaled", slice(-9, None), ClimbPolicy()),
+                             "reach": ("planner+reach+land", slice(-10, -1), reach_policy())}[rule]
+    enc = StateEncoder(ObservationEncoder(), inputs, "nodes", 7, 4)
     sim.reset(3)
     expert.reset(sim, 3)
     checked = moves = 0
     while not sim.done:
         option = expert.option(sim)
         if not land_now(sim) and not return_due(sim):
-            s = enc.upper(sim)[-10:-1]
+            s = enc.upper(sim)[terms]
             assert option == (int(np.argmax(s[1:8:2])) if s[8] == 1.0 else 4)
             checked += 1
             moves += option < 4
@@ -253,7 +228,9 @@ def test_reach_terms_encode_the_reach_rule(key):
             break
         while sim.in_period and not sim.done:
             sim.slot_step(expert.split(sim))
-    assert checked > 20 and moves > 0
+    assert checked > 20
+    if rule == "reach":
+        assert moves > 0
 
 
 class _FlatPotential:
@@ -352,6 +329,31 @@ def test_per_node_actor_is_equivariant_and_laid_out_by_node():
     y, z = actor(x), actor(swapped)
     assert y.shape == (4, 3)
     assert torch.allclose(z, y[:, [2, 1, 0]], atol=1e-6)
+
+
+def test_per_node_actor_splits_its_weights_exactly_as_the_concatenation():
+    # forward() multiplies the shared halves of the embed and mix weights once per sample
+    # (W [x; g] = W_x x + W_g g); it must be the concatenated formula of the docstring, with the
+    # same gradients, for one observation and for a batch (7 nodes, M = 4, hidden 32).
+    import torch
+
+    from hdrl_planner.learning.features import lower_node_layout
+    from hdrl_planner.learning.networks import PerNodeActor
+
+    torch.manual_seed(1)
+    actor = PerNodeActor(*lower_node_layout("nodes+risk", 7, 4), 32)
+    for x in (torch.randn(47), torch.randn(5, 47)):
+        y, ref = actor(x), actor.forward_concatenated(x)
+        assert y.shape == ref.shape == (*x.shape[:-1], 7)
+        assert torch.allclose(y, ref, atol=1e-6)
+    x = torch.randn(8, 47)
+    grads = []
+    for f in (actor.forward, actor.forward_concatenated):
+        actor.zero_grad()
+        (f(x) * torch.arange(7.0)).sum().backward()
+        grads.append([p.grad.clone() for p in actor.parameters()])
+    for a, b in zip(*grads):
+        assert torch.allclose(a, b, atol=1e-5)
 
 
 def test_per_node_actor_config_and_model_round_trip(tmp_path):

@@ -103,6 +103,28 @@ def test_learning_starts_is_respected(tmp_path):
     assert t.agent.lower.num_updates == row["lower_updates"] == int(np.sum(filled >= 100))
 
 
+def test_update_every_updates_after_every_kth_period_only(tmp_path):
+    t = make_trainer(tmp_path, "tbh-ddpg", "agent.upper.learning_starts=50", "agent.lower.learning_starts=100",
+                     "agent.upper.update_every=3", "agent.lower.update_every=2")
+    row = t.run_episode(0)
+    n = row["flight_periods"]
+    # Upper: periods 50..n hold enough transitions (see above); of these only the multiples of 3
+    # update.  Lower: periods whose 4k transitions reach 100, and only the even ones.
+    assert t.agent.upper.num_updates == row["upper_updates"] == sum(1 for k in range(50, n + 1) if k % 3 == 0)
+    slots_per_period = [4] * n
+    if t.env.sim.totals.landed:
+        slots_per_period[-1] = 0
+    filled = np.cumsum(slots_per_period)
+    assert t.agent.lower.num_updates == row["lower_updates"] == sum(
+        1 for k in range(1, n + 1) if filled[k - 1] >= 100 and k % 2 == 0)
+    # the period count is checkpointed: a resumed agent keeps the same phase
+    state = t.agent.state_dict(with_buffers=False)
+    assert state["periods"] == n
+    t.agent.periods = 0
+    t.agent.load_state_dict(state)
+    assert t.agent.periods == n
+
+
 @pytest.mark.parametrize("algo", ALGOS)
 def test_every_algorithm_trains_and_exports_a_flyable_policy(tmp_path, algo):
     t = make_trainer(tmp_path, algo)

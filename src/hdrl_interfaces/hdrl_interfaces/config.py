@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from . import PACKAGE_DIR
-from .inputs import ConfigError, key_text, load_yaml_value, read_yaml_file, short
+from .inputs import ConfigError, check_known_keys, load_yaml_value, read_yaml_file, short
 
 from .energy import move_cost
 from .params import ChannelParams, FieldParams, RotorcraftParams, UavParams  # noqa: F401  (RotorcraftParams: re-exported)
@@ -70,6 +70,7 @@ class LevelConfig:
     noise_anneal_episodes: int = 0  # anneal the noise linearly to exploration_noise_final over this many episodes
     exploration_noise_final: float = 0.0
     expert_weight: float = 0.0  # weight of the auxiliary cross-entropy toward the expert's action (DDPG only)
+    update_every: int = 1  # update after every k-th flight period (1: Algorithm 1, an update per period)
 
 
 def _lower_default() -> LevelConfig:
@@ -166,6 +167,7 @@ _LEVEL_RANGES = {
     "noise_anneal_episodes": Range(0, 100_000_000, "episodes"),
     "exploration_noise_final": Range(0, 100),
     "expert_weight": Range(0, 1e6),
+    "update_every": Range(1, 10_000, "flight periods", "1 updates after every period (Algorithm 1)"),
 }
 
 #: every numeric config field and its range; tests/interfaces/test_input_limits.py checks that none is missing
@@ -279,10 +281,7 @@ def build_dataclass(cls: type, data: Any, where: str, problems: list[str]) -> An
         return cls()
     hints = typing.get_type_hints(cls)
     fields = {f.name: f for f in dataclasses.fields(cls) if f.init and not is_derived(f)}
-    for key in data:
-        if key not in fields:
-            near = ", ".join(sorted(fields))
-            problems.append(f"{where + '.' if where else ''}{key_text(key)}: unknown key (allowed here: {near})")
+    check_known_keys(data, sorted(fields), where, problems)
     kwargs: dict[str, Any] = {}
     for name, f in fields.items():
         if name not in data:

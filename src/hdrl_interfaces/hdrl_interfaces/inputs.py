@@ -56,6 +56,15 @@ def key_text(key: Any) -> str:
     return short(key)
 
 
+def check_known_keys(data: dict, allowed: list[str], where: str, problems: list[str]) -> None:
+    """Append ``where.key: unknown key (allowed here: ...)`` for each key of ``data`` not in ``allowed``
+    (listed in the order given); ``where`` is the mapping's dotted path, "" at the top."""
+    for key in data:
+        if key not in allowed:
+            problems.append(f"{where + '.' if where else ''}{key_text(key)}: unknown key "
+                            f"(allowed here: {', '.join(allowed)})")
+
+
 class UsageError(Exception):
     """A user mistake that is not a config problem (e.g. a missing run directory); exit 2."""
 

@@ -53,12 +53,31 @@ class PerNodeActor(nn.Module):
         self.score = nn.Linear(hidden, 1)
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        # The concatenations of the docstring are done on the weights instead of the activations:
+        # W [x_i; g] = W_x x_i + W_g g and W' [h_i; pool] = W'_h h_i + W'_p pool, with the shared
+        # halves (g, pool) multiplied once per sample instead of once per node.  Same parameters and
+        # the same function as concatenating (tests/learning/test_expert_learning.py), at 60% of the
+        # multiply-accumulates of the mix layer.
+        per_node = self.node_index.shape[1]
         nodes = obs[..., self.node_index]  # [..., I, f]
+        shared = obs[..., self.global_index]  # [..., s]
+        w, b = self.embed.weight, self.embed.bias
+        h = F.relu(F.linear(nodes, w[:, :per_node]) + F.linear(shared, w[:, per_node:], b).unsqueeze(-2))
+        hidden = h.shape[-1]
+        w = self.mix.weight
+        pool = h.mean(dim=-2)  # [..., h]
+        h = F.relu(F.linear(h, w[:, :hidden]) + F.linear(pool, w[:, hidden:], self.mix.bias).unsqueeze(-2))
+        return self.score(h).squeeze(-1)  # [..., I] scores (softmax gives lambda_b)
+
+    def forward_concatenated(self, obs: torch.Tensor) -> torch.Tensor:
+        """The docstring's formula written with the concatenations (the reference :meth:`forward`
+        is tested against)."""
+        nodes = obs[..., self.node_index]
         shared = obs[..., self.global_index].unsqueeze(-2).expand(*nodes.shape[:-1], -1)
         h = F.relu(self.embed(torch.cat((nodes, shared), dim=-1)))
         pool = h.mean(dim=-2, keepdim=True).expand_as(h)
         h = F.relu(self.mix(torch.cat((h, pool), dim=-1)))
-        return self.score(h).squeeze(-1)  # [..., I] scores (softmax gives lambda_b)
+        return self.score(h).squeeze(-1)
 
 
 class QNetwork(nn.Module):

@@ -241,8 +241,10 @@ class Trainer:
                     option, a_up = expert_option, np.concatenate([e_up * 3.0, a_up[NUM_OPTIONS:]]).astype(np.float32)
             _obs, _r_f, done, info = env.flight_step(option)
             slot = 0
+            s_lo = None
             while not info["period_done"]:
-                s_lo = self.inputs.lower(sim, slot) if agent.needs_lower_features else None
+                if s_lo is None and agent.needs_lower_features:
+                    s_lo = self.inputs.lower(sim, slot)
                 ratios, a_lo = agent.act_lower(s_lo, slot, explore, sim=sim)
                 e_lo = None
                 if label_lower and a_lo is not None:
@@ -256,6 +258,11 @@ class Trainer:
                     s_lo_next = self.inputs.lower(sim, slot % self.num_slots)
                     agent.lower_buffer.add(s_lo, a_lo, r_lo, s_lo_next, done,
                                            expert=e_lo if agent.lower_expert else None)
+                    # within the period the next slot's inputs are these (slot_step already began
+                    # that slot), so they are not computed twice
+                    s_lo = s_lo_next
+                else:
+                    s_lo = None
             s_up_next = self.inputs.upper(sim)
             if learn:
                 agent.upper_buffer.add(s_up, a_up, float(info["r_up"]), s_up_next, done,

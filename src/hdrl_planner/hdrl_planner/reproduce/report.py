@@ -343,6 +343,29 @@ def _presets(results: list[TrialResult], exp: Experiment) -> list[str]:
     return [p for p in exp.train.training_presets if p in have]
 
 
+def _row_presets(exp: Experiment, rows: list[Row]) -> list[str]:
+    """The experiment's training presets that have rows, in the experiment's order."""
+    return [p for p in exp.train.training_presets if any(r.training_preset == p for r in rows)]
+
+
+def _panels(exp: Experiment, rows: list[Row], height: float):
+    """(figure, [(axes, preset), ...]): one panel per training preset that has rows; None when none has."""
+    presets = _row_presets(exp, rows)
+    if not presets:
+        return None
+    fig, axes = _plt().subplots(1, len(presets), figsize=(7 * len(presets), height), squeeze=False)
+    return fig, list(zip(axes[0], presets))
+
+
+def _finish(fig, panels, exp: Experiment, out: Path) -> Path:
+    """Title and legend on every panel, then the experiment's PNG."""
+    for ax, preset in panels:
+        ax.set_title(PRESET_NAMES[preset], fontsize=9)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    return _save(fig, out / f"{exp.experiment}.png")
+
+
 def _ref_lines(ax, rows: list[Row], key: str = "reward", ceiling: bool = True, horizontal: bool = True) -> None:
     for name, style in (("greedy", "--"), ("oracle", ":")):
         v = _mean(r.reference(name, key) for r in rows)
@@ -435,12 +458,10 @@ def fig_trajectories(exp: Experiment, results: list[TrialResult], out: Path) -> 
 
 def fig_xy(exp: Experiment, rows: list[Row], metric: str, ylabel: str, out: Path, ref_key: str,
            xlabel: str, bound=None) -> Path | None:
-    presets = [p for p in exp.train.training_presets if any(r.training_preset == p for r in rows)]
-    if not presets:
+    if (made := _panels(exp, rows, 4.5)) is None:
         return None
-    plt = _plt()
-    fig, axes = plt.subplots(1, len(presets), figsize=(7 * len(presets), 4.5), squeeze=False)
-    for ax, preset in zip(axes[0], presets):
+    fig, panels = made
+    for ax, preset in panels:
         mine = [r for r in rows if r.training_preset == preset and r.x is not None]
         for algo in exp.train.algorithms:
             pts = sorted(((r.x, r.metric(metric), r.metric_std(metric)) for r in mine if r.algo == algo
@@ -465,21 +486,16 @@ def fig_xy(exp: Experiment, rows: list[Row], metric: str, ylabel: str, out: Path
                 ax.plot(bx, bv, ls="-.", color="tab:purple", label="data bound of the ceiling")
         ax.set_xlabel(xlabel)
         ax.set_ylabel(ylabel)
-        ax.set_title(PRESET_NAMES[preset], fontsize=9)
-        ax.legend(fontsize=7)
-    fig.tight_layout()
-    return _save(fig, out / f"{exp.experiment}.png")
+    return _finish(fig, panels, exp, out)
 
 
 def fig_collisions(exp: Experiment, rows: list[Row], out: Path) -> Path | None:
-    presets = [p for p in exp.train.training_presets if any(r.training_preset == p for r in rows)]
-    if not presets:
+    if (made := _panels(exp, rows, 4.2)) is None:
         return None
-    plt = _plt()
-    fig, axes = plt.subplots(1, len(presets), figsize=(7 * len(presets), 4.2), squeeze=False)
+    fig, panels = made
     scenarios = list(exp.train.scenarios)
     width = 0.8 / max(len(exp.train.algorithms), 1)
-    for ax, preset in zip(axes[0], presets):
+    for ax, preset in panels:
         for k, algo in enumerate(exp.train.algorithms):
             ys = []
             for s in scenarios:
@@ -489,19 +505,14 @@ def fig_collisions(exp: Experiment, rows: list[Row], out: Path) -> Path | None:
         ax.set_xticks(np.arange(len(scenarios)) + width * (len(exp.train.algorithms) - 1) / 2)
         ax.set_xticklabels([f"scenario {s}" for s in scenarios])
         ax.set_ylabel("mean collisions per test episode")
-        ax.set_title(PRESET_NAMES[preset], fontsize=9)
-        ax.legend(fontsize=7)
-    fig.tight_layout()
-    return _save(fig, out / f"{exp.experiment}.png")
+    return _finish(fig, panels, exp, out)
 
 
 def fig_hidden(exp: Experiment, rows: list[Row], out: Path) -> Path | None:
-    presets = [p for p in exp.train.training_presets if any(r.training_preset == p for r in rows)]
-    if not presets:
+    if (made := _panels(exp, rows, 4.2)) is None:
         return None
-    plt = _plt()
-    fig, axes = plt.subplots(1, len(presets), figsize=(7 * len(presets), 4.2), squeeze=False)
-    for ax, preset in zip(axes[0], presets):
+    fig, panels = made
+    for ax, preset in panels:
         for algo in exp.train.algorithms:
             pts = sorted((r.x, r.metric("final_reward")) for r in rows if r.training_preset == preset
                          and r.algo == algo and r.metric("final_reward") is not None)
@@ -515,20 +526,15 @@ def fig_hidden(exp: Experiment, rows: list[Row], out: Path) -> Path | None:
         ax.set_xscale("log", base=2)
         ax.set_xlabel("hidden layer size")
         ax.set_ylabel("final 100-episode average training reward")
-        ax.set_title(PRESET_NAMES[preset], fontsize=9)
-        ax.legend(fontsize=7)
-    fig.tight_layout()
-    return _save(fig, out / f"{exp.experiment}.png")
+    return _finish(fig, panels, exp, out)
 
 
 def fig_ablation(exp: Experiment, rows: list[Row], out: Path) -> Path | None:
-    presets = [p for p in exp.train.training_presets if any(r.training_preset == p for r in rows)]
-    if not presets:
+    if (made := _panels(exp, rows, 4.2)) is None:
         return None
-    plt = _plt()
+    fig, panels = made
     tags = [v.tag for v in exp.train.variants]
-    fig, axes = plt.subplots(1, len(presets), figsize=(7 * len(presets), 4.2), squeeze=False)
-    for ax, preset in zip(axes[0], presets):
+    for ax, preset in panels:
         ours = []
         for t in tags:
             r = [row for row in rows if row.training_preset == preset and row.variant == t]
@@ -541,14 +547,11 @@ def fig_ablation(exp: Experiment, rows: list[Row], out: Path) -> Path | None:
         ax.set_xticks(x)
         ax.set_xticklabels([exp.variant(t).label for t in tags], rotation=30, ha="right", fontsize=7)
         ax.set_ylabel("average reward")
-        ax.set_title(PRESET_NAMES[preset], fontsize=9)
-        ax.legend(fontsize=7)
-    fig.tight_layout()
-    return _save(fig, out / f"{exp.experiment}.png")
+    return _finish(fig, panels, exp, out)
 
 
 def fig_robustness(exp: Experiment, rows: list[Row], out: Path) -> Path | None:
-    presets = [p for p in exp.train.training_presets if any(r.training_preset == p for r in rows)]
+    presets = _row_presets(exp, rows)
     groups = [g for g in ("csi", "inf") if any(v.group == g for v in exp.train.variants)]
     if not presets or not groups:
         return None

@@ -49,7 +49,7 @@ from pathlib import Path
 from typing import Any, Union
 
 from hdrl_interfaces.config import parse_override
-from hdrl_interfaces.inputs import ConfigError, key_text, read_yaml_file, short
+from hdrl_interfaces.inputs import ConfigError, check_known_keys, key_text, read_yaml_file, short
 
 from .. import PACKAGE_DIR
 
@@ -278,10 +278,7 @@ def _build_dataclass(cls: type, data: Any, where: str, problems: list[str]) -> A
         return None
     hints = typing.get_type_hints(cls)
     names = [f.name for f in dataclasses.fields(cls) if f.name != "source"]
-    for key in data:
-        if key not in names:
-            problems.append(f"{where + '.' if where else ''}{key_text(key)}: unknown key "
-                            f"(allowed here: {', '.join(names)})")
+    check_known_keys(data, names, where, problems)
     kwargs = {}
     for name in names:
         if name not in data:
@@ -304,9 +301,12 @@ def _build_dataclass(cls: type, data: Any, where: str, problems: list[str]) -> A
         return None
 
 
-def _build_reproduction(data: Any, where: str, problems: list[str]) -> dict:
+def _build_per_reproduction_preset(data: Any, where: str, problems: list[str], build, expected: str,
+                                   missing: str = "") -> dict:
+    """``{quick: ..., full: ...}``: each value built by ``build(value, where, problems)``; an unknown
+    preset, a missing one or a non-mapping is a problem."""
     if not isinstance(data, dict):
-        problems.append(f"{where}: expected a mapping of {', '.join(REPRODUCTION_PRESETS)}, got {short(data)}")
+        problems.append(f"{where}: expected {expected}, got {short(data)}")
         return {}
     out = {}
     for key, value in data.items():
@@ -314,30 +314,24 @@ def _build_reproduction(data: Any, where: str, problems: list[str]) -> dict:
             problems.append(f"{where}.{key_text(key)}: unknown reproduction preset (allowed: "
                             f"{', '.join(REPRODUCTION_PRESETS)})")
             continue
-        built = _build_dataclass(Reproduction, value, f"{where}.{key}", problems)
+        built = build(value, f"{where}.{key}", problems)
         if built is not None:
             out[key] = built
     for key in REPRODUCTION_PRESETS:
         if key not in data:
-            problems.append(f"{where}.{key}: missing (every experiment declares quick and full)")
+            problems.append(f"{where}.{key}: missing{missing}")
     return out
+
+
+def _build_reproduction(data: Any, where: str, problems: list[str]) -> dict:
+    return _build_per_reproduction_preset(
+        data, where, problems, lambda v, w, p: _build_dataclass(Reproduction, v, w, p),
+        f"a mapping of {', '.join(REPRODUCTION_PRESETS)}", " (every experiment declares quick and full)")
 
 
 def _build_eval_episodes(data: Any, where: str, problems: list[str]) -> dict:
-    if not isinstance(data, dict):
-        problems.append(f"{where}: expected a mapping {{quick: N, full: M}}, got {short(data)}")
-        return {}
-    out = {}
-    for key, value in data.items():
-        if key not in REPRODUCTION_PRESETS:
-            problems.append(f"{where}.{key_text(key)}: unknown reproduction preset (allowed: "
-                            f"{', '.join(REPRODUCTION_PRESETS)})")
-            continue
-        out[key] = _scalar(value, int, f"{where}.{key}", problems)
-    for key in REPRODUCTION_PRESETS:
-        if key not in data:
-            problems.append(f"{where}.{key}: missing")
-    return out
+    return _build_per_reproduction_preset(data, where, problems, lambda v, w, p: _scalar(v, int, w, p),
+                                          "a mapping {quick: N, full: M}")
 
 
 # ---- semantic checks -------------------------------------------------------------------------

@@ -126,6 +126,7 @@ class HierarchicalAgent:
                                           expert_dim=dims.num_nodes if self.lower_expert else 0)
                              if self.lower is not None else None)
         self.last_losses: dict[str, float] = {}
+        self.periods = 0  # flight periods seen by update_after_period (for update_every; checkpointed)
 
     def level_specs(self) -> list[LevelSpec]:
         """:meth:`levels` at this agent's dims."""
@@ -165,13 +166,17 @@ class HierarchicalAgent:
 
     # ---- learning (Algorithm 1) --------------------------------------------------------------------
     def update_after_period(self) -> dict[str, float]:
-        """One update per level once its buffer holds ``learning_starts`` transitions."""
+        """One update per level once its buffer holds ``learning_starts`` transitions (Algorithm 1),
+        after every ``update_every``-th flight period of that level (1: after every period)."""
         losses: dict[str, float] = {}
         b = self.config.batch_size
-        if len(self.upper_buffer) >= max(self.config.upper.learning_starts, b):
+        self.periods += 1
+        up, lo = self.config.upper, self.config.lower
+        if len(self.upper_buffer) >= max(up.learning_starts, b) and self.periods % up.update_every == 0:
             for k, v in self.upper.update(self.upper_buffer.sample(b)).items():
                 losses[f"upper/{k}"] = v
-        if self.lower is not None and len(self.lower_buffer) >= max(self.config.lower.learning_starts, b):
+        if (self.lower is not None and len(self.lower_buffer) >= max(lo.learning_starts, b)
+                and self.periods % lo.update_every == 0):
             for k, v in self.lower.update(self.lower_buffer.sample(b)).items():
                 losses[f"lower/{k}"] = v
         self.last_losses = losses
@@ -180,7 +185,7 @@ class HierarchicalAgent:
     # ---- checkpoints ---------------------------------------------------------------------------------
     def state_dict(self, with_buffers: bool = True) -> dict[str, Any]:
         state = {"algo": self.algo, "dims": self.dims.__dict__, "seed": self.seed,
-                 "upper": self.upper.state_dict(), "rng": self.rng.bit_generator.state}
+                 "upper": self.upper.state_dict(), "rng": self.rng.bit_generator.state, "periods": self.periods}
         if self.lower is not None:
             state["lower"] = self.lower.state_dict()
         if with_buffers:
@@ -196,6 +201,7 @@ class HierarchicalAgent:
         if self.lower is not None:
             self.lower.load_state_dict(state["lower"])
         self.rng.bit_generator.state = state["rng"]
+        self.periods = int(state.get("periods", 0))  # checkpoints before update_every: 0
         if "upper_buffer" in state:
             self.upper_buffer.load_state_dict(state["upper_buffer"])
             if self.lower_buffer is not None:
