@@ -218,3 +218,29 @@ def test_first_slot_channel_is_drawn_at_the_new_cell(small_data):
         assert sim.cell == (2, 0)
         loss_db = -10.0 * math.log10(sim.slot_channel.signal_w[0] / 0.1)  # P_i = 0.1 W
         assert loss_db == pytest.approx(33.53, abs=8.0)
+
+
+def test_work_of_while_next_step_runs_once_at_the_next_step_before_it(core_sim1):
+    # A flight step, then a slot step: each queued work runs exactly once, at the start of the next
+    # step, and sees the state before that step (cell before the flight, remaining data before the
+    # split); a rejected step runs nothing; work still pending at reset() runs then.
+    sim = core_sim1
+    sim.reset(0)
+    seen = []
+    sim.while_next_step(lambda: seen.append(("flight", sim.cell, sim.totals.flight_periods)))
+    with pytest.raises(ActionError):
+        sim.flight_step(9)
+    assert seen == []
+    start = sim.cell
+    sim.flight_step(int(Option.EAST))
+    assert seen == [("flight", start, 0)] and sim.cell != start
+    before = sim.field.remaining_mb.copy()
+    sim.while_next_step(lambda: seen.append(("slot", sim.field.remaining_mb.copy(), sim.totals.slots)))
+    sim.slot_step(equal_split(sim))
+    assert seen[1][0] == "slot" and seen[1][2] == 0 and np.array_equal(seen[1][1], before)
+    assert not np.array_equal(sim.field.remaining_mb, before)  # the split collected data
+    sim.slot_step(equal_split(sim))
+    assert len(seen) == 2  # each work ran once
+    sim.while_next_step(lambda: seen.append("reset"))
+    sim.reset(1)
+    assert seen[-1] == "reset" and len(seen) == 3

@@ -131,6 +131,32 @@ def test_lockstep_trace_and_greedy_equal_in_process(spawned):
     assert got["landed"] and got["collected_mb"] > 0
 
 
+def test_training_over_ros_equals_direct_training_bit_for_bit(lockstep_env, tmp_path):
+    # The default preset with updates from the second episode on: over ROS the lower update and the
+    # reward-aware labels run while the nodes answer (MissionSim.while_next_step); the episode rows
+    # (rewards, update counts, mean critic losses) and the trained actors must equal the in-process run.
+    import torch
+
+    from hdrl_planner.learning.presets import preset_overrides
+    from hdrl_planner.learning.train import TrainArgs, Trainer
+
+    overrides = preset_overrides("default") + ["agent.upper.learning_starts=128", "agent.lower.learning_starts=128",
+                                               "agent.expert_episodes=1", "agent.hidden_size=32"]
+    rows, actors = {}, {}
+    for backend in ("direct", "ros"):
+        t = Trainer(TrainArgs(algo="tbh-ddpg", scenario="1", episodes=3, backend=backend, tensorboard=False),
+                    load_config(overrides=overrides), tmp_path / backend)
+        try:
+            rows[backend] = [t.run_episode(e) for e in range(3)]
+        finally:
+            t.close()
+        actors[backend] = [p.detach().clone() for p in list(t.agent.upper.actor.parameters())
+                           + list(t.agent.lower.actor.parameters())]
+    assert rows["ros"][-1]["lower_updates"] > 0 and rows["ros"][-1]["upper_updates"] > 0
+    assert json.dumps(rows["ros"]) == json.dumps(rows["direct"])
+    assert all(torch.equal(a, b) for a, b in zip(actors["ros"], actors["direct"]))
+
+
 def test_cli_episode_ros_json_equals_direct(lockstep_env):
     # with config overrides (they reach the nodes as a config file) and the robustness variant on, so
     # that the CSI errors and residual interference are drawn in the node too

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any, Callable, Protocol
 
 import numpy as np
 
@@ -108,9 +108,28 @@ class MissionSim:
         self.done = True
         self.seed = 0
         self.start_cell = scenario.start_cell
+        self._pending_work: list[Callable[[], None]] = []  # while_next_step
+
+    def while_next_step(self, work: Callable[[], None]) -> None:
+        """Run ``work`` during the next flight or slot step, before the step changes any state.
+
+        In process the step is a function call and ``work`` runs at its start.  Over ROS
+        (:class:`~hdrl_planner.ros.lockstep.RosMissionSim`) it runs after the step's command is
+        published and before its reply is awaited, so the node's round trip is hidden behind it (a
+        learner's gradient update, an expert's label of the state before the step).  Either way it
+        runs at the same point of the episode: ``work`` sees the state before the step and must not
+        change it.  Work still pending at :meth:`reset` runs then."""
+        self._pending_work.append(work)
+
+    def _run_pending_work(self) -> None:
+        """Run (and forget) the work of :meth:`while_next_step`; RosMissionSim hands it to the link."""
+        work, self._pending_work = self._pending_work, []
+        for w in work:
+            w()
 
     # ---- episode ------------------------------------------------------------------------------
     def reset(self, seed: int = 0) -> None:
+        self._run_pending_work()  # nothing is lost: pending work runs before the new episode
         self.seed = int(seed)
         start = self.scenario.start_cell
         if self.config.episode.randomize_start:
@@ -158,6 +177,7 @@ class MissionSim:
         if isinstance(option, bool) or not isinstance(option, (int, np.integer)) or not 0 <= option < NUM_OPTIONS:
             raise ActionError(f"option must be an integer in 0..{NUM_OPTIONS - 1} "
                               f"({', '.join(o.name.lower() for o in Option)}), got {option!r}")
+        self._run_pending_work()
         res = self.uav.fly(int(option))
         self.totals.flight_periods += 1
         self.last_collision = res.collided
@@ -215,6 +235,7 @@ class MissionSim:
         if not self.in_period:
             raise ActionError("no slot is pending: call flight_step() first")
         b = self.check_split(bandwidth_hz)
+        self._run_pending_work()
         out = self.field.apply_split(b)
         self.last_rates_bps = out.rate_bps
         self.last_bandwidth_hz = b

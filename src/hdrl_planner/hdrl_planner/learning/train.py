@@ -224,9 +224,13 @@ class Trainer:
         if self.oracle is not None and learn:
             self.oracle.reset(sim, episode_seed(self.args.seed, episode))
         onehot = np.eye(NUM_OPTIONS, dtype=np.float32)
-        upper_updates = lower_updates = 0
-        losses_up: list[float] = []
-        losses_lo: list[float] = []
+        critic_losses: dict[str, list[float]] = {"upper": [], "lower": []}
+
+        def update(level: str) -> None:
+            losses = agent.update_level(level)
+            if f"{level}/critic_loss" in losses:
+                critic_losses[level].append(losses[f"{level}/critic_loss"])
+
         done = False
         s_up = self.inputs.upper(sim)
         while not done:
@@ -246,13 +250,20 @@ class Trainer:
                 if s_lo is None and agent.needs_lower_features:
                     s_lo = self.inputs.lower(sim, slot)
                 ratios, a_lo = agent.act_lower(s_lo, slot, explore, sim=sim)
-                e_lo = None
+                labels: list[np.ndarray] = []
+
+                def label() -> None:  # the reward-aware split of the state before this slot's step
+                    labels.append((reward_split(sim) / sim.bandwidth_hz).astype(np.float32))
+
                 if label_lower and a_lo is not None:
-                    e_lo = (reward_split(sim) / sim.bandwidth_hz).astype(np.float32)
-                    if drive:
-                        ratios = e_lo.astype(np.float64)
-                        a_lo = np.log(e_lo + 1e-6).astype(np.float32)  # scores whose softmax is the split
+                    if drive:  # the expert flies: its split is needed now
+                        label()
+                        ratios = labels[0].astype(np.float64)
+                        a_lo = np.log(labels[0] + 1e-6).astype(np.float32)  # scores whose softmax is the split
+                    else:  # only a label: computed during the step (over ROS, while the node answers)
+                        sim.while_next_step(label)
                 _obs, r_lo, done, info = env.slot_step(ratios)
+                e_lo = labels[0] if labels else None
                 slot += 1
                 if learn and a_lo is not None:
                     s_lo_next = self.inputs.lower(sim, slot % self.num_slots)
@@ -267,22 +278,24 @@ class Trainer:
             if learn:
                 agent.upper_buffer.add(s_up, a_up, float(info["r_up"]), s_up_next, done,
                                        expert=e_up if agent.upper_expert else None)
-                losses = agent.update_after_period()
-                if "upper/critic_loss" in losses:
-                    upper_updates += 1
-                    losses_up.append(losses["upper/critic_loss"])
-                if "lower/critic_loss" in losses:
-                    lower_updates += 1
-                    losses_lo.append(losses["lower/critic_loss"])
+                # Algorithm 1's updates after the period.  The next option is chosen by the upper actor
+                # alone, so the lower update can wait for the next flight step: over ROS it runs while
+                # uav_sim answers the flight (MissionSim.while_next_step), with the same numbers.
+                agent.count_period()
+                update("upper")
+                if done:
+                    update("lower")
+                else:
+                    sim.while_next_step(lambda: update("lower"))
             s_up = s_up_next
         s = sim.summary()
         return {
             "episode": episode, "reward": s["reward"], "collected_mb": s["collected_mb"], "lost_mb": s["lost_mb"],
             "remaining_mb": s["remaining_mb"], "collisions": s["collisions"], "landed": int(s["landed"]),
-            "crashed": int(s["crashed"]), "flight_periods": s["flight_periods"], "upper_updates": upper_updates,
-            "lower_updates": lower_updates,
-            "critic_loss_upper": float(np.mean(losses_up)) if losses_up else "",
-            "critic_loss_lower": float(np.mean(losses_lo)) if losses_lo else "",
+            "crashed": int(s["crashed"]), "flight_periods": s["flight_periods"],
+            "upper_updates": len(critic_losses["upper"]), "lower_updates": len(critic_losses["lower"]),
+            "critic_loss_upper": float(np.mean(critic_losses["upper"])) if critic_losses["upper"] else "",
+            "critic_loss_lower": float(np.mean(critic_losses["lower"])) if critic_losses["lower"] else "",
             "expert_driven": int(drive), "scenario": s["scenario"], "eval_reward": "",
         }
 

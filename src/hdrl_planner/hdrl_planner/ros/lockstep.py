@@ -64,6 +64,12 @@ class RosMissionSim(MissionSim):
         self.supervisor = None  # make_ros_sim(spawn=True): the Supervisor of the node processes
         self.namespace, self.domain_id = "", None
 
+    def _run_pending_work(self) -> None:
+        """The work of :meth:`while_next_step` runs after the step's command is published, while its
+        reply is awaited (:meth:`LockstepLink.request`)."""
+        self.link.while_waiting += self._pending_work
+        self._pending_work = []
+
     # ---- the episode, as MissionSim, plus the mission topics -----------------------------------
     def reset(self, seed: int = 0) -> None:
         super().reset(seed)

@@ -81,6 +81,7 @@ class LockstepLink:
         self.clock_pub = node.create_publisher(Clock, T.CLOCK.name, T.CLOCK.qos) if publish_clock else None
         self.round_trips: list[tuple[str, float]] | None = None  # [] records (reply topic, s) per request
         self.observed: list = []  # other publishers wait_for_graph(extra_subscribers=...) checks
+        self.while_waiting: list[Callable[[], None]] = []  # run by the next request, after it publishes
 
     # ---- topics --------------------------------------------------------------------------------
     def publisher(self, spec: T.TopicSpec, node_name: str):
@@ -177,13 +178,19 @@ class LockstepLink:
         return [self.session, self.seq, stamp_ns, self.period, self.slot]
 
     def request(self, node_name: str, pub, msg, reply_key: str, what: str, retry: bool = False):
-        """Publish ``msg`` and wait for the reply with its seq on ``reply_key``."""
+        """Publish ``msg``, run the work queued in ``while_waiting`` (MissionSim.while_next_step: the
+        round trip is hidden behind it), then wait for the reply with its seq on ``reply_key``."""
         t0 = time.perf_counter()
         pub.publish(msg)
+        work, self.while_waiting = self.while_waiting, []
+        t_work = time.perf_counter()
+        for w in work:
+            w()
+        t_work = time.perf_counter() - t_work
         reply = self.wait_reply(node_name, reply_key, header_of(msg)[1], what, resend=(pub, msg) if retry else None,
                                 record=False)
-        if self.round_trips is not None:
-            self.round_trips.append((reply_key, time.perf_counter() - t0))
+        if self.round_trips is not None:  # the planner's own work while waiting is not the round trip
+            self.round_trips.append((reply_key, time.perf_counter() - t0 - t_work))
         return reply
 
     def wait_reply(self, node_name: str, reply_key: str, seq: int, what: str, resend=None, record: bool = True):

@@ -125,7 +125,6 @@ class HierarchicalAgent:
         self.lower_buffer = (ReplayBuffer(dims.lower_in, dims.num_nodes, lo.buffer_size, seed + 11,
                                           expert_dim=dims.num_nodes if self.lower_expert else 0)
                              if self.lower is not None else None)
-        self.last_losses: dict[str, float] = {}
         self.periods = 0  # flight periods seen by update_after_period (for update_every; checkpointed)
 
     def level_specs(self) -> list[LevelSpec]:
@@ -166,21 +165,27 @@ class HierarchicalAgent:
 
     # ---- learning (Algorithm 1) --------------------------------------------------------------------
     def update_after_period(self) -> dict[str, float]:
-        """One update per level once its buffer holds ``learning_starts`` transitions (Algorithm 1),
-        after every ``update_every``-th flight period of that level (1: after every period)."""
-        losses: dict[str, float] = {}
-        b = self.config.batch_size
+        """Algorithm 1 after a flight period: :meth:`count_period`, then :meth:`update_level` of both
+        levels.  (The trainer calls the three itself, to run the lower update while the next flight
+        is under way: ``MissionSim.while_next_step``.)"""
+        self.count_period()
+        return {**self.update_level("upper"), **self.update_level("lower")}
+
+    def count_period(self) -> None:
+        """A flight period ended (its transitions are stored): the phase of ``update_every``."""
         self.periods += 1
-        up, lo = self.config.upper, self.config.lower
-        if len(self.upper_buffer) >= max(up.learning_starts, b) and self.periods % up.update_every == 0:
-            for k, v in self.upper.update(self.upper_buffer.sample(b)).items():
-                losses[f"upper/{k}"] = v
-        if (self.lower is not None and len(self.lower_buffer) >= max(lo.learning_starts, b)
-                and self.periods % lo.update_every == 0):
-            for k, v in self.lower.update(self.lower_buffer.sample(b)).items():
-                losses[f"lower/{k}"] = v
-        self.last_losses = losses
-        return losses
+
+    def update_level(self, name: str) -> dict[str, float]:
+        """One update of level ``name`` ("upper" or "lower") if it is due after the counted periods:
+        its buffer holds ``learning_starts`` transitions (Algorithm 1) and the period count is a
+        multiple of its ``update_every`` (1: after every period).  Returns its losses, keyed
+        ``"<name>/<loss>"``, or {} when it did not update."""
+        learner, buffer, level = ((self.upper, self.upper_buffer, self.config.upper) if name == "upper"
+                                  else (self.lower, self.lower_buffer, self.config.lower))
+        b = self.config.batch_size
+        if learner is None or len(buffer) < max(level.learning_starts, b) or self.periods % level.update_every:
+            return {}
+        return {f"{name}/{k}": v for k, v in learner.update(buffer.sample(b)).items()}
 
     # ---- checkpoints ---------------------------------------------------------------------------------
     def state_dict(self, with_buffers: bool = True) -> dict[str, Any]:
