@@ -169,7 +169,9 @@ class MissionSim:
         return float(self._d_re[y, x])
 
     # ---- steps --------------------------------------------------------------------------------
-    def flight_step(self, option: int) -> FlightStep:
+    def check_option(self, option: Any) -> int:
+        """Validate a flight step: a flight is due (no slot pending, episode running) and the option
+        is an integer in 0..5."""
         if self.done:
             raise ActionError("the episode is over: call reset()")
         if self.in_period:
@@ -177,6 +179,10 @@ class MissionSim:
         if isinstance(option, bool) or not isinstance(option, (int, np.integer)) or not 0 <= option < NUM_OPTIONS:
             raise ActionError(f"option must be an integer in 0..{NUM_OPTIONS - 1} "
                               f"({', '.join(o.name.lower() for o in Option)}), got {option!r}")
+        return int(option)
+
+    def flight_step(self, option: int) -> FlightStep:
+        option = self.check_option(option)
         self._run_pending_work()
         res = self.uav.fly(int(option))
         self.totals.flight_periods += 1

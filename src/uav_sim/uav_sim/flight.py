@@ -36,6 +36,21 @@ class FlightResult:
     energy_used: float
 
 
+def flight_outcome(world: GridMap, cell: Cell, option: Option | int) -> tuple[Cell, bool, bool]:
+    """(cell after the flight action, collided, landed) from ``cell`` (MODEL.md 6): a move into a
+    no-fly cell or off the map is cancelled (the UAV stays, collided); LAND on an L cell lands;
+    hover and LAND elsewhere stay.  Energy plays no part, so a client can know where a flight ends
+    before the UAV answers (the ROS lockstep asks the field for that cell's channel meanwhile)."""
+    option = Option(option)
+    if option in MOVES:
+        dx, dy = MOVES[option]
+        target = (cell[0] + dx, cell[1] + dy)
+        if not world.inside(target) or world.no_fly[target[1], target[0]]:
+            return cell, True, False
+        return target, False, False
+    return cell, False, bool(option is Option.LAND and world.landing_distance_cells[cell[1], cell[0]] == 0.0)
+
+
 class UavSim:
     """State of one UAV: cell and remaining energy.  No ROS, no randomness."""
 
@@ -56,20 +71,8 @@ class UavSim:
     def fly(self, option: Option | int) -> FlightResult:
         """Execute one flight action (MODEL.md 6): moves, cancelled moves, hover, land."""
         option = Option(option)
-        collided = False
-        landed = False
-        if option in MOVES:
-            dx, dy = MOVES[option]
-            target = (self.cell[0] + dx, self.cell[1] + dy)
-            cost = self.move_cost
-            if not self.world.inside(target) or self.world.no_fly[target[1], target[0]]:
-                collided = True  # cancelled: the UAV stays, pays the move, r_csn applies
-            else:
-                self.cell = target
-        else:
-            cost = self.hover_cost
-            if option is Option.LAND and self.world.landing_distance_cells[self.cell[1], self.cell[0]] == 0.0:
-                landed = True
+        self.cell, collided, landed = flight_outcome(self.world, self.cell, option)
+        cost = self.move_cost if option in MOVES else self.hover_cost  # a cancelled move pays the move, r_csn applies
         used = min(cost, self.energy)
         self.energy = max(0.0, self.energy - cost)
         self.landed = landed

@@ -28,6 +28,7 @@ import yaml
 
 from hdrl_interfaces.config import Config, config_from_dict, config_to_dict, load_config
 from ..mission import FlightStep, MissionSim, SlotStep
+from uav_sim.flight import flight_outcome
 from hdrl_interfaces.scenario import Scenario, load_scenario, scenario_from_dict
 from hdrl_interfaces.rosenv import ros_env
 from hdrl_interfaces import topics as T
@@ -81,6 +82,13 @@ class RosMissionSim(MissionSim):
         self._episode_pub.publish(String(data=json.dumps(setup)))
 
     def flight_step(self, option: int) -> FlightStep:
+        # Where the flight ends is known before uav_sim answers (uav_sim.flight.flight_outcome: the
+        # map alone decides it), so the first slot's channel is asked of iot_field right after the
+        # flight command: the two nodes answer in parallel, one round trip instead of two.  The node
+        # draws the same random numbers either way; begin_slot checks the cell uav_sim reports.
+        cell, _collided, landed = flight_outcome(self.world, self.cell, self.check_option(option))
+        if not landed:
+            self.link.while_waiting.insert(0, lambda: self.field.begin_early(cell))
         step = super().flight_step(option)
         self._option = int(option)
         if step.terminated:

@@ -377,6 +377,7 @@ class RosFieldProxy:
         self._slot_cell: Cell | None = None  # the cell the current slot is begun at
         self._deferred = False  # the current slot is begun but its channel not drawn yet
         self._prefetch: tuple[Cell, SlotChannel] | None = None  # the next slot's channel, drawn by the node
+        self._early: tuple[Cell, int] | None = None  # (cell, seq) of begin_early's request, not yet answered
 
     @property
     def slot_channel(self) -> SlotChannel | None:
@@ -413,17 +414,33 @@ class RosFieldProxy:
         _check_fingerprint(self.node_name, rec, self.fingerprint)
         self._set_totals(rec)
         self._jammer_layer = rec["jammer_layer"].reshape(self.size, self.size)
-        self._channel, self._slot_cell, self._deferred, self._prefetch = None, None, False, None
+        self._channel, self._slot_cell, self._deferred, self._prefetch, self._early = None, None, False, None, None
         self.jammers = JammerDraw(rec["jammer_power_w"], rec["jammer_beamwidth_rad"])
         return self.jammers
 
     def jammer_layer(self) -> np.ndarray:
         return self._jammer_layer.copy()
 
+    def begin_early(self, cell: Cell) -> None:
+        """Ask the node to begin the period's first slot at ``cell`` now, without waiting: sent while
+        the flight is under way (RosMissionSim.flight_step); :meth:`begin_slot` collects the reply."""
+        link = self.link
+        msg = self.schemas["begin"].encode(link.header(link.slot_stamp()), cell_x=cell[0], cell_y=cell[1])
+        self._begin_pub.publish(msg)
+        self._early = ((int(cell[0]), int(cell[1])), header_of(msg)[1])
+
     def begin_slot(self, uav_cell: Cell) -> SlotChannel:
         link = self.link
         cell = (int(uav_cell[0]), int(uav_cell[1]))
         self._slot_cell = cell
+        if self._early is not None:
+            (asked, seq), self._early = self._early, None
+            if asked != cell:
+                raise LockstepError(f"the channel of {self._what()} was asked for cell {list(asked)}, but uav_sim "
+                                    f"reports the UAV at {list(cell)}: the map and the flight rule disagree")
+            self._set_channel(link.wait_reply(self.node_name, self._channel_key, seq, f"the channel of {self._what()}"))
+            self._deferred, self._prefetch = False, None
+            return self._channel
         if self._prefetch is None:  # deferred: drawn when read or with the split
             self._channel, self._deferred = None, True
             return _DeferredSlotChannel(self)  # type: ignore[return-value]
