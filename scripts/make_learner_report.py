@@ -235,6 +235,9 @@ def main() -> int:
     p.add_argument("--previous", nargs="*", default=[], metavar="RUN",
                    help="runs of the previous default preset (agent.upper_inputs=planner, lower_inputs=nodes, "
                         "lower_actor=mlp)")
+    p.add_argument("--every-period", nargs="*", default=[], metavar="RUN",
+                   help="default-preset runs with agent.upper.update_every=1, agent.lower.update_every=1 "
+                        "(updates after every flight period, as Algorithm 1)")
     p.add_argument("--gated", nargs="*", default=[], metavar="RUN",
                    help="default-preset runs with agent.upper_inputs=planner+gated")
     p.add_argument("--per-scenario", nargs="*", default=[], metavar="RUN",
@@ -258,6 +261,7 @@ def main() -> int:
     else:
         groups = {name: [copy_run(Path(r), args.select if name.startswith("default") else "final") for r in runs]
                   for name, runs in (("default", args.default), ("paper", args.paper),
+                                     ("default with updates after every period (update_every 1)", args.every_period),
                                      ("default with the reach expert (planner+reach+land)", args.reach),
                                      ("default without the land flag (planner+scaled)", args.no_land),
                                      ("default, previous inputs (planner / nodes / mlp)", args.previous),

@@ -11,6 +11,7 @@ agent:
   upper_expert: climb             # label the upper level with the climb rule (learnable from the inputs)
   upper:
     learning_starts: 1000         # paper: 30000 (first update at episode ~344)
+    update_every: 8               # paper: 1 (an update after every flight period); same scores, 1/3 of the time
     actor_lr: 0.001               # paper: 1e-4 (the imitation term learns 10x faster)
     exploration_noise: 0.5        # paper: 3.0 (changed 22% of the options at the end)
     noise_anneal_episodes: 200
@@ -18,6 +19,7 @@ agent:
     expert_weight: 50.0           # cross-entropy toward the expert's option (DAgger labels)
   lower:
     learning_starts: 1000
+    update_every: 8
     tau: 0.005                    # paper: 1e-5 (30% of the target weights never moved)
     actor_lr: 0.001
     exploration_noise: 0.3
