@@ -235,15 +235,22 @@ class Trainer:
         s_up = self.inputs.upper(sim)
         while not done:
             option, a_up = agent.act_upper(s_up, explore)
-            e_up = None
+            up_labels: list[int] = []
+
+            def label_up() -> None:  # the upper expert's option in the state before this flight
+                up_labels.append(self.oracle.option(sim))
+
             if label_upper:
-                expert_option = self.oracle.option(sim)
-                e_up = onehot[expert_option]
                 if expert_upper:
-                    # scores whose argmax is the expert's option; TBJN-DDPG's joint action keeps the
-                    # actor's bandwidth scores after them (the split its slots fly, agents.act_lower)
-                    option, a_up = expert_option, np.concatenate([e_up * 3.0, a_up[NUM_OPTIONS:]]).astype(np.float32)
+                    # the expert flies; scores whose argmax is its option; TBJN-DDPG's joint action keeps
+                    # the actor's bandwidth scores after them (the split its slots fly, agents.act_lower)
+                    label_up()
+                    option = up_labels[0]
+                    a_up = np.concatenate([onehot[option] * 3.0, a_up[NUM_OPTIONS:]]).astype(np.float32)
+                else:  # only a label: computed during the flight step (over ROS, while uav_sim answers)
+                    sim.while_next_step(label_up)
             _obs, _r_f, done, info = env.flight_step(option)
+            e_up = onehot[up_labels[0]] if up_labels else None
             slot = 0
             s_lo = None
             while not info["period_done"]:
