@@ -6,13 +6,14 @@
 
 * floor: the same updates (one upper + one lower DDPG update per flight period, Table 4 sizes,
   our feature sizes) on random tensors, no environment, no encoder;
-* direct / ros: full training episodes (Algorithm 1 with both levels updating every period, i.e.
-  learning_starts small) through the in-process cores or the ROS 2 nodes in lockstep.
+* direct / ros: full training episodes (Algorithm 1 with both levels updating from the start, i.e.
+  learning_starts small, at the preset's ``update_every``: every period for the paper preset, every
+  8th for the default one) through the in-process cores or the ROS 2 nodes in lockstep.
 
 Everything runs in this one process, one thread (torch.set_num_threads(1)), so the numbers are
-comparable as ratios.  The 1500-episode estimate assumes every period updates both levels (the
-default learning_starts = 30000 skips updates in the first ~90 / ~350 episodes, so real runs are
-faster).
+comparable as ratios.  The 1500-episode estimate assumes the updates run from the first episode
+(the paper's learning_starts = 30000 skips them in the first ~90 / ~350 episodes, and the default
+preset's first 40 episodes are flown by the experts, so real runs are faster).
 """
 
 from __future__ import annotations
@@ -112,7 +113,7 @@ def main() -> None:
             continue
         results[backend] = rate
         print(f"{backend:>6}: {rate:8.2f} episodes/min, {ups:8.1f} updates/s "
-              f"(1500 episodes with every period updating: {1500 / rate:.0f} min)")
+              f"(1500 episodes at this rate: {1500 / rate:.0f} min)")
     if "direct" in results and "ros" in results:
         print(f"ros / direct time ratio: {results['direct'] / results['ros']:.2f}")
 
