@@ -475,6 +475,12 @@ def test_ray_tune_runs_one_trial_end_to_end(tmp_path):
     assert status(plan, tmp_path)["experiments"]["fig6"] == {"planned": 1, "done": 1}
     doc = json.loads((planmod.results_dir(tmp_path, "fig6", work[0]["trial_id"]) / "eval.json").read_text())
     assert doc["trial_id"] == "default-tbh-ddpg-s1-seed0-e2" and doc["settings"][0]["learned"]["episodes"] == 1
+    # which version of the default preset trained it: the hash of the preset file's bytes
+    import hashlib
+
+    from hdrl_planner.learning.presets import preset_path
+
+    assert doc["preset_sha256"] == hashlib.sha256(preset_path("default").read_bytes()).hexdigest()
     assert (tmp_path / "runs" / "reproduce" / work[0]["trial_id"] / "actors.pt").is_file()
     assert missing_work(plan, tmp_path) == []
 

@@ -250,7 +250,8 @@ def run_trial(work: dict, root: str | Path, runs_root: str | Path, sink=None,
                "reproduction_preset": ev["reproduction_preset"], "train": {**work["train"]},
                "training_wall_s": wall, "eval_wall_s": time.monotonic() - t0, "actors_bytes": actors_bytes,
                "dims": dims, "eval_episodes": ev["episodes"], "eval_seed": ev["seed"], "cpu_count": os.cpu_count(),
-               "finished": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), **result}
+               "finished": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+               "preset_sha256": preset_sha256(spec.training_preset), **result}
         written.append(_write(sink, rel / "eval.json", dumps(doc).encode()))
     return {"trial_id": tid, **info, "written": written}
 
@@ -274,6 +275,16 @@ def _run_dims(run: Path) -> dict:
 
     meta = yaml.safe_load((run / "config.yaml").read_text())
     return dict(meta.get("dims") or {})
+
+
+def preset_sha256(name: str) -> str:
+    """SHA-256 of the training preset's YAML file: the trial id names the preset, this tells which
+    version of it trained the trial (the default preset changes as the learner improves)."""
+    import hashlib
+
+    from ..learning.presets import preset_path
+
+    return hashlib.sha256(preset_path(name).read_bytes()).hexdigest()
 
 
 def _training_wall_s(run: Path) -> float:
