@@ -345,10 +345,12 @@ class RosFieldProxy:
 
     * the split of slot m < M asks the node to begin slot m + 1 at once (``begin_next``) and to
       send its channel with the reply: the following :meth:`begin_slot` sends nothing;
-    * the first slot of a period is begun lazily: :meth:`begin_slot` sends nothing until the
-      channel is read (``slot_channel``, e.g. by the greedy policy: then it is fetched) or the split
-      is sent (then the split carries ``begin_first``: the node draws the channel, then applies the
-      split).  The node draws the same random numbers in the same order either way.
+    * the first slot of a period is asked for while the flight is under way
+      (:meth:`begin_early`, sent by ``RosMissionSim.flight_step`` for the cell the flight rule
+      predicts), so its round trip runs beside uav_sim's; without that, :meth:`begin_slot` begins
+      it lazily and sends nothing until the channel is read (``slot_channel``: then it is fetched)
+      or the split is sent (then the split carries ``begin_first``: the node draws the channel,
+      then applies the split).  The node draws the same random numbers in the same order either way.
     """
 
     node_name = T.FIELD_NODE
