@@ -6,7 +6,10 @@ Per episode e (environment seed = ``seed * 100_003 + e``):
 * per slot m: encode s(delta_{n,m}), the lower level picks the split, store
   <s(delta_{n,m}), a_b, r_lo, s(delta_{n,m+1})> in the lower buffer;
 * store <s(delta_n), a_f, r_up, s(delta_{n+1})> in the upper buffer (r_up from eq. 13);
-* one update per level once its buffer holds ``learning_starts`` transitions.
+* one update per level once its buffer holds ``learning_starts`` transitions, after every
+  ``update_every``-th period (1: every period).  The lower update and the experts' labels run
+  during the next step (``MissionSim.while_next_step``): over ROS the nodes answer meanwhile, and
+  the numbers are the same as in process.
 
 A run directory holds ``config.yaml`` (the resolved config and run arguments), ``metrics.csv`` (one
 row per episode), ``tb/`` (TensorBoard scalars), ``checkpoint.pt`` (networks, optimisers, both
