@@ -340,15 +340,25 @@ def test_per_node_actor_splits_its_weights_exactly_as_the_concatenation():
     from hdrl_planner.learning.features import lower_node_layout
     from hdrl_planner.learning.networks import PerNodeActor
 
+    from torch.nn import functional as F
+
+    def concatenated(obs):  # the docstring's formula, with the concatenations
+        nodes = obs[..., actor.node_index]
+        shared = obs[..., actor.global_index].unsqueeze(-2).expand(*nodes.shape[:-1], -1)
+        h = F.relu(actor.embed(torch.cat((nodes, shared), dim=-1)))
+        pool = h.mean(dim=-2, keepdim=True).expand_as(h)
+        h = F.relu(actor.mix(torch.cat((h, pool), dim=-1)))
+        return actor.score(h).squeeze(-1)
+
     torch.manual_seed(1)
     actor = PerNodeActor(*lower_node_layout("nodes+risk", 7, 4), 32)
     for x in (torch.randn(47), torch.randn(5, 47)):
-        y, ref = actor(x), actor.forward_concatenated(x)
+        y, ref = actor(x), concatenated(x)
         assert y.shape == ref.shape == (*x.shape[:-1], 7)
         assert torch.allclose(y, ref, atol=1e-6)
     x = torch.randn(8, 47)
     grads = []
-    for f in (actor.forward, actor.forward_concatenated):
+    for f in (actor.forward, concatenated):
         actor.zero_grad()
         (f(x) * torch.arange(7.0)).sum().backward()
         grads.append([p.grad.clone() for p in actor.parameters()])

@@ -184,7 +184,7 @@ class MissionSim:
     def flight_step(self, option: int) -> FlightStep:
         option = self.check_option(option)
         self._run_pending_work()
-        res = self.uav.fly(int(option))
+        res = self.uav.fly(option)
         self.totals.flight_periods += 1
         self.last_collision = res.collided
         self.totals.collisions += int(res.collided)

@@ -69,16 +69,6 @@ class PerNodeActor(nn.Module):
         h = F.relu(F.linear(h, w[:, :hidden]) + F.linear(pool, w[:, hidden:], self.mix.bias).unsqueeze(-2))
         return self.score(h).squeeze(-1)  # [..., I] scores (softmax gives lambda_b)
 
-    def forward_concatenated(self, obs: torch.Tensor) -> torch.Tensor:
-        """The docstring's formula written with the concatenations (the reference :meth:`forward`
-        is tested against)."""
-        nodes = obs[..., self.node_index]
-        shared = obs[..., self.global_index].unsqueeze(-2).expand(*nodes.shape[:-1], -1)
-        h = F.relu(self.embed(torch.cat((nodes, shared), dim=-1)))
-        pool = h.mean(dim=-2, keepdim=True).expand_as(h)
-        h = F.relu(self.mix(torch.cat((h, pool), dim=-1)))
-        return self.score(h).squeeze(-1)
-
 
 class QNetwork(nn.Module):
     """Q(s, a; theta^Q) = MLP(concat(s, a)) -> scalar, the DDPG critic and the continuous SAC critic."""

@@ -27,7 +27,7 @@ import sys
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 import torch
@@ -238,42 +238,29 @@ class Trainer:
         s_up = self.inputs.upper(sim)
         while not done:
             option, a_up = agent.act_upper(s_up, explore)
-            up_labels: list[int] = []
-
-            def label_up() -> None:  # the upper expert's option in the state before this flight
-                up_labels.append(self.oracle.option(sim))
-
-            if label_upper:
-                if expert_upper:
-                    # the expert flies; scores whose argmax is its option; TBJN-DDPG's joint action keeps
-                    # the actor's bandwidth scores after them (the split its slots fly, agents.act_lower)
-                    label_up()
-                    option = up_labels[0]
-                    a_up = np.concatenate([onehot[option] * 3.0, a_up[NUM_OPTIONS:]]).astype(np.float32)
-                else:  # only a label: computed during the flight step (over ROS, while uav_sim answers)
-                    sim.while_next_step(label_up)
+            # the upper expert's option in the state before this flight
+            up_label = expert_label(sim, lambda: self.oracle.option(sim), label_upper, now=expert_upper)
+            if expert_upper and up_label:
+                # the expert flies; scores whose argmax is its option; TBJN-DDPG's joint action keeps
+                # the actor's bandwidth scores after them (the split its slots fly, agents.act_lower)
+                option = up_label[0]
+                a_up = np.concatenate([onehot[option] * 3.0, a_up[NUM_OPTIONS:]]).astype(np.float32)
             _obs, _r_f, done, info = env.flight_step(option)
-            e_up = onehot[up_labels[0]] if up_labels else None
+            e_up = onehot[up_label[0]] if up_label else None
             slot = 0
             s_lo = None
             while not info["period_done"]:
                 if s_lo is None and agent.needs_lower_features:
                     s_lo = self.inputs.lower(sim, slot)
                 ratios, a_lo = agent.act_lower(s_lo, slot, explore, sim=sim)
-                labels: list[np.ndarray] = []
-
-                def label() -> None:  # the reward-aware split of the state before this slot's step
-                    labels.append((reward_split(sim) / sim.bandwidth_hz).astype(np.float32))
-
-                if label_lower and a_lo is not None:
-                    if drive:  # the expert flies: its split is needed now
-                        label()
-                        ratios = labels[0].astype(np.float64)
-                        a_lo = np.log(labels[0] + 1e-6).astype(np.float32)  # scores whose softmax is the split
-                    else:  # only a label: computed during the step (over ROS, while the node answers)
-                        sim.while_next_step(label)
+                # the reward-aware split of the state before this slot's step
+                lo_label = expert_label(sim, lambda: (reward_split(sim) / sim.bandwidth_hz).astype(np.float32),
+                                        label_lower and a_lo is not None, now=drive)
+                if drive and lo_label:  # the expert flies its split
+                    ratios = lo_label[0].astype(np.float64)
+                    a_lo = np.log(lo_label[0] + 1e-6).astype(np.float32)  # scores whose softmax is the split
                 _obs, r_lo, done, info = env.slot_step(ratios)
-                e_lo = labels[0] if labels else None
+                e_lo = lo_label[0] if lo_label else None
                 slot += 1
                 if learn and a_lo is not None:
                     s_lo_next = self.inputs.lower(sim, slot % self.num_slots)
@@ -381,6 +368,20 @@ class Trainer:
 
     def close(self) -> None:
         self.env.close()
+
+
+def expert_label(sim, compute: Callable[[], Any], wanted: bool, now: bool) -> list:
+    """An expert's label of the state before the next step, in a list that holds it once computed:
+    at once when ``now`` (the expert flies: its action is needed before the step), else during the
+    step (``MissionSim.while_next_step``: over ROS while the node answers), so it is there after
+    the step; an empty list when not ``wanted``."""
+    out: list = []
+    if wanted:
+        if now:
+            out.append(compute())
+        else:
+            sim.while_next_step(lambda: out.append(compute()))
+    return out
 
 
 def read_metrics(run_dir: Path) -> list[dict[str, float]]:

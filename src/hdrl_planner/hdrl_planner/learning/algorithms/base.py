@@ -125,7 +125,7 @@ class HierarchicalAgent:
         self.lower_buffer = (ReplayBuffer(dims.lower_in, dims.num_nodes, lo.buffer_size, seed + 11,
                                           expert_dim=dims.num_nodes if self.lower_expert else 0)
                              if self.lower is not None else None)
-        self.periods = 0  # flight periods seen by update_after_period (for update_every; checkpointed)
+        self.periods = 0  # flight periods counted by count_period (for update_every; checkpointed)
 
     def level_specs(self) -> list[LevelSpec]:
         """:meth:`levels` at this agent's dims."""
@@ -164,15 +164,10 @@ class HierarchicalAgent:
                                                 + frac * (level.exploration_noise_final - level.exploration_noise))
 
     # ---- learning (Algorithm 1) --------------------------------------------------------------------
-    def update_after_period(self) -> dict[str, float]:
-        """Algorithm 1 after a flight period: :meth:`count_period`, then :meth:`update_level` of both
-        levels.  (The trainer calls the three itself, to run the lower update while the next flight
-        is under way: ``MissionSim.while_next_step``.)"""
-        self.count_period()
-        return {**self.update_level("upper"), **self.update_level("lower")}
-
     def count_period(self) -> None:
-        """A flight period ended (its transitions are stored): the phase of ``update_every``."""
+        """A flight period ended (its transitions are stored): the phase of ``update_every``.  Then
+        Algorithm 1 updates each level (:meth:`update_level`); the trainer runs the lower update
+        during the next flight step (``MissionSim.while_next_step``)."""
         self.periods += 1
 
     def update_level(self, name: str) -> dict[str, float]:
