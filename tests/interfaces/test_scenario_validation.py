@@ -201,6 +201,9 @@ def test_missing_and_malformed_fields(write_yaml, small_data):
     assert_problem(lines, "iot_nodes", "missing")
     lines, _ = problems(write_yaml, {"map": small_data["map"], "iot_nodes": [{"cell": [1.5, 0], "data_mb": 1}]})
     assert_problem(lines, "iot_nodes[0].cell", "two integers")
+    # a node without data_mb (e.g. the key misspelt) is reported as missing, not as "got None"
+    lines, _ = problems(write_yaml, {"map": small_data["map"], "iot_nodes": [{"cell": [1, 0]}]})
+    assert_problem(lines, "iot_nodes[0].data_mb", "missing")
 
 
 def test_every_problem_is_listed(write_yaml, small_data):

@@ -149,7 +149,9 @@ def scenario_from_dict(data: Any, source: str, config: Config | None = None) -> 
         if "cell" not in item:
             problems.append(f"{source}: {where}.cell: missing")
         d = item.get("data_mb")
-        if isinstance(d, bool) or not isinstance(d, (int, float)):
+        if "data_mb" not in item:
+            problems.append(f"{source}: {where}.data_mb: missing")
+        elif isinstance(d, bool) or not isinstance(d, (int, float)):
             problems.append(f"{source}: {where}.data_mb: expected a number, got {short(d)}")
         elif (isinstance(d, int) and abs(d) > 1e300) or not math.isfinite(d) or d < 0:
             problems.append(f"{source}: {where}.data_mb: must be finite and not negative, got {short(d)}")
