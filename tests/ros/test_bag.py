@@ -259,14 +259,18 @@ def test_recorder_sigterm_closes_the_bag(tmp_path, ros_env_vars):
 
 
 # ---- a recorder that dies: the bag up to its last flush ----------------------------------------------
-def _chatter_prefix(bag) -> int:
-    """How many /chatter messages the bag holds; they must be exactly "msg 0", "msg 1", ... (and the
-    poses their twins, in order): nothing lost before the cut, nothing out of order."""
+def _chatter_prefix(bag) -> tuple[int, int]:
+    """How many /chatter and /pose messages the bag holds; they must be exactly "msg 0", "msg 1", ...
+    and poses 0.0, 1.0, ...: nothing lost before the cut, nothing out of order.  The talker publishes
+    each /chatter message and its /pose twin together, but the two topics reach the recorder
+    separately, so a flush (or the kill) may fall between a message and its twin: the counts may
+    differ by one (CI once kept 212 strings and 211 poses)."""
     strings = [m.msg.data for m in iter_messages(bag, ["/chatter"])]
     poses = [m.msg.pose.position.x for m in iter_messages(bag, ["/pose"])]
     assert strings == [f"msg {i}" for i in range(len(strings))]
     assert poses == [float(i) for i in range(len(poses))]
-    return len(strings)
+    assert abs(len(strings) - len(poses)) <= 1, (len(strings), len(poses))
+    return len(strings), len(poses)
 
 
 def _talker_and_recorder(tmp_path, recorder_cmd_line):
@@ -298,10 +302,10 @@ def test_a_killed_recorder_leaves_a_bag_up_to_its_last_flush(tmp_path, ros_env_v
         sup.stop()
     assert sup.returncodes["hdrl_recorder"] == -signal.SIGKILL
     assert sorted(p.name for p in bag.iterdir()) == ["bag.mcap"]  # no metadata.yaml: it never closed
-    n = _chatter_prefix(bag)
+    n, n_poses = _chatter_prefix(bag)
     assert n >= 25, n  # at least 0.5 s of the 2 s made it to disk
     info = bag_info(bag)
-    assert info["message_count"] == 2 * n and len(info["problems"]) == 2
+    assert info["message_count"] == n + n_poses and len(info["problems"]) == 2
     assert hdrl_main(["bag", "info", str(bag)]) == 0
     out = capsys.readouterr().out
     assert re.search(rf"\n  /chatter\s+std_msgs/msg/String\s+{n} msgs\n", out) and "damaged:   " in out, out
@@ -332,5 +336,5 @@ def test_a_recorder_that_cannot_write_exits_1_and_keeps_what_it_flushed(tmp_path
     assert "Traceback" not in log and "recorded " not in log
     assert sorted(p.name for p in bag.iterdir()) == ["bag.mcap"]  # no metadata.yaml, no .tmp
     assert (bag / "bag.mcap").stat().st_size <= 24576
-    n = _chatter_prefix(bag)
+    n, _ = _chatter_prefix(bag)
     assert n >= 1
