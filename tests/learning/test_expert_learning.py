@@ -11,7 +11,7 @@ import torch
 from hdrl_planner.config import ConfigError, load_config
 from hdrl_planner.envs import make_sim
 from hdrl_planner.learning.buffer import ReplayBuffer
-from hdrl_planner.learning.ddpg import DDPGConfig, DDPGLearner
+from hdrl_planner.learning.ddpg import DDPGConfig, DDPGLearner, imitation_loss
 from hdrl_planner.learning.encoder import ObservationEncoder
 from hdrl_planner.learning.features import StateEncoder, lower_nodes_dim, upper_planner_dim
 from hdrl_planner.learning.presets import preset_overrides
@@ -74,6 +74,45 @@ def test_imitation_loss_teaches_the_expert_action():
     assert "imitation_loss" in out and out["imitation_loss"] < 0.1
     assert int(np.argmax(learner.act(np.array([1, 0, 0, 0], dtype=np.float32), explore=False))) == 5
     assert int(np.argmax(learner.act(np.array([0, 1, 0, 0], dtype=np.float32), explore=False))) == 2
+
+
+def test_imitation_loss_by_blocks_by_hand():
+    scores = torch.tensor([[0.0, math.log(3.0), math.log(2.0), 0.0]])
+    target = torch.tensor([[0.0, 1.0, 0.5, 0.5]])
+    # one block: softmax = [1, 3, 2, 1] / 7, CE = -(log 3/7 + 0.5 log 2/7 + 0.5 log 1/7)
+    whole = -(math.log(3 / 7) + 0.5 * math.log(2 / 7) + 0.5 * math.log(1 / 7))
+    assert imitation_loss(scores, target).item() == pytest.approx(whole, rel=1e-6)
+    # blocks (2, 2): softmax [1, 3] / 4 -> CE log(4/3); softmax [2, 1] / 3 -> CE 0.5 log(3/2) + 0.5 log 3
+    by_blocks = math.log(4 / 3) + 0.5 * math.log(1.5) + 0.5 * math.log(3.0)
+    assert imitation_loss(scores, target, (2, 2)).item() == pytest.approx(by_blocks, rel=1e-6)
+    # a block whose target is all zero adds nothing (TBJN: a slot the episode did not fly)
+    assert imitation_loss(scores, torch.tensor([[0.0, 1.0, 0.0, 0.0]]), (2, 2)).item() == pytest.approx(
+        math.log(4 / 3), rel=1e-6)
+    with pytest.raises(ValueError, match="imitation_blocks"):
+        DDPGConfig(obs_dim=3, action_dim=4, imitation_blocks=(2, 1))
+
+
+def test_tbjn_default_preset_labels_the_option_and_each_slots_split(tmp_path):
+    # TBJN-DDPG's one learner decides the option and the period's M splits: its expert label is the
+    # option's one-hot, then the reward-aware split of every slot the period flew (zeros for a slot
+    # the episode ended before), and the imitation loss trains on it.
+    over = preset_overrides("default") + ["agent.hidden_size=32", "agent.batch_size=32",
+                                          "agent.upper.learning_starts=32", "agent.upper.update_every=1",
+                                          "agent.expert_episodes=1"]
+    args = TrainArgs(algo="tbjn-ddpg", scenario="1", episodes=2, backend="direct", tensorboard=False,
+                     checkpoint_every=2, eval_every=0, eval_episodes=1)
+    t = Trainer(args, load_config(None, over), tmp_path / "run")
+    t.train(progress=False)
+    buf = t.agent.upper_buffer
+    n, m, i = len(buf), t.dims.num_slots, t.dims.num_nodes
+    labels = buf.expert[:n]
+    assert labels.shape == (n, 6 + m * i) and n > 60
+    assert np.allclose(labels[:, :6].sum(axis=1), 1.0) and set(np.unique(labels[:, :6])) == {0.0, 1.0}
+    split_sums = labels[:, 6:].reshape(n, m, i).sum(axis=2)
+    flown = ~buf.done[:n].astype(bool)  # every period but an episode's last flies its M slots
+    assert np.allclose(split_sums[flown], 1.0, atol=1e-5)
+    assert np.all((np.isclose(split_sums, 1.0, atol=1e-5) | (split_sums == 0.0)))
+    assert "upper/imitation_loss" in t.agent.update_level("upper")
 
 
 def test_expert_buffer_round_trips_and_refuses_a_plain_state():

@@ -45,6 +45,9 @@ class DDPGConfig:
     exploration_noise: float = 3.0  # std of N(0, sigma^2) added to the scores when exploring
     action_transform: str = "identity"  # what the critic sees of an action (see networks.py)
     expert_weight: float = 0.0  # auxiliary imitation loss weight (0: the paper's DDPG, eq. 18 alone)
+    # the action's blocks for the imitation loss, each its own softmax (imitation_loss); () = one
+    # block, the whole action.  TBJN-DDPG: (6, 7, 7, 7, 7), the option and each slot's split
+    imitation_blocks: tuple[int, ...] = ()
     # per-node actor (networks.PerNodeActor): the input columns of each node and the shared ones;
     # None: the paper's MLP actor
     node_layout: tuple[list[list[int]], list[int]] | None = None
@@ -60,6 +63,10 @@ class DDPGConfig:
             raise ValueError(f"DDPGConfig: tau and gamma must lie in [0, 1], got {self.tau}, {self.gamma}")
         if self.exploration_noise < 0.0:
             raise ValueError(f"DDPGConfig.exploration_noise must be >= 0, got {self.exploration_noise}")
+        if self.imitation_blocks and (sum(self.imitation_blocks) != self.action_dim
+                                      or min(self.imitation_blocks) <= 0):
+            raise ValueError(f"DDPGConfig.imitation_blocks {self.imitation_blocks} must be positive sizes "
+                             f"that add up to action_dim {self.action_dim}")
 
 
 def ddpg_config(level: LevelConfig, agent: AgentConfig, obs_dim: int, action_dim: int, **kw) -> DDPGConfig:
@@ -81,6 +88,17 @@ def table4_lower(obs_dim: int, action_dim: int = 7, **kw) -> DDPGConfig:
     """Table 4, lower level (the config's ``agent.lower`` defaults): gamma 0.995, tau 1e-5, lr 1e-4,
     noise 1; the critic sees softmax(scores)."""
     return ddpg_config(AgentConfig().lower, AgentConfig(), obs_dim, action_dim, **{"action_transform": "softmax", **kw})
+
+
+def imitation_loss(scores: torch.Tensor, target: torch.Tensor, blocks: tuple[int, ...] = ()) -> torch.Tensor:
+    """The auxiliary imitation term: the batch mean of sum_k CE(target_k, softmax(scores_k)) over the
+    action's blocks k (``blocks`` sizes; () = one block, the whole action), CE(t, p) = -sum_j t_j log p_j.
+    A block whose target is all zero adds nothing (TBJN-DDPG: a slot the episode did not fly)."""
+    if not blocks:
+        return -(target * F.log_softmax(scores, dim=-1)).sum(-1).mean()
+    parts = [-(t * F.log_softmax(s_, dim=-1)).sum(-1)
+             for s_, t in zip(scores.split(list(blocks), dim=-1), target.split(list(blocks), dim=-1))]
+    return torch.stack(parts, dim=-1).sum(-1).mean()
 
 
 class DDPGLearner(Learner):
@@ -158,7 +176,7 @@ class DDPGLearner(Learner):
             # softmax(scores) and the expert's target distribution (the oracle's option one-hot,
             # or the reward-aware bandwidth split).
             target = batch["expert"].to(self.device, dtype=torch.float32)
-            imitation = -(target * F.log_softmax(scores, dim=-1)).sum(-1).mean()
+            imitation = imitation_loss(scores, target, c.imitation_blocks)
             actor_loss = actor_loss / q_pi.abs().mean().detach().clamp_min(1e-6) + c.expert_weight * imitation
             out["imitation_loss"] = imitation.item()
         self.actor_optimizer.zero_grad(set_to_none=True)

@@ -224,6 +224,9 @@ class Trainer:
         expert_upper = drive or self.config.agent.expert_flies_upper  # the expert flies the upper level
         label_upper = learn and (expert_upper or agent.upper_expert)  # labels only where they are used
         label_lower = learn and (drive or agent.lower_expert)
+        # TBJN-DDPG: the period's reward-aware splits join the upper label (HierarchicalAgent.upper_label_dim)
+        label_splits_up = learn and agent.upper_expert and agent.splits_in_upper_label
+        no_split = np.zeros(self.dims.num_nodes, dtype=np.float32)
         if self.oracle is not None and learn:
             self.oracle.reset(sim, episode_seed(self.args.seed, episode))
         onehot = np.eye(NUM_OPTIONS, dtype=np.float32)
@@ -249,14 +252,18 @@ class Trainer:
             e_up = onehot[up_label[0]] if up_label else None
             slot = 0
             s_lo = None
+            split_labels: list[list] = []  # TBJN-DDPG: each flown slot's expert split, for the upper label
             while not info["period_done"]:
                 if s_lo is None and agent.needs_lower_features:
                     s_lo = self.inputs.lower(sim, slot)
                 ratios, a_lo = agent.act_lower(s_lo, slot, explore, sim=sim)
                 # the reward-aware split of the state before this slot's step
                 lo_label = expert_label(sim, lambda: (reward_split(sim) / sim.bandwidth_hz).astype(np.float32),
-                                        label_lower and a_lo is not None, now=drive)
-                if drive and lo_label:  # the expert flies its split
+                                        (label_lower and a_lo is not None) or label_splits_up,
+                                        now=drive and a_lo is not None)
+                if label_splits_up:
+                    split_labels.append(lo_label)
+                if drive and lo_label and a_lo is not None:  # the expert flies its split
                     ratios = lo_label[0].astype(np.float64)
                     a_lo = np.log(lo_label[0] + 1e-6).astype(np.float32)  # scores whose softmax is the split
                 _obs, r_lo, done, info = env.slot_step(ratios)
@@ -272,6 +279,9 @@ class Trainer:
                 else:
                     s_lo = None
             s_up_next = self.inputs.upper(sim)
+            if e_up is not None and label_splits_up:  # slots the episode did not fly: zeros (no loss)
+                e_up = np.concatenate([e_up] + [lab[0] for lab in split_labels]
+                                      + [no_split] * (self.num_slots - len(split_labels)))
             if learn:
                 agent.upper_buffer.add(s_up, a_up, float(info["r_up"]), s_up_next, done,
                                        expert=e_up if agent.upper_expert else None)

@@ -88,6 +88,9 @@ class HierarchicalAgent:
     #: the levels ("upper", "lower") whose expert labels are kept: DDPG's auxiliary imitation loss
     #: (``LevelConfig.expert_weight``) trains on them
     expert_levels: ClassVar[frozenset[str]] = frozenset()
+    #: whether the upper level's label also holds the period's M expert splits after the option's
+    #: one-hot (TBJN-DDPG, whose one learner decides both): see :attr:`upper_label_dim`
+    splits_in_upper_label: ClassVar[bool] = False
 
     @classmethod
     def levels(cls, upper_in: int, lower_in: int, num_options: int = NUM_OPTIONS, num_nodes: int = 7,
@@ -121,11 +124,17 @@ class HierarchicalAgent:
         self.upper_expert = "upper" in self.expert_levels and up.expert_weight > 0
         self.lower_expert = "lower" in self.expert_levels and lo.expert_weight > 0
         self.upper_buffer = ReplayBuffer(dims.upper_in, self.upper.config.action_dim, up.buffer_size, seed + 10,
-                                         expert_dim=NUM_OPTIONS if self.upper_expert else 0)
+                                         expert_dim=self.upper_label_dim if self.upper_expert else 0)
         self.lower_buffer = (ReplayBuffer(dims.lower_in, dims.num_nodes, lo.buffer_size, seed + 11,
                                           expert_dim=dims.num_nodes if self.lower_expert else 0)
                              if self.lower is not None else None)
         self.periods = 0  # flight periods counted by count_period (for update_every; checkpointed)
+
+    @property
+    def upper_label_dim(self) -> int:
+        """Size of an upper expert label: the option's one-hot (6), then, where
+        :attr:`splits_in_upper_label`, the expert's split of each of the period's M slots (M x I)."""
+        return NUM_OPTIONS + (self.dims.num_slots * self.dims.num_nodes if self.splits_in_upper_label else 0)
 
     def level_specs(self) -> list[LevelSpec]:
         """:meth:`levels` at this agent's dims."""

@@ -7,6 +7,13 @@ critic).  One transition per flight period, in the upper buffer; no lower learne
 Exploration: N(0, 3^2) on the 6 flight scores and N(0, 1^2) on the bandwidth scores, the two TBH
 levels' noises, added here from the agent's own generator (so the learner's noise is off, and
 nothing is annealed); the learner uses the upper level's gamma, tau and learning rates.
+
+Expert shaping (the default preset; off in the paper's, whose ``expert_weight`` is 0): with the upper
+level's ``expert_weight``, the joint action's label is the upper expert's option (one-hot) followed
+by the reward-aware split of each slot the period flew, and the imitation loss is a cross-entropy
+per block (the option and each slot's split, ``ddpg.imitation_loss``), as TBH-DDPG's two levels
+have on theirs.  The joint actor chooses the period's M splits before it sees their channels, so
+it learns the expert's split in expectation.
 """
 
 from __future__ import annotations
@@ -21,6 +28,8 @@ from .base import HierarchicalAgent, LevelSpec, make_learner
 
 class TbjnDdpg(HierarchicalAgent):
     algo = "tbjn-ddpg"
+    expert_levels = frozenset({"upper"})
+    splits_in_upper_label = True
 
     @classmethod
     def levels(cls, upper_in, lower_in, num_options=NUM_OPTIONS, num_nodes=7, num_slots=4):
@@ -28,7 +37,8 @@ class TbjnDdpg(HierarchicalAgent):
 
     def build(self, joint, lower):
         c, i, m = self.config, self.dims.num_nodes, self.dims.num_slots
-        learner = make_learner(joint, c.upper, c, self.seed, f"block_softmax:{NUM_OPTIONS}:{i}", exploration_noise=0.0)
+        learner = make_learner(joint, c.upper, c, self.seed, f"block_softmax:{NUM_OPTIONS}:{i}", exploration_noise=0.0,
+                               imitation_blocks=(NUM_OPTIONS,) + (i,) * m)
         self._noise_std = np.concatenate([np.full(NUM_OPTIONS, c.upper.exploration_noise),
                                           np.full(m * i, c.lower.exploration_noise)])
         self._joint_scores: np.ndarray | None = None  # this period's scores, read slot by slot
