@@ -507,3 +507,18 @@ def test_every_algorithm_trains_with_both_presets(tmp_path):
             rows = read_metrics(run)
             assert len(rows) == 2 and (run / "actors.pt").is_file()
             assert rows[-1]["upper_updates"] > 0  # the networks updated (learning_starts 100)
+
+
+def test_an_interrupted_sweep_says_so_and_exits_1(tmp_path, monkeypatch, capsys):
+    # a sweep stopped with Ctrl-C returns without failures but leaves its trials not done: the
+    # summary counts finished trials from the results on disk, not from the failures alone
+    from hdrl_planner.cli import main as hdrl_main
+    from hdrl_planner.reproduce import sweep
+
+    monkeypatch.setattr(sweep, "run_serial", lambda work, root, runs: 0)  # stopped before any trial ended
+    d = tiny_experiments(tmp_path, names=("fig6",), episodes=2)
+    args = ["reproduce", "--run", "--serial", "--preset", "quick", "--root", str(tmp_path),
+            "--experiments-dir", str(d), "--no-report"]
+    assert hdrl_main(args) == 1
+    assert ("reproduce --run: 0 of 1 trial(s) finished, 0 failed, 1 not run or interrupted (run again to "
+            "resume them)") in capsys.readouterr().err

@@ -94,11 +94,16 @@ def cmd_reproduce(args) -> int:
 
             failed = run_ray(work, root, runs, address=args.address, max_concurrent=args.max_concurrent,
                              name=f"reproduce-{preset}")
-        print(f"reproduce --run: {len(work) - failed} of {len(work)} trial(s) finished, {failed} failed, "
-              f"{(time.monotonic() - t0) / 60:.1f} min", file=sys.stderr, flush=True)
+        # counted from the results on disk: an interrupted sweep (Ctrl-C) leaves trials not done
+        left = len(missing_work(plan, root))
+        finished = len(work) - left
+        stopped = left - failed
+        print(f"reproduce --run: {finished} of {len(work)} trial(s) finished, {failed} failed"
+              + (f", {stopped} not run or interrupted (run again to resume them)" if stopped > 0 else "")
+              + f", {(time.monotonic() - t0) / 60:.1f} min", file=sys.stderr, flush=True)
         if not args.no_report:
             _report(root, exps, args)
-        return 1 if failed else 0
+        return 1 if failed or stopped > 0 else 0
     _report(root, exps, args)
     return 0
 
