@@ -439,3 +439,38 @@ def test_land_flag_is_set_exactly_on_an_l_cell_with_e_at_most_1():
     for cell, energy, want in (((14, 1), 0.5, 1.0), ((14, 1), 1.5, 0.0), ((14, 3), 0.5, 0.0)):
         sim.uav.cell, sim.uav.energy = cell, energy
         assert enc.upper(sim)[-1] == want == float(land_now(sim))
+
+
+@pytest.mark.parametrize("mode", ["discrete", "continuous"])
+def test_sac_imitation_teaches_the_expert_action_and_is_off_at_weight_0(mode):
+    from hdrl_planner.learning.sac import SACConfig, SACLearner
+
+    # two distinguishable states, each with its expert action: an option one-hot (discrete) or a
+    # split whose largest share the softmax of the mean scores must put first (continuous)
+    eye = np.eye(6, dtype=np.float32)
+    split_a = np.array([0.7, 0.1, 0.05, 0.05, 0.05, 0.05], dtype=np.float32)
+    labels = {"discrete": (eye[5], eye[2]), "continuous": (split_a, split_a[::-1].copy())}[mode]
+
+    def filled() -> ReplayBuffer:
+        buf = ReplayBuffer(4, 6, 256, seed=0, expert_dim=6)
+        for i in range(128):
+            s = np.array([1, 0, 0, 0] if i % 2 else [0, 1, 0, 0], dtype=np.float32)
+            buf.add(s, eye[0], 0.0, s, False, expert=labels[0] if i % 2 else labels[1])
+        return buf
+
+    def learner(weight: float) -> SACLearner:
+        return SACLearner(SACConfig(obs_dim=4, action_dim=6, mode=mode, hidden=32, actor_lr=1e-2, batch_size=64,
+                                    action_scale=5.0, expert_weight=weight, seed=0))
+
+    taught, buf = learner(50.0), filled()
+    for _ in range(200):
+        out = taught.update(buf.sample(64))
+    assert "imitation_loss" in out
+    for state, want in (([1, 0, 0, 0], labels[0]), ([0, 1, 0, 0], labels[1])):
+        got = taught.act(np.array(state, dtype=np.float32), explore=False)
+        assert int(np.argmax(got)) == int(np.argmax(want))
+    # weight 0: the labels in the batch change nothing (the same losses, bit for bit)
+    plain, labelled = learner(0.0), learner(0.0)
+    batch = filled().sample(64)
+    without = {k: v for k, v in batch.items() if k != "expert"}
+    assert plain.update(without) == labelled.update(batch)

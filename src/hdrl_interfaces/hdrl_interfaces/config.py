@@ -69,7 +69,7 @@ class LevelConfig:
     # ---- beyond Table 4 (the default preset turns these on; 0 = the paper's algorithm) ----
     noise_anneal_episodes: int = 0  # anneal the noise linearly to exploration_noise_final over this many episodes
     exploration_noise_final: float = 0.0
-    expert_weight: float = 0.0  # weight of the auxiliary cross-entropy toward the expert's action (DDPG only)
+    expert_weight: float = 0.0  # weight of the auxiliary cross-entropy toward the expert's action (DDPG and SAC)
     update_every: int = 1  # update after every k-th flight period (1: Algorithm 1, an update per period)
 
 

@@ -9,8 +9,20 @@ from typing import Any, ClassVar
 import numpy as np
 import torch
 from torch import nn
+from torch.nn import functional as F
 
 Batch = dict[str, torch.Tensor]
+
+
+def imitation_loss(scores: torch.Tensor, target: torch.Tensor, blocks: tuple[int, ...] = ()) -> torch.Tensor:
+    """The auxiliary imitation term: the batch mean of sum_k CE(target_k, softmax(scores_k)) over the
+    action's blocks k (``blocks`` sizes; () = one block, the whole action), CE(t, p) = -sum_j t_j log p_j.
+    A block whose target is all zero adds nothing (TBJN-DDPG: a slot the episode did not fly)."""
+    if not blocks:
+        return -(target * F.log_softmax(scores, dim=-1)).sum(-1).mean()
+    parts = [-(t * F.log_softmax(s_, dim=-1)).sum(-1)
+             for s_, t in zip(scores.split(list(blocks), dim=-1), target.split(list(blocks), dim=-1))]
+    return torch.stack(parts, dim=-1).sum(-1).mean()
 
 
 class Learner:

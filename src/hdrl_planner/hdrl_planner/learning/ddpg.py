@@ -22,7 +22,7 @@ import torch
 from torch.nn import functional as F
 
 from hdrl_interfaces.config import AgentConfig, LevelConfig
-from .base import Batch, Learner
+from .base import Batch, Learner, imitation_loss
 from .networks import PerNodeActor, QNetwork, make_action_transform, mlp_actor
 from .polyak import polyak_update
 from .utils import make_adam, seeded, set_single_thread
@@ -88,17 +88,6 @@ def table4_lower(obs_dim: int, action_dim: int = 7, **kw) -> DDPGConfig:
     """Table 4, lower level (the config's ``agent.lower`` defaults): gamma 0.995, tau 1e-5, lr 1e-4,
     noise 1; the critic sees softmax(scores)."""
     return ddpg_config(AgentConfig().lower, AgentConfig(), obs_dim, action_dim, **{"action_transform": "softmax", **kw})
-
-
-def imitation_loss(scores: torch.Tensor, target: torch.Tensor, blocks: tuple[int, ...] = ()) -> torch.Tensor:
-    """The auxiliary imitation term: the batch mean of sum_k CE(target_k, softmax(scores_k)) over the
-    action's blocks k (``blocks`` sizes; () = one block, the whole action), CE(t, p) = -sum_j t_j log p_j.
-    A block whose target is all zero adds nothing (TBJN-DDPG: a slot the episode did not fly)."""
-    if not blocks:
-        return -(target * F.log_softmax(scores, dim=-1)).sum(-1).mean()
-    parts = [-(t * F.log_softmax(s_, dim=-1)).sum(-1)
-             for s_, t in zip(scores.split(list(blocks), dim=-1), target.split(list(blocks), dim=-1))]
-    return torch.stack(parts, dim=-1).sum(-1).mean()
 
 
 class DDPGLearner(Learner):

@@ -26,7 +26,7 @@ from torch import nn
 from torch.nn import functional as F
 
 from hdrl_interfaces.config import AgentConfig, LevelConfig
-from .base import Batch, Learner
+from .base import Batch, Learner, imitation_loss
 from .networks import DiscreteQNetwork, GaussianActor, QNetwork, make_action_transform, mlp_actor
 from .polyak import polyak_update
 from .utils import make_adam, seeded, set_single_thread
@@ -57,6 +57,7 @@ class SACConfig:
     target_entropy_scale: float = 0.5
     action_scale: float = 1.0  # continuous: scores = action_scale * tanh(u)
     action_transform: str = "identity"  # continuous: what the critic sees (see networks.py)
+    expert_weight: float = 0.0  # auxiliary imitation loss weight (0: plain SAC; see SACLearner.update)
     seed: int = 0
     device: str = "cpu"
     single_thread: bool = True
@@ -73,6 +74,8 @@ class SACConfig:
             raise ValueError("SACConfig: initial_alpha and action_scale must be positive")
         if self.mode == "discrete" and self.action_transform != "identity":
             raise ValueError("SACConfig: action_transform applies to continuous mode only")
+        if self.expert_weight < 0.0:
+            raise ValueError(f"SACConfig.expert_weight must be >= 0, got {self.expert_weight}")
 
 
 class LogAlpha(nn.Module):
@@ -90,7 +93,8 @@ def sac_config(level: LevelConfig, agent: AgentConfig, obs_dim: int, action_dim:
     """The SACConfig of one level of the config tree (``agent.upper`` / ``agent.lower``); the entropy
     temperature learns at the actor's rate.  ``kw`` sets the rest (``action_transform``, ``seed``...)."""
     values = dict(hidden=agent.hidden_size, actor_lr=level.actor_lr, critic_lr=level.critic_lr,
-                  alpha_lr=level.actor_lr, gamma=level.gamma, tau=level.tau, batch_size=agent.batch_size)
+                  alpha_lr=level.actor_lr, gamma=level.gamma, tau=level.tau, batch_size=agent.batch_size,
+                  expert_weight=level.expert_weight)
     return SACConfig(obs_dim=obs_dim, action_dim=action_dim, mode=mode, **{**values, **kw})
 
 
@@ -180,9 +184,17 @@ class SACLearner(Learner):
 
     # ---- learning --------------------------------------------------------------------------------
     def update(self, batch: Batch) -> dict[str, float]:
+        """One update of the critics, the actor and alpha.  With ``expert_weight`` > 0 and expert
+        labels in the batch (our option, off in the paper preset; as DDPG's, TD3+BC style), the
+        actor loss is the soft actor loss divided by its Q scale plus expert_weight x the
+        cross-entropy toward the expert's action: discrete, softmax(logits) against the option's
+        one-hot; continuous, the softmax of the mean scores scale * tanh(mean) against the expert's
+        split.  Nothing else changes (the same random draws)."""
         obs, action, reward, next_obs, done = self._batch(batch)
+        expert = (batch["expert"].to(self.device, dtype=torch.float32)
+                  if self.config.expert_weight > 0.0 and "expert" in batch else None)
         out = self._update_discrete if self.discrete else self._update_continuous
-        losses = out(obs, action, reward, next_obs, done)
+        losses = out(obs, action, reward, next_obs, done, expert)
         polyak_update(self._critic_params, self._target_params, self.config.tau)  # eq. (17)
         self.num_updates += 1
         return losses
@@ -200,7 +212,16 @@ class SACLearner(Learner):
             self._step(self.alpha_optimizer, loss, list(self.log_alpha.parameters()))
         return loss
 
-    def _update_continuous(self, obs, action, reward, next_obs, done) -> dict[str, float]:
+    def _with_imitation(self, actor_loss: torch.Tensor, q_scale: torch.Tensor, scores: torch.Tensor,
+                        expert: torch.Tensor | None, out: dict) -> torch.Tensor:
+        """The actor loss with the imitation term of :meth:`update` (unchanged without labels)."""
+        if expert is None:
+            return actor_loss
+        imitation = imitation_loss(scores, expert)
+        out["imitation_loss"] = imitation.item()
+        return actor_loss / q_scale.abs().mean().detach().clamp_min(1e-6) + self.config.expert_weight * imitation
+
+    def _update_continuous(self, obs, action, reward, next_obs, done, expert=None) -> dict[str, float]:
         c = self.config
         alpha = self.log_alpha.value.detach().exp()
         with torch.no_grad():  # soft target: r + gamma (1 - d) (min Q'(s', a') - alpha log pi(a'|s'))
@@ -213,17 +234,20 @@ class SACLearner(Learner):
         critic_loss = F.mse_loss(q1, target) + F.mse_loss(q2, target)
         self._step(self.critic_optimizer, critic_loss, self._critic_params)
 
-        pi_a, logp = self._squashed_sample(*self.actor(obs))
+        mean, log_std = self.actor(obs)
+        pi_a, logp = self._squashed_sample(mean, log_std)
         pi_a = self.transform(pi_a)
         q_pi = torch.min(self.q1(obs, pi_a), self.q2(obs, pi_a))
-        actor_loss = (alpha * logp - q_pi).mean()
+        extra: dict[str, float] = {}
+        actor_loss = self._with_imitation((alpha * logp - q_pi).mean(), q_pi,
+                                          self.config.action_scale * torch.tanh(mean), expert, extra)
         self._step(self.actor_optimizer, actor_loss, self._actor_params)
         alpha_loss = self._alpha_step(logp)
         return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss.item(),
                 "alpha_loss": alpha_loss.item(), "alpha": self.alpha, "q_mean": q1.detach().mean().item(),
-                "entropy": -logp.detach().mean().item()}
+                "entropy": -logp.detach().mean().item(), **extra}
 
-    def _update_discrete(self, obs, action, reward, next_obs, done) -> dict[str, float]:
+    def _update_discrete(self, obs, action, reward, next_obs, done, expert=None) -> dict[str, float]:
         c = self.config
         alpha = self.log_alpha.value.detach().exp()
         with torch.no_grad():  # exact soft value over the n options
@@ -237,13 +261,15 @@ class SACLearner(Learner):
         critic_loss = F.mse_loss(q1, target) + F.mse_loss(q2, target)
         self._step(self.critic_optimizer, critic_loss, self._critic_params)
 
-        logp = F.log_softmax(self.actor(obs), dim=-1)
+        logits = self.actor(obs)
+        logp = F.log_softmax(logits, dim=-1)
         p = logp.exp()
         with torch.no_grad():
             q = torch.min(self.q1(obs), self.q2(obs))
-        actor_loss = (p * (alpha * logp - q)).sum(-1).mean()
+        extra: dict[str, float] = {}
+        actor_loss = self._with_imitation((p * (alpha * logp - q)).sum(-1).mean(), q, logits, expert, extra)
         self._step(self.actor_optimizer, actor_loss, self._actor_params)
         alpha_loss = self._alpha_step(logp, weights=p.detach())
         return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss.item(),
                 "alpha_loss": alpha_loss.item(), "alpha": self.alpha, "q_mean": q1.detach().mean().item(),
-                "entropy": -(p * logp).detach().sum(-1).mean().item()}
+                "entropy": -(p * logp).detach().sum(-1).mean().item(), **extra}

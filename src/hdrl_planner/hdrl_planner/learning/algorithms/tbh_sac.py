@@ -5,7 +5,9 @@
 * lower: a squashed Gaussian over I scores, scores = ``agent.sac_lower_action_scale`` * tanh(u)
   (with scale 1 one node could get at most ~55 % of the band), executed as their softmax.
 
-SAC explores through its policies' entropy: no added noise, nothing to anneal.
+SAC explores through its policies' entropy: no added noise, nothing to anneal.  With the default
+preset's ``expert_weight`` both levels also learn toward the experts' labels, as TBH-DDPG's do
+(``SACLearner.update``).
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from .base import HierarchicalAgent, LevelSpec, make_learner
 
 class TbhSac(HierarchicalAgent):
     algo = "tbh-sac"
+    expert_levels = frozenset({"upper", "lower"})
 
     @classmethod
     def levels(cls, upper_in, lower_in, num_options=NUM_OPTIONS, num_nodes=7, num_slots=4):
