@@ -510,15 +510,21 @@ def test_every_algorithm_trains_with_both_presets(tmp_path):
 
 
 def test_an_interrupted_sweep_says_so_and_exits_1(tmp_path, monkeypatch, capsys):
-    # a sweep stopped with Ctrl-C returns without failures but leaves its trials not done: the
-    # summary counts finished trials from the results on disk, not from the failures alone
+    # a sweep stopped with Ctrl-C returns without failures but leaves trials not done: the summary
+    # counts this run's finished trials from the results on disk, not from the failures alone
     from hdrl_planner.cli import main as hdrl_main
     from hdrl_planner.reproduce import sweep
 
-    monkeypatch.setattr(sweep, "run_serial", lambda work, root, runs: 0)  # stopped before any trial ended
-    d = tiny_experiments(tmp_path, names=("fig6",), episodes=2)
+    def stopped_after_one(work, root, runs):  # the first trial ends, then Ctrl-C
+        trial.run_trial(work[0], root, runs, report=None)
+        return 0
+
+    monkeypatch.setattr(sweep, "run_serial", stopped_after_one)
+    d = tiny_experiments(tmp_path, names=("fig6",), episodes=2, algorithms=("tbh-ddpg", "tdma-ddpg"))
     args = ["reproduce", "--run", "--serial", "--preset", "quick", "--root", str(tmp_path),
             "--experiments-dir", str(d), "--no-report"]
     assert hdrl_main(args) == 1
-    assert ("reproduce --run: 0 of 1 trial(s) finished, 0 failed, 1 not run or interrupted (run again to "
+    assert ("reproduce --run: 1 of 2 trial(s) finished, 0 failed, 1 not run or interrupted (run again to "
             "resume them)") in capsys.readouterr().err
+    assert hdrl_main(args) == 0  # the second run resumes the one left and ends
+    assert "reproduce --run: 1 of 1 trial(s) finished, 0 failed, " in capsys.readouterr().err

@@ -95,7 +95,9 @@ def cmd_reproduce(args) -> int:
             failed = run_ray(work, root, runs, address=args.address, max_concurrent=args.max_concurrent,
                              name=f"reproduce-{preset}")
         # counted from the results on disk: an interrupted sweep (Ctrl-C) leaves trials not done
-        left = len(missing_work(plan, root))
+        # (only this run's trials: results removed meanwhile by hand are not this run's)
+        ran = {w["trial_id"] for w in work}
+        left = sum(1 for w in missing_work(plan, root) if w["trial_id"] in ran)
         finished = len(work) - left
         stopped = left - failed
         print(f"reproduce --run: {finished} of {len(work)} trial(s) finished, {failed} failed"
