@@ -58,6 +58,19 @@ def test_lower_node_features_match_the_slot_channel():
     assert f[-4:].tolist() == [1.0, 0.0, 0.0, 0.0]  # slot 1 of 4
 
 
+def tiny_default_trainer(tmp_path, algo: str, scenario: str, episodes: int, overrides: list[str],
+                         **args) -> Trainer:
+    """A trained Trainer of the default preset at small sizes (hidden 32, batch 32), whose first
+    episode the experts fly; ``args`` go to TrainArgs (checkpoint_every, eval_every...)."""
+    over = preset_overrides("default") + ["agent.hidden_size=32", "agent.batch_size=32",
+                                          "agent.expert_episodes=1", *overrides]
+    train_args = TrainArgs(algo=algo, scenario=scenario, episodes=episodes, backend="direct", tensorboard=False,
+                           eval_episodes=1, **{"checkpoint_every": episodes, **args})
+    t = Trainer(train_args, load_config(None, over), tmp_path / "run")
+    t.train(progress=False)
+    return t
+
+
 def test_imitation_loss_teaches_the_expert_action():
     # A DDPG actor with only the imitation term mattering learns argmax = the expert's option for
     # two distinguishable states (a behaviour a broken loss could not show).
@@ -96,13 +109,8 @@ def test_tbjn_default_preset_labels_the_option_and_each_slots_split(tmp_path):
     # TBJN-DDPG's one learner decides the option and the period's M splits: its expert label is the
     # option's one-hot, then the reward-aware split of every slot the period flew (zeros for a slot
     # the episode ended before), and the imitation loss trains on it.
-    over = preset_overrides("default") + ["agent.hidden_size=32", "agent.batch_size=32",
-                                          "agent.upper.learning_starts=32", "agent.upper.update_every=1",
-                                          "agent.expert_episodes=1"]
-    args = TrainArgs(algo="tbjn-ddpg", scenario="1", episodes=2, backend="direct", tensorboard=False,
-                     checkpoint_every=2, eval_every=0, eval_episodes=1)
-    t = Trainer(args, load_config(None, over), tmp_path / "run")
-    t.train(progress=False)
+    t = tiny_default_trainer(tmp_path, "tbjn-ddpg", "1", 2, ["agent.upper.learning_starts=32",
+                                                            "agent.upper.update_every=1"], eval_every=0)
     buf = t.agent.upper_buffer
     n, m, i = len(buf), t.dims.num_slots, t.dims.num_nodes
     labels = buf.expert[:n]
@@ -143,13 +151,9 @@ def test_presets():
 
 
 def test_default_preset_trains_on_random_layouts(tmp_path):
-    over = preset_overrides("default") + ["agent.hidden_size=32", "agent.batch_size=32",
-                                          "agent.upper.learning_starts=64", "agent.lower.learning_starts=64",
-                                          "agent.expert_episodes=1"]
-    args = TrainArgs(algo="tbh-ddpg", scenario="random", episodes=3, backend="direct", tensorboard=False,
-                     checkpoint_every=1, eval_every=3, eval_episodes=1)
-    t = Trainer(args, load_config(None, over), tmp_path / "run")
-    t.train(progress=False)
+    t = tiny_default_trainer(tmp_path, "tbh-ddpg", "random", 3, ["agent.upper.learning_starts=64",
+                                                                "agent.lower.learning_starts=64"],
+                             checkpoint_every=1, eval_every=3)
     rows = (tmp_path / "run" / "metrics.csv").read_text().splitlines()[1:]
     assert len(rows) == 3
     assert rows[0].split(",")[13] == "1" and rows[1].split(",")[13] == "0"  # expert-driven, then the learner
