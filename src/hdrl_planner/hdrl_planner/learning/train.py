@@ -211,8 +211,9 @@ class Trainer:
     # ---- one episode --------------------------------------------------------------------------------
     def run_episode(self, episode: int, explore: bool = True, learn: bool = True) -> dict[str, Any]:
         """Algorithm 1 for one episode.  With experts on (``agent.expert_episodes`` or an
-        ``expert_weight``), the oracle labels every flight period and the reward-aware split every
-        slot; during the first ``expert_episodes`` episodes the experts also fly (their actions are
+        ``expert_weight``), the upper expert (``agent.upper_expert``) labels every flight period and
+        the reward-aware split every slot (TBJN-DDPG: the period's splits join its joint label);
+        during the first ``expert_episodes`` episodes the experts also fly (their actions are
         stored), afterwards the learner flies and the experts only label (DAgger-style)."""
         env, agent, sim = self.env, self.agent, self.env.sim
         if self.random_layouts and learn:
