@@ -42,7 +42,7 @@ def cmd_reproduce(args) -> int:
     if args.json and not args.status and not args.estimate:
         raise UsageError("reproduce: --json goes with --status or --estimate")
     exps = _experiments(args)
-    from .plan import make_plan, missing_work, status
+    from .plan import make_plan, missing_work, shared_trials, status
 
     if args.status or args.estimate:
         preset = "full" if args.preset == "auto" else args.preset
@@ -78,7 +78,8 @@ def cmd_reproduce(args) -> int:
     if args.run:
         preset = "full" if args.preset == "auto" else args.preset
         plan = make_plan(exps, preset)
-        work = missing_work(plan, root)
+        # sharing is counted over every experiment, not only those of --only
+        work = missing_work(plan, root, shared=shared_trials(make_plan(_experiments_all(args), preset)))
         runs = Path(args.runs_dir).resolve() if args.runs_dir else root / "runs" / "reproduce"
         st = status(plan, root)["experiments"]
         done = ", ".join(f"{k} {v['done']}/{v['planned']}" for k, v in st.items())

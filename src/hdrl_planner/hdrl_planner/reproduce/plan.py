@@ -180,9 +180,20 @@ def status(plan: Plan, root: Path) -> dict:
                             for name, ids in plan.by_experiment.items()}}
 
 
-def missing_work(plan: Plan, root: Path) -> list[dict]:
+def shared_trials(plan: Plan) -> set[str]:
+    """The trials that more than one experiment of ``plan`` evaluates (one training, several uses)."""
+    return {tid for tid, trial in plan.trials.items() if len({u.experiment for u in trial.uses}) > 1}
+
+
+def missing_work(plan: Plan, root: Path, shared: set[str] | None = None) -> list[dict]:
     """One work item per trial that some experiment of the plan still needs (not done): the
-    training spec and the experiments to evaluate it for.  Plain data (JSON-able), for Ray."""
+    training spec and the experiments to evaluate it for.  Plain data (JSON-able), for Ray.
+
+    ``shared`` (default: :func:`shared_trials` of ``plan``; the CLI passes those of every packaged
+    experiment, so that ``--only`` does not hide a sharing) marks the trials whose actors are kept
+    with the results: another experiment evaluates the same training later, perhaps in a fresh
+    clone where runs/ is empty (:func:`.trial.restore_committed`)."""
+    shared = shared_trials(plan) if shared is None else shared
     out = []
     for tid, trial in plan.trials.items():
         todo = [u for u in trial.uses if not is_done(root, u.experiment, tid)]
@@ -199,7 +210,8 @@ def missing_work(plan: Plan, root: Path) -> list[dict]:
                 "references": list(ev.references), "trace": ev.trace, "keep_actors": ev.keep_actors,
                 "metrics": ev.metrics, "reproduction_preset": plan.reproduction_preset,
             })
-        out.append({"trial_id": tid, "train": dataclasses.asdict(trial.spec), "evals": evals})
+        out.append({"trial_id": tid, "train": dataclasses.asdict(trial.spec), "evals": evals,
+                    "shared": tid in shared})
     return out
 
 

@@ -15,7 +15,11 @@ it runs the same in a Ray Tune worker, in the serial fallback and in the tests:
 3. Results, per experiment, through ``sink.write(relative path, bytes)`` (a Ray actor on the
    driver's machine when the trial runs on a cluster): ``metrics.csv`` (the training curve,
    trimmed to the columns the report reads), ``eval.json`` (written last: it marks the trial done)
-   and, where the experiment keeps them and they are at most 1 MB, ``actors.pt``.
+   and, where the experiment keeps them or another experiment shares the training, and they are
+   at most 1 MB, ``actors.pt``.
+4. A shared training that runs/ does not hold (a fresh clone, another machine) but whose actors and
+   curve an earlier sweep committed is not trained again: :func:`restore_committed` makes its run
+   directory from them, and the trial only evaluates.
 """
 
 from __future__ import annotations
@@ -71,6 +75,31 @@ def training_complete(run: Path, episodes: int) -> bool:
         return False
     with (run / "metrics.csv").open() as f:
         return sum(1 for _ in csv.DictReader(f)) >= episodes
+
+
+def restore_committed(root: str | Path, trial_id: str, run: Path, episodes: int) -> bool:
+    """Make ``run`` a finished training from the committed results of ``trial_id`` (any experiment's
+    ``actors.pt``, a ``metrics.csv`` with every episode and the ``dims`` of an ``eval.json``); False,
+    and nothing written, when they are not all there or ``run`` already exists."""
+    if run.exists():
+        return False
+    dirs = sorted((Path(root) / RESULTS_SUBDIR).glob(f"*/{trial_id}"))
+    actors = next((d / "actors.pt" for d in dirs if (d / "actors.pt").is_file()), None)
+    metrics = next((d / "metrics.csv" for d in dirs if (d / "metrics.csv").is_file()), None)
+    evals = [d / "eval.json" for d in dirs if (d / "eval.json").is_file()]
+    if actors is None or metrics is None or not evals:
+        return False
+    with metrics.open() as f:
+        if sum(1 for _ in csv.DictReader(f)) < episodes:
+            return False
+    import yaml
+
+    dims = json.loads(evals[0].read_text()).get("dims") or {}
+    run.mkdir(parents=True)
+    (run / "actors.pt").write_bytes(actors.read_bytes())
+    (run / "metrics.csv").write_bytes(metrics.read_bytes())
+    (run / "config.yaml").write_text(yaml.safe_dump({"dims": dims, "restored_from": [str(actors), str(metrics)]}))
+    return True
 
 
 def _trainer_class():
@@ -232,7 +261,10 @@ def run_trial(work: dict, root: str | Path, runs_root: str | Path, sink=None,
     assert spec.trial_id == tid, (spec.trial_id, tid)
     sink = sink or FileSink(root)
     run = Path(runs_root) / tid
-    info = train(spec, run, report, tid)
+    if work.get("shared") and restore_committed(root, tid, run, spec.episodes):
+        info = {"training": "restored from the committed results"}
+    else:
+        info = train(spec, run, report, tid)
     actors = run / "actors.pt"
     written = []
     for ev in work["evals"]:
@@ -242,7 +274,7 @@ def run_trial(work: dict, root: str | Path, runs_root: str | Path, sink=None,
         if ev.get("metrics", True):
             written.append(_write(sink, rel / "metrics.csv", trimmed_metrics(run)))
         actors_bytes = actors.stat().st_size
-        if ev.get("keep_actors") and actors_bytes <= ACTORS_LIMIT:
+        if (ev.get("keep_actors") or work.get("shared")) and actors_bytes <= ACTORS_LIMIT:
             written.append(_write(sink, rel / "actors.pt", actors.read_bytes()))
         wall = _training_wall_s(run)
         dims = _run_dims(run)
