@@ -403,6 +403,8 @@ def test_claim_checks():
     assert report.check_claim(Claim(text="t", check="at_most", metric="lost_mb", algorithm="tbh-ddpg", value=1.0),
                               rows, "paper")[0] == "holds"
     assert report.check_claim(up, rows, "default") == ("no data", "")
+    # episodes print whole, but a mean over seeds keeps its decimal: a verdict of 41 < 41.2 shows why
+    assert report._fmt(41.0, 0) == "41" and report._fmt(41.2, 0) == "41.2"
 
 
 def test_the_convergence_rule_is_the_one_of_make_results():

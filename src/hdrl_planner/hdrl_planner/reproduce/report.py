@@ -223,8 +223,8 @@ def rows_of(exp: Experiment, results: list[TrialResult]) -> list[Row]:
 def _fmt(v: float | None, digits: int = 1) -> str:
     if v is None or (isinstance(v, float) and math.isnan(v)):
         return "-"
-    if digits == 0:
-        return f"{v:.0f}"
+    if digits == 0:  # episodes: whole numbers as such, a mean over seeds with its decimal (41 vs 41.2)
+        return f"{v:.0f}" if float(v).is_integer() else f"{v:.1f}"
     return f"{v:.{digits}f}"
 
 
