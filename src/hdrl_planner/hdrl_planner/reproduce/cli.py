@@ -43,6 +43,7 @@ def cmd_reproduce(args) -> int:
         raise UsageError("reproduce: --json goes with --status or --estimate")
     exps = _experiments(args)
     from .plan import make_plan, missing_work, shared_trials, status
+    from .spec import load_experiments
 
     if args.status or args.estimate:
         preset = "full" if args.preset == "auto" else args.preset
@@ -78,8 +79,12 @@ def cmd_reproduce(args) -> int:
     if args.run:
         preset = "full" if args.preset == "auto" else args.preset
         plan = make_plan(exps, preset)
-        # sharing is counted over every experiment, not only those of --only
-        work = missing_work(plan, root, shared=shared_trials(make_plan(_experiments_all(args), preset)))
+        # sharing is counted over every experiment, not only those of --only: of the set in use and of
+        # the packaged one (a custom --experiments-dir may hold copies of a few packaged experiments)
+        shared = set()
+        for every in (_experiments_all(args), load_experiments(None)):
+            shared |= shared_trials(make_plan(every, preset))
+        work = missing_work(plan, root, shared=shared)
         runs = Path(args.runs_dir).resolve() if args.runs_dir else root / "runs" / "reproduce"
         st = status(plan, root)["experiments"]
         done = ", ".join(f"{k} {v['done']}/{v['planned']}" for k, v in st.items())

@@ -190,8 +190,8 @@ def missing_work(plan: Plan, root: Path, shared: set[str] | None = None) -> list
     training spec and the experiments to evaluate it for.  Plain data (JSON-able), for Ray.
 
     ``shared`` (default: :func:`shared_trials` of ``plan``; the CLI passes those of every experiment
-    of the set in use, the packaged one or ``--experiments-dir``, so that ``--only`` does not hide a
-    sharing) marks the trials whose actors are kept
+    of the set in use and of the packaged set, so that neither ``--only`` nor an ``--experiments-dir``
+    with a few of them hides a sharing) marks the trials whose actors are kept
     with the results: another experiment evaluates the same training later, perhaps in a fresh
     clone where runs/ is empty (:func:`.trial.restore_committed`)."""
     shared = shared_trials(plan) if shared is None else shared
