@@ -11,7 +11,8 @@ import torch
 from hdrl_planner.config import ConfigError, load_config
 from hdrl_planner.envs import make_sim
 from hdrl_planner.learning.buffer import ReplayBuffer
-from hdrl_planner.learning.ddpg import DDPGConfig, DDPGLearner, imitation_loss
+from hdrl_planner.learning.base import imitation_loss
+from hdrl_planner.learning.ddpg import DDPGConfig, DDPGLearner
 from hdrl_planner.learning.encoder import ObservationEncoder
 from hdrl_planner.learning.features import StateEncoder, lower_nodes_dim, upper_planner_dim
 from hdrl_planner.learning.presets import preset_overrides

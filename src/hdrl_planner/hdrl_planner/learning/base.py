@@ -18,11 +18,20 @@ def imitation_loss(scores: torch.Tensor, target: torch.Tensor, blocks: tuple[int
     """The auxiliary imitation term: the batch mean of sum_k CE(target_k, softmax(scores_k)) over the
     action's blocks k (``blocks`` sizes; () = one block, the whole action), CE(t, p) = -sum_j t_j log p_j.
     A block whose target is all zero adds nothing (TBJN-DDPG: a slot the episode did not fly)."""
-    if not blocks:
-        return -(target * F.log_softmax(scores, dim=-1)).sum(-1).mean()
+    sizes = list(blocks) or [scores.shape[-1]]
     parts = [-(t * F.log_softmax(s_, dim=-1)).sum(-1)
-             for s_, t in zip(scores.split(list(blocks), dim=-1), target.split(list(blocks), dim=-1))]
+             for s_, t in zip(scores.split(sizes, dim=-1), target.split(sizes, dim=-1))]
     return torch.stack(parts, dim=-1).sum(-1).mean()
+
+
+def expert_shaped(actor_loss: torch.Tensor, q: torch.Tensor, scores: torch.Tensor, target: torch.Tensor,
+                  weight: float, out: dict, blocks: tuple[int, ...] = ()) -> torch.Tensor:
+    """Expert-shaped actor loss (our option, off in the paper preset; TD3+BC style, DDPG and SAC):
+    the learner's own actor loss divided by its Q scale, plus ``weight`` x :func:`imitation_loss`
+    toward the expert's ``target``; the imitation loss goes to ``out["imitation_loss"]``."""
+    imitation = imitation_loss(scores, target, blocks)
+    out["imitation_loss"] = imitation.item()
+    return actor_loss / q.abs().mean().detach().clamp_min(1e-6) + weight * imitation
 
 
 class Learner:

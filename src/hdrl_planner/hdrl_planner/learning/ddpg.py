@@ -22,7 +22,7 @@ import torch
 from torch.nn import functional as F
 
 from hdrl_interfaces.config import AgentConfig, LevelConfig
-from .base import Batch, Learner, imitation_loss
+from .base import Batch, Learner, expert_shaped
 from .networks import PerNodeActor, QNetwork, make_action_transform, mlp_actor
 from .polyak import polyak_update
 from .utils import make_adam, seeded, set_single_thread
@@ -165,9 +165,7 @@ class DDPGLearner(Learner):
             # softmax(scores) and the expert's target distribution (the oracle's option one-hot,
             # or the reward-aware bandwidth split).
             target = batch["expert"].to(self.device, dtype=torch.float32)
-            imitation = imitation_loss(scores, target, c.imitation_blocks)
-            actor_loss = actor_loss / q_pi.abs().mean().detach().clamp_min(1e-6) + c.expert_weight * imitation
-            out["imitation_loss"] = imitation.item()
+            actor_loss = expert_shaped(actor_loss, q_pi, scores, target, c.expert_weight, out, c.imitation_blocks)
         self.actor_optimizer.zero_grad(set_to_none=True)
         actor_loss.backward(inputs=self._actor_params)
         self.actor_optimizer.step()

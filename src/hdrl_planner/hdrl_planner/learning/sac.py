@@ -26,7 +26,7 @@ from torch import nn
 from torch.nn import functional as F
 
 from hdrl_interfaces.config import AgentConfig, LevelConfig
-from .base import Batch, Learner, imitation_loss
+from .base import Batch, Learner, expert_shaped
 from .networks import DiscreteQNetwork, GaussianActor, QNetwork, make_action_transform, mlp_actor
 from .polyak import polyak_update
 from .utils import make_adam, seeded, set_single_thread
@@ -217,9 +217,7 @@ class SACLearner(Learner):
         """The actor loss with the imitation term of :meth:`update` (unchanged without labels)."""
         if expert is None:
             return actor_loss
-        imitation = imitation_loss(scores, expert)
-        out["imitation_loss"] = imitation.item()
-        return actor_loss / q_scale.abs().mean().detach().clamp_min(1e-6) + self.config.expert_weight * imitation
+        return expert_shaped(actor_loss, q_scale, scores, expert, self.config.expert_weight, out)
 
     def _update_continuous(self, obs, action, reward, next_obs, done, expert=None) -> dict[str, float]:
         c = self.config

@@ -82,7 +82,7 @@ def cmd_reproduce(args) -> int:
         # sharing is counted over every experiment, not only those of --only: of the set in use and of
         # the packaged one (a custom --experiments-dir may hold copies of a few packaged experiments)
         shared = set()
-        for every in (_experiments_all(args), load_experiments(None)):
+        for every in [_experiments_all(args)] + ([load_experiments(None)] if args.experiments_dir else []):
             shared |= shared_trials(make_plan(every, preset))
         work = missing_work(plan, root, shared=shared)
         runs = Path(args.runs_dir).resolve() if args.runs_dir else root / "runs" / "reproduce"
