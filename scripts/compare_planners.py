@@ -37,7 +37,7 @@ def run(args) -> dict:
     from hdrl_planner.policies import make_policy
 
     cfg = load_config()
-    policies = {name: (lambda n=name: make_policy(n)) for name in ("greedy", "climb", "reach", "oracle")}
+    policies = {name: (lambda n=name: make_policy(n)) for name in ("greedy", "climb", "reach", "field", "oracle")}
     for spec in args.model:
         name, path = spec.split("=", 1)
         policies[name] = (lambda p=path: LearnedPolicy.load(p))
@@ -68,6 +68,18 @@ def markdown(result: dict) -> str:
         cells = [f"{v['reward_mean']:.1f} ({100 * v['landed_rate']:.0f}% / {v['collisions_mean']:.1f})"
                  for v in row.values()]
         lines.append(f"| {label} | {ceiling:.1f} | " + " | ".join(cells) + " |")
+    unseen = [row for label, row in layouts_.items() if not label.startswith("scenario")]
+    references = ("greedy", "oracle")
+    if all(r in names for r in references) and unseen:
+        lines += ["", f"On the {len(unseen)} unseen layouts (every row but scenarios 1-3):", ""]
+        for name in names:
+            if name in references:
+                continue
+            ge = sum(row[name]["reward_mean"] >= row["greedy"]["reward_mean"] for row in unseen)
+            near = sum(row[name]["reward_mean"] >= 0.95 * row["oracle"]["reward_mean"] for row in unseen)
+            landed = sum(row[name]["landed_rate"] == 1.0 and row[name]["collisions_mean"] == 0.0 for row in unseen)
+            lines.append(f"* {name}: at least greedy on {ge}, at least 95% of the oracle on {near}, "
+                         f"every episode landed without a collision on {landed}")
     return "\n".join(lines) + "\n"
 
 

@@ -354,26 +354,26 @@ def test_model_for_another_algorithm_or_observation(tmp_path):
     torch.save(_actors(algo="tbh-sac"), p)
     (line,) = problems_of(LearnedPolicy.load, p)
     assert line == (f"{p}: damaged or incompatible actors file (tbh-sac for 7 nodes and 4 slots per period, "
-                    "observation 67 upper / 47 lower inputs (planner+scaled+land / nodes+risk)): its actors are DDPGLearner networks, "
+                    "observation 67 upper / 47 lower inputs (planner+field+land / nodes+risk)): its actors are DDPGLearner networks, "
                     "but tbh-sac flies SACLearner actors")
     a = _actors()
     a["dims"] = dict(a["dims"], upper_in=62)
     torch.save(a, p)
     (line,) = problems_of(LearnedPolicy.load, p)
     assert line == (f"{p}: damaged or incompatible actors file (tbh-ddpg for 7 nodes and 4 slots per period, "
-                    "observation 62 upper / 47 lower inputs (planner+scaled+land / nodes+risk)): its upper_actor takes 67 inputs, not "
+                    "observation 62 upper / 47 lower inputs (planner+field+land / nodes+risk)): its upper_actor takes 67 inputs, not "
                     "the 62 its dims record")
     torch.save(_actors(algo="dqn"), p)
     (line,) = problems_of(LearnedPolicy.load, p)
     assert line == (f"{p}: damaged or incompatible actors file (dqn for 7 nodes and 4 slots per period, observation "
-                    "67 upper / 47 lower inputs (planner+scaled+land / nodes+risk)): unknown algorithm 'dqn'; this version knows "
+                    "67 upper / 47 lower inputs (planner+field+land / nodes+risk)): unknown algorithm 'dqn'; this version knows "
                     f"{', '.join(ALGOS)}")  # tbh-ddpg, tbjn-ddpg, tbh-sac, tdma-ddpg, in the registry's order
 
 
 def test_model_for_another_node_count(capsys, write_yaml, small_data):
     path = write_yaml(small_data, "small.yaml")
     want = (f"error: {default_model_path()}: the model does not fit scenario small: it was trained as tbh-ddpg for "
-            "7 nodes and 4 slots per period, observation 67 upper / 47 lower inputs (planner+scaled+land / nodes+risk); scenario small "
+            "7 nodes and 4 slots per period, observation 67 upper / 47 lower inputs (planner+field+land / nodes+risk); scenario small "
             "has 2 nodes\n")
     assert main(["episode", "--policy", "learned", "--scenario", str(path)]) == 2
     assert capsys.readouterr() == ("", want)

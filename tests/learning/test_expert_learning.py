@@ -140,7 +140,7 @@ def test_expert_buffer_round_trips_and_refuses_a_plain_state():
 def test_presets():
     assert preset_overrides("paper") == []
     cfg = load_config(None, preset_overrides("default"))
-    assert cfg.agent.upper_inputs == "planner+scaled+land" and cfg.agent.upper_expert == "climb" and cfg.agent.lower.expert_weight > 0
+    assert cfg.agent.upper_inputs == "planner+field+land" and cfg.agent.upper_expert == "field" and cfg.agent.lower.expert_weight > 0
     assert (cfg.agent.lower_inputs, cfg.agent.lower_actor) == ("nodes+risk", "per_node")
     paper = load_config()
     assert (paper.agent.upper.learning_starts, paper.agent.lower.tau, paper.agent.upper.exploration_noise) == (
@@ -236,19 +236,19 @@ def test_scaled_potential_terms_by_hand():
 
 
 RULE_CASES = [("climb", key) for key in ("1", "tests/data/layouts/hand_c.yaml")] + [
-    ("reach", key) for key in ("1", "3", "tests/data/layouts/hand_c.yaml")]
+    (rule, key) for rule in ("reach", "field") for key in ("1", "3", "tests/data/layouts/hand_c.yaml")]
 
 
 @pytest.mark.parametrize("rule,key", RULE_CASES)
 def test_upper_terms_encode_their_expert_rule(rule, key):
     # invariant: away from the return and the landing, the expert's option is read off its terms
     # alone (argmax of the scaled gains when the flag is set, else hover), every period: the climb
-    # rule from planner+scaled (the last 9 inputs), the reach rule from planner+reach+land (the 9
-    # before the land flag)
+    # rule from planner+scaled (the last 9 inputs), the reach and field rules from
+    # planner+reach+land and planner+field+land (the 9 before the land flag)
     from pathlib import Path
 
     from hdrl_planner.mission import MissionSim
-    from hdrl_planner.oracle import ClimbPolicy, reach_policy, return_due
+    from hdrl_planner.oracle import ClimbPolicy, field_policy, reach_policy, return_due
     from hdrl_planner.policies import land_now
     from hdrl_planner.scenario import load_scenario
 
@@ -256,7 +256,8 @@ def test_upper_terms_encode_their_expert_rule(rule, key):
     ref = str(Path(__file__).parents[2] / key) if key.endswith(".yaml") else key
     sim = MissionSim(load_scenario(ref, cfg), cfg)
     inputs, terms, expert = {"climb": ("planner+scaled", slice(-9, None), ClimbPolicy()),
-                             "reach": ("planner+reach+land", slice(-10, -1), reach_policy())}[rule]
+                             "reach": ("planner+reach+land", slice(-10, -1), reach_policy()),
+                             "field": ("planner+field+land", slice(-10, -1), field_policy())}[rule]
     enc = StateEncoder(ObservationEncoder(), inputs, "nodes", 7, 4)
     sim.reset(3)
     expert.reset(sim, 3)
@@ -273,7 +274,7 @@ def test_upper_terms_encode_their_expert_rule(rule, key):
         while sim.in_period and not sim.done:
             sim.slot_step(expert.split(sim))
     assert checked > 20
-    if rule == "reach":
+    if rule != "climb":
         assert moves > 0
 
 
@@ -317,6 +318,33 @@ def test_reach_gains_by_hand():
     sim.world = GridMap(tuple(rows))
     g = reach_gains(sim, _FlatPotential(pot), 4, 0.003)
     assert g[1] == -np.inf and g[0] == pytest.approx(0.041)
+
+
+def test_field_gains_by_hand():
+    # 16 x 16 free map, UAV at (5, 5).  Potential 0 everywhere except P(5, 8) = 0.05 (3 moves north)
+    # and P(9, 5) = 0.054 (4 moves east); move cost 0.003.  P_s(c) = max_t [P(t) - 0.003 d(c, t)]:
+    #   here (5, 5): (5, 8) 0.05 - 0.009 = 0.041, (9, 5) 0.054 - 0.012 = 0.042 -> 0.042
+    #   N (5, 6): (5, 8) at 2: 0.044, (9, 5) at 5: 0.039 -> 0.044, gain +0.002
+    #   E (6, 5): (9, 5) at 3: 0.045, (5, 8) at 4: 0.038 -> 0.045, gain +0.003 (= the move cost)
+    #   S (5, 4): (9, 5) at 5: 0.039, (5, 8) at 4: 0.038 -> 0.039, gain -0.003; W (4, 5) the same.
+    # With (6, 5) a flight obstacle, E is blocked (-inf) and (9, 5) is 6 moves away (around it):
+    #   here: (5, 8) 0.041 > 0.054 - 0.018 = 0.036 -> 0.041; N: 0.044 -> +0.003;
+    #   S (5, 4): (5, 8) at 4 -> 0.038, (9, 5) at 5 (via (6, 4)) -> 0.039, gain -0.002; W: (5, 8) at 4
+    #   0.038, (9, 5) at 7 0.033 -> -0.003.
+    from types import SimpleNamespace
+
+    from hdrl_interfaces.world import GridMap
+    from hdrl_planner.oracle import field_gains
+
+    rows = ["." * 16] * 16
+    pot = np.zeros(256)
+    pot[8 * 16 + 5], pot[5 * 16 + 9] = 0.05, 0.054
+    sim = SimpleNamespace(world=GridMap(tuple(rows)), cell=(5, 5), field=SimpleNamespace(remaining_mb=np.ones(7)))
+    assert field_gains(sim, _FlatPotential(pot), 0.003).tolist() == pytest.approx([0.002, 0.003, -0.003, -0.003])
+    rows[15 - 5] = "......F" + "." * 9  # (6, 5): row index 15 - y
+    sim.world = GridMap(tuple(rows))
+    g = field_gains(sim, _FlatPotential(pot), 0.003)
+    assert g[1] == -np.inf and g[[0, 2, 3]].tolist() == pytest.approx([0.003, -0.002, -0.003])
 
 
 def test_storage_risk_terms_by_hand():

@@ -102,7 +102,7 @@ def test_random_policy_is_reproducible(sims):
 
 
 def test_make_policy():
-    assert POLICIES == ("hover", "random", "greedy", "climb", "reach", "oracle")
+    assert POLICIES == ("hover", "random", "greedy", "climb", "reach", "field", "oracle")
     assert isinstance(make_policy("hover"), HoverPolicy)
     reach = make_policy("reach")  # the climb rule looking 4 moves ahead at 0.003 potential per move
     assert (reach.radius_moves, reach.move_cost) == (4, 0.003)

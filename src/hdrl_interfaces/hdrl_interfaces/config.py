@@ -50,7 +50,8 @@ class RewardParams:
 
 
 UPPER_INPUTS = ("maps", "maps+planner", "planner", "planner+gated", "planner+scaled", "planner+scaled+land",
-                "planner+reach+land")  # learning/features.py
+                "planner+reach+land", "planner+field+land")  # learning/features.py
+UPPER_EXPERTS = ("oracle", "climb", "reach", "field")  # reference policies that may label the upper level
 LOWER_INPUTS = ("maps", "maps+nodes", "nodes", "nodes+risk")
 LOWER_ACTORS = ("mlp", "per_node")  # learning/networks.py
 
@@ -89,7 +90,7 @@ class AgentConfig:
     lower_inputs: str = "maps"  # maps (paper: CNN features + E + slot), maps+nodes, nodes, nodes+risk
     lower_actor: str = "mlp"  # mlp (paper: one MLP over all inputs) or per_node (networks.PerNodeActor; nodes inputs only)
     expert_episodes: int = 0  # the first N training episodes are flown by the experts (demonstrations)
-    upper_expert: str = "oracle"  # who labels the upper level's states: oracle, climb or reach (policies)
+    upper_expert: str = "oracle"  # who labels the upper level's states: oracle, climb, reach or field (policies)
     expert_flies_upper: bool = False  # diagnostics: the upper expert flies every episode (trains the lower level alone)
     upper: LevelConfig = dc_field(default_factory=LevelConfig)
     lower: LevelConfig = dc_field(default_factory=_lower_default)
@@ -397,8 +398,8 @@ def semantic_problems(cfg: Config) -> list[str]:
             out.append(f"agent.{level}.buffer_size: must hold at least one batch ({cfg.agent.batch_size})")
     if cfg.agent.upper_inputs not in UPPER_INPUTS:
         out.append(f"agent.upper_inputs: must be one of {', '.join(UPPER_INPUTS)}, got {short(cfg.agent.upper_inputs)}")
-    if cfg.agent.upper_expert not in ("oracle", "climb", "reach"):
-        out.append(f"agent.upper_expert: must be oracle, climb or reach, got {short(cfg.agent.upper_expert)}")
+    if cfg.agent.upper_expert not in UPPER_EXPERTS:
+        out.append(f"agent.upper_expert: must be one of {', '.join(UPPER_EXPERTS)}, got {short(cfg.agent.upper_expert)}")
     if cfg.agent.lower_inputs not in LOWER_INPUTS:
         out.append(f"agent.lower_inputs: must be one of {', '.join(LOWER_INPUTS)}, got {short(cfg.agent.lower_inputs)}")
     if cfg.agent.lower_actor not in LOWER_ACTORS:

@@ -55,7 +55,7 @@ def add_common(p: argparse.ArgumentParser, policy: bool = True, seed: bool = Tru
         p.add_argument("--seed", type=count(0), default=0, help="episode seed, not negative (default 0)")
     if policy:
         p.add_argument("--policy", default="greedy",
-                       help="hover, random, greedy, climb, reach, oracle (reference policies), learned (trained actors: "
+                       help="hover, random, greedy, climb, reach, field, oracle (reference policies), learned (trained actors: "
                             "--model, default the shipped TBH-DDPG planner) or package.module:factory (default greedy)")
         p.add_argument("--model", default="", help="actors file for --policy learned (default: the shipped model)")
 

@@ -216,6 +216,51 @@ def reach_gains(sim, knowledge: ExpectedChannel, radius_moves: int, move_cost: f
     return gains
 
 
+#: The field rule's charge per move, in collection potential (``--policy field``): a target t is
+#: worth P(t) - FIELD_MOVE_COST * d(c, t) from cell c.  It must exceed :data:`POTENTIAL_MARGIN`, the
+#: gain a move needs (a step toward the best target gains exactly this much).  Chosen on the 20
+#: design layouts 556000 + k (5 episodes each): costs 0.002, 0.003, 0.006, 0.01, 0.02 scored 1051.5,
+#: 1053.3, 1059.1, 1059.8, 1059.3 on average and were below greedy on 1, 1, 1, 0, 1 of them
+#: (climb 1046.6 and 3, reach 1060.1 and 0, greedy 993.6).
+FIELD_MOVE_COST = 0.01
+
+
+def field_potential(sim, knowledge: ExpectedChannel, move_cost: float, cells: np.ndarray) -> np.ndarray:
+    """The distance-discounted collection potential of UAV cells (flat indices),
+
+        P_s(c) = max_t [P(t) - move_cost * d(c, t)]   over every cell t reachable from c,
+
+    P the collection potential (:meth:`ExpectedChannel.potential`), d the fewest moves over flyable
+    cells.  P_s is move_cost-Lipschitz in moves: a step toward the best target raises it by exactly
+    ``move_cost`` and the step back lowers it by as much, unless another target is as good."""
+    world = sim.world
+    size = world.size
+    dist = world.all_moves.reshape(size * size, size * size)[cells]  # [cell, target]
+    flyable = np.nonzero(~world.no_fly.reshape(-1))[0]
+    pot = knowledge.potential(sim, sim.field.remaining_mb, flyable)
+    d = dist[:, flyable].astype(float)
+    value = np.where(d >= 0, pot[None, :] - move_cost * d, -np.inf)
+    return value.max(axis=1)
+
+
+def field_gains(sim, knowledge: ExpectedChannel, move_cost: float) -> np.ndarray:
+    """Per move N/E/S/W (:data:`MOVES` order): P_s(n_m) - P_s(c) of :func:`field_potential`, in
+    [-move_cost, move_cost], -inf for a blocked move (the terms of the field rule)."""
+    world = sim.world
+    size = world.size
+    x, y = sim.cell
+    cells, open_moves = [y * size + x], []
+    for j, (dx, dy) in enumerate(MOVES.values()):
+        nx, ny = x + dx, y + dy
+        if world.inside((nx, ny)) and not world.no_fly[ny, nx]:
+            cells.append(ny * size + nx)
+            open_moves.append(j)
+    value = field_potential(sim, knowledge, move_cost, np.array(cells))
+    gains = np.full(len(MOVES), -np.inf)
+    gains[open_moves] = value[1:] - value[0]
+    return gains
+
+
 class ClimbPolicy:
     """Climb the collection potential, come home on time: a local rule that uses only what the
     learned planner's inputs show (the training expert of the default preset's upper level).
@@ -232,10 +277,12 @@ class ClimbPolicy:
     3 scenarios and the 16 unseen layouts and 20 more generator layouts it scored at least greedy on
     all but one (measured in ``docs/LEARNER.md``), where the one-step rule lost to greedy on five."""
 
-    def __init__(self, radius_moves: int = 1, move_cost: float = 0.0) -> None:
+    def __init__(self, radius_moves: int = 1, move_cost: float = 0.0, field: bool = False) -> None:
+        """``field``: climb :func:`field_potential` one step (:func:`field_gains`, radius unused)."""
         self.knowledge = ExpectedChannel()
         self.radius_moves = radius_moves
         self.move_cost = move_cost
+        self.field = field
 
     def reset(self, sim, seed: int) -> None:
         self.knowledge.update(sim)
@@ -249,7 +296,8 @@ class ClimbPolicy:
             if world.moves_to_landing[y, x] == 0:
                 return int(Option.HOVER)
             return step_towards(world, sim.cell, world.moves_to_landing)
-        gains = reach_gains(sim, self.knowledge, self.radius_moves, self.move_cost)
+        gains = (field_gains(sim, self.knowledge, self.move_cost) if self.field
+                 else reach_gains(sim, self.knowledge, self.radius_moves, self.move_cost))
         best = int(np.argmax(gains))
         return list(MOVES)[best].value if gains[best] > POTENTIAL_MARGIN else int(Option.HOVER)
 
@@ -260,6 +308,11 @@ class ClimbPolicy:
 def reach_policy() -> ClimbPolicy:
     """The reach rule: :class:`ClimbPolicy` looking :data:`REACH_RADIUS_MOVES` moves ahead."""
     return ClimbPolicy(REACH_RADIUS_MOVES, REACH_MOVE_COST)
+
+
+def field_policy() -> ClimbPolicy:
+    """The field rule: :class:`ClimbPolicy` on the distance-discounted potential (:func:`field_gains`)."""
+    return ClimbPolicy(move_cost=FIELD_MOVE_COST, field=True)
 
 
 class OraclePolicy:

@@ -10,7 +10,7 @@ The registry (:func:`load_policy`, used by ``hdrl episode``/``eval``/``plot-epis
 node and ``hdrl bringup``) knows these names:
 
 * the reference policies of :data:`REFERENCE_POLICIES` (``model_path`` must be empty): ``hover``,
-  ``random``, ``greedy``, and the oracle planner with its climb and reach rules
+  ``random``, ``greedy``, and the oracle planner with its climb, reach and field rules
   (:mod:`hdrl_planner.oracle`; they label the upper level's states in training, ``agent.upper_expert``);
 * ``learned`` (aliases ``model``, ``trained``): trained actors from ``model_path`` (default: the
   shipped model), :func:`hdrl_planner.learning.learned.load`;
@@ -43,6 +43,7 @@ REFERENCE_POLICIES: dict[str, str] = {
     "greedy": "hdrl_planner.policies:GreedyPolicy",
     "climb": "hdrl_planner.oracle:ClimbPolicy",
     "reach": "hdrl_planner.oracle:reach_policy",
+    "field": "hdrl_planner.oracle:field_policy",
     "oracle": "hdrl_planner.oracle:OraclePolicy",
 }
 POLICIES = tuple(REFERENCE_POLICIES)

@@ -33,8 +33,9 @@ Optional parts appended after these (each documented at its method): ``planner+g
 (:meth:`PlannerFeatures.upper_gated`), ``planner+scaled`` (:meth:`PlannerFeatures.upper_scaled`) and
 ``nodes+risk`` (:meth:`PlannerFeatures.lower_risk`); ``planner+scaled+land`` appends the land-now flag
 (on an L cell with E <= 1), the one period per episode whose expert option is LAND;
-``planner+reach+land`` (:meth:`PlannerFeatures.upper_reach`) has the reach rule's terms in place of
-the one-step climb terms.
+``planner+reach+land`` (:meth:`PlannerFeatures.upper_reach`) and ``planner+field+land``
+(:meth:`PlannerFeatures.upper_field`) have the reach or field rule's terms in place of the one-step
+climb terms.
 """
 
 from __future__ import annotations
@@ -45,7 +46,7 @@ from iot_field.bandwidth import slot_data_mb
 from uav_sim.flight import MOVES
 
 from hdrl_interfaces.config import LOWER_INPUTS, UPPER_INPUTS  # noqa: F401  (the choices live with the config)
-from ..oracle import POTENTIAL_MARGIN, REACH_MOVE_COST, REACH_RADIUS_MOVES, reach_gains
+from ..oracle import FIELD_MOVE_COST, POTENTIAL_MARGIN, REACH_MOVE_COST, REACH_RADIUS_MOVES, field_gains, reach_gains
 
 
 def upper_planner_dim(num_nodes: int) -> int:
@@ -189,9 +190,23 @@ class PlannerFeatures:
         blocked move; then the flag "some move gains more than the margin" x (1 - return-due).  The
         reach rule's option is the argmax of the gain terms whenever the flag is 1 (hover otherwise)."""
         self._tables_for(sim)  # the episode's channel knowledge
+        return self._rule_terms(planner, reach_gains(sim, self.knowledge, REACH_RADIUS_MOVES, REACH_MOVE_COST))
+
+    def upper_field(self, sim, planner: np.ndarray) -> np.ndarray:
+        """``planner+field``: the terms of the field rule (:func:`hdrl_planner.oracle.field_gains`, the
+        one-step change of the distance-discounted potential with move cost :data:`FIELD_MOVE_COST`),
+        laid out and scaled as :meth:`upper_reach`.  Unlike the reach gains, which differ between two
+        near-equal targets by a few move costs out of their size, these are +-1 after scaling: the
+        step toward the best target reads 1, the step back -1 unless another target is as good."""
+        self._tables_for(sim)
+        return self._rule_terms(planner, field_gains(sim, self.knowledge, FIELD_MOVE_COST))
+
+    @staticmethod
+    def _rule_terms(planner: np.ndarray, gains: np.ndarray) -> np.ndarray:
+        """Per move [-(change in moves to L) x return-due, scaled gain x (1 - return-due)], then the
+        climb flag, for a rule's per-move gains (-inf = blocked, read as -1)."""
         due = planner[5]
         per_move = planner[6:6 + 5 * len(MOVES)].reshape(len(MOVES), 5)
-        gains = reach_gains(sim, self.knowledge, REACH_RADIUS_MOVES, REACH_MOVE_COST)
         valid = np.isfinite(gains)
         scale = max(float(np.abs(gains[valid]).max()) if valid.any() else 0.0, POTENTIAL_MARGIN)
         scaled = np.where(valid, gains / scale, -1.0) if valid.any() else np.full(len(MOVES), -1.0)
@@ -275,6 +290,7 @@ class StateEncoder:
                           + (upper_gated_dim() if "gated" in self.upper_parts else 0)
                           + (upper_scaled_dim() if "scaled" in self.upper_parts else 0)
                           + (upper_reach_dim() if "reach" in self.upper_parts else 0)
+                          + (upper_reach_dim() if "field" in self.upper_parts else 0)
                           + (upper_land_dim() if "land" in self.upper_parts else 0))
         self.lower_dim = ((encoder.lower_feature_dim(num_slots) if "maps" in self.lower_parts else 0)
                           + (lower_nodes_dim(num_nodes, num_slots) if "nodes" in self.lower_parts else 0)
@@ -294,6 +310,8 @@ class StateEncoder:
                 parts.append(self.features.upper_scaled(planner))
             if "reach" in self.upper_parts:
                 parts.append(self.features.upper_reach(sim, planner))
+            if "field" in self.upper_parts:
+                parts.append(self.features.upper_field(sim, planner))
             if "land" in self.upper_parts:  # on an L cell with E <= 1 (policies.land_now): the one landing period
                 parts.append(np.array([planner[3] * planner[4]], dtype=np.float32))
         return parts[0] if len(parts) == 1 else np.concatenate(parts)

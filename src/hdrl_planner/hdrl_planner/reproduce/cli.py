@@ -54,7 +54,8 @@ def cmd_reproduce(args) -> int:
                 print(json.dumps(st))
             else:
                 for name, c in st["experiments"].items():
-                    print(f"{name:<8} {c['done']:>4} of {c['planned']:>4} trials done ({preset})")
+                    stale = f", {c['stale']} stale (an earlier preset version: --run retrains them)" if c["stale"] else ""
+                    print(f"{name:<8} {c['done']:>4} of {c['planned']:>4} trials done ({preset}){stale}")
             return 0
         from .compute import estimate, load_rates
 

@@ -12,12 +12,16 @@ runs once, in ``runs/reproduce/<trial_id>/``, and each experiment evaluates it f
 An experiment's planned trials are ``training presets x algorithms x scenarios x variants x
 seeds`` of its train section, restricted by the reproduction preset's ``only`` subsets.  A trial
 is *done* for an experiment when ``docs/results/reproduce/<experiment>/<trial_id>/eval.json``
-exists (the small committed results), and such a trial is never rerun.
+exists (the small committed results) and was trained by the current version of its training
+preset, and such a trial is never rerun.  The default preset changes as the learner improves: a
+result whose recorded ``preset_sha256`` is not the hash of today's preset file is *stale*, counts as
+not done, and ``--run`` trains it again (the report draws it, marked, until then).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import json
 import re
@@ -170,14 +174,49 @@ def run_dir(runs_root: Path, trial_id: str) -> Path:
     return Path(runs_root) / trial_id
 
 
-def is_done(root: Path, experiment: str, trial_id: str) -> bool:
-    return (results_dir(root, experiment, trial_id) / "eval.json").is_file()
+@functools.lru_cache(maxsize=None)
+def preset_sha256(name: str) -> str:
+    """SHA-256 of the training preset's YAML file: the trial id names the preset, this tells which
+    version of it trained the trial (the default preset changes as the learner improves)."""
+    from ..learning.presets import preset_path
+
+    return hashlib.sha256(preset_path(name).read_bytes()).hexdigest()
+
+
+def recorded_preset_sha256(root: Path, experiment: str, trial_id: str) -> str | None:
+    """The ``preset_sha256`` an experiment's result of a trial records (None: no result, or none recorded)."""
+    path = results_dir(root, experiment, trial_id) / "eval.json"
+    if not path.is_file():
+        return None
+    return json.loads(path.read_text()).get("preset_sha256")
+
+
+def is_stale(root: Path, experiment: str, trial_id: str, training_preset: str) -> bool:
+    """The result exists but another version of ``training_preset`` trained it."""
+    recorded = recorded_preset_sha256(root, experiment, trial_id)
+    return recorded is not None and recorded != preset_sha256(training_preset)
+
+
+def is_done(root: Path, experiment: str, trial_id: str, training_preset: str | None = None) -> bool:
+    """The result exists (and, given ``training_preset``, is not :func:`is_stale`)."""
+    if not (results_dir(root, experiment, trial_id) / "eval.json").is_file():
+        return False
+    return training_preset is None or not is_stale(root, experiment, trial_id, training_preset)
+
+
+def plan_done(plan: Plan, root: Path, experiment: str, trial_id: str) -> bool:
+    """:func:`is_done` with the trial's training preset from ``plan`` (stale results are not done)."""
+    return is_done(root, experiment, trial_id, plan.trials[trial_id].spec.training_preset)
 
 
 def status(plan: Plan, root: Path) -> dict:
-    """``{"experiments": {exp: {"planned": P, "done": D}}}`` (the ``--status --json`` object)."""
-    return {"experiments": {name: {"planned": len(ids), "done": sum(is_done(root, name, t) for t in ids)}
-                            for name, ids in plan.by_experiment.items()}}
+    """``{"experiments": {exp: {"planned": P, "done": D, "stale": S}}}`` (the ``--status --json``
+    object); a stale result does not count as done."""
+    out = {}
+    for name, ids in plan.by_experiment.items():
+        done = sum(plan_done(plan, root, name, t) for t in ids)
+        out[name] = {"planned": len(ids), "done": done, "stale": sum(is_done(root, name, t) for t in ids) - done}
+    return {"experiments": out}
 
 
 def shared_trials(plan: Plan) -> set[str]:
@@ -197,7 +236,7 @@ def missing_work(plan: Plan, root: Path, shared: set[str] | None = None) -> list
     shared = shared_trials(plan) if shared is None else shared
     out = []
     for tid, trial in plan.trials.items():
-        todo = [u for u in trial.uses if not is_done(root, u.experiment, tid)]
+        todo = [u for u in trial.uses if not plan_done(plan, root, u.experiment, tid)]
         if not todo:
             continue
         evals = []

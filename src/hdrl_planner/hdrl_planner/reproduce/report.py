@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from .plan import Plan, RESULTS_SUBDIR, TrainSpec, is_done, make_plan, results_dir
+from .plan import Plan, RESULTS_SUBDIR, TrainSpec, is_done, make_plan, plan_done, results_dir
 from .spec import Claim, Experiment
 
 WINDOW = 100  # moving-average window (episodes), as scripts/make_results.py
@@ -795,6 +795,20 @@ def table_robustness(exp: Experiment, rows: list[Row]) -> list[str]:
 
 
 # ---- the document ----------------------------------------------------------------------------------------------
+#: What a stale result is, where the report counts some.
+STALE_NOTE = ("**Stale results** were trained by an earlier version of their training preset (the default preset "
+              "changes as the learner improves; each result records the SHA-256 of the preset file that trained "
+              "it). They are drawn and counted apart until `hdrl reproduce --run` trains them again.")
+
+
+def done_counts(root: Path, plan: Plan, experiment: str) -> tuple[int, int, int]:
+    """(done, stale, planned) results of ``experiment`` in ``plan`` (:func:`.plan.plan_done`)."""
+    ids = plan.by_experiment[experiment]
+    done = sum(plan_done(plan, root, experiment, t) for t in ids)
+    present = sum(is_done(root, experiment, t) for t in ids)
+    return done, present - done, len(ids)
+
+
 def choose_preset(root: Path, plans: dict[str, Plan], exp: Experiment, want: str) -> str:
     if want in plans:
         return want
@@ -832,8 +846,7 @@ def experiment_section(root: Path, exp: Experiment, plans: dict[str, Plan], want
     plan = plans[preset]
     ids = plan.by_experiment[exp.experiment]
     results = load_results(root, plan, exp)
-    counts = {p: (sum(is_done(root, exp.experiment, t) for t in pl.by_experiment[exp.experiment]),
-                  len(pl.by_experiment[exp.experiment])) for p, pl in plans.items()}
+    counts = {p: done_counts(root, pl, exp.experiment) for p, pl in plans.items()}
     lines = [f"## {exp.paper_item}: {exp.title}", "", exp.description.strip(), ""]
     t = exp.train
     lines.append(f"Runs: {', '.join(ALGO_NAMES.get(a, a) for a in t.algorithms)} on scenario"
@@ -847,8 +860,11 @@ def experiment_section(root: Path, exp: Experiment, plans: dict[str, Plan], want
                              for p, pl in plans.items()) + ".")
     lines.append("")
     done = len(results)
-    lines.append("Status: " + ", ".join(f"`{p}` {d} of {n} trials done" for p, (d, n) in counts.items())
+    lines.append("Status: " + ", ".join(f"`{p}` {d} of {n} trials done" + (f" ({k} more stale)" if k else "")
+                                        for p, (d, k, n) in counts.items())
                  + f". Shown: `{preset}`.")
+    if counts[preset][1]:
+        lines += ["", f"{STALE_NOTE} Here: {counts[preset][1]} of the `{preset}` results shown."]
     lines.append("")
     if not results:
         lines += [f"**Not run yet ({done} of {len(ids)} trials).** `hdrl reproduce --run --preset {preset} "
@@ -856,7 +872,7 @@ def experiment_section(root: Path, exp: Experiment, plans: dict[str, Plan], want
         lines += _paper_lines(exp, [], preset_list=[])
         return lines
     if done < len(ids):
-        lines += [f"Partial: {done} of {len(ids)} trials of `{preset}` are done; the numbers below are over those.", ""]
+        lines += [f"Partial: {done} of {len(ids)} trials of `{preset}` have results; the numbers below are over those.", ""]
     if preset == "quick":
         rp = exp.preset("quick")
         idle = _paper_idle_episodes()
@@ -998,9 +1014,8 @@ def build(root: Path, experiments: list[Experiment], want: str = "auto") -> tupl
     for exp in experiments:
         cells = []
         for p, pl in plans.items():
-            ids = pl.by_experiment[exp.experiment]
-            d = sum(is_done(root, exp.experiment, t) for t in ids)
-            cells.append(f"{d} of {len(ids)}" if d else f"not run yet (0 of {len(ids)} trials)")
+            d, k, n = done_counts(root, pl, exp.experiment)
+            cells.append((f"{d} of {n}" if d or k else f"not run yet (0 of {n} trials)") + (f" (+{k} stale)" if k else ""))
         lines.append(f"| [{exp.experiment}](#{_anchor(exp)}) | {exp.paper_item} | {' | '.join(cells)} |")
     lines.append("")
     lines += compute_lines(plans)

@@ -37,7 +37,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .plan import RESULTS_SUBDIR, TrainSpec
+from .plan import RESULTS_SUBDIR, TrainSpec, preset_sha256
 
 ACTORS_LIMIT = 2**20  # actors.pt committed only up to 1 MB
 METRIC_COLUMNS = ("episode", "reward", "collected_mb", "lost_mb", "collisions", "landed", "crashed",
@@ -77,13 +77,19 @@ def training_complete(run: Path, episodes: int) -> bool:
         return sum(1 for _ in csv.DictReader(f)) >= episodes
 
 
-def restore_committed(root: str | Path, trial_id: str, run: Path, episodes: int) -> bool:
+def restore_committed(root: str | Path, trial_id: str, run: Path, episodes: int,
+                      preset_sha: str | None = None) -> bool:
     """Make ``run`` a finished training from the committed results of ``trial_id`` (any experiment's
     ``actors.pt``, a ``metrics.csv`` with every episode and the ``dims`` of an ``eval.json``); False,
-    and nothing written, when they are not all there or ``run`` already exists."""
+    and nothing written, when they are not all there or ``run`` already exists.  Given
+    ``preset_sha``, only results trained by that version of the preset are used (a stale training
+    is trained again, not restored)."""
     if run.exists():
         return False
     dirs = sorted((Path(root) / RESULTS_SUBDIR).glob(f"*/{trial_id}"))
+    if preset_sha is not None:
+        dirs = [d for d in dirs if (d / "eval.json").is_file()
+                and json.loads((d / "eval.json").read_text()).get("preset_sha256") in (None, preset_sha)]
     actors = next((d / "actors.pt" for d in dirs if (d / "actors.pt").is_file()), None)
     metrics = next((d / "metrics.csv" for d in dirs if (d / "metrics.csv").is_file()), None)
     evals = [d / "eval.json" for d in dirs if (d / "eval.json").is_file()]
@@ -100,6 +106,29 @@ def restore_committed(root: str | Path, trial_id: str, run: Path, episodes: int)
     (run / "metrics.csv").write_bytes(metrics.read_bytes())
     (run / "config.yaml").write_text(yaml.safe_dump({"dims": dims, "restored_from": [str(actors), str(metrics)]}))
     return True
+
+
+#: In a trial's run directory: the SHA-256 of the training preset file that trains it.
+PRESET_FILE = "preset.sha256"
+
+
+def set_aside_stale(run: Path, preset_sha: str) -> Path | None:
+    """Rename ``run`` to ``<run>.stale-<8 hex>`` when another version of its training preset trained
+    it (its :data:`PRESET_FILE` records another hash), so that the trial trains afresh instead of
+    resuming or reusing it; returns the new path (None when nothing was moved).  A run without the
+    file (restored from the committed results, or older) is kept."""
+    recorded = run / PRESET_FILE
+    if not recorded.is_file() or recorded.read_text().strip() == preset_sha:
+        return None
+    old = recorded.read_text().strip()
+    dest = run.with_name(f"{run.name}.stale-{old[:8]}")
+    k = 1
+    while dest.exists():
+        dest, k = run.with_name(f"{run.name}.stale-{old[:8]}-{k}"), k + 1
+    run.rename(dest)
+    print(f"{run}: trained by another version of its training preset; moved to {dest.name}, training afresh",
+          file=sys.stderr, flush=True)
+    return dest
 
 
 def _trainer_class():
@@ -127,8 +156,11 @@ def train(spec: TrainSpec, run: Path, report: Callable[[dict], None] | None, tri
     from ..learning.utils import set_single_thread
 
     set_single_thread()
+    set_aside_stale(run, preset_sha256(spec.training_preset))
     if training_complete(run, spec.episodes):
         return {"training": "finished before"}
+    run.mkdir(parents=True, exist_ok=True)
+    (run / PRESET_FILE).write_text(preset_sha256(spec.training_preset) + "\n")
     cls = _trainer_class()
     resumed = (run / "config.yaml").is_file()
     if resumed:
@@ -261,7 +293,7 @@ def run_trial(work: dict, root: str | Path, runs_root: str | Path, sink=None,
     assert spec.trial_id == tid, (spec.trial_id, tid)
     sink = sink or FileSink(root)
     run = Path(runs_root) / tid
-    if work.get("shared") and restore_committed(root, tid, run, spec.episodes):
+    if work.get("shared") and restore_committed(root, tid, run, spec.episodes, preset_sha256(spec.training_preset)):
         info = {"training": "restored from the committed results"}
     else:
         info = train(spec, run, report, tid)
@@ -307,16 +339,6 @@ def _run_dims(run: Path) -> dict:
 
     meta = yaml.safe_load((run / "config.yaml").read_text())
     return dict(meta.get("dims") or {})
-
-
-def preset_sha256(name: str) -> str:
-    """SHA-256 of the training preset's YAML file: the trial id names the preset, this tells which
-    version of it trained the trial (the default preset changes as the learner improves)."""
-    import hashlib
-
-    from ..learning.presets import preset_path
-
-    return hashlib.sha256(preset_path(name).read_bytes()).hexdigest()
 
 
 def _training_wall_s(run: Path) -> float:

@@ -2,13 +2,14 @@
 # below is a documented config option (README, "Learning: presets"); remove a line to fall back to
 # the paper's value (config/presets/paper.yaml keeps Table 4 and Algorithm 1 exactly).
 agent:
-  upper_inputs: planner+scaled+land  # moves to L, energy margin, per-move and per-node features (no CNN maps),
-                                  # per-move potential change rescaled per period (the climb rule's terms), land-now flag
-                                  # (planner+reach+land with upper_expert reach: tried, worse; docs/LEARNER.md)
+  upper_inputs: planner+field+land  # moves to L, energy margin, per-move and per-node features (no CNN maps),
+                                  # per-move change of the distance-discounted potential, scaled (the field rule's terms),
+                                  # land-now flag (planner+scaled+land with climb: the previous default; planner+reach+land
+                                  # with reach: tried, worse; docs/LEARNER.md)
   lower_inputs: nodes+risk        # per-node remaining data, this slot's CSI and the storage / data caps
   lower_actor: per_node           # one network scores every node (equivariant in the node order)
   expert_episodes: 40             # the first 40 episodes are flown by the experts (demonstrations)
-  upper_expert: climb             # label the upper level with the climb rule (learnable from the inputs)
+  upper_expert: field             # label the upper level with the field rule (learnable from the inputs)
   upper:
     learning_starts: 1000         # paper: 30000 (first update at episode ~344)
     update_every: 8               # paper: 1 (an update after every flight period); same scores, 1/3 of the time
