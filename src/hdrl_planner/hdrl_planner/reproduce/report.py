@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from .plan import Plan, RESULTS_SUBDIR, TrainSpec, is_done, make_plan, plan_done, results_dir
+from .plan import Plan, RESULTS_SUBDIR, TrainSpec, is_done, is_stale, make_plan, plan_done, results_dir
 from .spec import Claim, Experiment
 
 WINDOW = 100  # moving-average window (episodes), as scripts/make_results.py
@@ -816,6 +816,20 @@ def choose_preset(root: Path, plans: dict[str, Plan], exp: Experiment, want: str
     return "full" if any(is_done(root, exp.experiment, t) for t in full) else "quick"
 
 
+def shown_presets(root: Path, plans: dict[str, Plan], exp: Experiment, want: str) -> dict[str, str]:
+    """Per training preset, the reproduction preset whose results are shown: ``want`` when it names
+    one; else (``auto``) ``full`` where that training preset has a full result and ``quick`` where it
+    has none yet, so that one half of an experiment reaching the full counts does not hide the other."""
+    if want in plans:
+        return {tp: want for tp in exp.train.training_presets}
+    full = plans["full"]
+    out = {}
+    for tp in exp.train.training_presets:
+        ids = [t for t in full.by_experiment[exp.experiment] if full.trials[t].spec.training_preset == tp]
+        out[tp] = "full" if any(is_done(root, exp.experiment, t) for t in ids) else "quick"
+    return out
+
+
 def _node_bound(exp: Experiment, plan: Plan):
     """Fig. 11's data bound (the ceiling's collectable data) per (training preset, node count)."""
     from hdrl_interfaces.config import load_config
@@ -844,8 +858,10 @@ def _node_bound(exp: Experiment, plan: Plan):
 def experiment_section(root: Path, exp: Experiment, plans: dict[str, Plan], want: str) -> list[str]:
     preset = choose_preset(root, plans, exp, want)
     plan = plans[preset]
-    ids = plan.by_experiment[exp.experiment]
-    results = load_results(root, plan, exp)
+    shown = shown_presets(root, plans, exp, want)
+    results = [r for tp, rp in shown.items() for r in load_results(root, plans[rp], exp) if r.spec.training_preset == tp]
+    ids = [t for tp, rp in shown.items() for t in plans[rp].by_experiment[exp.experiment]
+           if plans[rp].trials[t].spec.training_preset == tp]
     counts = {p: done_counts(root, pl, exp.experiment) for p, pl in plans.items()}
     lines = [f"## {exp.paper_item}: {exp.title}", "", exp.description.strip(), ""]
     t = exp.train
@@ -862,9 +878,12 @@ def experiment_section(root: Path, exp: Experiment, plans: dict[str, Plan], want
     done = len(results)
     lines.append("Status: " + ", ".join(f"`{p}` {d} of {n} trials done" + (f" ({k} more stale)" if k else "")
                                         for p, (d, k, n) in counts.items())
-                 + f". Shown: `{preset}`.")
-    if counts[preset][1]:
-        lines += ["", f"{STALE_NOTE} Here: {counts[preset][1]} of the `{preset}` results shown."]
+                 + ". Shown: " + (f"`{preset}`" if len(set(shown.values())) == 1 else
+                                  ", ".join(f"`{rp}` for the {tp} preset" + (" (no `full` result yet)" if rp == "quick" else "")
+                                            for tp, rp in shown.items())) + ".")
+    stale = sum(is_stale(root, exp.experiment, r.trial_id, r.spec.training_preset) for r in results)
+    if stale:
+        lines += ["", f"{STALE_NOTE} Here: {stale} of the {len(results)} results shown."]
     lines.append("")
     if not results:
         lines += [f"**Not run yet ({done} of {len(ids)} trials).** `hdrl reproduce --run --preset {preset} "
@@ -872,12 +891,16 @@ def experiment_section(root: Path, exp: Experiment, plans: dict[str, Plan], want
         lines += _paper_lines(exp, [], preset_list=[])
         return lines
     if done < len(ids):
-        lines += [f"Partial: {done} of {len(ids)} trials of `{preset}` have results; the numbers below are over those.", ""]
-    if preset == "quick":
+        of = f"`{preset}`" if len(set(shown.values())) == 1 else "the presets shown"
+        lines += [f"Partial: {done} of {len(ids)} trials of {of} have results; the numbers below are over those.", ""]
+    if "quick" in shown.values():
         rp = exp.preset("quick")
         idle = _paper_idle_episodes()
-        short = [p for p in exp.train.training_presets if p == "paper" and rp.episodes_for(p) < idle]
-        lines += ["A first look (`quick`): one seed and few episodes, so the convergence episodes and the "
+        short = [p for p in exp.train.training_presets if p == "paper" and shown[p] == "quick" and rp.episodes_for(p) < idle]
+        quick_of = [tp for tp, r in shown.items() if r == "quick"]
+        lines += [("A first look (`quick`" if len(quick_of) == len(shown) else
+                   f"For the {' and '.join(quick_of)} preset a first look (`quick`")
+                  + "): one seed and few episodes, so the convergence episodes and the "
                   "claims below say little yet"
                   + (f"; the paper preset trains {rp.episodes_for('paper')} episodes, and its upper level first "
                      f"updates after {idle} or more (Algorithm 1's learning_starts), so its policies are still "
