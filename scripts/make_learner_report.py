@@ -228,6 +228,9 @@ def main() -> int:
     p.add_argument("--reach", nargs="*", default=[], metavar="RUN",
                    help="default-preset runs with the reach expert (agent.upper_inputs=planner+reach+land, "
                         "agent.upper_expert=reach)")
+    p.add_argument("--field-mlp", nargs="*", default=[], metavar="RUN",
+                   help="default-preset runs with the MLP upper actor (agent.upper_actor=mlp), the default "
+                        "preset before the per-option actor")
     p.add_argument("--climb", nargs="*", default=[], metavar="RUN",
                    help="default-preset runs with the climb expert (agent.upper_inputs=planner+scaled+land, "
                         "agent.upper_expert=climb), the default preset before the field expert")
@@ -265,6 +268,7 @@ def main() -> int:
         groups = {name: [copy_run(Path(r), args.select if name.startswith("default") else "final") for r in runs]
                   for name, runs in (("default", args.default), ("paper", args.paper),
                                      ("default with updates after every period (update_every 1)", args.every_period),
+                                     ("default with the MLP upper actor (upper_actor mlp)", args.field_mlp),
                                      ("default with the climb expert (planner+scaled+land)", args.climb),
                                      ("default with the reach expert (planner+reach+land)", args.reach),
                                      ("default without the land flag (planner+scaled)", args.no_land),

@@ -141,6 +141,7 @@ def test_presets():
     assert preset_overrides("paper") == []
     cfg = load_config(None, preset_overrides("default"))
     assert cfg.agent.upper_inputs == "planner+field+land" and cfg.agent.upper_expert == "field" and cfg.agent.lower.expert_weight > 0
+    assert cfg.agent.upper_actor == "per_option"
     assert (cfg.agent.lower_inputs, cfg.agent.lower_actor) == ("nodes+risk", "per_node")
     paper = load_config()
     assert (paper.agent.upper.learning_starts, paper.agent.lower.tau, paper.agent.upper.exploration_noise) == (
@@ -460,6 +461,34 @@ def test_per_node_actor_config_and_model_round_trip(tmp_path):
     assert torch.equal(policy.agent.lower.actor(x), agent.lower.actor(x))
 
 
+def test_per_option_actor_config_and_model_round_trip(tmp_path):
+    # the default preset's upper actor is per-option for tbh-ddpg and tdma-ddpg (their DDPG upper
+    # level), an MLP for tbjn-ddpg's joint action and tbh-sac; an actors file flies it back exactly
+    import torch
+
+    from hdrl_planner.learning.agents import Agent, Dims, LearnedPolicy
+    from hdrl_planner.learning.networks import PerOptionActor
+
+    with pytest.raises(ConfigError, match="per_option needs the planner inputs without maps"):
+        load_config(None, ["agent.upper_actor=per_option", "agent.upper_inputs=maps+planner"])
+    with pytest.raises(ConfigError, match="upper_actor"):
+        load_config(None, ["agent.upper_actor=attention"])
+    cfg = load_config(None, preset_overrides("default"))
+    enc = StateEncoder(ObservationEncoder(), cfg.agent.upper_inputs, cfg.agent.lower_inputs, 7, 4)
+    dims = Dims(enc.upper_dim, enc.lower_dim, 7, 4)
+    kinds = {algo: type(Agent(algo, dims, cfg.agent, seed=0).upper.actor).__name__
+             for algo in ("tbh-ddpg", "tdma-ddpg", "tbjn-ddpg", "tbh-sac")}
+    assert kinds == {"tbh-ddpg": "PerOptionActor", "tdma-ddpg": "PerOptionActor", "tbjn-ddpg": "Sequential",
+                     "tbh-sac": "Sequential"}
+    agent = Agent("tbh-ddpg", dims, cfg.agent, seed=0)
+    path = tmp_path / "a.pt"
+    torch.save(agent.export_actors(ObservationEncoder(), "1"), path)
+    policy = LearnedPolicy.load(path)
+    assert isinstance(policy.agent.upper.actor, PerOptionActor)
+    x = torch.randn(2, enc.upper_dim)
+    assert torch.equal(policy.agent.upper.actor(x), agent.upper.actor(x))
+
+
 def test_land_flag_is_set_exactly_on_an_l_cell_with_e_at_most_1():
     # scenario 1's landing zone holds (14, 1) (see the gated test above): there with E = 0.5 the flag
     # is 1 (policies.land_now); with E = 1.5 on the same cell, or E = 0.5 one cell off L, it is 0
@@ -507,3 +536,28 @@ def test_sac_imitation_teaches_the_expert_action_and_is_off_at_weight_0(mode):
     batch = filled().sample(64)
     without = {k: v for k, v in batch.items() if k != "expert"}
     assert plain.update(without) == labelled.update(batch)
+
+
+def test_per_option_actor_scores_each_move_by_what_lies_that_way():
+    # equivariance: permuting the four moves' columns (N -> E -> S -> W -> N) permutes the move
+    # scores the same way and leaves hover and land unchanged; the layout takes each move's 5
+    # planner columns and its 2 field terms, and shares the other 67 - 4 x 7 = 39 columns
+    import torch
+
+    from hdrl_planner.learning.features import upper_option_layout
+    from hdrl_planner.learning.networks import PerOptionActor
+
+    moves, shared = upper_option_layout("planner+field+land", 7)
+    assert moves[0] == [6, 7, 8, 9, 10, 57, 58] and moves[3] == [21, 22, 23, 24, 25, 63, 64]
+    assert len(shared) == 39 and 65 in shared and 66 in shared and not set(shared) & set(sum(moves, []))
+    torch.manual_seed(0)
+    actor = PerOptionActor(moves, shared, 16)
+    obs = torch.randn(5, 67)
+    rolled = obs.clone()
+    for m in range(4):  # move m's columns now hold what move m - 1 saw
+        rolled[:, moves[m]] = obs[:, moves[(m - 1) % 4]]
+    a, b = actor(obs), actor(rolled)
+    assert a.shape == (5, 6)
+    assert torch.allclose(b[:, [1, 2, 3, 0]], a[:, :4], atol=1e-6) and torch.allclose(b[:, 4:], a[:, 4:], atol=1e-6)
+    with pytest.raises(ValueError, match="planner inputs"):
+        upper_option_layout("maps+planner", 7)

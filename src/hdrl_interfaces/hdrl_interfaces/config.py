@@ -54,6 +54,7 @@ UPPER_INPUTS = ("maps", "maps+planner", "planner", "planner+gated", "planner+sca
 UPPER_EXPERTS = ("oracle", "climb", "reach", "field")  # reference policies that may label the upper level
 LOWER_INPUTS = ("maps", "maps+nodes", "nodes", "nodes+risk")
 LOWER_ACTORS = ("mlp", "per_node")  # learning/networks.py
+UPPER_ACTORS = ("mlp", "per_option")  # learning/networks.py
 
 
 @dataclass(frozen=True)
@@ -89,6 +90,10 @@ class AgentConfig:
     upper_inputs: str = "maps"  # maps (paper: CNN features + E), maps+planner, planner (learning/features.py)
     lower_inputs: str = "maps"  # maps (paper: CNN features + E + slot), maps+nodes, nodes, nodes+risk
     lower_actor: str = "mlp"  # mlp (paper: one MLP over all inputs) or per_node (networks.PerNodeActor; nodes inputs only)
+    # mlp (paper) or per_option (networks.PerOptionActor: the moves scored with shared weights; planner
+    # inputs only); the DDPG upper level of tbh-ddpg and tdma-ddpg (tbjn-ddpg's joint actor and
+    # tbh-sac's keep the MLP, as lower_actor per_node applies to tbh-ddpg alone)
+    upper_actor: str = "mlp"
     expert_episodes: int = 0  # the first N training episodes are flown by the experts (demonstrations)
     upper_expert: str = "oracle"  # who labels the upper level's states: oracle, climb, reach or field (policies)
     expert_flies_upper: bool = False  # diagnostics: the upper expert flies every episode (trains the lower level alone)
@@ -402,6 +407,12 @@ def semantic_problems(cfg: Config) -> list[str]:
         out.append(f"agent.upper_expert: must be one of {', '.join(UPPER_EXPERTS)}, got {short(cfg.agent.upper_expert)}")
     if cfg.agent.lower_inputs not in LOWER_INPUTS:
         out.append(f"agent.lower_inputs: must be one of {', '.join(LOWER_INPUTS)}, got {short(cfg.agent.lower_inputs)}")
+    if cfg.agent.upper_actor not in UPPER_ACTORS:
+        out.append(f"agent.upper_actor: must be one of {', '.join(UPPER_ACTORS)}, got {short(cfg.agent.upper_actor)}")
+    elif cfg.agent.upper_actor == "per_option" and (
+            "maps" in str(cfg.agent.upper_inputs).split("+") or "planner" not in str(cfg.agent.upper_inputs).split("+")):
+        out.append("agent.upper_actor: per_option needs the planner inputs without maps (agent.upper_inputs "
+                   f"planner...), got {short(cfg.agent.upper_inputs)}")
     if cfg.agent.lower_actor not in LOWER_ACTORS:
         out.append(f"agent.lower_actor: must be one of {', '.join(LOWER_ACTORS)}, got {short(cfg.agent.lower_actor)}")
     elif cfg.agent.lower_actor == "per_node" and "maps" in str(cfg.agent.lower_inputs).split("+"):

@@ -137,7 +137,7 @@ def read_actors_meta(path) -> tuple[Path, dict[str, Any]]:
     if not problems and isinstance(dims, dict):
         for level, key in (("upper_actor", "upper_in"), ("lower_actor", "lower_in")):
             if isinstance(data.get(level), dict) and "embed.weight" in data[level]:
-                continue  # a per-node lower actor (networks.PerNodeActor) reads a node's columns, not all
+                continue  # a per-node or per-option actor (networks.PerNodeActor / PerOptionActor) reads some columns
             shape = _first_weight_shape(data.get(level))
             if shape is not None and shape != (hidden, dims[key]):
                 problems.append(f"its {level} takes {shape[1]} inputs, not the {dims[key]} its dims record")

@@ -23,7 +23,7 @@ from torch.nn import functional as F
 
 from hdrl_interfaces.config import AgentConfig, LevelConfig
 from .base import Batch, Learner, expert_shaped
-from .networks import PerNodeActor, QNetwork, make_action_transform, mlp_actor
+from .networks import PerNodeActor, PerOptionActor, QNetwork, make_action_transform, mlp_actor
 from .polyak import polyak_update
 from .utils import make_adam, seeded, set_single_thread
 
@@ -51,6 +51,7 @@ class DDPGConfig:
     # per-node actor (networks.PerNodeActor): the input columns of each node and the shared ones;
     # None: the paper's MLP actor
     node_layout: tuple[list[list[int]], list[int]] | None = None
+    option_layout: tuple[list[list[int]], list[int]] | None = None  # PerOptionActor (upper_actor per_option)
     seed: int = 0
     device: str = "cpu"
     single_thread: bool = True  # torch.set_num_threads(1) on construction
@@ -102,8 +103,12 @@ class DDPGLearner(Learner):
         super().__init__(config)
         c = config
         with seeded(c.seed):
-            self.actor = (mlp_actor(c.obs_dim, c.hidden, c.action_dim) if c.node_layout is None
-                          else PerNodeActor(*c.node_layout, c.hidden)).to(self.device)
+            if c.node_layout is not None:
+                self.actor = PerNodeActor(*c.node_layout, c.hidden).to(self.device)
+            elif c.option_layout is not None:
+                self.actor = PerOptionActor(*c.option_layout, c.hidden).to(self.device)
+            else:
+                self.actor = mlp_actor(c.obs_dim, c.hidden, c.action_dim).to(self.device)
             self.critic = QNetwork(c.obs_dim, c.action_dim, c.hidden).to(self.device)
         # Targets start as exact copies (theta' = theta), then follow eq. (17).
         self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)

@@ -91,6 +91,28 @@ def lower_node_layout(lower_inputs: str, num_nodes: int, num_slots: int) -> tupl
     return per_node, shared
 
 
+def upper_option_layout(upper_inputs: str, num_nodes: int) -> tuple[list[list[int]], list[int]]:
+    """Columns of the upper inputs per move (N, E, S, W) and shared, for :class:`~.networks.PerOptionActor`:
+    a move's 5 planner columns (cancelled, change in moves to L, coverage, jammer layer, potential)
+    and its 2 terms of each gated / scaled / reach / field part; every other column is shared (the
+    layout of :meth:`StateEncoder.upper`: planner, then gated, scaled, reach, field, land)."""
+    parts = upper_inputs.split("+")
+    if "maps" in parts or "planner" not in parts:
+        raise ValueError(f"a per-option upper actor needs the planner inputs without maps, got {upper_inputs!r}")
+    moves = [[6 + 5 * m + k for k in range(5)] for m in range(len(MOVES))]
+    width = upper_planner_dim(num_nodes)
+    for part, dim in (("gated", upper_gated_dim()), ("scaled", upper_scaled_dim()), ("reach", upper_reach_dim()),
+                      ("field", upper_reach_dim()), ("land", upper_land_dim())):
+        if part not in parts:
+            continue
+        if part != "land":
+            for m in range(len(MOVES)):
+                moves[m] += [width + 2 * m, width + 2 * m + 1]
+        width += dim
+    taken = {c for cols in moves for c in cols}
+    return moves, [c for c in range(width) if c not in taken]
+
+
 class _MapTables:
     """What depends only on the map and node cells: BFS moves to L, LoS from every cell (the LoS
     table of the channel model the collection potential already holds)."""

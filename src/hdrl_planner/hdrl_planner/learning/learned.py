@@ -82,7 +82,8 @@ class LearnedPolicy:
                           lower=acting_only, sac_lower_action_scale=float(actors["sac_lower_action_scale"]),
                           upper_inputs=str(actors.get("upper_inputs", "maps")),
                           lower_inputs=str(actors.get("lower_inputs", "maps")),
-                          lower_actor=_lower_actor_arch(actors))
+                          lower_actor=_lower_actor_arch(actors),
+                          upper_actor=str(actors.get("upper_actor_arch", "mlp")))
         self.meta = {k: v for k, v in actors.items() if not k.endswith("_actor") and k != "encoder"}
         self.dims = Dims(**actors["dims"])
         self.agent = make_agent(actors["algo"], self.dims, cfg, seed=0)

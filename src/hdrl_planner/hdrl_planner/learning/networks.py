@@ -70,6 +70,46 @@ class PerNodeActor(nn.Module):
         return self.score(h).squeeze(-1)  # [..., I] scores (softmax gives lambda_b)
 
 
+class PerOptionActor(nn.Module):
+    """Upper actor that scores the four moves with the same weights (``agent.upper_actor: per_option``).
+
+    Option o's inputs x_o are its move's columns of the planner features (what lies that way: the
+    cancelled flag, the changes in moves to L, LoS coverage, jammer layer and potential, and the
+    expert rule's two terms) -- zeros for hover and land -- with a one-hot of its kind (move, hover,
+    land); the shared inputs g are the rest (battery, flags, nodes, the UAV's own cell).  As in
+    :class:`PerNodeActor`: Linear -> ReLU per option, the mean over the options joins each option's
+    own in the second Linear -> ReLU, a third Linear gives the option's score.  A move's score then
+    depends on what lies in its direction and the pool, never on which direction it is, so a rule
+    learned for heading north also holds for heading east (the flat MLP learns each direction apart).
+    Output order: the :class:`uav_sim.flight.Option` order (N, E, S, W, hover, land).
+    """
+
+    KINDS = (0, 0, 0, 0, 1, 2)  # move, move, move, move, hover, land
+
+    def __init__(self, move_index: list[list[int]], shared_index: list[int], hidden: int) -> None:
+        super().__init__()
+        self.register_buffer("move_index", torch.as_tensor(move_index, dtype=torch.long), persistent=False)
+        self.register_buffer("shared_index", torch.as_tensor(shared_index, dtype=torch.long), persistent=False)
+        self.register_buffer("kinds", torch.eye(3)[list(self.KINDS)], persistent=False)  # [6, 3]
+        self.per_option = self.move_index.shape[1] + 3
+        self.embed = nn.Linear(self.per_option + len(shared_index), hidden)
+        self.mix = nn.Linear(2 * hidden, hidden)
+        self.score = nn.Linear(hidden, 1)
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        moves = obs[..., self.move_index]  # [..., 4, f]
+        stay = moves.new_zeros(moves.shape[:-2] + (len(self.KINDS) - moves.shape[-2], moves.shape[-1]))
+        options = torch.cat([torch.cat([moves, stay], dim=-2),
+                             self.kinds.expand(moves.shape[:-2] + self.kinds.shape)], dim=-1)  # [..., 6, f + 3]
+        shared = obs[..., self.shared_index]
+        w, b = self.embed.weight, self.embed.bias  # the shared half once per sample (PerNodeActor.forward)
+        h = F.relu(F.linear(options, w[:, :self.per_option]) + F.linear(shared, w[:, self.per_option:], b).unsqueeze(-2))
+        hidden = h.shape[-1]
+        w = self.mix.weight
+        h = F.relu(F.linear(h, w[:, :hidden]) + F.linear(h.mean(dim=-2), w[:, hidden:], self.mix.bias).unsqueeze(-2))
+        return self.score(h).squeeze(-1)  # [..., 6] option scores
+
+
 class QNetwork(nn.Module):
     """Q(s, a; theta^Q) = MLP(concat(s, a)) -> scalar, the DDPG critic and the continuous SAC critic."""
 

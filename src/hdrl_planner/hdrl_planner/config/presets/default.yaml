@@ -8,6 +8,7 @@ agent:
                                   # with reach: tried, worse; docs/LEARNER.md)
   lower_inputs: nodes+risk        # per-node remaining data, this slot's CSI and the storage / data caps
   lower_actor: per_node           # one network scores every node (equivariant in the node order)
+  upper_actor: per_option         # one network scores every move (equivariant in the move direction)
   expert_episodes: 40             # the first 40 episodes are flown by the experts (demonstrations)
   upper_expert: field             # label the upper level with the field rule (learnable from the inputs)
   upper:

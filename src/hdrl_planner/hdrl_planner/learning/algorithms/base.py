@@ -74,6 +74,15 @@ def make_learner(spec: LevelSpec, level: LevelConfig, agent: AgentConfig, seed: 
                                  seed=seed, **kw))
 
 
+def upper_layout(config: AgentConfig, dims) -> tuple[list[list[int]], list[int]] | None:
+    """The per-option actor's column layout (``agent.upper_actor: per_option``), else None (MLP)."""
+    if config.upper_actor != "per_option":
+        return None
+    from ..features import upper_option_layout
+
+    return upper_option_layout(config.upper_inputs, dims.num_nodes)
+
+
 class HierarchicalAgent:
     """One algorithm's learners, replay buffers and acting rules (subclass per algorithm).
 
@@ -226,7 +235,7 @@ class HierarchicalAgent:
                "encoder": encoder.state_dict(), "sac_lower_action_scale": self.config.sac_lower_action_scale,
                "upper_actor": self.upper.actor.state_dict(), "upper_mode": type(self.upper).__name__,
                "upper_inputs": self.config.upper_inputs, "lower_inputs": self.config.lower_inputs,
-               "lower_actor_arch": self.config.lower_actor}
+               "lower_actor_arch": self.config.lower_actor, "upper_actor_arch": self.config.upper_actor}
         if self.lower is not None:
             out["lower_actor"] = self.lower.actor.state_dict()
         out.update(extra or {})

@@ -9,7 +9,7 @@ from __future__ import annotations
 from uav_sim.flight import NUM_OPTIONS
 
 from ...policies import tdma_split
-from .base import HierarchicalAgent, LevelSpec, make_learner
+from .base import HierarchicalAgent, LevelSpec, make_learner, upper_layout
 
 
 class TdmaDdpg(HierarchicalAgent):
@@ -21,7 +21,8 @@ class TdmaDdpg(HierarchicalAgent):
         return [LevelSpec("upper", "ddpg", upper_in, num_options, 1)]
 
     def build(self, upper, lower):
-        return make_learner(upper, self.config.upper, self.config, self.seed), None
+        c = self.config
+        return make_learner(upper, c.upper, c, self.seed, option_layout=upper_layout(c, self.dims)), None
 
     def act_lower(self, features, slot, explore, sim=None):
         return tdma_split(sim) / sim.bandwidth_hz, None
