@@ -155,6 +155,11 @@ def markdown(report: dict) -> str:
              f"{report['seed']}; convergence: the first episode after which the 100-episode moving average "
              "stays within 5% of its final value (scripts/make_results.py), over the episodes the learner "
              "flew (the default preset's first 40 are flown by the experts), counted from the run's start.", "",
+             *([f"Models: the groups run by the last call flew each run's "
+                f"{'final actors (`actors.pt`)' if report['select'] == 'final' else 'best checkpoint (`actors_best.pt`)'}"
+                f" (`--select {report['select']}`): {', '.join(f'`{g}`' for g in report.get('selected_groups', []))}; "
+                "every other group the checkpoint its log folder holds (`docs/results/logs/<run>/actors.pt`).", ""]
+               if report.get("select") else []),
              "![training curves](results/learner_curves.png)", ""]
     for preset, rows in report["presets"].items():
         lines += [f"## Preset `{preset}`", "",
@@ -275,7 +280,8 @@ def main() -> int:
                                      ("default, previous inputs (planner / nodes / mlp)", args.previous),
                                      ("default + planner+gated", args.gated),
                                      ("default with the previous inputs, one scenario each", args.per_scenario)) if runs}
-        report = {"episodes": args.episodes, "seed": args.seed,
+        report = {"episodes": args.episodes, "seed": args.seed, "select": args.select,
+                  "selected_groups": [name for name in groups if name.startswith("default")],
                   "presets": {name: evaluate_runs(runs, args.episodes, args.seed, unseen=name.startswith("default")
                                                   and "one scenario" not in name)
                               for name, runs in groups.items()},
