@@ -356,13 +356,23 @@ def test_model_for_another_algorithm_or_observation(tmp_path):
     assert line == (f"{p}: damaged or incompatible actors file (tbh-sac for 7 nodes and 4 slots per period, "
                     "observation 67 upper / 47 lower inputs (planner+field+land / nodes+risk)): its actors are DDPGLearner networks, "
                     "but tbh-sac flies SACLearner actors")
+    # an MLP actor's first layer shows its input width (the paper-preset model: 393 upper inputs)
+    a = torch.load(default_model_path().with_name("tbh_ddpg_scenario1.pt"), weights_only=True)
+    a["dims"] = dict(a["dims"], upper_in=390)
+    torch.save(a, p)
+    (line,) = problems_of(LearnedPolicy.load, p)
+    assert line == (f"{p}: damaged or incompatible actors file (tbh-ddpg for 7 nodes and 4 slots per period, "
+                    "observation 390 upper / 397 lower inputs (maps / maps)): its upper_actor takes 393 inputs, not "
+                    "the 390 its dims record")
+    # a per-option actor reads some columns only: the input count is checked against the inputs
     a = _actors()
     a["dims"] = dict(a["dims"], upper_in=62)
     torch.save(a, p)
     (line,) = problems_of(LearnedPolicy.load, p)
     assert line == (f"{p}: damaged or incompatible actors file (tbh-ddpg for 7 nodes and 4 slots per period, "
-                    "observation 62 upper / 47 lower inputs (planner+field+land / nodes+risk)): its upper_actor takes 67 inputs, not "
-                    "the 62 its dims record")
+                    "observation 62 upper / 47 lower inputs (planner+field+land / nodes+risk)): model inputs do not "
+                    "match this version: it was trained with 62 upper / 47 lower inputs (planner+field+land / "
+                    "nodes+risk), this version computes 67 / 47; retrain it")
     torch.save(_actors(algo="dqn"), p)
     (line,) = problems_of(LearnedPolicy.load, p)
     assert line == (f"{p}: damaged or incompatible actors file (dqn for 7 nodes and 4 slots per period, observation "

@@ -394,20 +394,15 @@ def test_the_report_regenerates_from_a_fixture_result_set(tmp_path):
     assert all(f.stat().st_size > 1000 for f in figures)
     # regenerating gives the same document (no timestamps), and a figure whose results are gone is removed
     assert report.write_report(tmp_path, exps)[0].read_text() == md
-    # results trained by another version of their preset (another recorded hash) are stale: drawn,
-    # but counted apart in the status table and the section, with the note saying what that means
+    # (one regeneration for both checks) results trained by another version of their preset
+    # (another recorded hash) are stale: drawn, but counted apart in the status table and the
+    # section, with the note saying what that means; and one full result for fig7's default preset:
+    # that half shows `full`, the paper half keeps its quick results (both figures drawn), and the
+    # full trial's reward is the one in the table
     fig8 = sorted((tmp_path / "docs" / "results" / "reproduce" / "fig8").glob("*/eval.json"))
     assert len(fig8) == 8  # 4 algorithms x 2 training presets x 1 seed (quick)
     for path in fig8[:3]:
         path.write_text(json.dumps(dict(json.loads(path.read_text()), preset_sha256="0" * 64)))
-    stale_md = report.write_report(tmp_path, exps)[0].read_text()
-    assert "| Fig. 8 | 5 of 8 (+3 stale) | not run yet (0 of 40 trials) |" in stale_md
-    assert "`quick` 5 of 8 trials done (3 more stale)" in stale_md and "Here: 3 of the 8 results shown." in stale_md
-    assert "**Stale results**" not in md
-    for path in fig8[:3]:
-        path.write_text(json.dumps(dict(json.loads(path.read_text()), preset_sha256=None)))
-    # one full result for fig7's default preset: that half shows `full`, the paper half keeps its
-    # quick results (both figures drawn), and the full trial's reward is the one in the table
     full = make_plan(exps, "full")
     tid = next(t for t in full.by_experiment["fig7"] if full.trials[t].spec.training_preset == "default"
                and full.trials[t].spec.algo == "tbh-ddpg")
@@ -415,15 +410,19 @@ def test_the_report_regenerates_from_a_fixture_result_set(tmp_path):
     d.mkdir(parents=True)
     fig7 = next(e for e in exps if e.experiment == "fig7")
     (d / "eval.json").write_text(json.dumps(_fake_eval(full.trials[tid].spec, fig7, "fig7", "", 777.0, trace=True)))
-    mixed_md, figures = report.write_report(tmp_path, exps)
-    mixed = mixed_md.read_text().split("## Fig. 7")[1].split("## Fig. 8")[0]
+    changed, figures = report.write_report(tmp_path, exps)
+    changed_md = changed.read_text()
+    assert "| Fig. 8 | 5 of 8 (+3 stale) | not run yet (0 of 40 trials) |" in changed_md
+    assert "`quick` 5 of 8 trials done (3 more stale)" in changed_md and "Here: 3 of the 8 results shown." in changed_md
+    assert "**Stale results**" not in md
+    mixed = changed_md.split("## Fig. 7")[1].split("## Fig. 8")[0]
     assert "Shown: `quick` for the paper preset (no `full` result yet), `full` for the default preset." in mixed
     assert {"fig7-paper.png", "fig7-default.png"} <= {f.name for f in figures}
     assert "| default | TBH-DDPG | 1 | 777.0 |" in mixed and "| paper | TBH-DDPG | 1 |" in mixed
     assert "| default | TBJN-DDPG |" not in mixed  # the default half shows its full results only
     import shutil
 
-    shutil.rmtree(d.parent / tid)
+    shutil.rmtree(d)
 
     shutil.rmtree(tmp_path / "docs" / "results" / "reproduce" / "fig12")
     (tmp_path / "docs" / "results" / "reproduce" / "fig12").mkdir()
