@@ -209,13 +209,21 @@ def plan_done(plan: Plan, root: Path, experiment: str, trial_id: str) -> bool:
     return is_done(root, experiment, trial_id, plan.trials[trial_id].spec.training_preset)
 
 
+def done_counts(root: Path, plan: Plan, experiment: str) -> tuple[int, int, int]:
+    """(done, stale, planned) results of ``experiment`` in ``plan`` (:func:`plan_done`)."""
+    ids = plan.by_experiment[experiment]
+    done = sum(plan_done(plan, root, experiment, t) for t in ids)
+    present = sum(is_done(root, experiment, t) for t in ids)
+    return done, present - done, len(ids)
+
+
 def status(plan: Plan, root: Path) -> dict:
     """``{"experiments": {exp: {"planned": P, "done": D, "stale": S}}}`` (the ``--status --json``
     object); a stale result does not count as done."""
     out = {}
-    for name, ids in plan.by_experiment.items():
-        done = sum(plan_done(plan, root, name, t) for t in ids)
-        out[name] = {"planned": len(ids), "done": done, "stale": sum(is_done(root, name, t) for t in ids) - done}
+    for name in plan.by_experiment:
+        done, stale, planned = done_counts(root, plan, name)
+        out[name] = {"planned": planned, "done": done, "stale": stale}
     return {"experiments": out}
 
 

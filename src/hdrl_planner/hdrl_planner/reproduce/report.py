@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from .plan import Plan, RESULTS_SUBDIR, TrainSpec, is_done, is_stale, make_plan, plan_done, results_dir
+from .plan import Plan, RESULTS_SUBDIR, TrainSpec, done_counts, is_done, is_stale, make_plan, results_dir
 from .spec import Claim, Experiment
 
 WINDOW = 100  # moving-average window (episodes), as scripts/make_results.py
@@ -799,14 +799,6 @@ def table_robustness(exp: Experiment, rows: list[Row]) -> list[str]:
 STALE_NOTE = ("**Stale results** were trained by an earlier version of their training preset (the default preset "
               "changes as the learner improves; each result records the SHA-256 of the preset file that trained "
               "it). They are drawn and counted apart until `hdrl reproduce --run` trains them again.")
-
-
-def done_counts(root: Path, plan: Plan, experiment: str) -> tuple[int, int, int]:
-    """(done, stale, planned) results of ``experiment`` in ``plan`` (:func:`.plan.plan_done`)."""
-    ids = plan.by_experiment[experiment]
-    done = sum(plan_done(plan, root, experiment, t) for t in ids)
-    present = sum(is_done(root, experiment, t) for t in ids)
-    return done, present - done, len(ids)
 
 
 def choose_preset(root: Path, plans: dict[str, Plan], exp: Experiment, want: str) -> str:

@@ -37,7 +37,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .plan import RESULTS_SUBDIR, TrainSpec, preset_sha256
+from .plan import RESULTS_SUBDIR, TrainSpec, preset_sha256, recorded_preset_sha256
 
 ACTORS_LIMIT = 2**20  # actors.pt committed only up to 1 MB
 METRIC_COLUMNS = ("episode", "reward", "collected_mb", "lost_mb", "collisions", "landed", "crashed",
@@ -89,7 +89,7 @@ def restore_committed(root: str | Path, trial_id: str, run: Path, episodes: int,
     dirs = sorted((Path(root) / RESULTS_SUBDIR).glob(f"*/{trial_id}"))
     if preset_sha is not None:
         dirs = [d for d in dirs if (d / "eval.json").is_file()
-                and json.loads((d / "eval.json").read_text()).get("preset_sha256") in (None, preset_sha)]
+                and recorded_preset_sha256(root, d.parent.name, trial_id) in (None, preset_sha)]
     actors = next((d / "actors.pt" for d in dirs if (d / "actors.pt").is_file()), None)
     metrics = next((d / "metrics.csv" for d in dirs if (d / "metrics.csv").is_file()), None)
     evals = [d / "eval.json" for d in dirs if (d / "eval.json").is_file()]
@@ -118,9 +118,9 @@ def set_aside_stale(run: Path, preset_sha: str) -> Path | None:
     resuming or reusing it; returns the new path (None when nothing was moved).  A run without the
     file (restored from the committed results, or older) is kept."""
     recorded = run / PRESET_FILE
-    if not recorded.is_file() or recorded.read_text().strip() == preset_sha:
+    old = recorded.read_text().strip() if recorded.is_file() else preset_sha
+    if old == preset_sha:
         return None
-    old = recorded.read_text().strip()
     dest = run.with_name(f"{run.name}.stale-{old[:8]}")
     k = 1
     while dest.exists():
