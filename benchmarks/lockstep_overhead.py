@@ -6,8 +6,10 @@ processes) versus the same episode in-process, and the per-slot round trip, in o
 
 Prints, per episode, the wall time of the ROS and the in-process episode and the overhead per slot
 ((t_ros - t_direct) / slots), then the round trips the client measured (publish -> matching reply):
-``iot_field/slot`` = one slot (the bandwidth split; the next slot's channel comes with it),
-``uav/state`` = one flight, ``iot_field/slot_channel`` = the first slot's channel of a period.
+``uav/state`` = one flight (the period's channels are asked for beside it);
+``iot_field/slot_channel (awaited)`` = the wait for those channels after the flight's reply;
+``iot_field/slot (awaited)`` = the wait for a split's reply when it is checked (the splits go out
+without waiting, so this is mostly 0: the reply came while the planner worked).
 Target: the ROS lockstep adds at most 1 ms per slot.  Both paths give identical summaries (checked).
 Uses ROS_DOMAIN_ID 19 unless --domain-id says otherwise; DDS stays on loopback.
 """

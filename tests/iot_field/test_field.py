@@ -162,3 +162,33 @@ def test_conservation_over_many_random_slots():
     assert f.lost_total_mb[2] == pytest.approx(5.0, abs=1e-9)
     assert f.collected_total_mb[2] == 0.0 and f.remaining_mb[2] == pytest.approx(65.0)
     assert f.collected_total_mb[:2].sum() > 0
+
+
+@pytest.mark.parametrize("robustness", [{}, {"delta_csi_db": 3.0, "delta_inf": 1.0}])
+def test_draw_slots_draws_what_one_begin_slot_per_slot_draws(robustness):
+    """The ROS node draws a flight period's M channels at once (draw_slots) so that the planner can
+    send the period's splits without waiting: that must be the same numbers as the in-process
+    MissionSim's begin_slot before every slot, with the splits applied in between, bit for bit --
+    also with the CSI-error and interference variants, which draw more numbers per slot."""
+    from iot_field.channel import ChannelParams
+
+    world = GridMap(tuple("...." for _ in range(4)))
+    make = lambda: IoTFieldSim(world, [(0, 0), (3, 3)], [30.0, 60.0], [(3, 0)], 30.0,  # noqa: E731
+                               ChannelParams(**robustness))
+    one_by_one, at_once = make(), make()
+    one_by_one.reset(7)
+    at_once.reset(7)
+    splits = [np.array([b, 5e5 - b]) for b in (1e5, 2.5e5, 4e5, 5e5)]
+    for period, cell in enumerate([(1, 1), (2, 3)]):
+        channels = at_once.draw_slots(cell, len(splits))
+        for m, b in enumerate(splits):
+            ch = one_by_one.begin_slot(cell)
+            mine = channels[m]
+            assert ch.signal_w.tobytes() == mine.signal_w.tobytes(), (period, m)
+            assert (ch.interference_w, ch.noise_factor) == (mine.interference_w, mine.noise_factor)
+            a, c = one_by_one.apply_split(b), at_once.apply_split(b, channel=mine)
+            assert a.collected_mb.tobytes() == c.collected_mb.tobytes()
+        assert one_by_one.remaining_mb.tobytes() == at_once.remaining_mb.tobytes()
+    assert at_once.slot_channel is None  # a drawn-ahead channel is passed, not left pending
+    with pytest.raises(RuntimeError, match="before begin_slot"):
+        at_once.apply_split(splits[0])

@@ -303,7 +303,7 @@ def test_replay_of_several_and_aborted_episodes_says_what_is_there(greedy_run, t
 
     from hdrl_planner.bag.reader import iter_messages
     from hdrl_planner.bag.replay import mission_topics
-    from hdrl_planner.ros.replay_summary import summaries_from_messages
+    from hdrl_planner.ros.replay_summary import ReplayError, summaries_from_messages
 
     run, result, _ = greedy_run
     assert result.returncode == 0, result.stderr
@@ -320,10 +320,35 @@ def test_replay_of_several_and_aborted_episodes_says_what_is_there(greedy_run, t
         return replace(m.msg, data=data)
 
     fly_index = [i for i, m in enumerate(first) if m.topic == "/uav/cmd/fly"]
-    second = [(m.topic, as_session(m, 7)) for m in first[:fly_index[10]] if m.topic != "/mission/summary"]
+    # everything the graph did before the 11th flight command: the commands and their replies (the
+    # replies to the 10th period's splits may be recorded after that command: the planner sends the
+    # splits without waiting and the next flight before it awaits their replies)
+    eleventh = int(first[fly_index[10]].msg.data[1])
+    before = first[:fly_index[10]] + [m for m in first[fly_index[10]:] if m.topic == "/iot_field/slot"
+                                      and int(m.msg.data[1]) < eleventh]
+    second = [(m.topic, as_session(m, 7)) for m in before if m.topic != "/mission/summary"]
     want = direct_summary("greedy")
     whole_again = [(m.topic, as_session(m, 7)) for m in first]
     assert summaries_from_messages([(m.topic, m.msg) for m in first] + whole_again) == [want, want]
+
+    # a recording that stops while the 10th period's split replies are on the way: it holds the
+    # 10th period's four split commands and the 11th flight (command and reply), none of the replies
+    def period(m) -> int:  # the record header's 0-based flight period (-1: reset, mission/episode)
+        return -1 if m.topic == "/mission/episode" else int(m.msg.data[3])
+
+    in_flight = [(m.topic, as_session(m, 9)) for m in first if m.topic != "/mission/summary" and (
+        period(m) < 9 or (period(m) == 9 and m.topic != "/iot_field/slot")
+        or (period(m) == 10 and m.topic in ("/uav/cmd/fly", "/uav/state")))]
+    cut: list = []
+    assert summaries_from_messages(in_flight, cut) == []
+    assert [(c.flight_periods, c.reason) for c in cut] == [
+        (9, "the recording ends in flight period 10, after 0 of its 4 slots")]
+    # ... but a later split answered (the 11th period's first), recorded after those missing ones, is a gap
+    later = [m for m in first if m.topic in ("/iot_field/cmd/split", "/iot_field/slot") and period(m) == 10]
+    gap = in_flight + [(m.topic, as_session(m, 9)) for m in later if int(m.msg.data[4]) == 0]
+    with pytest.raises(ReplayError, match=r"episode seed 0: split seq \[\d+, \d+, \d+, \d+\] has no recorded "
+                                          r"iot_field/slot"):
+        summaries_from_messages(gap, [])
 
     bag = tmp_path / "bag"
     offset = first[-1].timestamp - first[0].timestamp + 1_000_000_000

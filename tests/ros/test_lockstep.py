@@ -288,11 +288,13 @@ def test_killed_iot_field_fails_the_step_naming_it_and_leaves_no_orphans(spawned
         sim.flight_step(policy.option(sim))
         for _m in range(2 if _ == 9 else 4):
             sim.slot_step(policy.split(sim))
+    sim.field.settle()  # the replies to the splits so far are in
     os.kill(pids["iot_field"], signal.SIGKILL)
     t0 = time.monotonic()
-    with pytest.raises(LockstepError) as err:
+    with pytest.raises(LockstepError) as err:  # the splits go out unanswered; the next flight waits for them
         for _m in range(2):
             sim.slot_step(policy.split(sim))
+        sim.flight_step(policy.option(sim))
     elapsed = time.monotonic() - t0
     msg = str(err.value)
     assert "iot_field" in msg and ("SIGKILL" in msg or "did not answer" in msg), msg

@@ -247,6 +247,7 @@ def test_views_published_by_the_nodes(graph):
     for _ in range(4):
         sim.slot_step(np.full(sim.num_nodes, sim.bandwidth_hz / sim.num_nodes))
     graph.spin_until(lambda: len(got.get(T.UAV_POSE.name, [])) >= 2 and len(got.get(T.FIELD_REMAINING.name, [])) >= 5
+                     and len(got.get(T.FIELD_COLLECTED.name, [])) >= 5 and len(got.get(T.FIELD_LOST.name, [])) >= 5
                      and T.FIELD_MARKERS.name in got and T.FIELD_SINR_DB.name in got
                      and len(got.get(T.MISSION_PERIOD.name, [])) >= 1 and T.MISSION_EPISODE.name in got)
 
@@ -353,7 +354,7 @@ def test_nodes_refuse_bad_commands_with_a_clear_error(graph):
     sim, link = graph.sim, graph.sim.link
     field = sim.field
     # a command of a new session that is not a reset
-    msg = field.schemas["begin"].encode([12345, 1, 0, 0, 0], cell_x=1, cell_y=1)
+    msg = field.schemas["begin"].encode([12345, 1, 0, 0, 0], cell_x=1, cell_y=1, slots=4)
     with pytest.raises(LockstepError, match="iot_field refused .*send a reset first"):
         link._errors.clear()
         link.session, saved = 12345, link.session
@@ -363,12 +364,18 @@ def test_nodes_refuse_bad_commands_with_a_clear_error(graph):
             link.session = saved
     sim.reset(0)
     sim.flight_step(4)
-    assert sim.slot_channel.signal_w.shape == (7,)  # reading the channel begins the slot in the node
+    assert sim.slot_channel.signal_w.shape == (7,)  # the period's channels came with the flight
     before = graph.field.sim.remaining_mb.copy()
+    # more slots than the period has left (4 slots, 0-based slot 1: 3 can be begun)
+    link.slot = 1
+    too_many = field.schemas["begin"].encode(link.header(link.slot_stamp()), cell_x=1, cell_y=1, slots=4)
+    with pytest.raises(LockstepError, match=r"iot_field refused .*begin_slot for 4.0 slots from slot 1.0: a flight "
+                                            r"period has 4 slots \(0-based\), so 1 to 3 can be begun"):
+        link.request("iot_field", field._begin_pub, too_many, field._channel_key, "a test begin")
+    link.slot = 0
     # a split for another cell than the one the slot was begun at
     header = link.header(link.slot_stamp())
-    bad = field.schemas["split"].encode(header, cell_x=0, cell_y=0, begin_first=0.0, begin_next=1.0,
-                                        bandwidth_hz=np.full(7, sim.bandwidth_hz / 7))
+    bad = field.schemas["split"].encode(header, cell_x=0, cell_y=0, bandwidth_hz=np.full(7, sim.bandwidth_hz / 7))
     with pytest.raises(LockstepError, match=r"iot_field refused .*split for UAV cell \[0, 0\] but the slot was begun"):
         link.request("iot_field", field._split_pub, bad, field._slot, "a test split")
     assert np.array_equal(before, graph.field.sim.remaining_mb)  # nothing changed in the node
@@ -401,9 +408,38 @@ def test_a_silent_node_times_out_naming_it(ros_ctx):
         g.sim.flight_step(4)
         g.executor.remove_node(g.field)  # it no longer runs: it stops answering
         t0 = time.monotonic()
+        # the splits go out without waiting; the period's next command to the node (the next
+        # flight's begin) waits for their replies first
         with pytest.raises(LockstepError, match=r"iot_field did not answer slot 1 of period 1 within 0.5 s"):
-            g.sim.slot_step(np.full(7, g.sim.bandwidth_hz / 7))
+            for _ in range(4):
+                g.sim.slot_step(np.full(7, g.sim.bandwidth_hz / 7))
+            g.sim.flight_step(4)
         assert time.monotonic() - t0 < 2.0
+    finally:
+        g.close()
+
+
+def test_a_reply_that_differs_from_the_mirror_fails_naming_the_slot(ros_ctx):
+    """The splits go out without waiting and the planner reads the next state from its mirror of
+    the field; the node's replies are checked against the mirror at the next begin.  A mirror whose
+    data grows by 1 Mb more per slot than the node's (a planner with another field model) fails
+    there, naming the first slot that differs and the fields: remaining and generated data (slot 1
+    collects the same from the same channel and split, and no node reaches D_max)."""
+    import dataclasses
+
+    from hdrl_planner.ros.proxies import LockstepError
+
+    g = Graph(ros_ctx, step_timeout_s=2.0)
+    try:
+        g.sim.reset(0)
+        g.sim.flight_step(4)
+        mirror = g.sim.field.mirror
+        mirror.params = dataclasses.replace(mirror.params, growth_mb=mirror.params.growth_mb + 1.0)
+        for _ in range(4):
+            g.sim.slot_step(np.full(7, g.sim.bandwidth_hz / 7))
+        with pytest.raises(LockstepError, match=r"iot_field's slot 1 of period 1 differs from the planner's mirror "
+                                                r"of the field in remaining_mb, generated_total_mb \(node "):
+            g.sim.flight_step(4)
     finally:
         g.close()
 

@@ -4,7 +4,7 @@ Records
 -------
 Every lockstep command and reply is a ``std_msgs/Float64MultiArray`` *record*: a flat (1-D)
 float64 vector with one layout dimension whose ``label`` names the record type and its fields in
-order, e.g. ``"FIELD_SPLIT: session seq stamp_ns period slot cell_x cell_y begin_next
+order, e.g. ``"FIELD_SPLIT: session seq stamp_ns period slot cell_x cell_y
 bandwidth_hz[7]"`` (``name[n]`` = a vector of n values, plain ``name`` = one scalar); ``size`` =
 ``stride`` = number of values, ``data_offset`` = 0.  :func:`read_record` decodes any record from
 its label.  Integers (seq, cells, counts, seeds < 2**53) are exact in float64, and float64 values
@@ -19,9 +19,8 @@ Every record starts with the same header::
     slot      0-based slot of the period
 
 A node answers each command once, on its reply topic, with the command's header.  (A
-``FIELD_CHANNEL`` record carries, in ``slot``, the slot whose channel it is: for observers, a split
-also publishes the channel of the slot it begins, ``begin_first``, and of the next one,
-``begin_next``; the client gets the latter in the split's ``FIELD_SLOT`` reply, ``next_*``.)  A command whose
+``FIELD_BEGIN`` for ``slots`` slots is answered with that many ``FIELD_CHANNEL`` records, each
+carrying in ``slot`` the slot whose channel it is.)  A command whose
 (session, seq) equals the last one it processed is answered again from a cache (a retransmission);
 an older one is ignored.  So a client may resend, and replies are matched by seq: nothing is lost,
 duplicated or reordered.
@@ -187,13 +186,12 @@ def field_schemas(num_nodes: int, num_jammers: int, size: int) -> dict[str, Sche
         "reset": Schema("FIELD_RESET", ["seed"]),
         "episode": Schema("FIELD_EPISODE", ["fingerprint", vec("jammer_power_w", j), vec("jammer_beamwidth_rad", j),
                                             vec("jammer_layer", size * size), *totals]),
-        "begin": Schema("FIELD_BEGIN", ["cell_x", "cell_y"]),
+        "begin": Schema("FIELD_BEGIN", ["cell_x", "cell_y", "slots"]),
         "channel": Schema("FIELD_CHANNEL", ["cell_x", "cell_y", vec("signal_w", i), "interference_w",
                                             "noise_factor"]),
-        "split": Schema("FIELD_SPLIT", ["cell_x", "cell_y", "begin_first", "begin_next", vec("bandwidth_hz", i)]),
+        "split": Schema("FIELD_SPLIT", ["cell_x", "cell_y", vec("bandwidth_hz", i)]),
         "slot": Schema("FIELD_SLOT", [vec("rate_bps", i), vec("collected_mb", i), vec("lost_mb", i),
-                                      "nodes_at_capacity", *totals, "next_begun", vec("next_signal_w", i),
-                                      "next_interference_w", "next_noise_factor"]),
+                                      "nodes_at_capacity", *totals]),
     }
 
 

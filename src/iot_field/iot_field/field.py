@@ -83,12 +83,26 @@ class IoTFieldSim:
         self.slot_channel = self.channel.draw_slot(uav_cell, self._shadow_rng)
         return self.slot_channel
 
-    def apply_split(self, bandwidth_hz: np.ndarray) -> SlotOutcome:
-        """Collect with this bandwidth split (eq. 8), then grow every node by d_inc and cap at D_max."""
-        if self.slot_channel is None:
+    def draw_slots(self, uav_cell: Cell, count: int) -> list[SlotChannel]:
+        """The channels of ``count`` consecutive slots at one cell, drawn now: the same numbers, in
+        the same order, as ``count`` calls of :meth:`begin_slot` (the shadowing depends only on the
+        cell and the episode's shadowing stream, not on the splits).  Pass each to
+        :meth:`apply_split` as ``channel``.  The ``iot_field`` node draws a flight period's slots at
+        once this way, so the planner gets them in one round trip."""
+        channels = [self.channel.draw_slot(uav_cell, self._shadow_rng) for _ in range(int(count))]
+        self.slot_channel = None
+        return channels
+
+    def apply_split(self, bandwidth_hz: np.ndarray, channel: SlotChannel | None = None) -> SlotOutcome:
+        """Collect with this bandwidth split (eq. 8), then grow every node by d_inc and cap at D_max.
+
+        ``channel``: the slot's channel when it was drawn ahead (:meth:`draw_slots`); by default the
+        one :meth:`begin_slot` drew."""
+        channel = self.slot_channel if channel is None else channel
+        if channel is None:
             raise RuntimeError("apply_split() called before begin_slot()")
         p = self.params
-        rate = self.channel.rates_bps(self.slot_channel, bandwidth_hz)
+        rate = self.channel.rates_bps(channel, bandwidth_hz)
         q_mb = rate * p.slot_s / 1e6
         got = collected_mb(q_mb, self.remaining_mb, p.threshold_mb)
         self.remaining_mb = self.remaining_mb - got

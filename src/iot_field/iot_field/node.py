@@ -4,15 +4,14 @@ Lockstep commands (records, :mod:`hdrl_interfaces.records`):
 
 * ``iot_field/cmd/reset`` (seed) -> ``iot_field/episode``: jammer draw, jammer layer, initial data;
   then the per-episode views (jammer and SINR maps, markers) are published, latched;
-* ``iot_field/cmd/begin_slot`` (UAV cell) -> ``iot_field/slot_channel``: the slot's channel drawn at
-  that cell (perfect CSI for the planner's policies);
-* ``iot_field/cmd/split`` (UAV cell, bandwidth split, begin_first, begin_next) -> ``iot_field/slot``:
-  the split applied at that cell (it must be the cell the slot was begun at: the pose of the same
-  period), data collected (eq. 8), growth and loss.  With begin_first the slot is begun here
-  first (the planner deferred its begin_slot); with begin_next the next slot of the same period is
-  begun at once at the same cell and its channel sent in the reply (``next_*``).  Each such channel
-  is also published on ``iot_field/slot_channel`` for observers (header ``slot`` = the slot it is
-  for).  This saves two round trips per period and draws the same random numbers in the same order.
+* ``iot_field/cmd/begin_slot`` (UAV cell, slots) -> ``iot_field/slot_channel``: the channels of the
+  next ``slots`` slots of the flight period drawn at that cell (perfect CSI for the planner's
+  policies), one record per slot, its header ``slot`` naming the slot it is for.  The planner asks
+  for all of a period's slots at once (:meth:`IoTFieldSim.draw_slots`: the same random numbers in
+  the same order as one draw per slot), so it can send the period's splits without waiting;
+* ``iot_field/cmd/split`` (UAV cell, bandwidth split) -> ``iot_field/slot``: the split applied to
+  the next slot begun (it must be at the cell the slots were begun at: the pose of the same
+  period), data collected (eq. 8), growth and loss.
 
 Views: ``iot_field/remaining_mb``, ``collected_mb``, ``lost_mb`` (Float64MultiArray, dim 'node')
 after every reset and slot; ``iot_field/jammer_map`` / ``sinr_map`` (OccupancyGrid 0..100) and
@@ -29,6 +28,7 @@ Run: ``hdrl run iot_field iot_field_node --ros-args -p scenario:=2`` (or ``pytho
 from __future__ import annotations
 
 import sys
+from collections import deque
 
 import numpy as np
 from nav_msgs.msg import OccupancyGrid
@@ -100,7 +100,9 @@ class IoTFieldNode(Node):
             sub(T.FIELD_CMD_SPLIT.msg_type, T.FIELD_CMD_SPLIT.name, self.on_split, T.FIELD_CMD_SPLIT.qos),
         ]
 
-        self.slot_cell: tuple[int, int] | None = None  # the cell the pending slot was begun at
+        self.slot_cell: tuple[int, int] | None = None  # the cell the pending slots were begun at
+        self.pending: deque = deque()  # the channels of the slots begun and not split yet
+        self.slots_per_period = cfg.episode.slots_per_period
         self.stamp_ns = 0
         self.markers_dirty = False
         self._set_marker_rate(marker_rate)
@@ -126,8 +128,7 @@ class IoTFieldNode(Node):
         return {"remaining_mb": s.remaining_mb, "collected_total_mb": s.collected_total_mb,
                 "lost_total_mb": s.lost_total_mb, "generated_total_mb": s.generated_total_mb}
 
-    def _channel_msg(self, header, cell):
-        ch = self.sim.slot_channel
+    def _channel_msg(self, header, cell, ch):
         return self.schemas["channel"].encode(header, cell_x=cell[0], cell_y=cell[1], signal_w=ch.signal_w,
                                               interference_w=ch.interference_w, noise_factor=ch.noise_factor)
 
@@ -149,7 +150,7 @@ class IoTFieldNode(Node):
             return
         draw = self.sim.reset(int(seed))
         self.server.episode_ready = True
-        self.slot_cell = None
+        self.slot_cell, self.pending = None, deque()
         self.stamp_ns = int(cmd["stamp_ns"])
         reply = self.schemas["episode"].encode(
             self._header(cmd), fingerprint=self.fingerprint, jammer_power_w=draw.power_w,
@@ -169,9 +170,17 @@ class IoTFieldNode(Node):
         cell = self._cell(msg, cmd)
         if cell is None:
             return
-        self.sim.begin_slot(cell)
+        slot, slots = cmd["slot"], cmd["slots"]
+        left = self.slots_per_period - slot
+        if not (slots.is_integer() and slot.is_integer() and 1 <= slots <= left):
+            self.server.refuse(msg, f"begin_slot for {slots!r} slots from slot {slot!r}: a flight period has "
+                               f"{self.slots_per_period} slots (0-based), so 1 to {left:g} can be begun")
+            return
+        header = self._header(cmd)
+        self.pending = deque(self.sim.draw_slots(cell, int(slots)))
         self.slot_cell = cell
-        self.server.reply((self.channel_pub, self._channel_msg(self._header(cmd), cell)))
+        self.server.reply(*((self.channel_pub, self._channel_msg(header[:4] + [slot + j], cell, ch))
+                            for j, ch in enumerate(self.pending)))
 
     def on_split(self, msg) -> None:
         if not self.server.accept(msg):
@@ -187,35 +196,17 @@ class IoTFieldNode(Node):
         if not np.all(np.isfinite(b)) or np.any(b < 0):
             self.server.refuse(msg, f"bandwidth split must be finite and non-negative, got {b.tolist()}")
             return
-        header = self._header(cmd)
-        observers = []  # channels drawn here, for viewers/recorders (the client has its own copy)
-        if cmd["begin_first"]:  # the planner deferred begin_slot to this split: draw, then apply
-            self.sim.begin_slot(cell)
-            self.slot_cell = cell
-            observers.append(self._channel_msg(header, cell))
-        elif self.sim.slot_channel is None or self.slot_cell is None:
+        if not self.pending or self.slot_cell is None:
             self.server.refuse(msg, "split before begin_slot: no slot is pending")
             return
-        elif cell != self.slot_cell:
+        if cell != self.slot_cell:
             self.server.refuse(msg, f"split for UAV cell {list(cell)} but the slot was begun at {list(self.slot_cell)}")
             return
-        out = self.sim.apply_split(b)
+        out = self.sim.apply_split(b, channel=self.pending.popleft())
         self.stamp_ns = int(cmd["stamp_ns"])
-        nxt = {"next_begun": 0.0, "next_signal_w": np.zeros(self.sim.num_nodes), "next_interference_w": 0.0,
-               "next_noise_factor": 0.0}
-        if cmd["begin_next"]:  # begin the period's next slot at the same cell now (saves a round trip)
-            ch = self.sim.begin_slot(cell)
-            nxt = {"next_begun": 1.0, "next_signal_w": ch.signal_w, "next_interference_w": ch.interference_w,
-                   "next_noise_factor": ch.noise_factor}
-            observers.append(self._channel_msg(header[:4] + [header[4] + 1], cell))  # names the slot it is for
-        else:
-            self.slot_cell = None
         self.server.reply((self.slot_pub, self.schemas["slot"].encode(
-            header, rate_bps=out.rate_bps, collected_mb=out.collected_mb, lost_mb=out.lost_mb,
-            nodes_at_capacity=out.nodes_at_capacity, **self._totals(), **nxt)))
-        if self.channel_pub.get_subscription_count() > 1:  # someone besides the lockstep client
-            for m in observers:
-                self.channel_pub.publish(m)
+            self._header(cmd), rate_bps=out.rate_bps, collected_mb=out.collected_mb, lost_mb=out.lost_mb,
+            nodes_at_capacity=out.nodes_at_capacity, **self._totals())))
         self.publish_data()
 
     # ---- views -----------------------------------------------------------------------------------

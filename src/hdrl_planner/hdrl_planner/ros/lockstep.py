@@ -83,9 +83,10 @@ class RosMissionSim(MissionSim):
 
     def flight_step(self, option: int) -> FlightStep:
         # Where the flight ends is known before uav_sim answers (uav_sim.flight.flight_outcome: the
-        # map alone decides it), so the first slot's channel is asked of iot_field right after the
+        # map alone decides it), so the period's channels are asked of iot_field right after the
         # flight command: the two nodes answer in parallel, one round trip instead of two.  The node
         # draws the same random numbers either way; begin_slot checks the cell uav_sim reports.
+        # The splits then go out without waiting (RosFieldProxy.apply_split): one round trip per period.
         cell, _collided, landed = flight_outcome(self.world, self.cell, self.check_option(option))
         if not landed:
             self.link.while_waiting.insert(0, lambda: self.field.begin_early(cell))
@@ -112,6 +113,7 @@ class RosMissionSim(MissionSim):
         if self.done:
             from std_msgs.msg import String
 
+            self.field.settle()  # the node's replies to the last splits, checked
             link.end_episode(t.flight_periods)
             self._summary_pub.publish(String(data=json.dumps(self.summary())))
 

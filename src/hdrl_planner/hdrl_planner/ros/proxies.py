@@ -21,7 +21,7 @@ import numpy as np
 from rosgraph_msgs.msg import Clock
 
 from iot_field.channel import SlotChannel
-from iot_field.field import JammerDraw, SlotOutcome
+from iot_field.field import IoTFieldSim, JammerDraw, SlotOutcome
 from hdrl_interfaces.energy import move_cost
 from uav_sim.flight import FlightResult, UavParams
 from hdrl_interfaces.world import Cell, GridMap
@@ -70,8 +70,9 @@ class LockstepLink:
         self.slots_per_period = config.episode.slots_per_period
         self.period = -1  # 0-based flight period of the episode (-1: before the first flight)
         self.slot = 0  # 0-based slot of the period
-        self._inbox: dict[str, Any] = {}
-        self._errors: dict[str, dict] = {}
+        self._inbox: dict[str, Any] = {}  # reply key -> the newest reply
+        self._records: dict[str, dict[int, dict[int, Any]]] = {}  # keep_all reply key -> seq -> slot -> reply
+        self._errors: dict[str, dict[int, dict]] = {}  # node name -> seq -> error
         self._waiter = DirectWaiter(node, [])
         self._commands: list = []  # (node name, publisher, topic) of the commands, for wait_for_graph
         self._replies: list = []  # (node name, subscription, topic) of the replies
@@ -89,17 +90,28 @@ class LockstepLink:
         self._commands.append((node_name, pub, spec.name))
         return pub
 
-    def reply_topic(self, spec: T.TopicSpec, node_name: str) -> str:
-        """Subscribe to a reply topic; replies of our session land in the inbox under ``spec.name``."""
-        key = spec.name
+    def reply_topic(self, spec: T.TopicSpec, node_name: str, keep_all: bool = False) -> str:
+        """Subscribe to a reply topic; replies of our session land in the inbox under ``spec.name``.
 
-        def on_reply(msg) -> None:
-            session, seq = header_of(msg)
-            if session != self.session:
-                return
-            old = self._inbox.get(key)
-            if old is None or header_of(old)[1] <= seq:
-                self._inbox[key] = msg
+        ``keep_all``: keep every reply until :meth:`wait_replies` takes it (a command answered with
+        several records, or several commands sent before their replies are awaited); else only the
+        newest is kept (:meth:`wait_reply`)."""
+        key = spec.name
+        if keep_all:
+            store = self._records.setdefault(key, {})
+
+            def on_reply(msg) -> None:
+                session, seq = header_of(msg)
+                if session == self.session:
+                    store.setdefault(seq, {})[int(msg.data[4])] = msg  # header slot: duplicates collapse
+        else:
+            def on_reply(msg) -> None:
+                session, seq = header_of(msg)
+                if session != self.session:
+                    return
+                old = self._inbox.get(key)
+                if old is None or header_of(old)[1] <= seq:
+                    self._inbox[key] = msg
 
         self._add_sub(spec, on_reply, node_name)
         return key
@@ -111,7 +123,7 @@ class LockstepLink:
             except ValueError:
                 return
             if err.get("session") == self.session:
-                self._errors[node_name] = err
+                self._errors.setdefault(node_name, {})[err.get("seq")] = err
 
         self._add_sub(spec, on_error, node_name)
 
@@ -177,6 +189,15 @@ class LockstepLink:
         self.seq += 1
         return [self.session, self.seq, stamp_ns, self.period, self.slot]
 
+    def send(self, pub, msg) -> int:
+        """Publish ``msg`` without waiting for its reply, then run the work queued in
+        ``while_waiting`` (as :meth:`request` does); return its seq for :meth:`wait_replies`."""
+        pub.publish(msg)
+        work, self.while_waiting = self.while_waiting, []
+        for w in work:
+            w()
+        return header_of(msg)[1]
+
     def request(self, node_name: str, pub, msg, reply_key: str, what: str, retry: bool = False):
         """Publish ``msg``, run the work queued in ``while_waiting`` (MissionSim.while_next_step: the
         round trip is hidden behind it), then wait for the reply with its seq on ``reply_key``."""
@@ -187,38 +208,68 @@ class LockstepLink:
         for w in work:
             w()
         t_work = time.perf_counter() - t_work
-        reply = self.wait_reply(node_name, reply_key, header_of(msg)[1], what, resend=(pub, msg) if retry else None,
-                                record=False)
+        reply = self.wait_reply(node_name, reply_key, header_of(msg)[1], what, resend=(pub, msg) if retry else None)
         if self.round_trips is not None:  # the planner's own work while waiting is not the round trip
             self.round_trips.append((reply_key, time.perf_counter() - t0 - t_work))
         return reply
 
-    def wait_reply(self, node_name: str, reply_key: str, seq: int, what: str, resend=None, record: bool = True):
-        """Wait for the reply with ``seq`` on ``reply_key``."""
+    def wait_reply(self, node_name: str, reply_key: str, seq: int, what: str, resend=None):
+        """Wait for the reply with ``seq`` on ``reply_key`` (resending ``resend`` = (publisher,
+        message) every ``retry_s``)."""
+        inbox = self._inbox
+
+        def ready():
+            msg = inbox.get(reply_key)
+            return msg if msg is not None and header_of(msg)[1] == seq else None
+
+        return self._wait(node_name, seq, what, ready, resend)
+
+    def wait_replies(self, node_name: str, reply_key: str, seq: int, count: int, what: str) -> list:
+        """Wait for the ``count`` replies with ``seq`` on a ``keep_all`` reply topic; return them in
+        slot order and forget them (and any older ones)."""
+        t0 = time.monotonic()
+        store = self._records[reply_key]
+
+        def ready():
+            got = store.get(seq)
+            return got if got is not None and len(got) >= count else None
+
+        got = self._wait(node_name, seq, what, ready,
+                         missing=lambda: f" ({len(store.get(seq, ()))} of {count} records came)" if count > 1 else "")
+        for old in [k for k in store if k <= seq]:
+            del store[old]
+        if self.round_trips is not None:
+            self.round_trips.append((reply_key + " (awaited)", time.monotonic() - t0))
+        return [got[k] for k in sorted(got)]
+
+    def _wait(self, node_name: str, seq: int, what: str, ready: Callable[[], Any], resend=None,
+              missing: Callable[[], str] = lambda: ""):
+        """Handle replies until ``ready()`` returns one (not None); raise LockstepError when the node
+        refuses command ``seq``, its process exits or ``step_timeout_s`` passes."""
         t0 = time.monotonic()
         deadline = t0 + self.step_timeout_s
         next_resend = t0 + self.retry_s
         next_watch = t0 + 0.05
-        inbox, errors = self._inbox, self._errors
         while True:
-            msg = inbox.get(reply_key)
-            if msg is not None and header_of(msg)[1] == seq:
-                if record and self.round_trips is not None:
-                    self.round_trips.append((reply_key + " (prefetched)", time.monotonic() - t0))
-                return msg
-            err = errors.get(node_name)
-            if err is not None and err.get("seq") == seq:
-                raise LockstepError(f"{node_name} refused {what}: {err.get('error')}")
+            got = ready()
+            if got is not None:
+                return got
+            self._raise_refused(node_name, seq, what)
             now = time.monotonic()
             if now >= next_watch:
                 self._check_watch(node_name, what)
                 next_watch = now + 0.05
             if now >= deadline:
-                raise LockstepError(f"{node_name} did not answer {what} within {self.step_timeout_s:g} s")
+                raise LockstepError(f"{node_name} did not answer {what} within {self.step_timeout_s:g} s{missing()}")
             if resend is not None and now >= next_resend:
                 resend[0].publish(resend[1])
                 next_resend = now + self.retry_s
             self.spin(min(deadline - now, 0.05))
+
+    def _raise_refused(self, node_name: str, seq: int, what: str) -> None:
+        err = self._errors.get(node_name, {}).pop(seq, None)
+        if err is not None:
+            raise LockstepError(f"{node_name} refused {what}: {err.get('error')}")
 
     def _check_watch(self, node_name: str, what: str) -> None:
         if self.watch is None:
@@ -327,30 +378,23 @@ class RosUavProxy:
         return FlightResult(self.cell, self.energy, bool(rec["collided"]), bool(rec["landed"]), rec["energy_used"])
 
 
-class _DeferredSlotChannel:
-    """What :meth:`RosFieldProxy.begin_slot` returns when the draw is deferred: reading any of its
-    fields (signal_w, interference_w, noise_factor) fetches the channel from the node."""
-
-    def __init__(self, proxy: RosFieldProxy) -> None:
-        self._proxy = proxy
-
-    def __getattr__(self, name: str):
-        return getattr(self._proxy.slot_channel, name)
-
-
 class RosFieldProxy:
     """FieldBackend over the ``iot_field`` node (same attributes as :class:`~iot_field.field.IoTFieldSim`).
 
-    Two round trips are saved per period without changing any number:
+    One round trip per flight period, without changing any number:
 
-    * the split of slot m < M asks the node to begin slot m + 1 at once (``begin_next``) and to
-      send its channel with the reply: the following :meth:`begin_slot` sends nothing;
-    * the first slot of a period is asked for while the flight is under way
-      (:meth:`begin_early`, sent by ``RosMissionSim.flight_step`` for the cell the flight rule
-      predicts), so its round trip runs beside uav_sim's; without that, :meth:`begin_slot` begins
-      it lazily and sends nothing until the channel is read (``slot_channel``: then it is fetched)
-      or the split is sent (then the split carries ``begin_first``: the node draws the channel,
-      then applies the split).  The node draws the same random numbers in the same order either way.
+    * the period's first slot asks the node for the channels of all M slots at once
+      (``FIELD_BEGIN`` with ``slots`` = M): the shadowing draws depend only on the cell, which is
+      fixed within a period.  ``RosMissionSim.flight_step`` sends that request while the flight is
+      under way (:meth:`begin_early`, for the cell the flight rule predicts), so it runs beside
+      uav_sim's round trip;
+    * a split is sent without waiting for its reply (:meth:`apply_split`): the proxy keeps a mirror of
+      the field (:class:`~iot_field.field.IoTFieldSim`, the code the node runs, with the node's
+      channels) and returns what the mirror computes.  The node's replies are checked against the
+      mirror, bit for bit, before the next command to the node that is not a split and at the end
+      of the episode (:meth:`settle`); any difference raises LockstepError.  (Commands on different
+      topics may be taken out of order, so a begin or a reset waits until the splits before it are
+      answered.)
     """
 
     node_name = T.FIELD_NODE
@@ -365,43 +409,35 @@ class RosFieldProxy:
         self._begin_pub = link.publisher(T.FIELD_CMD_BEGIN, self.node_name)
         self._split_pub = link.publisher(T.FIELD_CMD_SPLIT, self.node_name)
         self._episode = link.reply_topic(T.FIELD_EPISODE, self.node_name)
-        self._channel_key = link.reply_topic(T.FIELD_SLOT_CHANNEL, self.node_name)
-        self._slot = link.reply_topic(T.FIELD_SLOT, self.node_name)
+        self._channel_key = link.reply_topic(T.FIELD_SLOT_CHANNEL, self.node_name, keep_all=True)
+        self._slot = link.reply_topic(T.FIELD_SLOT, self.node_name, keep_all=True)
         link.error_topic(T.FIELD_ERROR, self.node_name)
-        self.initial_data_mb = np.asarray(scenario.initial_data_mb, dtype=float)
-        self.remaining_mb = self.initial_data_mb.copy()
-        self.collected_total_mb = np.zeros(self.num_nodes)
-        self.lost_total_mb = np.zeros(self.num_nodes)
-        self.generated_total_mb = np.zeros(self.num_nodes)
+        # the mirror of the field: the node's own model, given the node's channels (it draws nothing)
+        self.mirror = IoTFieldSim(scenario.world, list(scenario.node_cells), list(scenario.initial_data_mb),
+                                list(scenario.jammer_cells), config.uav.altitude_m, config.channel,
+                                config.field_params())
         self.jammers: JammerDraw | None = None
         self._jammer_layer = np.zeros((self.size, self.size))
-        self._channel: SlotChannel | None = None  # the current slot's channel, once known
-        self._slot_cell: Cell | None = None  # the cell the current slot is begun at
-        self._deferred = False  # the current slot is begun but its channel not drawn yet
-        self._prefetch: tuple[Cell, SlotChannel] | None = None  # the next slot's channel, drawn by the node
-        self._early: tuple[Cell, int] | None = None  # (cell, seq) of begin_early's request, not yet answered
+        self._channels: list[SlotChannel] = []  # the channels of the period's slots not split yet
+        self._slot_cell: Cell | None = None  # the cell the period's slots are begun at
+        self._early: tuple[Cell, int, int] | None = None  # (cell, seq, slots) of begin_early, not yet answered
+        self._unsettled: list[tuple[int, str, SlotOutcome, dict]] = []  # splits sent, replies not checked
+
+    # the field's state is the mirror's: the node's as of the last reply checked, plus the splits sent
+    remaining_mb = property(lambda self: self.mirror.remaining_mb)
+    collected_total_mb = property(lambda self: self.mirror.collected_total_mb)
+    lost_total_mb = property(lambda self: self.mirror.lost_total_mb)
+    generated_total_mb = property(lambda self: self.mirror.generated_total_mb)
 
     @property
     def slot_channel(self) -> SlotChannel | None:
-        """The current slot's channel (fetched from the node if its draw was deferred)."""
-        if self._deferred:
-            link, cell = self.link, self._slot_cell
-            msg = self.schemas["begin"].encode(link.header(link.slot_stamp()), cell_x=cell[0], cell_y=cell[1])
-            reply = link.request(self.node_name, self._begin_pub, msg, self._channel_key,
-                                 f"the channel of {self._what()}")
-            self._set_channel(reply)
-            self._deferred = False
-        return self._channel
+        """The current slot's channel (None between periods)."""
+        return self._channels[0] if self._channels else None
 
-    def _set_channel(self, reply) -> None:
-        rec = self.schemas["channel"].decode(reply)
-        self._channel = SlotChannel(rec["signal_w"], rec["interference_w"], rec["noise_factor"])
-
-    def _set_totals(self, rec: dict) -> None:
-        self.remaining_mb = rec["remaining_mb"]
-        self.collected_total_mb = rec["collected_total_mb"]
-        self.lost_total_mb = rec["lost_total_mb"]
-        self.generated_total_mb = rec["generated_total_mb"]
+    def _totals(self) -> dict[str, np.ndarray]:
+        c = self.mirror
+        return {"remaining_mb": c.remaining_mb.copy(), "collected_total_mb": c.collected_total_mb.copy(),
+                "lost_total_mb": c.lost_total_mb.copy(), "generated_total_mb": c.generated_total_mb.copy()}
 
     def _what(self) -> str:
         return f"slot {self.link.slot + 1} of period {self.link.period + 1}"
@@ -409,68 +445,80 @@ class RosFieldProxy:
     def reset(self, seed: int) -> JammerDraw:
         link = self.link
         seed = check_exact_int(seed, "the episode seed")
+        self.settle()
         msg = self.schemas["reset"].encode(link.header(link.time.base_ns), seed=seed)
         reply = link.request(self.node_name, self._reset_pub, msg, self._episode, f"the episode reset (seed {seed})",
                              retry=True)
         rec = self.schemas["episode"].decode(reply)
         _check_fingerprint(self.node_name, rec, self.fingerprint)
-        self._set_totals(rec)
+        c = self.mirror
+        c.remaining_mb, c.collected_total_mb = rec["remaining_mb"].copy(), rec["collected_total_mb"].copy()
+        c.lost_total_mb, c.generated_total_mb = rec["lost_total_mb"].copy(), rec["generated_total_mb"].copy()
+        c.slot_channel = None
         self._jammer_layer = rec["jammer_layer"].reshape(self.size, self.size)
-        self._channel, self._slot_cell, self._deferred, self._prefetch, self._early = None, None, False, None, None
+        self._channels, self._slot_cell, self._early = [], None, None
         self.jammers = JammerDraw(rec["jammer_power_w"], rec["jammer_beamwidth_rad"])
         return self.jammers
 
     def jammer_layer(self) -> np.ndarray:
         return self._jammer_layer.copy()
 
-    def begin_early(self, cell: Cell) -> None:
-        """Ask the node to begin the period's first slot at ``cell`` now, without waiting: sent while
-        the flight is under way (RosMissionSim.flight_step); :meth:`begin_slot` collects the reply."""
+    def _send_begin(self, cell: Cell) -> tuple[Cell, int, int]:
         link = self.link
-        msg = self.schemas["begin"].encode(link.header(link.slot_stamp()), cell_x=cell[0], cell_y=cell[1])
+        self.settle()
+        slots = link.slots_per_period - link.slot
+        msg = self.schemas["begin"].encode(link.header(link.slot_stamp()), cell_x=cell[0], cell_y=cell[1],
+                                           slots=slots)
         self._begin_pub.publish(msg)
-        self._early = ((int(cell[0]), int(cell[1])), header_of(msg)[1])
+        return (int(cell[0]), int(cell[1])), header_of(msg)[1], slots
+
+    def begin_early(self, cell: Cell) -> None:
+        """Ask the node for the period's channels at ``cell`` now, without waiting: sent while the
+        flight is under way (RosMissionSim.flight_step); :meth:`begin_slot` collects the replies."""
+        self._early = self._send_begin(cell)
 
     def begin_slot(self, uav_cell: Cell) -> SlotChannel:
-        link = self.link
         cell = (int(uav_cell[0]), int(uav_cell[1]))
-        self._slot_cell = cell
-        if self._early is not None:
-            (asked, seq), self._early = self._early, None
-            if asked != cell:
-                raise LockstepError(f"the channel of {self._what()} was asked for cell {list(asked)}, but uav_sim "
-                                    f"reports the UAV at {list(cell)}: the map and the flight rule disagree")
-            self._set_channel(link.wait_reply(self.node_name, self._channel_key, seq, f"the channel of {self._what()}"))
-            self._deferred, self._prefetch = False, None
-            return self._channel
-        if self._prefetch is None:  # deferred: drawn when read or with the split
-            self._channel, self._deferred = None, True
-            return _DeferredSlotChannel(self)  # type: ignore[return-value]
-        drawn_at, channel = self._prefetch
-        self._prefetch = None
-        if drawn_at != cell:
-            raise LockstepError(f"iot_field drew the channel of {self._what()} at cell {list(drawn_at)}, but "
-                                f"begin_slot asks for {list(cell)}: the UAV must not move within a period")
-        self._channel, self._deferred = channel, False
-        return channel
+        if self._channels:  # a later slot of the period: its channel came with the first
+            if cell != self._slot_cell:
+                raise LockstepError(f"iot_field drew the channel of {self._what()} at cell {list(self._slot_cell)}, "
+                                    f"but begin_slot asks for {list(cell)}: the UAV must not move within a period")
+            return self._channels[0]
+        early, self._early = self._early, None
+        asked, seq, slots = early if early is not None else self._send_begin(cell)
+        if asked != cell:
+            raise LockstepError(f"the channel of {self._what()} was asked for cell {list(asked)}, but uav_sim "
+                                f"reports the UAV at {list(cell)}: the map and the flight rule disagree")
+        replies = self.link.wait_replies(self.node_name, self._channel_key, seq, slots,
+                                         f"the channels of {self._what()} and the {slots - 1} after it")
+        self._channels, self._slot_cell = [], cell
+        for reply in replies:
+            rec = self.schemas["channel"].decode(reply)
+            self._channels.append(SlotChannel(rec["signal_w"], rec["interference_w"], rec["noise_factor"]))
+        return self._channels[0]
 
     def apply_split(self, bandwidth_hz: np.ndarray) -> SlotOutcome:
-        if self._slot_cell is None or (self._channel is None and not self._deferred):
+        if not self._channels:
             raise RuntimeError("apply_split() called before begin_slot()")
-        link = self.link
-        begin_next = link.slot + 1 < link.slots_per_period
-        cell = self._slot_cell
-        header = link.header(link.slot_stamp())
-        msg = self.schemas["split"].encode(header, cell_x=cell[0], cell_y=cell[1], begin_first=float(self._deferred),
-                                           begin_next=float(begin_next), bandwidth_hz=bandwidth_hz)
-        reply = link.request(self.node_name, self._split_pub, msg, self._slot, self._what())
-        rec = self.schemas["slot"].decode(reply)
-        self._set_totals(rec)
-        self._channel, self._slot_cell, self._deferred = None, None, False
-        if begin_next:
-            if not rec["next_begun"]:
-                raise LockstepError(f"iot_field did not begin the slot after {self._what()}")
-            self._prefetch = (cell, SlotChannel(rec["next_signal_w"], rec["next_interference_w"],
-                                                rec["next_noise_factor"]))
+        link, cell = self.link, self._slot_cell
+        msg = self.schemas["split"].encode(link.header(link.slot_stamp()), cell_x=cell[0], cell_y=cell[1],
+                                           bandwidth_hz=bandwidth_hz)
+        seq = link.send(self._split_pub, msg)  # runs the queued work, which sees the state before the slot
+        out = self.mirror.apply_split(bandwidth_hz, channel=self._channels.pop(0))
+        self._unsettled.append((seq, self._what(), out, self._totals()))
         link.end_slot()
-        return SlotOutcome(rec["rate_bps"], rec["collected_mb"], rec["lost_mb"], int(rec["nodes_at_capacity"]))
+        return out
+
+    def settle(self) -> None:
+        """Wait for the replies to the splits sent and check them against the mirror, bit for bit."""
+        pending, self._unsettled = self._unsettled, []
+        for seq, what, out, totals in pending:
+            (reply,) = self.link.wait_replies(self.node_name, self._slot, seq, 1, what)
+            rec = self.schemas["slot"].decode(reply)
+            expected = {"rate_bps": out.rate_bps, "collected_mb": out.collected_mb, "lost_mb": out.lost_mb,
+                        "nodes_at_capacity": float(out.nodes_at_capacity), **totals}
+            differ = [k for k, v in expected.items() if not np.array_equal(rec[k], v)]
+            if differ:
+                raise LockstepError(f"iot_field's {what} differs from the planner's mirror of the field in "
+                                    f"{', '.join(differ)} (node {rec[differ[0]]!r}, mirror {expected[differ[0]]!r}): "
+                                    "node and planner must run the same iot_field code and scenario")

@@ -149,9 +149,10 @@ def replay_episodes(messages: Iterable[tuple[str, Any]],
     """Every complete episode in ``messages`` ((topic, message) pairs), in order, replayed.
 
     An episode whose recording stops before the mission ends (nothing of it is recorded after the
-    first missing reply) is appended to ``incomplete`` when a list is given, else it raises
-    ReplayError.  A reply missing in the middle of an episode (later commands of it are recorded)
-    always raises ReplayError, naming it.
+    first missing reply but the replies still on the way then: the period's other split replies and
+    the next flight) is appended to ``incomplete`` when a list is given, else it raises
+    ReplayError.  A reply missing in the middle of an episode (later commands of it are answered in
+    the recording) always raises ReplayError, naming it.
     """
     setups: list[dict] = []
     recs: dict[str, dict[tuple[int, int], dict]] = defaultdict(dict)
@@ -200,6 +201,19 @@ def _replay_one(setup, states, flies, field_eps, splits, slots) -> ReplayedEpiso
     if field_reset is None:
         raise _RecordingEnds("the recording ends before the iot_field/episode reply to its reset")
     fly_keys, split_keys = in_episode(flies), in_episode(splits)
+    missing = [k for k in split_keys if k not in slots]
+    if missing:
+        # The planner sends a period's splits without waiting for their replies, and the next
+        # flight before it awaits them: a recording that stops there holds split commands without
+        # replies, and perhaps the next flight.  Anything recorded later than that is a gap.
+        cut, cut_period = missing[0][1], int(splits[missing[0]]["period"])
+        late = [k for k in split_keys if k[1] > cut and k in slots]
+        late += [k for k in fly_keys if int(flies[k]["period"]) > cut_period + 1]
+        if late:
+            raise ReplayError(f"episode seed {setup['seed']}: split seq {[k[1] for k in missing][:5]} has no "
+                              "recorded iot_field/slot")
+        split_keys = [k for k in split_keys if k[1] < cut]
+        fly_keys = [k for k in fly_keys if int(flies[k]["period"]) <= cut_period]
     last_seq = max([k[1] for k in (*fly_keys, *split_keys)], default=-1)
     flights = []
     for k in fly_keys:
@@ -208,10 +222,6 @@ def _replay_one(setup, states, flies, field_eps, splits, slots) -> ReplayedEpiso
                 raise ReplayError(f"episode seed {setup['seed']}: flight seq {k[1]} has no recorded uav/state")
             break  # the recording ends with this command's reply missing
         flights.append((flies[k], states[k]))
-    missing = [k[1] for k in split_keys if k not in slots]
-    if missing and (len(missing) > 1 or missing[0] < last_seq):
-        raise ReplayError(f"episode seed {setup['seed']}: split seq {missing[:5]} has no recorded iot_field/slot")
-    split_keys = [k for k in split_keys if k in slots]
     scenario_config = config_from_dict(setup["config"], "mission/episode config")
     scenario = scenario_from_dict(setup["scenario"], "mission/episode scenario", scenario_config)
     sim = MissionSim(scenario, scenario_config, _ReplayUav(states[reset_key], flights),
