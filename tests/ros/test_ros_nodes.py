@@ -419,6 +419,27 @@ def test_a_silent_node_times_out_naming_it(ros_ctx):
         g.close()
 
 
+def test_a_period_waits_once_and_checks_its_splits_at_the_next_flight(graph):
+    """One round trip per flight period: the flight, with the period's channels asked for beside it.
+    The M = 4 splits go out unanswered (the proxy holds them), and their replies are awaited and
+    checked at the next flight, before its begin goes out."""
+    from hdrl_planner.ros import topics as T
+
+    sim, link = graph.sim, graph.sim.link
+    sim.reset(0)
+    link.round_trips = []
+    sim.flight_step(4)
+    for m in range(4):
+        sim.slot_step(np.full(7, sim.bandwidth_hz / 7))
+        assert len(sim.field._unsettled) == m + 1
+    waits = [T.UAV_STATE.name, T.FIELD_SLOT_CHANNEL.name + " (awaited)"]
+    assert [k for k, _ in link.round_trips] == waits
+    sim.flight_step(4)
+    assert sim.field._unsettled == []
+    assert [k for k, _ in link.round_trips] == waits + [T.FIELD_SLOT.name + " (awaited)"] * 4 + waits
+    assert np.array_equal(graph.field.sim.remaining_mb, sim.field.remaining_mb)  # node and mirror agree
+
+
 def test_a_reply_that_differs_from_the_mirror_fails_naming_the_slot(ros_ctx):
     """The splits go out without waiting and the planner reads the next state from its mirror of
     the field; the node's replies are checked against the mirror at the next begin.  A mirror whose
