@@ -42,7 +42,7 @@ from iot_field.channel import ChannelModel
 from uav_sim.flight import MOVES, Option
 from hdrl_interfaces.world import Cell, GridMap
 
-from .policies import land_now, reward_split, step_towards
+from .policies import land_now, open_moves, reward_split, step_towards
 
 _NUM_H = 5  # h values per (w, L*) in the coarse search
 #: Reference policies the oracle's plan is checked against in the expected world (OraclePolicy.choose_by_rollout).
@@ -207,10 +207,7 @@ def reach_gains(sim, knowledge: ExpectedChannel, radius_moves: int, move_cost: f
     pot = knowledge.potential(sim, sim.field.remaining_mb, np.concatenate(([here], ball)))
     score = pot[1:] - move_cost * d_here[ball]
     gains = np.full(len(MOVES), -np.inf)
-    for j, (dx, dy) in enumerate(MOVES.values()):
-        nx, ny = x + dx, y + dy
-        if not world.inside((nx, ny)) or world.no_fly[ny, nx]:
-            continue
+    for j, (nx, ny) in open_moves(world, sim.cell):
         ahead = dist[ny * size + nx].reshape(-1)[ball] == d_here[ball] - 1  # t is on a shortest path via n_m
         gains[j] = float(score[ahead].max()) - float(pot[0])
     return gains
@@ -246,18 +243,13 @@ def field_potential(sim, knowledge: ExpectedChannel, move_cost: float, cells: np
 def field_gains(sim, knowledge: ExpectedChannel, move_cost: float) -> np.ndarray:
     """Per move N/E/S/W (:data:`MOVES` order): P_s(n_m) - P_s(c) of :func:`field_potential`, in
     [-move_cost, move_cost], -inf for a blocked move (the terms of the field rule)."""
-    world = sim.world
-    size = world.size
+    size = sim.world.size
     x, y = sim.cell
-    cells, open_moves = [y * size + x], []
-    for j, (dx, dy) in enumerate(MOVES.values()):
-        nx, ny = x + dx, y + dy
-        if world.inside((nx, ny)) and not world.no_fly[ny, nx]:
-            cells.append(ny * size + nx)
-            open_moves.append(j)
+    moves = open_moves(sim.world, sim.cell)
+    cells = [y * size + x] + [ny * size + nx for _, (nx, ny) in moves]
     value = field_potential(sim, knowledge, move_cost, np.array(cells))
     gains = np.full(len(MOVES), -np.inf)
-    gains[open_moves] = value[1:] - value[0]
+    gains[[j for j, _ in moves]] = value[1:] - value[0]
     return gains
 
 

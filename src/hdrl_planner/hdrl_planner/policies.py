@@ -55,14 +55,25 @@ class Policy(Protocol):
     def split(self, sim) -> np.ndarray: ...
 
 
+def open_moves(world: GridMap, cell: Cell) -> list[tuple[int, Cell]]:
+    """The moves N/E/S/W that stay on the map and off no-fly cells: (index in :data:`MOVES` order,
+    the cell the move enters)."""
+    x, y = cell
+    out = []
+    for j, (dx, dy) in enumerate(MOVES.values()):
+        nx, ny = x + dx, y + dy
+        if world.inside((nx, ny)) and not world.no_fly[ny, nx]:
+            out.append((j, (nx, ny)))
+    return out
+
+
 def step_towards(world: GridMap, cell: Cell, dist_map: np.ndarray) -> int:
     """The first move (N, E, S, W order) that lowers the BFS distance ``dist_map``; hover if none."""
-    x, y = cell
-    here = dist_map[y, x]
-    for opt, (dx, dy) in MOVES.items():
-        nx, ny = x + dx, y + dy
-        if world.inside((nx, ny)) and not world.no_fly[ny, nx] and 0 <= dist_map[ny, nx] < here:
-            return int(opt)
+    here = dist_map[cell[1], cell[0]]
+    options = list(MOVES)
+    for j, (nx, ny) in open_moves(world, cell):
+        if 0 <= dist_map[ny, nx] < here:
+            return int(options[j])
     return int(Option.HOVER)
 
 

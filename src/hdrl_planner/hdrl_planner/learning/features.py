@@ -47,6 +47,7 @@ from uav_sim.flight import MOVES
 
 from hdrl_interfaces.config import LOWER_INPUTS, UPPER_INPUTS  # noqa: F401  (the choices live with the config)
 from ..oracle import FIELD_MOVE_COST, POTENTIAL_MARGIN, REACH_MOVE_COST, REACH_RADIUS_MOVES, field_gains, reach_gains
+from ..policies import open_moves
 
 
 def upper_planner_dim(num_nodes: int) -> int:
@@ -161,15 +162,15 @@ class PlannerFeatures:
         los = t.los[y * size + x]
         coverage = float(los @ weight)  # share of the remaining data held by nodes in LoS
         jam = sim.observation.jammer_at((x, y))
-        cells = [y * size + x] + [(y + dy) * size + (x + dx) if world.inside((x + dx, y + dy)) else y * size + x
-                                  for dx, dy in MOVES.values()]
+        entered = dict(open_moves(world, (x, y)))  # move index -> the cell it enters; blocked moves absent
+        cells = [y * size + x] + [entered[j][1] * size + entered[j][0] if j in entered else y * size + x
+                                  for j in range(len(MOVES))]
         pot = self.knowledge.potential(sim, sim.field.remaining_mb, np.array(cells))
-        for j, (dx, dy) in enumerate(MOVES.values()):
-            nx, ny = x + dx, y + dy
-            blocked = not world.inside((nx, ny)) or bool(world.no_fly[ny, nx])
-            if blocked:
+        for j in range(len(MOVES)):
+            if j not in entered:
                 out += [1.0, 0.0, 0.0, 0.0, 0.0]
             else:
+                nx, ny = entered[j]
                 out += [0.0, float(t.moves[ny, nx] - k), float(t.los[ny * size + nx] @ weight) - coverage,
                         sim.observation.jammer_at((nx, ny)) - jam, float(pot[j + 1] - pot[0])]
         rel = (t.node_xy - np.array([x, y], dtype=np.float32)) / size
