@@ -46,7 +46,7 @@ class Graph:
     """uav_sim + iot_field + a client node in one executor; ``sim`` is the RosMissionSim."""
 
     def __init__(self, ctx, scenario_ref="1", overrides=(), client_config=None, namespace=None,
-                 step_timeout_s=5.0):
+                 step_timeout_s=5.0, mirror_field=True):
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.parameter import Parameter
 
@@ -70,7 +70,7 @@ class Graph:
         self.config = client_config or load_config(None, list(overrides))
         self.scenario = load_scenario(scenario_ref, self.config)
         self.sim = make_ros_mission(self.scenario, self.config, self.client, self.executor, fast_wait=False,
-                                    step_timeout_s=step_timeout_s)
+                                    step_timeout_s=step_timeout_s, mirror_field=mirror_field)
         self.sim.link.wait_for_graph(10.0)
 
     def spin_until(self, cond, timeout=5.0):
@@ -459,8 +459,30 @@ def test_a_reply_that_differs_from_the_mirror_fails_naming_the_slot(ros_ctx):
         for _ in range(4):
             g.sim.slot_step(np.full(7, g.sim.bandwidth_hz / 7))
         with pytest.raises(LockstepError, match=r"iot_field's slot 1 of period 1 differs from the planner's mirror "
-                                                r"of the field in remaining_mb, generated_total_mb \(node "):
+                                                r"of the field in remaining_mb, generated_total_mb \(node .*mirror_field=False\)"):
             g.sim.flight_step(4)
+    finally:
+        g.close()
+
+
+def test_without_the_mirror_every_slot_takes_the_nodes_numbers(ros_ctx):
+    """mirror_field=False (a node with its own field model): each split waits for its reply and the
+    planner's state is the node's, even where the mirror's model differs (1 Mb more growth)."""
+    import dataclasses
+
+    g = Graph(ros_ctx, step_timeout_s=2.0, mirror_field=False)
+    try:
+        g.sim.reset(0)
+        mirror = g.sim.field.mirror
+        mirror.params = dataclasses.replace(mirror.params, growth_mb=mirror.params.growth_mb + 1.0)
+        for _ in range(2):
+            g.sim.flight_step(4)
+            for _m in range(4):
+                g.sim.slot_step(np.full(7, g.sim.bandwidth_hz / 7))
+                assert g.sim.field._unsettled == []
+                assert np.array_equal(g.sim.field.remaining_mb, g.field.sim.remaining_mb)
+        assert np.array_equal(g.sim.field.generated_total_mb, g.field.sim.generated_total_mb)
+        assert g.sim.field.generated_total_mb == pytest.approx(np.full(7, 8 * 0.2))  # the node's growth, not 8 x 1.2
     finally:
         g.close()
 

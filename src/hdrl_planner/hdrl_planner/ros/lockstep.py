@@ -44,10 +44,10 @@ class RosMissionSim(MissionSim):
     """MissionSim whose UAV and field are the ROS nodes (see the module docstring)."""
 
     def __init__(self, scenario: Scenario, config: Config, link: LockstepLink,
-                 closer: Callable[[], None] | None = None) -> None:
+                 closer: Callable[[], None] | None = None, mirror_field: bool = True) -> None:
         self.fingerprint = fingerprint(scenario, config)
         uav = RosUavProxy(link, scenario.world, config.uav_params(), self.fingerprint)
-        field = RosFieldProxy(link, scenario, config, self.fingerprint)
+        field = RosFieldProxy(link, scenario, config, self.fingerprint, mirror_field)
         super().__init__(scenario, config, uav, field)
         self.link = link
         node = link.node
@@ -140,7 +140,8 @@ class RosMissionSim(MissionSim):
 
 def make_ros_mission(scenario: Scenario, config: Config, node, executor, *, step_timeout_s: float = 5.0,
                      fast_wait: bool = True, watch: Callable[[], None] | None = None, publish_clock: bool = False,
-                     real_time_factor: float = 0.0, closer: Callable[[], None] | None = None) -> RosMissionSim:
+                     real_time_factor: float = 0.0, closer: Callable[[], None] | None = None,
+                     mirror_field: bool = True) -> RosMissionSim:
     """A RosMissionSim whose proxies live on an existing ``node`` (spun by ``executor``).
 
     Used by the planner node and the in-process tests.  Call ``sim.link.wait_for_graph(timeout)``
@@ -148,7 +149,7 @@ def make_ros_mission(scenario: Scenario, config: Config, node, executor, *, step
     """
     link = LockstepLink(node, executor, config, step_timeout_s=step_timeout_s, fast_wait=fast_wait, watch=watch,
                         publish_clock=publish_clock, real_time_factor=real_time_factor)
-    return RosMissionSim(scenario, config, link, closer)
+    return RosMissionSim(scenario, config, link, closer, mirror_field)
 
 
 def write_mission_files(scenario: Scenario, config: Config, directory: Path) -> tuple[Path, Path]:
@@ -167,7 +168,8 @@ def write_mission_files(scenario: Scenario, config: Config, directory: Path) -> 
 def make_ros_sim(scenario: Scenario | str | int = 1, config: Config | None = None, *, spawn: bool = True,
                  domain_id: int | None = None, namespace: str | None = None, step_timeout_s: float = 5.0,
                  startup_timeout_s: float = 30.0, real_time_factor: float = 0.0, publish_clock: bool = False,
-                 fast_wait: bool = True, echo: bool = False, node_args: tuple[str, ...] = ()) -> RosMissionSim:
+                 fast_wait: bool = True, echo: bool = False, node_args: tuple[str, ...] = (),
+                 mirror_field: bool = True) -> RosMissionSim:
     """A :class:`RosMissionSim` over ``uav_sim`` and ``iot_field`` nodes; ``close()`` it when done.
 
     spawn:        start the two nodes as OS processes (default); else use running nodes
@@ -180,6 +182,9 @@ def make_ros_sim(scenario: Scenario | str | int = 1, config: Config | None = Non
     publish_clock:     publish /clock (absolute name; off by default: several sims may share a domain)
     echo:         print the nodes' output, prefixed with their names
     node_args:    extra ``--ros-args`` for the spawned nodes (e.g. ``("--log-level", "debug")``)
+    mirror_field: send a period's splits without waiting, reading the next state from a mirror of
+                  the field checked against the node's replies (default); False waits for every
+                  slot's reply and takes the node's numbers (a node with its own field model)
     """
     ros_env()  # discovery range (LOCALHOST when unset), for our context and (inherited) the nodes
     config = config or load_config()
@@ -247,7 +252,7 @@ def make_ros_sim(scenario: Scenario | str | int = 1, config: Config | None = Non
         executor.add_node(node)
         sim = make_ros_mission(scenario, config, node, executor, step_timeout_s=step_timeout_s, fast_wait=fast_wait,
                                watch=watch, publish_clock=publish_clock, real_time_factor=real_time_factor,
-                               closer=closer)
+                               closer=closer, mirror_field=mirror_field)
         sim.supervisor = resources.get("sup")
         sim.namespace, sim.domain_id = namespace, domain_id
         sim.link.wait_for_graph(startup_timeout_s, f" (domain {domain_id}, namespace '{namespace or '/'}')")

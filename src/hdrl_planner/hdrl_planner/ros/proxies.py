@@ -395,12 +395,17 @@ class RosFieldProxy:
       of the episode (:meth:`settle`); any difference raises LockstepError.  (Commands on different
       topics may be taken out of order, so a begin or a reset waits until the splits before it are
       answered.)
+
+    ``mirror_field=False``: wait for every split's reply and take the node's numbers instead (one
+    more round trip per slot), for an iot_field node whose field model is not this package's.
     """
 
     node_name = T.FIELD_NODE
 
-    def __init__(self, link: LockstepLink, scenario: Scenario, config: Config, fingerprint: int) -> None:
+    def __init__(self, link: LockstepLink, scenario: Scenario, config: Config, fingerprint: int,
+                 mirror_field: bool = True) -> None:
         self.link = link
+        self.mirror_field = mirror_field
         self.fingerprint = fingerprint
         self.num_nodes = scenario.num_nodes
         self.size = scenario.world.size
@@ -451,10 +456,7 @@ class RosFieldProxy:
                              retry=True)
         rec = self.schemas["episode"].decode(reply)
         _check_fingerprint(self.node_name, rec, self.fingerprint)
-        c = self.mirror
-        c.remaining_mb, c.collected_total_mb = rec["remaining_mb"].copy(), rec["collected_total_mb"].copy()
-        c.lost_total_mb, c.generated_total_mb = rec["lost_total_mb"].copy(), rec["generated_total_mb"].copy()
-        c.slot_channel = None
+        self._follow_node(rec)
         self._jammer_layer = rec["jammer_layer"].reshape(self.size, self.size)
         self._channels, self._slot_cell, self._early = [], None, None
         self.jammers = JammerDraw(rec["jammer_power_w"], rec["jammer_beamwidth_rad"])
@@ -462,6 +464,13 @@ class RosFieldProxy:
 
     def jammer_layer(self) -> np.ndarray:
         return self._jammer_layer.copy()
+
+    def _follow_node(self, rec: dict) -> None:
+        """Set the mirror's data to the node's (a FIELD_EPISODE or FIELD_SLOT record)."""
+        c = self.mirror
+        c.remaining_mb, c.collected_total_mb = rec["remaining_mb"].copy(), rec["collected_total_mb"].copy()
+        c.lost_total_mb, c.generated_total_mb = rec["lost_total_mb"].copy(), rec["generated_total_mb"].copy()
+        c.slot_channel = None
 
     def _send_begin(self, cell: Cell) -> tuple[Cell, int, int]:
         link = self.link
@@ -504,8 +513,15 @@ class RosFieldProxy:
         msg = self.schemas["split"].encode(link.header(link.slot_stamp()), cell_x=cell[0], cell_y=cell[1],
                                            bandwidth_hz=bandwidth_hz)
         seq = link.send(self._split_pub, msg)  # runs the queued work, which sees the state before the slot
-        out = self.mirror.apply_split(bandwidth_hz, channel=self._channels.pop(0))
-        self._unsettled.append((seq, self._what(), out, self._totals()))
+        channel = self._channels.pop(0)
+        if self.mirror_field:
+            out = self.mirror.apply_split(bandwidth_hz, channel=channel)
+            self._unsettled.append((seq, self._what(), out, self._totals()))
+        else:
+            (reply,) = link.wait_replies(self.node_name, self._slot, seq, 1, self._what())
+            rec = self.schemas["slot"].decode(reply)
+            self._follow_node(rec)
+            out = SlotOutcome(rec["rate_bps"], rec["collected_mb"], rec["lost_mb"], int(rec["nodes_at_capacity"]))
         link.end_slot()
         return out
 
@@ -520,5 +536,7 @@ class RosFieldProxy:
             differ = [k for k, v in expected.items() if not np.array_equal(rec[k], v)]
             if differ:
                 raise LockstepError(f"iot_field's {what} differs from the planner's mirror of the field in "
-                                    f"{', '.join(differ)} (node {rec[differ[0]]!r}, mirror {expected[differ[0]]!r}): "
-                                    "node and planner must run the same iot_field code and scenario")
+                                    f"{', '.join(differ)} (node {np.asarray(rec[differ[0]]).tolist()}, mirror "
+                                    f"{np.asarray(expected[differ[0]]).tolist()}): "
+                                    "node and planner must run the same iot_field code and scenario (for a "
+                                    "node with another field model, use make_ros_sim(..., mirror_field=False))")
