@@ -103,13 +103,15 @@ def direct_summary(policy: str, seed: int = 0) -> dict:
 
 
 def expected_counts(summary: dict, slots_per_period: int = 4) -> dict[str, int]:
-    """Messages per topic of one episode of ``summary`` (every command, reply, view and tick)."""
+    """Messages per topic of one episode of ``summary`` (every command, reply, view and tick), flown
+    as fast as possible: one begin_slot, one split record and their replies per period with slots."""
     p, s = summary["flight_periods"], summary["slots"]
+    periods_with_slots = s // slots_per_period
     return {
         "/uav/cmd/reset": 1, "/uav/cmd/fly": p, "/uav/state": 1 + p, "/uav/error": 0,
         "/uav/pose": 1 + p, "/uav/battery": 1 + p, "/uav/status": 1 + p,
-        "/iot_field/cmd/reset": 1, "/iot_field/episode": 1, "/iot_field/cmd/split": s, "/iot_field/slot": s,
-        "/iot_field/slot_channel": s, "/iot_field/error": 0,
+        "/iot_field/cmd/reset": 1, "/iot_field/episode": 1, "/iot_field/cmd/split": periods_with_slots,
+        "/iot_field/slot": periods_with_slots, "/iot_field/slot_channel": periods_with_slots, "/iot_field/error": 0,
         "/iot_field/remaining_mb": 1 + s, "/iot_field/collected_mb": 1 + s, "/iot_field/lost_mb": 1 + s,
         "/iot_field/jammer_map": 1, "/iot_field/jammer_layer": 1, "/iot_field/sinr_map": 1, "/iot_field/sinr_db": 1,
         "/mission/episode": 1, "/mission/period": p, "/mission/summary": 1,
@@ -149,8 +151,8 @@ def test_bag_holds_the_whole_mission(greedy_run, capsys):
     expected = expected_counts(want)
     got = {k: counts[k] for k in expected}
     assert got == expected
-    assert counts["/uav/cmd/fly"] == want["flight_periods"] and counts["/iot_field/slot"] == want["slots"]
-    # greedy reads the first slot's channel of every period: one begin_slot per period with slots
+    assert counts["/uav/cmd/fly"] == want["flight_periods"] and counts["/iot_field/slot"] == want["slots"] // 4
+    # one begin_slot per period with slots (its channels come in one record)
     assert counts["/iot_field/cmd/begin_slot"] == want["slots"] // 4
     assert counts["/uav/path"] >= 1 and counts["/iot_field/markers"] >= 1
 
@@ -331,8 +333,8 @@ def test_replay_of_several_and_aborted_episodes_says_what_is_there(greedy_run, t
     whole_again = [(m.topic, as_session(m, 7)) for m in first]
     assert summaries_from_messages([(m.topic, m.msg) for m in first] + whole_again) == [want, want]
 
-    # a recording that stops while the 10th period's split replies are on the way: it holds the
-    # 10th period's four split commands and the 11th flight (command and reply), none of the replies
+    # a recording that stops while the 10th period's split reply is on the way: it holds the 10th
+    # period's split command (its four slots) and the 11th flight (command and reply), not the reply
     def period(m) -> int:  # the record header's 0-based flight period (-1: reset, mission/episode)
         return -1 if m.topic == "/mission/episode" else int(m.msg.data[3])
 
@@ -346,8 +348,7 @@ def test_replay_of_several_and_aborted_episodes_says_what_is_there(greedy_run, t
     # ... but a later split answered (the 11th period's first), recorded after those missing ones, is a gap
     later = [m for m in first if m.topic in ("/iot_field/cmd/split", "/iot_field/slot") and period(m) == 10]
     gap = in_flight + [(m.topic, as_session(m, 9)) for m in later if int(m.msg.data[4]) == 0]
-    with pytest.raises(ReplayError, match=r"episode seed 0: split seq \[\d+, \d+, \d+, \d+\] has no recorded "
-                                          r"iot_field/slot"):
+    with pytest.raises(ReplayError, match=r"episode seed 0: split seq \[\d+\] has no recorded iot_field/slot"):
         summaries_from_messages(gap, [])
 
     bag = tmp_path / "bag"

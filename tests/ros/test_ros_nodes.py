@@ -142,7 +142,7 @@ def assert_identical(a, b, path="trace"):
 
 # ---- protocol ------------------------------------------------------------------------------------
 def test_records_round_trip_exactly():
-    from hdrl_planner.ros.protocol import ProtocolError, Schema, field_schemas, read_record, vec
+    from hdrl_planner.ros.protocol import ProtocolError, Schema, SlotBatch, field_schemas, read_record, vec
 
     rng = np.random.default_rng(0)
     schema = Schema("T", ["a", vec("v", 3), vec("one", 1)])
@@ -159,8 +159,31 @@ def test_records_round_trip_exactly():
     with pytest.raises(ProtocolError):
         field_schemas(7, 2, 16)["slot"].decode(msg)
     for s in field_schemas(7, 2, 16).values():  # every label parses back to the same layout
+        s = s.schema(3) if isinstance(s, SlotBatch) else s
         m = s.encode([0] * 5, **{f.name: np.zeros(f.size) if f.vector else 0.0 for f in s.fields[5:]})
         assert read_record(m)[0] == s.name
+
+
+def test_a_slot_batch_record_carries_its_slots_one_after_another():
+    from hdrl_planner.ros.protocol import ProtocolError, SlotBatch, read_record, vec
+
+    kind = SlotBatch("B", ["cell_x"], [vec("v", 2), "c"])
+    rows = [{"v": [1.0, 2.0], "c": 5.0}, {"v": [3.0, 4.0], "c": 6.0}]
+    msg = kind.encode([9, 4, 100, 2, 1], rows, cell_x=7)
+    # header (5), cell_x, slots = 2, then v of slot 1 then of slot 2, then c of both
+    assert msg.layout.dim[0].label == "B: session seq stamp_ns period slot cell_x slots v[4] c[2]"
+    assert list(msg.data) == [9, 4, 100, 2, 1, 7, 2, 1, 2, 3, 4, 5, 6]
+    rec, got = kind.decode(msg)
+    assert rec["slots"] == 2 and rec["cell_x"] == 7
+    assert [r["slot"] for r in got] == [1, 2]  # the header's slot is the first one carried
+    assert [r["v"].tolist() for r in got] == [[1, 2], [3, 4]] and [r["c"] for r in got] == [5.0, 6.0]
+    assert [r["v"].tolist() for r in kind.rows(read_record(msg)[1])] == [[1, 2], [3, 4]]  # by label alone
+    msg.data[6] = 0.0  # no slot carried
+    with pytest.raises(ProtocolError, match="'slots' must be a whole number >= 1"):
+        kind.decode(msg)
+    msg.data[6] = 3.0  # more slots than the record holds
+    with pytest.raises(ProtocolError, match="expected 16 values, got 13"):
+        kind.decode(msg)
 
 
 def test_sim_time_and_fingerprint():
@@ -375,9 +398,19 @@ def test_nodes_refuse_bad_commands_with_a_clear_error(graph):
     link.slot = 0
     # a split for another cell than the one the slot was begun at
     header = link.header(link.slot_stamp())
-    bad = field.schemas["split"].encode(header, cell_x=0, cell_y=0, bandwidth_hz=np.full(7, sim.bandwidth_hz / 7))
+    equal = {"bandwidth_hz": np.full(7, sim.bandwidth_hz / 7)}
+    bad = field.schemas["split"].encode(header, [equal], cell_x=0, cell_y=0)
     with pytest.raises(LockstepError, match=r"iot_field refused .*split for UAV cell \[0, 0\] but the slot was begun"):
         link.request("iot_field", field._split_pub, bad, field._slot, "a test split")
+    # more splits than slots begun (the flight began 4)
+    five = field.schemas["split"].encode(link.header(link.slot_stamp()), [equal] * 5, cell_x=1, cell_y=1)
+    with pytest.raises(LockstepError, match=r"iot_field refused .*5 splits but only 4 slot\(s\) begun"):
+        link.request("iot_field", field._split_pub, five, field._slot, "a test split")
+    # a negative band in the second split of two
+    negative = field.schemas["split"].encode(link.header(link.slot_stamp()), [equal, {"bandwidth_hz": -equal[
+        "bandwidth_hz"]}], cell_x=1, cell_y=1)
+    with pytest.raises(LockstepError, match=r"iot_field refused .*bandwidth split must be finite and non-negative"):
+        link.request("iot_field", field._split_pub, negative, field._slot, "a test split")
     assert np.array_equal(before, graph.field.sim.remaining_mb)  # nothing changed in the node
     # an option out of range, sent behind MissionSim's back
     bad_fly = sim.uav.schemas["fly"].encode(link.header(0), option=9)
@@ -410,7 +443,7 @@ def test_a_silent_node_times_out_naming_it(ros_ctx):
         t0 = time.monotonic()
         # the splits go out without waiting; the period's next command to the node (the next
         # flight's begin) waits for their replies first
-        with pytest.raises(LockstepError, match=r"iot_field did not answer slot 1 of period 1 within 0.5 s"):
+        with pytest.raises(LockstepError, match=r"iot_field did not answer the splits of slot 1 of period 1 and the 3 after it within 0.5 s"):
             for _ in range(4):
                 g.sim.slot_step(np.full(7, g.sim.bandwidth_hz / 7))
             g.sim.flight_step(4)
@@ -421,22 +454,44 @@ def test_a_silent_node_times_out_naming_it(ros_ctx):
 
 def test_a_period_waits_once_and_checks_its_splits_at_the_next_flight(graph):
     """One round trip per flight period: the flight, with the period's channels asked for beside it.
-    The M = 4 splits go out unanswered (the proxy holds them), and their replies are awaited and
-    checked at the next flight, before its begin goes out."""
+    The M = 4 splits are held until the period's last slot and go out in one record, unanswered;
+    its reply is awaited and checked at the next flight, before its begin goes out."""
     from hdrl_planner.ros import topics as T
 
     sim, link = graph.sim, graph.sim.link
+    splits = []
+    graph.client.create_subscription(T.FIELD_CMD_SPLIT.msg_type, T.FIELD_CMD_SPLIT.name, splits.append,
+                                     T.FIELD_CMD_SPLIT.qos)
     sim.reset(0)
     link.round_trips = []
     sim.flight_step(4)
     for m in range(4):
         sim.slot_step(np.full(7, sim.bandwidth_hz / 7))
-        assert len(sim.field._unsettled) == m + 1
+        assert (len(sim.field._unsent), len(sim.field._unsettled)) == ((m + 1, 0) if m < 3 else (0, 1))
     waits = [T.UAV_STATE.name, T.FIELD_SLOT_CHANNEL.name + " (awaited)"]
     assert [k for k, _ in link.round_trips] == waits
     sim.flight_step(4)
     assert sim.field._unsettled == []
-    assert [k for k, _ in link.round_trips] == waits + [T.FIELD_SLOT.name + " (awaited)"] * 4 + waits
+    assert [k for k, _ in link.round_trips] == waits + [T.FIELD_SLOT.name + " (awaited)"] + waits
+    assert np.array_equal(graph.field.sim.remaining_mb, sim.field.remaining_mb)  # node and mirror agree
+    graph.spin_until(lambda: len(splits) >= 1)
+    rec, rows = sim.field.schemas["split"].decode(splits[0])  # one command: slots 0-3 of period 0
+    assert len(splits) == 1 and (rec["period"], rec["slot"], rec["slots"]) == (0, 0, 4)
+    assert [r["slot"] for r in rows] == [0, 1, 2, 3]
+
+
+def test_in_real_time_each_split_goes_out_at_its_slot(graph):
+    """A link pacing real time sends each split in its own record (a recording shows it at its slot)."""
+    sim, link = graph.sim, graph.sim.link
+    sim.reset(0)
+    sim.flight_step(4)
+    link.set_real_time_factor(1000.0)  # 1 s periods in 1 ms: paced, but fast
+    for m in range(4):
+        sim.slot_step(np.full(7, sim.bandwidth_hz / 7))
+        assert (len(sim.field._unsent), len(sim.field._unsettled)) == (0, m + 1)
+    link.set_real_time_factor(0.0)
+    sim.flight_step(4)
+    assert sim.field._unsettled == []
     assert np.array_equal(graph.field.sim.remaining_mb, sim.field.remaining_mb)  # node and mirror agree
 
 
@@ -479,7 +534,7 @@ def test_without_the_mirror_every_slot_takes_the_nodes_numbers(ros_ctx):
             g.sim.flight_step(4)
             for _m in range(4):
                 g.sim.slot_step(np.full(7, g.sim.bandwidth_hz / 7))
-                assert g.sim.field._unsettled == []
+                assert g.sim.field._unsettled == [] and g.sim.field._unsent == []
                 assert np.array_equal(g.sim.field.remaining_mb, g.field.sim.remaining_mb)
         assert np.array_equal(g.sim.field.generated_total_mb, g.field.sim.generated_total_mb)
         assert g.sim.field.generated_total_mb == pytest.approx(np.full(7, 8 * 0.2))  # the node's growth, not 8 x 1.2

@@ -4,8 +4,8 @@ Records
 -------
 Every lockstep command and reply is a ``std_msgs/Float64MultiArray`` *record*: a flat (1-D)
 float64 vector with one layout dimension whose ``label`` names the record type and its fields in
-order, e.g. ``"FIELD_SPLIT: session seq stamp_ns period slot cell_x cell_y
-bandwidth_hz[7]"`` (``name[n]`` = a vector of n values, plain ``name`` = one scalar); ``size`` =
+order, e.g. ``"FIELD_SPLIT: session seq stamp_ns period slot cell_x cell_y slots
+bandwidth_hz[28]"`` (the 4 splits of 7 nodes of one flight period) (``name[n]`` = a vector of n values, plain ``name`` = one scalar); ``size`` =
 ``stride`` = number of values, ``data_offset`` = 0.  :func:`read_record` decodes any record from
 its label.  Integers (seq, cells, counts, seeds < 2**53) are exact in float64, and float64 values
 go through DDS unchanged, so a ROS episode equals the in-process one bit for bit.
@@ -18,9 +18,9 @@ Every record starts with the same header::
     period    0-based flight period of the episode (-1 at reset)
     slot      0-based slot of the period
 
-A node answers each command once, on its reply topic, with the command's header.  (A
-``FIELD_BEGIN`` for ``slots`` slots is answered with that many ``FIELD_CHANNEL`` records, each
-carrying in ``slot`` the slot whose channel it is.)  A command whose
+A node answers each command once, on its reply topic, with the command's header.  Records that
+carry several slots of a period (:class:`SlotBatch`: ``FIELD_CHANNEL``, ``FIELD_SPLIT``,
+``FIELD_SLOT``) have a ``slots`` field, the header ``slot`` being the first one.  A command whose
 (session, seq) equals the last one it processed is answered again from a cache (a retransmission);
 an older one is ignored.  So a client may resend, and replies are matched by seq: nothing is lost,
 duplicated or reordered.
@@ -178,7 +178,71 @@ def uav_schemas() -> dict[str, Schema]:
     }
 
 
-def field_schemas(num_nodes: int, num_jammers: int, size: int) -> dict[str, Schema]:
+class SlotBatch:
+    """A record type that carries ``slots`` consecutive slots of one flight period in one message.
+
+    Layout: the header (its ``slot`` = the first slot carried), the fields given once, ``slots``,
+    then every per-slot field for all the slots, slot after slot (``signal_w[14]`` for 2 slots of 7
+    nodes: slot 0's 7 values, then slot 1's).  The planner sends a period's splits in one
+    FIELD_SPLIT and the node answers the M channels and the M outcomes in one record each: three
+    messages per period instead of 3 M (real time sends one slot per message, ``slots`` = 1).
+    """
+
+    def __init__(self, name: str, once: Sequence[Field | str], per_slot: Sequence[Field | str]) -> None:
+        self.name = name
+        self.once = tuple(Field(f) if isinstance(f, str) else f for f in once)
+        self.per_slot = tuple(Field(f) if isinstance(f, str) else f for f in per_slot)
+        self.slots_index = len(HEADER) + sum(f.size for f in self.once)  # where ``slots`` is in the record
+        self._schemas: dict[int, Schema] = {}
+
+    def schema(self, slots: int) -> Schema:
+        """The layout for ``slots`` slots (cached)."""
+        k = int(slots)
+        if k < 1:
+            raise ProtocolError(f"{self.name}: a record carries at least 1 slot, got {slots!r}")
+        if k not in self._schemas:
+            self._schemas[k] = Schema(self.name, [*self.once, "slots", *(vec(f.name, f.size * k) for f in self.per_slot)])
+        return self._schemas[k]
+
+    def encode(self, header: Sequence[float], rows: Sequence[dict[str, Any]], **once: Any) -> Float64MultiArray:
+        """A message with ``header``, the ``once`` fields and one row (per-slot field -> value) per slot."""
+        stacked = {f.name: np.concatenate([np.asarray(r[f.name], dtype=np.float64).reshape(-1) for r in rows])
+                   for f in self.per_slot}
+        return self.schema(len(rows)).encode(header, slots=len(rows), **once, **stacked)
+
+    def slots_of(self, msg: Float64MultiArray) -> int:
+        """The ``slots`` field, read without decoding (ProtocolError if it is not a count >= 1)."""
+        d = msg.data
+        k = float(d[self.slots_index]) if len(d) > self.slots_index else float("nan")
+        if not (k.is_integer() and k >= 1):
+            raise ProtocolError(f"{self.name}: 'slots' must be a whole number >= 1, got {k!r}")
+        return int(k)
+
+    def decode(self, msg: Float64MultiArray) -> tuple[dict[str, Any], list[dict[str, Any]]]:
+        """(header and once fields, one dict per slot): what :meth:`encode` was given."""
+        rec = self.schema(self.slots_of(msg)).decode(msg)
+        return rec, self.rows(rec)
+
+    def rows(self, rec: dict[str, Any]) -> list[dict[str, Any]]:
+        """The per-slot rows of a decoded record (also a :func:`read_record` one), each with the
+        header, its own ``slot`` and the once fields.  A record without ``slots`` (recorded before
+        records carried several slots) is one slot's row."""
+        if "slots" not in rec:
+            return [dict(rec)]
+        k = int(rec["slots"])
+        base = {name: v for name, v in rec.items() if name not in {f.name for f in self.per_slot} | {"slots"}}
+        out = []
+        for j in range(k):
+            row = dict(base, slot=base["slot"] + j)
+            for f in self.per_slot:
+                v = rec[f.name][j * f.size: (j + 1) * f.size]
+                row[f.name] = v.copy() if f.vector else float(v[0])
+            out.append(row)
+        return out
+
+
+def field_schemas(num_nodes: int, num_jammers: int, size: int) -> dict[str, Schema | SlotBatch]:
+    """The iot_field records; ``channel``, ``split`` and ``slot`` are :class:`SlotBatch` types."""
     i, j = num_nodes, num_jammers
     totals = [vec("remaining_mb", i), vec("collected_total_mb", i), vec("lost_total_mb", i),
               vec("generated_total_mb", i)]
@@ -187,11 +251,11 @@ def field_schemas(num_nodes: int, num_jammers: int, size: int) -> dict[str, Sche
         "episode": Schema("FIELD_EPISODE", ["fingerprint", vec("jammer_power_w", j), vec("jammer_beamwidth_rad", j),
                                             vec("jammer_layer", size * size), *totals]),
         "begin": Schema("FIELD_BEGIN", ["cell_x", "cell_y", "slots"]),
-        "channel": Schema("FIELD_CHANNEL", ["cell_x", "cell_y", vec("signal_w", i), "interference_w",
-                                            "noise_factor"]),
-        "split": Schema("FIELD_SPLIT", ["cell_x", "cell_y", vec("bandwidth_hz", i)]),
-        "slot": Schema("FIELD_SLOT", [vec("rate_bps", i), vec("collected_mb", i), vec("lost_mb", i),
-                                      "nodes_at_capacity", *totals]),
+        "channel": SlotBatch("FIELD_CHANNEL", ["cell_x", "cell_y"],
+                             [vec("signal_w", i), "interference_w", "noise_factor"]),
+        "split": SlotBatch("FIELD_SPLIT", ["cell_x", "cell_y"], [vec("bandwidth_hz", i)]),
+        "slot": SlotBatch("FIELD_SLOT", [], [vec("rate_bps", i), vec("collected_mb", i), vec("lost_mb", i),
+                                             "nodes_at_capacity", *totals]),
     }
 
 

@@ -43,6 +43,8 @@ class IoTFieldSim:
     """Nodes + channel + jammers for one scenario.  All randomness comes from the rngs given to
     :meth:`reset`, so an episode is a pure function of its seeds."""
 
+    TOTALS = ("remaining_mb", "collected_total_mb", "lost_total_mb", "generated_total_mb")  # per node, Mb
+
     def __init__(self, world: GridMap, node_cells: list[Cell], initial_data_mb: list[float],
                  jammer_cells: list[Cell], altitude_m: float, channel: ChannelParams = ChannelParams(),
                  params: FieldParams = FieldParams()) -> None:
@@ -77,6 +79,16 @@ class IoTFieldSim:
         self.generated_total_mb = np.zeros(self.num_nodes)
         self.slot_channel: SlotChannel | None = None
         return self.jammers
+
+    def totals(self) -> dict[str, np.ndarray]:
+        """The field's data state (:attr:`TOTALS`, copies): what the lockstep records carry."""
+        return {name: getattr(self, name).copy() for name in self.TOTALS}
+
+    def set_totals(self, totals: dict[str, np.ndarray]) -> None:
+        """Set the data state from a record (e.g. the iot_field node's); the slot's channel is dropped."""
+        for name in self.TOTALS:
+            setattr(self, name, np.array(totals[name], dtype=float))
+        self.slot_channel = None
 
     def begin_slot(self, uav_cell: Cell) -> SlotChannel:
         """Draw this slot's channel at the UAV's cell (known to the allocator: perfect CSI, eq. 4)."""

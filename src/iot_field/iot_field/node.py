@@ -6,12 +6,14 @@ Lockstep commands (records, :mod:`hdrl_interfaces.records`):
   then the per-episode views (jammer and SINR maps, markers) are published, latched;
 * ``iot_field/cmd/begin_slot`` (UAV cell, slots) -> ``iot_field/slot_channel``: the channels of the
   next ``slots`` slots of the flight period drawn at that cell (perfect CSI for the planner's
-  policies), one record per slot, its header ``slot`` naming the slot it is for.  The planner asks
+  policies), in one record (:class:`~hdrl_interfaces.records.SlotBatch`).  The planner asks
   for all of a period's slots at once (:meth:`IoTFieldSim.draw_slots`: the same random numbers in
   the same order as one draw per slot), so it can send the period's splits without waiting;
-* ``iot_field/cmd/split`` (UAV cell, bandwidth split) -> ``iot_field/slot``: the split applied to
-  the next slot begun (it must be at the cell the slots were begun at: the pose of the same
-  period), data collected (eq. 8), growth and loss.
+* ``iot_field/cmd/split`` (UAV cell, ``slots`` bandwidth splits) -> ``iot_field/slot``: the splits
+  applied to the next slots begun, one after another (they must be at the cell the slots were
+  begun at: the pose of the same period), and per slot the data collected (eq. 8), growth and
+  loss, in one record.  The planner sends a period's splits in one command (one per slot when it
+  paces real time).
 
 Views: ``iot_field/remaining_mb``, ``collected_mb``, ``lost_mb`` (Float64MultiArray, dim 'node')
 after every reset and slot; ``iot_field/jammer_map`` / ``sinr_map`` (OccupancyGrid 0..100) and
@@ -39,7 +41,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from hdrl_interfaces.config import ConfigError
 from hdrl_interfaces import topics as T
 from hdrl_interfaces.runtime import LockstepServer, declare, declare_mission, nonnegative, run_node
-from hdrl_interfaces.records import HEADER, field_schemas, grid_array, node_array, stamp_msg
+from hdrl_interfaces.records import HEADER, ProtocolError, field_schemas, grid_array, node_array, stamp_msg
 
 from .channel import beam_radius_m, gain_from_loss_db, sinr
 from .field import IoTFieldSim
@@ -123,15 +125,6 @@ class IoTFieldNode(Node):
     def _header(cmd) -> list[float]:
         return [cmd[k] for k in HEADER]
 
-    def _totals(self) -> dict[str, np.ndarray]:
-        s = self.sim
-        return {"remaining_mb": s.remaining_mb, "collected_total_mb": s.collected_total_mb,
-                "lost_total_mb": s.lost_total_mb, "generated_total_mb": s.generated_total_mb}
-
-    def _channel_msg(self, header, cell, ch):
-        return self.schemas["channel"].encode(header, cell_x=cell[0], cell_y=cell[1], signal_w=ch.signal_w,
-                                              interference_w=ch.interference_w, noise_factor=ch.noise_factor)
-
     def _cell(self, msg, cmd) -> tuple[int, int] | None:
         x, y = cmd["cell_x"], cmd["cell_y"]
         cell = (int(x), int(y))
@@ -154,7 +147,7 @@ class IoTFieldNode(Node):
         self.stamp_ns = int(cmd["stamp_ns"])
         reply = self.schemas["episode"].encode(
             self._header(cmd), fingerprint=self.fingerprint, jammer_power_w=draw.power_w,
-            jammer_beamwidth_rad=draw.beamwidth_rad, jammer_layer=self.sim.channel.jammer_layer(), **self._totals())
+            jammer_beamwidth_rad=draw.beamwidth_rad, jammer_layer=self.sim.channel.jammer_layer(), **self.sim.totals())
         self.server.reply((self.episode_pub, reply))
         self.publish_data()
         self.publish_maps()
@@ -176,38 +169,49 @@ class IoTFieldNode(Node):
             self.server.refuse(msg, f"begin_slot for {slots!r} slots from slot {slot!r}: a flight period has "
                                f"{self.slots_per_period} slots (0-based), so 1 to {left:g} can be begun")
             return
-        header = self._header(cmd)
         self.pending = deque(self.sim.draw_slots(cell, int(slots)))
         self.slot_cell = cell
-        self.server.reply(*((self.channel_pub, self._channel_msg(header[:4] + [slot + j], cell, ch))
-                            for j, ch in enumerate(self.pending)))
+        rows = [{"signal_w": ch.signal_w, "interference_w": ch.interference_w, "noise_factor": ch.noise_factor}
+                for ch in self.pending]
+        self.server.reply((self.channel_pub, self.schemas["channel"].encode(
+            self._header(cmd), rows, cell_x=cell[0], cell_y=cell[1])))
 
     def on_split(self, msg) -> None:
         if not self.server.accept(msg):
             return
-        cmd = self.schemas["split"].decode(msg)
+        try:
+            cmd, rows = self.schemas["split"].decode(msg)
+        except ProtocolError as exc:
+            self.server.refuse(msg, str(exc))
+            return
         if not self.server.episode_ready:
             self.server.refuse(msg, "split before reset")
             return
         cell = self._cell(msg, cmd)
         if cell is None:
             return
-        b = cmd["bandwidth_hz"]
-        if not np.all(np.isfinite(b)) or np.any(b < 0):
-            self.server.refuse(msg, f"bandwidth split must be finite and non-negative, got {b.tolist()}")
+        bands = [r["bandwidth_hz"] for r in rows]
+        if not all(np.all(np.isfinite(b)) and np.all(b >= 0) for b in bands):
+            self.server.refuse(msg, f"bandwidth split must be finite and non-negative, got "
+                               f"{np.asarray(bands).tolist()}")
             return
         if not self.pending or self.slot_cell is None:
             self.server.refuse(msg, "split before begin_slot: no slot is pending")
             return
+        if len(bands) > len(self.pending):
+            self.server.refuse(msg, f"{len(bands)} splits but only {len(self.pending)} slot(s) begun")
+            return
         if cell != self.slot_cell:
             self.server.refuse(msg, f"split for UAV cell {list(cell)} but the slot was begun at {list(self.slot_cell)}")
             return
-        out = self.sim.apply_split(b, channel=self.pending.popleft())
+        out_rows = []
+        for b in bands:  # slot after slot, as one split per message would
+            out = self.sim.apply_split(b, channel=self.pending.popleft())
+            out_rows.append({"rate_bps": out.rate_bps, "collected_mb": out.collected_mb, "lost_mb": out.lost_mb,
+                             "nodes_at_capacity": out.nodes_at_capacity, **self.sim.totals()})
+            self.publish_data()  # the views after every slot (built only when someone listens)
         self.stamp_ns = int(cmd["stamp_ns"])
-        self.server.reply((self.slot_pub, self.schemas["slot"].encode(
-            self._header(cmd), rate_bps=out.rate_bps, collected_mb=out.collected_mb, lost_mb=out.lost_mb,
-            nodes_at_capacity=out.nodes_at_capacity, **self._totals())))
-        self.publish_data()
+        self.server.reply((self.slot_pub, self.schemas["slot"].encode(self._header(cmd), out_rows)))
 
     # ---- views -----------------------------------------------------------------------------------
     def publish_data(self) -> None:

@@ -193,10 +193,14 @@ class LockstepLink:
         """Publish ``msg`` without waiting for its reply, then run the work queued in
         ``while_waiting`` (as :meth:`request` does); return its seq for :meth:`wait_replies`."""
         pub.publish(msg)
+        self.run_queued()
+        return header_of(msg)[1]
+
+    def run_queued(self) -> None:
+        """Run the work queued in ``while_waiting`` now."""
         work, self.while_waiting = self.while_waiting, []
         for w in work:
             w()
-        return header_of(msg)[1]
 
     def request(self, node_name: str, pub, msg, reply_key: str, what: str, retry: bool = False):
         """Publish ``msg``, run the work queued in ``while_waiting`` (MissionSim.while_next_step: the
@@ -388,16 +392,18 @@ class RosFieldProxy:
       fixed within a period.  ``RosMissionSim.flight_step`` sends that request while the flight is
       under way (:meth:`begin_early`, for the cell the flight rule predicts), so it runs beside
       uav_sim's round trip;
-    * a split is sent without waiting for its reply (:meth:`apply_split`): the proxy keeps a mirror of
-      the field (:class:`~iot_field.field.IoTFieldSim`, the code the node runs, with the node's
-      channels) and returns what the mirror computes.  The node's replies are checked against the
-      mirror, bit for bit, before the next command to the node that is not a split and at the end
-      of the episode (:meth:`settle`); any difference raises LockstepError.  (Commands on different
-      topics may be taken out of order, so a begin or a reset waits until the splits before it are
+    * the splits are not awaited (:meth:`apply_split`): the proxy keeps a mirror of the field
+      (:class:`~iot_field.field.IoTFieldSim`, the code the node runs, with the node's channels) and
+      returns what the mirror computes.  The period's splits go to the node in one ``FIELD_SPLIT``
+      record after its last slot (one per slot when the link paces real time, so a recording shows
+      each split at its slot's time), answered by one ``FIELD_SLOT`` record.  The node's replies are
+      checked against the mirror, bit for bit, before the next begin or reset and at the end of the
+      episode (:meth:`settle`); any difference raises LockstepError.  (Commands on different topics
+      may be taken out of order, so a begin or a reset waits until the splits before it are
       answered.)
 
-    ``mirror_field=False``: wait for every split's reply and take the node's numbers instead (one
-    more round trip per slot), for an iot_field node whose field model is not this package's.
+    ``mirror_field=False``: send every split at once, wait for its reply and take the node's numbers
+    (one more round trip per slot), for an iot_field node whose field model is not this package's.
     """
 
     node_name = T.FIELD_NODE
@@ -426,7 +432,10 @@ class RosFieldProxy:
         self._channels: list[SlotChannel] = []  # the channels of the period's slots not split yet
         self._slot_cell: Cell | None = None  # the cell the period's slots are begun at
         self._early: tuple[Cell, int, int] | None = None  # (cell, seq, slots) of begin_early, not yet answered
-        self._unsettled: list[tuple[int, str, SlotOutcome, dict]] = []  # splits sent, replies not checked
+        self._unsent: list[tuple[tuple[int, int], np.ndarray, str]] = []  # splits not sent: ((stamp, slot),
+        #                                                               bandwidth_hz, "slot s of period p")
+        self._expected: list[dict] = []  # the mirror's FIELD_SLOT rows of the splits not checked yet, in order
+        self._unsettled: list[tuple[int, list[str]]] = []  # (seq, its slots) of the split records not checked
 
     # the field's state is the mirror's: the node's as of the last reply checked, plus the splits sent
     remaining_mb = property(lambda self: self.mirror.remaining_mb)
@@ -438,11 +447,6 @@ class RosFieldProxy:
     def slot_channel(self) -> SlotChannel | None:
         """The current slot's channel (None between periods)."""
         return self._channels[0] if self._channels else None
-
-    def _totals(self) -> dict[str, np.ndarray]:
-        c = self.mirror
-        return {"remaining_mb": c.remaining_mb.copy(), "collected_total_mb": c.collected_total_mb.copy(),
-                "lost_total_mb": c.lost_total_mb.copy(), "generated_total_mb": c.generated_total_mb.copy()}
 
     def _what(self) -> str:
         return f"slot {self.link.slot + 1} of period {self.link.period + 1}"
@@ -456,7 +460,7 @@ class RosFieldProxy:
                              retry=True)
         rec = self.schemas["episode"].decode(reply)
         _check_fingerprint(self.node_name, rec, self.fingerprint)
-        self._follow_node(rec)
+        self.mirror.set_totals(rec)
         self._jammer_layer = rec["jammer_layer"].reshape(self.size, self.size)
         self._channels, self._slot_cell, self._early = [], None, None
         self.jammers = JammerDraw(rec["jammer_power_w"], rec["jammer_beamwidth_rad"])
@@ -464,13 +468,6 @@ class RosFieldProxy:
 
     def jammer_layer(self) -> np.ndarray:
         return self._jammer_layer.copy()
-
-    def _follow_node(self, rec: dict) -> None:
-        """Set the mirror's data to the node's (a FIELD_EPISODE or FIELD_SLOT record)."""
-        c = self.mirror
-        c.remaining_mb, c.collected_total_mb = rec["remaining_mb"].copy(), rec["collected_total_mb"].copy()
-        c.lost_total_mb, c.generated_total_mb = rec["lost_total_mb"].copy(), rec["generated_total_mb"].copy()
-        c.slot_channel = None
 
     def _send_begin(self, cell: Cell) -> tuple[Cell, int, int]:
         link = self.link
@@ -498,45 +495,71 @@ class RosFieldProxy:
         if asked != cell:
             raise LockstepError(f"the channel of {self._what()} was asked for cell {list(asked)}, but uav_sim "
                                 f"reports the UAV at {list(cell)}: the map and the flight rule disagree")
-        replies = self.link.wait_replies(self.node_name, self._channel_key, seq, slots,
-                                         f"the channels of {self._what()} and the {slots - 1} after it")
-        self._channels, self._slot_cell = [], cell
-        for reply in replies:
-            rec = self.schemas["channel"].decode(reply)
-            self._channels.append(SlotChannel(rec["signal_w"], rec["interference_w"], rec["noise_factor"]))
+        (reply,) = self.link.wait_replies(self.node_name, self._channel_key, seq, 1,
+                                          f"the channels of {self._what()} and the {slots - 1} after it")
+        _, rows = self.schemas["channel"].decode(reply)
+        if len(rows) != slots:
+            raise LockstepError(f"iot_field answered the begin of {self._what()} with {len(rows)} channels, "
+                                f"{slots} were asked for")
+        self._channels = [SlotChannel(r["signal_w"], r["interference_w"], r["noise_factor"]) for r in rows]
+        self._slot_cell = cell
         return self._channels[0]
 
     def apply_split(self, bandwidth_hz: np.ndarray) -> SlotOutcome:
         if not self._channels:
             raise RuntimeError("apply_split() called before begin_slot()")
-        link, cell = self.link, self._slot_cell
-        msg = self.schemas["split"].encode(link.header(link.slot_stamp()), cell_x=cell[0], cell_y=cell[1],
-                                           bandwidth_hz=bandwidth_hz)
-        seq = link.send(self._split_pub, msg)  # runs the queued work, which sees the state before the slot
-        channel = self._channels.pop(0)
-        if self.mirror_field:
-            out = self.mirror.apply_split(bandwidth_hz, channel=channel)
-            self._unsettled.append((seq, self._what(), out, self._totals()))
+        link = self.link
+        self._unsent.append(((link.slot_stamp(), link.slot), np.asarray(bandwidth_hz, dtype=float), self._what()))
+        if not self.mirror_field:
+            seq, _ = self._send_splits()
+            (msg,) = link.wait_replies(self.node_name, self._slot, seq, 1, self._what())
+            _, (rec,) = self.schemas["slot"].decode(msg)
+            self._channels.pop(0)
+            self.mirror.set_totals(rec)
+            link.end_slot()
+            return SlotOutcome(rec["rate_bps"], rec["collected_mb"], rec["lost_mb"], int(rec["nodes_at_capacity"]))
+        if len(self._channels) == 1 or link.real_time_factor > 0.0:  # the period's last slot, or real time
+            self._unsettled.append(self._send_splits())  # runs the queued work: it sees the state before the slot
         else:
-            (reply,) = link.wait_replies(self.node_name, self._slot, seq, 1, self._what())
-            rec = self.schemas["slot"].decode(reply)
-            self._follow_node(rec)
-            out = SlotOutcome(rec["rate_bps"], rec["collected_mb"], rec["lost_mb"], int(rec["nodes_at_capacity"]))
+            link.run_queued()
+        out = self.mirror.apply_split(bandwidth_hz, channel=self._channels.pop(0))
+        self._expected.append({"rate_bps": out.rate_bps, "collected_mb": out.collected_mb, "lost_mb": out.lost_mb,
+                               "nodes_at_capacity": float(out.nodes_at_capacity), **self.mirror.totals()})
         link.end_slot()
         return out
 
+    def _send_splits(self) -> tuple[int, list[str]]:
+        """Send the splits not sent yet in one FIELD_SPLIT record (header: the first one's stamp and
+        slot); return its seq and the slots it carries ("slot s of period p")."""
+        unsent, self._unsent = self._unsent, []
+        (stamp, slot), cell = unsent[0][0], self._slot_cell
+        header = self.link.header(stamp)
+        header[4] = slot
+        msg = self.schemas["split"].encode(header, [{"bandwidth_hz": b} for _, b, _ in unsent],
+                                           cell_x=cell[0], cell_y=cell[1])
+        return self.link.send(self._split_pub, msg), [what for _, _, what in unsent]
+
     def settle(self) -> None:
-        """Wait for the replies to the splits sent and check them against the mirror, bit for bit."""
+        """Send the splits not sent yet, wait for the replies to the splits sent and check them
+        against the mirror, bit for bit."""
+        if self._unsent:
+            self._unsettled.append(self._send_splits())
         pending, self._unsettled = self._unsettled, []
-        for seq, what, out, totals in pending:
-            (reply,) = self.link.wait_replies(self.node_name, self._slot, seq, 1, what)
-            rec = self.schemas["slot"].decode(reply)
-            expected = {"rate_bps": out.rate_bps, "collected_mb": out.collected_mb, "lost_mb": out.lost_mb,
-                        "nodes_at_capacity": float(out.nodes_at_capacity), **totals}
-            differ = [k for k, v in expected.items() if not np.array_equal(rec[k], v)]
-            if differ:
-                raise LockstepError(f"iot_field's {what} differs from the planner's mirror of the field in "
-                                    f"{', '.join(differ)} (node {np.asarray(rec[differ[0]]).tolist()}, mirror "
-                                    f"{np.asarray(expected[differ[0]]).tolist()}): "
-                                    "node and planner must run the same iot_field code and scenario (for a "
-                                    "node with another field model, use make_ros_sim(..., mirror_field=False))")
+        expected_rows, self._expected = self._expected, []
+        for seq, whats in pending:
+            what = whats[0] if len(whats) == 1 else f"the splits of {whats[0]} and the {len(whats) - 1} after it"
+            (msg,) = self.link.wait_replies(self.node_name, self._slot, seq, 1, what)
+            _, rows = self.schemas["slot"].decode(msg)
+            if len(rows) != len(whats):
+                raise LockstepError(f"iot_field answered {what} with {len(rows)} slot outcomes, "
+                                    f"{len(whats)} splits were sent")
+            mine, expected_rows = expected_rows[:len(whats)], expected_rows[len(whats):]
+            for rec, what, expected in zip(rows, whats, mine):
+                differ = [k for k, v in expected.items() if not np.array_equal(rec[k], v)]
+                if differ:
+                    raise LockstepError(
+                        f"iot_field's {what} differs from the planner's mirror of the field in "
+                        f"{', '.join(differ)} (node {np.asarray(rec[differ[0]]).tolist()}, mirror "
+                        f"{np.asarray(expected[differ[0]]).tolist()}): "
+                        "node and planner must run the same iot_field code and scenario (for a "
+                        "node with another field model, use make_ros_sim(..., mirror_field=False))")

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from iot_field.channel import SlotChannel
-from iot_field.field import JammerDraw, SlotOutcome
+from iot_field.field import IoTFieldSim, JammerDraw, SlotOutcome
 from uav_sim.flight import FlightResult
 
 from hdrl_interfaces.config import config_from_dict
@@ -33,7 +33,7 @@ from ..mission import MissionSim
 from ..runner import EpisodeTrace
 from hdrl_interfaces.scenario import Scenario, scenario_from_dict
 from hdrl_interfaces import topics as T
-from hdrl_interfaces.records import read_record
+from hdrl_interfaces.records import field_schemas, read_record
 
 _NEEDED = T.REPLAY_INPUTS
 
@@ -88,10 +88,8 @@ class _ReplayField:
         self.slot_channel: SlotChannel | None = None
 
     def _set_totals(self, rec: dict) -> None:
-        self.remaining_mb = rec["remaining_mb"]
-        self.collected_total_mb = rec["collected_total_mb"]
-        self.lost_total_mb = rec["lost_total_mb"]
-        self.generated_total_mb = rec["generated_total_mb"]
+        for name in IoTFieldSim.TOTALS:
+            setattr(self, name, rec[name])
 
     def reset(self, seed: int) -> JammerDraw:
         self._set_totals(self._episode)
@@ -224,13 +222,15 @@ def _replay_one(setup, states, flies, field_eps, splits, slots) -> ReplayedEpiso
         flights.append((flies[k], states[k]))
     scenario_config = config_from_dict(setup["config"], "mission/episode config")
     scenario = scenario_from_dict(setup["scenario"], "mission/episode scenario", scenario_config)
+    batch = field_schemas(scenario.num_nodes, len(scenario.jammer_cells), scenario.world.size)
+    slot_rows = [row for k in split_keys for row in batch["slot"].rows(slots[k])]  # a record: a period's slots
     sim = MissionSim(scenario, scenario_config, _ReplayUav(states[reset_key], flights),
-                     _ReplayField(field_reset, scenario.world.size, [slots[k] for k in split_keys]))
+                     _ReplayField(field_reset, scenario.world.size, slot_rows))
     sim.reset(int(setup["seed"]))
     trace = EpisodeTrace(cells=[sim.cell])
     by_period: dict[int, list[np.ndarray]] = defaultdict(list)
     for k in split_keys:
-        by_period[int(splits[k]["period"])].append(splits[k]["bandwidth_hz"])
+        by_period[int(splits[k]["period"])] += [r["bandwidth_hz"] for r in batch["split"].rows(splits[k])]
     periods = 0
     for i, (cmd, _state) in enumerate(flights):
         step = sim.flight_step(int(cmd["option"]))
