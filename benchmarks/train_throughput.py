@@ -8,7 +8,8 @@
   our feature sizes) on random tensors, no environment, no encoder;
 * direct / ros: full training episodes (Algorithm 1 with both levels updating from the start, i.e.
   learning_starts small, at the preset's ``update_every``: every period for the paper preset, every
-  8th for the default one) through the in-process cores or the ROS 2 nodes in lockstep.
+  8th for the default one) through the in-process cores or the ROS 2 nodes in lockstep, the two
+  backends alternating episode by episode (the ratio is the median over the paired episodes).
 
 Everything runs in this one process, one thread (torch.set_num_threads(1)), so the numbers are
 comparable as ratios.  The 1500-episode estimate assumes the updates run from the first episode
@@ -59,8 +60,9 @@ def floor_updates_per_s(repeats: int = 200) -> float:
     return 2.0 / statistics.median(times)
 
 
-def episodes_per_min(backend: str, episodes: int, preset: str = "paper", scenario: str = "1",
-                     overrides: tuple[str, ...] = ()) -> tuple[float, float]:
+def make_trainer(backend: str, episodes: int, workdir: Path, preset: str = "paper", scenario: str = "1",
+                 overrides: tuple[str, ...] = ()):
+    """A Trainer on ``backend`` writing to ``workdir``, past learning_starts (its first two episodes flown)."""
     from hdrl_planner.config import load_config
     from hdrl_planner.learning.presets import preset_overrides
     from hdrl_planner.learning.train import TrainArgs, Trainer
@@ -69,22 +71,18 @@ def episodes_per_min(backend: str, episodes: int, preset: str = "paper", scenari
     cfg = load_config(overrides=preset_overrides(preset) + ["agent.upper.learning_starts=128",
                                                            "agent.lower.learning_starts=128",
                                                            "agent.expert_episodes=0", *overrides])
-    with tempfile.TemporaryDirectory() as tmp:
-        t = Trainer(TrainArgs(algo="tbh-ddpg", scenario=scenario, episodes=episodes + 2, backend=backend,
-                              tensorboard=False), cfg, Path(tmp))
-        try:
-            for e in range(2):  # fill past learning_starts
-                t.run_episode(e)
-            rates, ups = [], []
-            for e in range(2, episodes + 2):
-                t0 = time.perf_counter()
-                row = t.run_episode(e)
-                dt = time.perf_counter() - t0
-                rates.append(60.0 / dt)
-                ups.append((row["upper_updates"] + row["lower_updates"]) / dt)
-        finally:
-            t.close()
-    return statistics.median(rates), statistics.median(ups)
+    t = Trainer(TrainArgs(algo="tbh-ddpg", scenario=scenario, episodes=episodes + 2, backend=backend,
+                          tensorboard=False), cfg, workdir)
+    for e in range(2):  # fill past learning_starts
+        t.run_episode(e)
+    return t
+
+
+def timed_episode(trainer, e: int) -> tuple[float, int]:
+    """(seconds, updates) of training episode ``e``."""
+    t0 = time.perf_counter()
+    row = trainer.run_episode(e)
+    return time.perf_counter() - t0, row["upper_updates"] + row["lower_updates"]
 
 
 def main() -> None:
@@ -104,19 +102,38 @@ def main() -> None:
           f"preset {args.preset}, scenario {args.scenario}" + (f", set {' '.join(args.overrides)}" if args.overrides else ""))
     floor = floor_updates_per_s()
     print(f"floor (random tensors, no env): {floor:8.1f} updates/s  ({2000.0 / floor:.2f} ms per upper+lower pair)")
-    results = {}
+    trainers = {}
+    tmp = tempfile.TemporaryDirectory(prefix="throughput-")
     for backend in args.backends:
         try:
-            rate, ups = episodes_per_min(backend, args.episodes, args.preset, args.scenario, tuple(args.overrides))
+            trainers[backend] = make_trainer(backend, args.episodes, Path(tmp.name) / backend, args.preset,
+                                             args.scenario, tuple(args.overrides))
         except Exception as exc:  # the ros backend needs rclpy and working local DDS
             print(f"{backend:>6}: unavailable ({exc})")
-            continue
-        results[backend] = rate
-        print(f"{backend:>6}: {rate:8.2f} episodes/min, {ups:8.1f} updates/s "
+    # The backends train the same episodes (training over ROS equals direct training bit for bit), so
+    # episode e is the same work on each: they alternate episode by episode, and the ros / direct
+    # ratio is the median of the per-episode ratios, which a machine whose speed drifts (this one)
+    # does not bias the way one backend's block after the other's does.
+    times: dict[str, list[float]] = {b: [] for b in trainers}
+    ups: dict[str, list[float]] = {b: [] for b in trainers}
+    try:
+        for e in range(2, args.episodes + 2):
+            for backend, trainer in trainers.items():
+                dt, n = timed_episode(trainer, e)
+                times[backend].append(dt)
+                ups[backend].append(n / dt)
+    finally:
+        for trainer in trainers.values():
+            trainer.close()
+        tmp.cleanup()
+    for backend in trainers:
+        rate = statistics.median(60.0 / dt for dt in times[backend])
+        print(f"{backend:>6}: {rate:8.2f} episodes/min, {statistics.median(ups[backend]):8.1f} updates/s "
               f"(1500 episodes at this rate: {1500 / rate:.0f} min)")
-    if "direct" in results and "ros" in results:
-        print(f"ros / direct time ratio: {results['direct'] / results['ros']:.2f}")
-
+    if "direct" in times and "ros" in times:
+        ratios = sorted(r / d for r, d in zip(times["ros"], times["direct"]))
+        print(f"ros / direct time ratio: {statistics.median(ratios):.2f} (median of {len(ratios)} paired episodes; "
+              f"range {ratios[0]:.2f}-{ratios[-1]:.2f})")
 
 if __name__ == "__main__":
     main()
