@@ -8,8 +8,8 @@ Prints, per episode, the wall time of the ROS and the in-process episode and the
 ((t_ros - t_direct) / slots), then the round trips the client measured (publish -> matching reply):
 ``uav/state`` = one flight (the period's channels are asked for beside it);
 ``iot_field/slot_channel (awaited)`` = the wait for those channels after the flight's reply;
-``iot_field/slot (awaited)`` = the wait for a split's reply when it is checked (the splits go out
-without waiting, so this is mostly 0: the reply came while the planner worked).
+``iot_field/slot (awaited)`` = the wait for the reply to a period's split record when it is
+checked, at the next flight (the splits go out without waiting).
 Target: the ROS lockstep adds at most 1 ms per slot.  Both paths give identical summaries (checked).
 Uses ROS_DOMAIN_ID 19 unless --domain-id says otherwise; DDS stays on loopback.
 """
