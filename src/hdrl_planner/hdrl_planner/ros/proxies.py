@@ -31,7 +31,7 @@ from hdrl_interfaces.config import Config
 from hdrl_interfaces.scenario import Scenario
 from hdrl_interfaces import topics as T
 from hdrl_interfaces.fastwait import DirectWaiter
-from hdrl_interfaces.records import SimTime, check_exact_int, field_schemas, header_of, stamp_msg, uav_schemas
+from hdrl_interfaces.records import HEADER, SimTime, check_exact_int, field_schemas, header_of, stamp_msg, uav_schemas
 
 
 class LockstepError(UsageError, RuntimeError):
@@ -327,6 +327,11 @@ class LockstepLink:
             self.executor.spin_once(timeout_sec=0.02)
 
 
+def _bits(values) -> bytes:
+    """The float64 bits of a value or an array (a bit-for-bit comparison: NaN equals itself, -0 not 0)."""
+    return np.asarray(values, dtype=np.float64).tobytes()
+
+
 def _check_fingerprint(node_name: str, rec: dict, expected: int) -> None:
     got = int(rec["fingerprint"])
     if got != expected:
@@ -549,13 +554,16 @@ class RosFieldProxy:
         for seq, whats in pending:
             what = whats[0] if len(whats) == 1 else f"the splits of {whats[0]} and the {len(whats) - 1} after it"
             (msg,) = self.link.wait_replies(self.node_name, self._slot, seq, 1, what)
+            mine, expected_rows = expected_rows[:len(whats)], expected_rows[len(whats):]
+            expected_msg = self.schemas["slot"].encode(msg.data[:len(HEADER)], mine)  # the reply the mirror gives
+            if msg.data.tobytes() == expected_msg.data.tobytes():  # bit for bit (the usual case: one comparison)
+                continue
             _, rows = self.schemas["slot"].decode(msg)
             if len(rows) != len(whats):
                 raise LockstepError(f"iot_field answered {what} with {len(rows)} slot outcomes, "
                                     f"{len(whats)} splits were sent")
-            mine, expected_rows = expected_rows[:len(whats)], expected_rows[len(whats):]
             for rec, what, expected in zip(rows, whats, mine):
-                differ = [k for k, v in expected.items() if not np.array_equal(rec[k], v)]
+                differ = [k for k, v in expected.items() if _bits(rec[k]) != _bits(v)]
                 if differ:
                     raise LockstepError(
                         f"iot_field's {what} differs from the planner's mirror of the field in "
