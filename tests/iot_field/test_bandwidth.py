@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from iot_field.bandwidth import optimal_split, slot_data_mb
@@ -180,6 +180,9 @@ def slot_inputs(draw):
 
 @settings(max_examples=300, deadline=None)
 @given(slot_inputs())
+# found by hypothesis: the only band besides the tiny node's goes to a node the whole band cannot
+# empty; the rounding of the sum to B must go there, not into the tiny node's exact cap
+@example((np.array([1e-4] * 5 + [1e-5, 1e-4]), 1e-4, np.array([0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1e-14]), 1.0, 0))
 def test_optimal_split_beats_equal_best_node_and_random_splits(inputs):
     s, interference, d, noise_factor, seed = inputs
     n = s.size

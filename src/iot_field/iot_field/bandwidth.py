@@ -333,7 +333,12 @@ def _split_with_interference(s, cap, interference, n0, total):
         got_lo, got_hi = float(b_lo.sum()), float(b_hi.sum())
         w = (total - got_hi) / (got_lo - got_hi)
         b = b_hi + min(max(w, 0.0), 1.0) * (b_lo - b_hi)
+    # a capped node's band went through v = log1p(cap / scale) and back (scale * expm1(v)), which
+    # can land an ulp below its cap, short of emptying it: give it the cap itself
+    b = np.where(b >= cap * (1.0 - 1e-12), cap, b)
     free = (b > 0.0) & (b < cap)
+    if not free.any():  # the rounding goes to a node the whole band cannot empty, so the caps stay exact
+        free = (b > 0.0) & (cap >= total)
     if not free.any():
         free = np.ones(b.size, dtype=bool)
     return _rescale_free(b, free, total)
