@@ -407,8 +407,9 @@ class RosFieldProxy:
       may be taken out of order, so a begin or a reset waits until the splits before it are
       answered.)
 
-    ``mirror_field=False``: send every split at once, wait for its reply and take the node's numbers
-    (one more round trip per slot), for an iot_field node whose field model is not this package's.
+    ``mirror_field=False``: send each split in its own record when its slot is split, wait for the
+    reply and take the node's numbers (one more round trip per slot), for an iot_field node whose
+    field model is not this package's.
     """
 
     node_name = T.FIELD_NODE
