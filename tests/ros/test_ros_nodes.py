@@ -412,6 +412,17 @@ def test_nodes_refuse_bad_commands_with_a_clear_error(graph):
     with pytest.raises(LockstepError, match=r"iot_field refused .*bandwidth split must be finite and non-negative"):
         link.request("iot_field", field._split_pub, negative, field._slot, "a test split")
     assert np.array_equal(before, graph.field.sim.remaining_mb)  # nothing changed in the node
+    # records of another layout (a client of another version): refused, and the nodes keep running
+    from hdrl_planner.ros.protocol import Schema
+
+    odd_fly = Schema("UAV_FLY", ["option", "extra"]).encode(link.header(0), option=1, extra=0)
+    with pytest.raises(LockstepError, match=r"uav_sim refused .*malformed command: UAV_FLY: expected 6 values, "
+                                            r"got 7"):  # header (5) + option
+        link.request("uav_sim", sim.uav._fly_pub, odd_fly, sim.uav._state, "a test flight")
+    odd_begin = Schema("FIELD_BEGIN", ["cell_x", "cell_y"]).encode(link.header(0), cell_x=1, cell_y=1)
+    with pytest.raises(LockstepError, match=r"iot_field refused .*malformed command: FIELD_BEGIN: expected 8 "
+                                            r"values, got 7"):  # header (5) + cell_x, cell_y, slots
+        link.request("iot_field", field._begin_pub, odd_begin, field._channel_key, "a test begin")
     # an option out of range, sent behind MissionSim's back
     bad_fly = sim.uav.schemas["fly"].encode(link.header(0), option=9)
     with pytest.raises(LockstepError, match="uav_sim refused .*option must be an integer in 0..5"):

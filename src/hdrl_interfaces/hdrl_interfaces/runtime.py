@@ -20,7 +20,7 @@ from std_msgs.msg import String
 
 from .config import Config, ConfigError, load_config
 from .fastwait import spin_lockstep
-from .records import header_of
+from .records import ProtocolError, header_of
 from .rosenv import ros_env
 from .scenario import Scenario, fingerprint, load_scenario
 
@@ -187,6 +187,15 @@ class LockstepServer:
         self.last_seq = seq
         self._cache = []
         return True
+
+    def decode(self, schema, msg):
+        """``schema.decode(msg)`` (a Schema or a SlotBatch), or None after refusing a record whose
+        layout is not the schema's (a client of another version), so the node keeps running."""
+        try:
+            return schema.decode(msg)
+        except ProtocolError as exc:
+            self.refuse(msg, f"malformed command: {exc}")
+            return None
 
     def reply(self, *pairs: tuple[Any, Any]) -> None:
         """Publish the replies of the accepted command (in order) and cache them for retransmission."""

@@ -41,7 +41,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from hdrl_interfaces.config import ConfigError
 from hdrl_interfaces import topics as T
 from hdrl_interfaces.runtime import LockstepServer, declare, declare_mission, nonnegative, run_node
-from hdrl_interfaces.records import HEADER, ProtocolError, field_schemas, grid_array, node_array, stamp_msg
+from hdrl_interfaces.records import HEADER, field_schemas, grid_array, node_array, stamp_msg
 
 from .channel import beam_radius_m, gain_from_loss_db, sinr
 from .field import IoTFieldSim
@@ -136,7 +136,9 @@ class IoTFieldNode(Node):
     def on_reset(self, msg) -> None:
         if not self.server.accept(msg, is_reset=True):
             return
-        cmd = self.schemas["reset"].decode(msg)
+        cmd = self.server.decode(self.schemas["reset"], msg)
+        if cmd is None:
+            return
         seed = cmd["seed"]
         if not (seed.is_integer() and seed >= 0):
             self.server.refuse(msg, f"seed must be a non-negative integer, got {seed!r}")
@@ -156,7 +158,9 @@ class IoTFieldNode(Node):
     def on_begin(self, msg) -> None:
         if not self.server.accept(msg):
             return
-        cmd = self.schemas["begin"].decode(msg)
+        cmd = self.server.decode(self.schemas["begin"], msg)
+        if cmd is None:
+            return
         if not self.server.episode_ready:
             self.server.refuse(msg, "begin_slot before reset")
             return
@@ -179,11 +183,10 @@ class IoTFieldNode(Node):
     def on_split(self, msg) -> None:
         if not self.server.accept(msg):
             return
-        try:
-            cmd, rows = self.schemas["split"].decode(msg)
-        except ProtocolError as exc:
-            self.server.refuse(msg, str(exc))
+        decoded = self.server.decode(self.schemas["split"], msg)
+        if decoded is None:
             return
+        cmd, rows = decoded
         if not self.server.episode_ready:
             self.server.refuse(msg, "split before reset")
             return

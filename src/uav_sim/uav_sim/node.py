@@ -102,7 +102,9 @@ class UavSimNode(Node):
     def on_reset(self, msg) -> None:
         if not self.server.accept(msg, is_reset=True):
             return
-        cmd = self.schemas["reset"].decode(msg)
+        cmd = self.server.decode(self.schemas["reset"], msg)
+        if cmd is None:
+            return
         start = (int(cmd["start_x"]), int(cmd["start_y"]))
         if not self.world.inside(start) or self.world.no_fly[start[1], start[0]]:
             self.server.refuse(msg, f"start cell {list(start)} is outside the map or in a no-fly cell")
@@ -117,7 +119,9 @@ class UavSimNode(Node):
     def on_fly(self, msg) -> None:
         if not self.server.accept(msg):
             return
-        cmd = self.schemas["fly"].decode(msg)
+        cmd = self.server.decode(self.schemas["fly"], msg)
+        if cmd is None:
+            return
         option = cmd["option"]
         if not self.server.episode_ready:
             self.server.refuse(msg, "fly before reset")
