@@ -590,3 +590,38 @@ def hover_factory(model_path, config):
 
     assert model_path == "some/path" and config is not None
     return HoverPolicy()
+
+
+def test_no_command_record_kills_a_node(graph):
+    """Any float64 vector under any label, in the current session or not, sent to any command
+    handler: the node refuses or ignores it (or runs it if it is a valid command) and keeps running;
+    a real episode afterwards equals the in-process one."""
+    from hypothesis import HealthCheck, given, settings
+    from hypothesis import strategies as st
+
+    from hdrl_planner.ros.protocol import Schema
+
+    handlers = {"uav reset": graph.uav.on_reset, "fly": graph.uav.on_fly, "field reset": graph.field.on_reset,
+                "begin": graph.field.on_begin, "split": graph.field.on_split}
+    names = ["UAV_RESET", "UAV_FLY", "FIELD_RESET", "FIELD_BEGIN", "FIELD_SPLIT", "OTHER"]
+    graph.sim.reset(0)  # a session with an episode, so that commands get past the session check
+    session, seq = graph.sim.link.session, [10**6]
+
+    @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+    @given(handler=st.sampled_from(sorted(handlers)), name=st.sampled_from(names), ours=st.booleans(),
+           values=st.lists(st.floats(width=64), max_size=40))
+    def send(handler, name, ours, values):
+        seq[0] += 1  # a new command each time (a repeated seq is answered from the cache)
+        header = [float(session if ours else 7), float(seq[0]), 0.0, 0.0, 0.0]
+        fields = [f"f{k}" for k in range(len(values))]
+        msg = Schema(name, fields).encode(header, **dict(zip(fields, values)))
+        handlers[handler](msg)  # must not raise
+
+    send()
+    from hdrl_planner.runner import run_episode
+
+    graph.sim.link.session += 1  # the nodes took seqs beyond the client's: a new session starts over
+
+    cfg = load_config()
+    want = run_episode(MissionSim(load_scenario(1, cfg), cfg), make_policy("greedy"), 0)
+    assert run_episode(graph.sim, make_policy("greedy"), 0) == want
