@@ -5,9 +5,9 @@ Records
 Every lockstep command and reply is a ``std_msgs/Float64MultiArray`` *record*: a flat (1-D)
 float64 vector with one layout dimension whose ``label`` names the record type and its fields in
 order, e.g. ``"FIELD_SPLIT: session seq stamp_ns period slot cell_x cell_y slots
-bandwidth_hz[28]"`` (the 4 splits of 7 nodes of one flight period) (``name[n]`` = a vector of n values, plain ``name`` = one scalar); ``size`` =
-``stride`` = number of values, ``data_offset`` = 0.  :func:`read_record` decodes any record from
-its label.  Integers (seq, cells, counts, seeds < 2**53) are exact in float64, and float64 values
+bandwidth_hz[28]"``, the 4 splits of 7 nodes of one flight period (``name[n]`` = a vector of n
+values, plain ``name`` = one scalar); ``size`` = ``stride`` = number of values, ``data_offset`` = 0.
+:func:`read_record` decodes any record from its label.  Integers (seq, cells, counts, seeds < 2**53) are exact in float64, and float64 values
 go through DDS unchanged, so a ROS episode equals the in-process one bit for bit.
 
 Every record starts with the same header::
