@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Training throughput: TBH-DDPG updates/s and episodes/min on both backends, and the floor.
 
-    python benchmarks/train_throughput.py [--episodes 3] [--backends direct ros] [--preset paper|default]
-        [--scenario 1|random] [--set KEY=VALUE ...]
+    python benchmarks/train_throughput.py [--episodes 3] [--backends direct ros ros-field ros-none]
+        [--preset paper|default] [--scenario 1|random] [--set KEY=VALUE ...]
 
 * floor: the same updates (one upper + one lower DDPG update per flight period, Table 4 sizes,
   our feature sizes) on random tensors, no environment, no encoder;
@@ -10,6 +10,9 @@
   learning_starts small, at the preset's ``update_every``: every period for the paper preset, every
   8th for the default one) through the in-process cores or the ROS 2 nodes in lockstep, the two
   backends alternating episode by episode (the ratio is the median over the paired episodes).
+  ``ros`` is ``make_ros_sim``'s default (``mirror="all"``: the planner waits for no node within an
+  episode); ``ros-field`` and ``ros-none`` the other mirror modes (channels and flights awaited;
+  every reply awaited).
 
 Everything runs in this one process, one thread (torch.set_num_threads(1)), so the numbers are
 comparable as ratios.  The 1500-episode estimate assumes the updates run from the first episode
@@ -71,8 +74,9 @@ def make_trainer(backend: str, episodes: int, workdir: Path, preset: str = "pape
     cfg = load_config(overrides=preset_overrides(preset) + ["agent.upper.learning_starts=128",
                                                            "agent.lower.learning_starts=128",
                                                            "agent.expert_episodes=0", *overrides])
+    backend, _, mirror = backend.partition("-")
     t = Trainer(TrainArgs(algo="tbh-ddpg", scenario=scenario, episodes=episodes + 2, backend=backend,
-                          tensorboard=False), cfg, workdir)
+                          tensorboard=False), cfg, workdir, {"mirror": mirror} if mirror else None)
     for e in range(2):  # fill past learning_starts
         t.run_episode(e)
     return t
@@ -130,10 +134,10 @@ def main() -> None:
         rate = statistics.median(60.0 / dt for dt in times[backend])
         print(f"{backend:>6}: {rate:8.2f} episodes/min, {statistics.median(ups[backend]):8.1f} updates/s "
               f"(1500 episodes at this rate: {1500 / rate:.0f} min)")
-    if "direct" in times and "ros" in times:
-        ratios = sorted(r / d for r, d in zip(times["ros"], times["direct"]))
-        print(f"ros / direct time ratio: {statistics.median(ratios):.2f} (median of {len(ratios)} paired episodes; "
-              f"range {ratios[0]:.2f}-{ratios[-1]:.2f})")
+    for backend in [b for b in times if b.startswith("ros")] if "direct" in times else []:
+        ratios = sorted(r / d for r, d in zip(times[backend], times["direct"]))
+        print(f"{backend} / direct time ratio: {statistics.median(ratios):.2f} (median of {len(ratios)} paired "
+              f"episodes; range {ratios[0]:.2f}-{ratios[-1]:.2f})")
 
 if __name__ == "__main__":
     main()

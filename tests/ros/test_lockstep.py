@@ -276,10 +276,13 @@ def _spin(node, seconds):
 
 
 # ---- failures ------------------------------------------------------------------------------------
-def test_killed_iot_field_fails_the_step_naming_it_and_leaves_no_orphans(spawned):
+@pytest.mark.parametrize("mirror", ["field", "all"])
+def test_killed_iot_field_fails_the_step_naming_it_and_leaves_no_orphans(spawned, mirror):
+    """mirror "field": the next flight waits for the splits' replies and names their slot;
+    mirror "all" (nothing awaited): the next flight checks the node processes and names itself."""
     from hdrl_planner.ros.proxies import LockstepError
 
-    sim = spawned(1, step_timeout_s=2.0)
+    sim = spawned(1, step_timeout_s=2.0, mirror=mirror)
     pids = sim.supervisor.pids()
     sim.reset(0)
     policy = make_policy("random")
@@ -298,7 +301,7 @@ def test_killed_iot_field_fails_the_step_naming_it_and_leaves_no_orphans(spawned
     elapsed = time.monotonic() - t0
     msg = str(err.value)
     assert "iot_field" in msg and ("SIGKILL" in msg or "did not answer" in msg), msg
-    assert "slot 3 of period 10" in msg, msg
+    assert ("slot 3 of period 10" if mirror == "field" else "starting the flight of period 11") in msg, msg
     assert elapsed < 2.0 + 1.0, f"took {elapsed:.2f} s"
     sim.close()
     assert_no_orphans(list(pids.values()))
@@ -325,10 +328,13 @@ def test_nodes_shut_down_cleanly_on_sigint_and_sigterm(spawned):
     assert sup.children["iot_field"].stop_signal == "SIGINT" and sup.returncodes["iot_field"] == 0
 
 
-def test_stopped_uav_sim_times_out_naming_it(spawned):
+@pytest.mark.parametrize("mirror", ["field", "all"])
+def test_stopped_uav_sim_times_out_naming_it(spawned, mirror):
+    """mirror "field" waits for the flight of period 2 at once; "all" flies it with the mirror and
+    checks its reply at the flight of period 4 (one period behind)."""
     from hdrl_planner.ros.proxies import LockstepError
 
-    sim = spawned(2, step_timeout_s=1.0)
+    sim = spawned(2, step_timeout_s=1.0, mirror=mirror)
     pid = sim.supervisor.pids()["uav_sim"]
     sim.reset(3)
     sim.flight_step(4)
@@ -336,6 +342,11 @@ def test_stopped_uav_sim_times_out_naming_it(spawned):
         sim.slot_step(np.full(sim.num_nodes, sim.bandwidth_hz / sim.num_nodes))
     os.kill(pid, signal.SIGSTOP)  # alive but silent
     try:
+        if mirror == "all":
+            for _ in range(2):  # periods 2 and 3: not waited for
+                sim.flight_step(4)
+                for _m in range(4):
+                    sim.slot_step(np.full(sim.num_nodes, sim.bandwidth_hz / sim.num_nodes))
         t0 = time.monotonic()
         with pytest.raises(LockstepError, match=r"uav_sim did not answer the flight of period 2 within 1 s"):
             sim.flight_step(4)

@@ -46,7 +46,7 @@ class Graph:
     """uav_sim + iot_field + a client node in one executor; ``sim`` is the RosMissionSim."""
 
     def __init__(self, ctx, scenario_ref="1", overrides=(), client_config=None, namespace=None,
-                 step_timeout_s=5.0, mirror_field=True):
+                 step_timeout_s=5.0, mirror="field"):
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.parameter import Parameter
 
@@ -70,7 +70,7 @@ class Graph:
         self.config = client_config or load_config(None, list(overrides))
         self.scenario = load_scenario(scenario_ref, self.config)
         self.sim = make_ros_mission(self.scenario, self.config, self.client, self.executor, fast_wait=False,
-                                    step_timeout_s=step_timeout_s, mirror_field=mirror_field)
+                                    step_timeout_s=step_timeout_s, mirror=mirror)
         self.sim.link.wait_for_graph(10.0)
 
     def spin_until(self, cond, timeout=5.0):
@@ -215,14 +215,20 @@ def test_topics_module_and_graph_doc():
 
 
 # ---- whole episodes through the nodes ------------------------------------------------------------
-@pytest.mark.parametrize("policy", ["random", "greedy"])
-def test_inprocess_episode_equals_direct_bit_for_bit(graph, policy):
-    direct = MissionSim(graph.scenario, graph.config)
-    a = trace_episode(graph.sim, make_policy(policy), 3)
-    b = trace_episode(direct, make_policy(policy), 3)
-    assert_identical(a, b)
-    assert json.dumps(a[-1][1]) == json.dumps(b[-1][1])
-    assert a[-1][1]["slots"] > 100
+@pytest.mark.parametrize("policy,mirror", [("random", "field"), ("greedy", "field"), ("random", "all"),
+                                           ("greedy", "all"), ("greedy", "none")])
+def test_inprocess_episode_equals_direct_bit_for_bit(ros_ctx, policy, mirror):
+    g = Graph(ros_ctx, mirror=mirror)
+    try:
+        direct = MissionSim(g.scenario, g.config)
+        a = trace_episode(g.sim, make_policy(policy), 3)
+        b = trace_episode(direct, make_policy(policy), 3)
+        assert_identical(a, b)
+        assert json.dumps(a[-1][1]) == json.dumps(b[-1][1])
+        assert a[-1][1]["slots"] > 100
+        assert g.sim.uav._unsettled == [] and g.sim.field._unsettled == []  # every reply checked at the end
+    finally:
+        g.close()
 
 
 def test_consecutive_episodes_and_sim_time(graph):
@@ -324,8 +330,17 @@ def test_views_published_by_the_nodes(graph):
     assert setup["seed"] == 2 and setup["scenario"]["map"] == list(sim.world.rows)
 
 
-def test_recorded_topics_recompute_the_summaries(graph):
+@pytest.mark.parametrize("mirror", ["field", "all"])
+def test_recorded_topics_recompute_the_summaries(ros_ctx, mirror):
     """What a bag of REPLAY_TOPICS holds is enough to recompute every episode's summary exactly."""
+    g = Graph(ros_ctx, mirror=mirror)
+    try:
+        _recorded_topics_recompute_the_summaries(g)
+    finally:
+        g.close()
+
+
+def _recorded_topics_recompute_the_summaries(graph):
     from hdrl_planner.ros import topics as T
     from hdrl_planner.ros.replay_summary import ReplayError, summaries_from_messages
     from hdrl_planner.runner import run_episode
@@ -525,18 +540,18 @@ def test_a_reply_that_differs_from_the_mirror_fails_naming_the_slot(ros_ctx):
         for _ in range(4):
             g.sim.slot_step(np.full(7, g.sim.bandwidth_hz / 7))
         with pytest.raises(LockstepError, match=r"iot_field's slot 1 of period 1 differs from the planner's mirror "
-                                                r"of the field in remaining_mb, generated_total_mb \(node .*mirror_field=False\)"):
+                                                r"of the field in remaining_mb, generated_total_mb \(node .*mirror='none'\)\)"):
             g.sim.flight_step(4)
     finally:
         g.close()
 
 
 def test_without_the_mirror_every_slot_takes_the_nodes_numbers(ros_ctx):
-    """mirror_field=False (a node with its own field model): each split waits for its reply and the
+    """mirror="none" (a node with its own field model): each split waits for its reply and the
     planner's state is the node's, even where the mirror's model differs (1 Mb more growth)."""
     import dataclasses
 
-    g = Graph(ros_ctx, step_timeout_s=2.0, mirror_field=False)
+    g = Graph(ros_ctx, step_timeout_s=2.0, mirror="none")
     try:
         g.sim.reset(0)
         mirror = g.sim.field.mirror
@@ -551,6 +566,136 @@ def test_without_the_mirror_every_slot_takes_the_nodes_numbers(ros_ctx):
         assert g.sim.field.generated_total_mb == pytest.approx(np.full(7, 8 * 0.2))  # the node's growth, not 8 x 1.2
     finally:
         g.close()
+
+
+def field_model(graph, seed):
+    """The field's model (what the node runs), reset for episode ``seed``."""
+    from iot_field.field import IoTFieldSim
+
+    sc, cfg = graph.scenario, graph.config
+    field = IoTFieldSim(sc.world, list(sc.node_cells), list(sc.initial_data_mb), list(sc.jammer_cells),
+                        cfg.uav.altitude_m, cfg.channel, cfg.field_params())
+    field.reset(seed)
+    return field
+
+
+def test_with_the_mirror_all_the_planner_never_waits_and_checks_one_period_behind(ros_ctx):
+    """mirror="all": the UAV and the field (channels too) are mirrored, so within an episode the
+    planner awaits nothing.  No begin goes out: the node draws each split's channels at the
+    split's cell and answers with a channel and a slot record.  The replies of period p are checked
+    at the flight of period p + 2 (one period behind), and all of them at the episode's end."""
+    from hdrl_planner.ros import topics as T
+
+    g = Graph(ros_ctx, mirror="all")
+    try:
+        sim, link = g.sim, g.sim.link
+        begins, channels = [], []
+        g.client.create_subscription(T.FIELD_CMD_BEGIN.msg_type, T.FIELD_CMD_BEGIN.name, begins.append,
+                                     T.FIELD_CMD_BEGIN.qos)
+        g.client.create_subscription(T.FIELD_SLOT_CHANNEL.msg_type, T.FIELD_SLOT_CHANNEL.name, channels.append,
+                                     T.FIELD_SLOT_CHANNEL.qos)
+        g.spin_until(lambda: g.client.count_subscribers(T.FIELD_SLOT_CHANNEL.name) >= 2)
+        sim.reset(0)
+        link.round_trips = []
+        pending = []
+        for p in range(3):
+            sim.flight_step(4)
+            for _ in range(4):
+                sim.slot_step(np.full(7, sim.bandwidth_hz / 7))
+            pending.append(([e[0] for e in sim.uav._unsettled], [e.period for e in sim.field._unsettled]))
+        # nothing awaited but the checks of period 0 at the flight of period 2 (the in-process nodes
+        # run only while the client spins, so the checks spin them; in separate processes the
+        # replies are in by then)
+        assert [k for k, _ in link.round_trips] == [f"{T.UAV_STATE.name} (awaited)",
+                                                   f"{T.FIELD_SLOT_CHANNEL.name} (awaited)",
+                                                   f"{T.FIELD_SLOT.name} (awaited)"]
+        # after period p's slots: its own flight and splits, and period p - 1's, are unchecked
+        assert pending == [([0], [0]), ([0, 1], [0, 1]), ([1, 2], [1, 2])]
+        g.spin_until(lambda: len(channels) >= 3)
+        assert begins == []
+        rec, rows = sim.field.schemas["channel"].decode(channels[0])  # drawn by the node at period 0's split
+        # scenario 1 starts at (1, 14) and option 4 hovers
+        assert (rec["period"], rec["slot"], rec["slots"], rec["cell_x"], rec["cell_y"]) == (0, 0, 4, 1, 14)
+        # the same channels a direct field draws at that cell from the same seed
+        want = field_model(g, 0).draw_slots((1, 14), 4)
+        assert [r["signal_w"].tobytes() for r in rows] == [c.signal_w.tobytes() for c in want]
+        sim._settle()
+        assert sim.uav._unsettled == [] and sim.field._unsettled == []
+        assert np.array_equal(g.field.sim.remaining_mb, sim.field.remaining_mb)
+        assert g.uav.sim.energy == sim.energy and tuple(g.uav.sim.cell) == tuple(sim.cell)
+    finally:
+        g.close()
+
+
+def test_with_the_mirror_all_a_differing_node_fails_one_period_later(ros_ctx):
+    """A UAV mirror that pays 0.5 more per hover than uav_sim fails at the flight after next, naming
+    the flight and the fields (energy left and used, hover cost); a field mirror that draws residual
+    interference (delta_inf = 1, the node 0) fails naming the channel's noise factor: the slot's
+    shadowing is drawn first, so its signal still agrees."""
+    import dataclasses
+
+    from hdrl_planner.ros.proxies import LockstepError
+
+    g = Graph(ros_ctx, mirror="all", step_timeout_s=2.0)
+    try:
+        g.sim.reset(0)
+        g.sim.uav.mirror.hover_cost += 0.5
+        for _ in range(2):  # periods 1 and 2 (1-based): no flight checked yet
+            g.sim.flight_step(4)
+            for _ in range(4):
+                g.sim.slot_step(np.full(7, g.sim.bandwidth_hz / 7))
+        # the hover of period 1 left E = 90 - 1 in uav_sim, 90 - 1.5 in the mirror
+        with pytest.raises(LockstepError, match=r"uav_sim's flight of period 1 differs from the planner's "
+                                                r"mirror of the UAV in energy, energy_used, hover_cost \(node 89.0, "
+                                                r"mirror 88.5\)"):
+            g.sim.flight_step(4)  # period 3 checks period 1
+        g.sim.uav._unsettled.clear()
+        g.sim.uav.mirror.hover_cost -= 0.5
+        g.sim.field._unsettled.clear()
+        g.sim.reset(1)
+        ch = g.sim.field.mirror.channel
+        ch.params = dataclasses.replace(ch.params, delta_inf=1.0)
+        g.sim.flight_step(4)
+        for _ in range(4):
+            g.sim.slot_step(np.full(7, g.sim.bandwidth_hz / 7))
+        with pytest.raises(LockstepError, match=r"iot_field's slot 1 of period 1 differs from the planner's "
+                                                r"mirror of the field in noise_factor"):
+            g.sim._settle()
+    finally:
+        g.close()
+
+
+def test_a_split_with_no_slot_begun_begins_its_slots(graph):
+    from hdrl_interfaces.records import header_of
+
+    """The node takes a split with no begin before it as the begin of its slots at its cell: it
+    draws their channels (published before the slot record) and applies the splits.  Splits past the
+    period's last slot are refused, and nothing changes."""
+    from hdrl_planner.ros.proxies import LockstepError
+
+    sim, link, field = graph.sim, graph.sim.link, graph.sim.field
+    sim.reset(2)
+    graph.sim.uav.fly(4)  # hover at scenario 1's start cell (1, 14), no begin sent
+    equal = {"bandwidth_hz": np.full(7, sim.bandwidth_hz / 7)}
+    before = graph.field.sim.remaining_mb.copy()
+    link.slot = 3
+    two = field.schemas["split"].encode(link.header(link.slot_stamp()), [equal] * 2, cell_x=1, cell_y=14)
+    with pytest.raises(LockstepError, match=r"iot_field refused .*2 splits from slot 3.0: a flight period has 4 "
+                                            r"slots \(0-based\)"):
+        link.request("iot_field", field._split_pub, two, field._slot, "a test split")
+    assert np.array_equal(before, graph.field.sim.remaining_mb)
+    link.slot = 0
+    msg = field.schemas["split"].encode(link.header(link.slot_stamp()), [equal] * 2, cell_x=1, cell_y=14)
+    slot = link.request("iot_field", field._split_pub, msg, field._slot, "a test split")
+    (channel,) = link.wait_replies("iot_field", field._channel_key, header_of(msg)[1], 1, "its channels")
+    _, rows = field.schemas["channel"].decode(channel)
+    _, outcomes = field.schemas["slot"].decode(slot)
+    # by hand, with the field's own model: draw two slots at (1, 14) from seed 2, apply the splits
+    mine = field_model(graph, 2)
+    drawn = mine.draw_slots((1, 14), 2)
+    assert [r["signal_w"].tobytes() for r in rows] == [c.signal_w.tobytes() for c in drawn]
+    for c, out in zip(drawn, outcomes):
+        assert mine.apply_split(equal["bandwidth_hz"], channel=c).collected_mb.tobytes() == out["collected_mb"].tobytes()
 
 
 def test_bad_node_parameters_are_config_errors(ros_ctx):

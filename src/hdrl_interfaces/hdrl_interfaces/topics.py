@@ -114,12 +114,14 @@ FIELD_CMD_BEGIN = _t("iot_field/cmd/begin_slot", Float64MultiArray, EVENT_QOS, _
                      "UAV's cell (the planner asks for all of a flight period's slots at once)")
 FIELD_CMD_SPLIT = _t("iot_field/cmd/split", Float64MultiArray, EVENT_QOS, _PLANNER, FIELD_NODE, "command",
                      "record FIELD_SPLIT: the bandwidth splits in Hz of the next `slots` slots begun and the "
-                     "UAV cell they apply at (a flight period's splits in one record; one per slot in real time)")
+                     "UAV cell they apply at (a flight period's splits in one record; one per slot in real time); "
+                     "with no slot begun it begins its slots at that cell")
 FIELD_EPISODE = _t("iot_field/episode", Float64MultiArray, EVENT_QOS, FIELD_NODE, _PLANNER, "reply",
                    "record FIELD_EPISODE: reply to reset (jammer draw, jammer layer, initial data)")
 FIELD_SLOT_CHANNEL = _t("iot_field/slot_channel", Float64MultiArray, EVENT_QOS, FIELD_NODE, _PLANNER, "reply",
-                        "record FIELD_CHANNEL: reply to begin_slot: the channel of each slot begun (perfect "
-                        "CSI: signal_w per node, interference_w, noise_factor), slot after slot")
+                        "record FIELD_CHANNEL: reply to begin_slot (or to a split that begins its slots): the "
+                        "channel of each slot begun (perfect CSI: signal_w per node, interference_w, "
+                        "noise_factor), slot after slot")
 FIELD_SLOT = _t("iot_field/slot", Float64MultiArray, EVENT_QOS, FIELD_NODE, _PLANNER, "reply",
                 "record FIELD_SLOT: reply to split, for each slot of it: rate/collected/lost per node, "
                 "nodes at D_max, cumulative remaining/collected/lost/generated per node")

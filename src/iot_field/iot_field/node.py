@@ -13,7 +13,10 @@ Lockstep commands (records, :mod:`hdrl_interfaces.records`):
   applied to the next slots begun, one after another (they must be at the cell the slots were
   begun at: the pose of the same period), and per slot the data collected (eq. 8), growth and
   loss, in one record.  The planner sends a period's splits in one command (one per slot when it
-  paces real time).
+  paces real time).  A split with no slot begun begins its own slots at its cell: the node draws
+  their channels as a begin_slot would and publishes them on ``iot_field/slot_channel`` (header:
+  the split's) before the ``iot_field/slot`` record.  A planner that draws the same channels itself
+  (``make_ros_sim(..., mirror="all")``) sends no begin_slot and checks both records.
 
 Views: ``iot_field/remaining_mb``, ``collected_mb``, ``lost_mb`` (Float64MultiArray, dim 'node')
 after every reset and slot; ``iot_field/jammer_map`` / ``sinr_map`` (OccupancyGrid 0..100) and
@@ -173,12 +176,16 @@ class IoTFieldNode(Node):
             self.server.refuse(msg, f"begin_slot for {slots!r} slots from slot {slot!r}: a flight period has "
                                f"{self.slots_per_period} slots (0-based), so 1 to {left:g} can be begun")
             return
-        self.pending = deque(self.sim.draw_slots(cell, int(slots)))
+        self.server.reply((self.channel_pub, self._channel_record(cmd, cell, int(slots))))
+
+    def _channel_record(self, cmd, cell, slots: int):
+        """Draw the channels of the next ``slots`` slots at ``cell`` (they become the pending slots)
+        and return their FIELD_CHANNEL record, with the header of ``cmd``."""
+        self.pending = deque(self.sim.draw_slots(cell, slots))
         self.slot_cell = cell
         rows = [{"signal_w": ch.signal_w, "interference_w": ch.interference_w, "noise_factor": ch.noise_factor}
                 for ch in self.pending]
-        self.server.reply((self.channel_pub, self.schemas["channel"].encode(
-            self._header(cmd), rows, cell_x=cell[0], cell_y=cell[1])))
+        return self.schemas["channel"].encode(self._header(cmd), rows, cell_x=cell[0], cell_y=cell[1])
 
     def on_split(self, msg) -> None:
         if not self.server.accept(msg):
@@ -198,9 +205,14 @@ class IoTFieldNode(Node):
             self.server.refuse(msg, f"bandwidth split must be finite and non-negative, got "
                                f"{np.asarray(bands).tolist()}")
             return
-        if not self.pending or self.slot_cell is None:
-            self.server.refuse(msg, "split before begin_slot: no slot is pending")
-            return
+        channel_reply = None
+        if not self.pending:  # no begin_slot before it: the split begins its slots (drawn at its cell)
+            slot = cmd["slot"]
+            if not (slot.is_integer() and 0 <= slot and slot + len(bands) <= self.slots_per_period):
+                self.server.refuse(msg, f"{len(bands)} splits from slot {slot!r}: a flight period has "
+                                   f"{self.slots_per_period} slots (0-based)")
+                return
+            channel_reply = (self.channel_pub, self._channel_record(cmd, cell, len(bands)))
         if len(bands) > len(self.pending):
             self.server.refuse(msg, f"{len(bands)} splits but only {len(self.pending)} slot(s) begun")
             return
@@ -214,7 +226,8 @@ class IoTFieldNode(Node):
                              "nodes_at_capacity": out.nodes_at_capacity, **self.sim.totals()})
             self.publish_data()  # the views after every slot (built only when someone listens)
         self.stamp_ns = int(cmd["stamp_ns"])
-        self.server.reply((self.slot_pub, self.schemas["slot"].encode(self._header(cmd), out_rows)))
+        slot_reply = (self.slot_pub, self.schemas["slot"].encode(self._header(cmd), out_rows))
+        self.server.reply(*([channel_reply] if channel_reply else []), slot_reply)
 
     # ---- views -----------------------------------------------------------------------------------
     def publish_data(self) -> None:

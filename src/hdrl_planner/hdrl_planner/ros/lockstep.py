@@ -44,10 +44,11 @@ class RosMissionSim(MissionSim):
     """MissionSim whose UAV and field are the ROS nodes (see the module docstring)."""
 
     def __init__(self, scenario: Scenario, config: Config, link: LockstepLink,
-                 closer: Callable[[], None] | None = None, mirror_field: bool = True) -> None:
+                 closer: Callable[[], None] | None = None, mirror: str = "field") -> None:
         self.fingerprint = fingerprint(scenario, config)
-        uav = RosUavProxy(link, scenario.world, config.uav_params(), self.fingerprint)
-        field = RosFieldProxy(link, scenario, config, self.fingerprint, mirror_field)
+        self.mirror = mirror
+        uav = RosUavProxy(link, scenario.world, config.uav_params(), self.fingerprint, mirror=mirror == "all")
+        field = RosFieldProxy(link, scenario, config, self.fingerprint, mirror)
         super().__init__(scenario, config, uav, field)
         self.link = link
         node = link.node
@@ -87,9 +88,13 @@ class RosMissionSim(MissionSim):
         # flight command: the two nodes answer in parallel, one round trip instead of two.  The node
         # draws the same random numbers either way; begin_slot checks the cell uav_sim reports.
         # The splits then go out without waiting (RosFieldProxy.apply_split): one round trip per period.
-        cell, _collided, landed = flight_outcome(self.world, self.cell, self.check_option(option))
-        if not landed:
-            self.link.while_waiting.insert(0, lambda: self.field.begin_early(cell))
+        if self.mirror == "all":  # nothing to ask: the mirrors fly and draw; check the nodes one period behind
+            self.link.check_nodes(f"starting the flight of period {self.link.period + 2}")
+            self._settle(before_period=self.link.period)
+        else:
+            cell, _collided, landed = flight_outcome(self.world, self.cell, self.check_option(option))
+            if not landed:
+                self.link.while_waiting.insert(0, lambda: self.field.begin_early(cell))
         step = super().flight_step(option)
         self._option = int(option)
         if step.terminated:
@@ -113,9 +118,15 @@ class RosMissionSim(MissionSim):
         if self.done:
             from std_msgs.msg import String
 
-            self.field.settle()  # the node's replies to the last splits, checked
+            self._settle()  # the nodes' replies to the last commands, checked
             link.end_episode(t.flight_periods)
             self._summary_pub.publish(String(data=json.dumps(self.summary())))
+
+    def _settle(self, before_period: int | None = None) -> None:
+        """Check the nodes' replies not checked yet against the mirrors (those of periods before
+        ``before_period``; None: all)."""
+        self.uav.settle(before_period)
+        self.field.settle(before_period)
 
     def flush(self, timeout_s: float = 2.0) -> bool:
         """Wait until the mission topics are acknowledged by their (reliable) subscribers."""
@@ -141,15 +152,16 @@ class RosMissionSim(MissionSim):
 def make_ros_mission(scenario: Scenario, config: Config, node, executor, *, step_timeout_s: float = 5.0,
                      fast_wait: bool = True, watch: Callable[[], None] | None = None, publish_clock: bool = False,
                      real_time_factor: float = 0.0, closer: Callable[[], None] | None = None,
-                     mirror_field: bool = True) -> RosMissionSim:
+                     mirror: str = "field") -> RosMissionSim:
     """A RosMissionSim whose proxies live on an existing ``node`` (spun by ``executor``).
 
     Used by the planner node and the in-process tests.  Call ``sim.link.wait_for_graph(timeout)``
-    before the first reset when the nodes may still be starting.
+    before the first reset when the nodes may still be starting.  ``mirror``: see :func:`make_ros_sim`
+    (default ``"field"``: the planner node takes the channels and flights from the nodes).
     """
     link = LockstepLink(node, executor, config, step_timeout_s=step_timeout_s, fast_wait=fast_wait, watch=watch,
                         publish_clock=publish_clock, real_time_factor=real_time_factor)
-    return RosMissionSim(scenario, config, link, closer, mirror_field)
+    return RosMissionSim(scenario, config, link, closer, mirror)
 
 
 def write_mission_files(scenario: Scenario, config: Config, directory: Path) -> tuple[Path, Path]:
@@ -169,7 +181,7 @@ def make_ros_sim(scenario: Scenario | str | int = 1, config: Config | None = Non
                  domain_id: int | None = None, namespace: str | None = None, step_timeout_s: float = 5.0,
                  startup_timeout_s: float = 30.0, real_time_factor: float = 0.0, publish_clock: bool = False,
                  fast_wait: bool = True, echo: bool = False, node_args: tuple[str, ...] = (),
-                 mirror_field: bool = True) -> RosMissionSim:
+                 mirror: str = "all") -> RosMissionSim:
     """A :class:`RosMissionSim` over ``uav_sim`` and ``iot_field`` nodes; ``close()`` it when done.
 
     spawn:        start the two nodes as OS processes (default); else use running nodes
@@ -182,10 +194,21 @@ def make_ros_sim(scenario: Scenario | str | int = 1, config: Config | None = Non
     publish_clock:     publish /clock (absolute name; off by default: several sims may share a domain)
     echo:         print the nodes' output, prefixed with their names
     node_args:    extra ``--ros-args`` for the spawned nodes (e.g. ``("--log-level", "debug")``)
-    mirror_field: send a period's splits without waiting, reading the next state from a mirror of
-                  the field checked against the node's replies (default); False waits for every
-                  slot's reply and takes the node's numbers (a node with its own field model)
+    mirror:       how much of the nodes' work the planner repeats in-process, with the nodes' own
+                  code, to avoid waiting for them (every reply is checked against it, bit for bit;
+                  a difference raises LockstepError; :class:`~hdrl_planner.ros.proxies.RosFieldProxy`):
+                  "all" (default): the UAV and the field, channels included (drawn from the
+                  episode's seed as the node draws them): within an episode the planner never
+                  waits, the nodes run beside it and are checked one flight period behind;
+                  "field": the splits only; the channels and the flight are awaited, one round
+                  trip per period (what the planner node does);
+                  "none": every reply is awaited and the nodes' numbers are taken (nodes with
+                  their own UAV or field model)
     """
+    from .proxies import MIRRORS
+
+    if mirror not in MIRRORS:
+        raise ValueError(f"mirror must be one of {', '.join(MIRRORS)}, got {mirror!r}")
     ros_env()  # discovery range (LOCALHOST when unset), for our context and (inherited) the nodes
     config = config or load_config()
     if not isinstance(scenario, Scenario):
@@ -252,7 +275,7 @@ def make_ros_sim(scenario: Scenario | str | int = 1, config: Config | None = Non
         executor.add_node(node)
         sim = make_ros_mission(scenario, config, node, executor, step_timeout_s=step_timeout_s, fast_wait=fast_wait,
                                watch=watch, publish_clock=publish_clock, real_time_factor=real_time_factor,
-                               closer=closer, mirror_field=mirror_field)
+                               closer=closer, mirror=mirror)
         sim.supervisor = resources.get("sup")
         sim.namespace, sim.domain_id = namespace, domain_id
         sim.link.wait_for_graph(startup_timeout_s, f" (domain {domain_id}, namespace '{namespace or '/'}')")

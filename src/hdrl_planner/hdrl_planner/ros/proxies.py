@@ -15,6 +15,7 @@ from __future__ import annotations
 import json
 import secrets
 import time
+from dataclasses import dataclass
 from typing import Any, Callable
 
 import numpy as np
@@ -23,7 +24,7 @@ from rosgraph_msgs.msg import Clock
 from iot_field.channel import SlotChannel
 from iot_field.field import IoTFieldSim, JammerDraw, SlotOutcome
 from hdrl_interfaces.energy import move_cost
-from uav_sim.flight import FlightResult, UavParams
+from uav_sim.flight import FlightResult, UavParams, UavSim
 from hdrl_interfaces.world import Cell, GridMap
 
 from hdrl_interfaces.inputs import UsageError
@@ -212,7 +213,11 @@ class LockstepLink:
         for w in work:
             w()
         t_work = time.perf_counter() - t_work
-        reply = self.wait_reply(node_name, reply_key, header_of(msg)[1], what, resend=(pub, msg) if retry else None)
+        resend = (pub, msg) if retry else None
+        if reply_key in self._records:  # a keep_all reply topic
+            (reply,) = self._wait_records(node_name, reply_key, header_of(msg)[1], 1, what, resend)
+        else:
+            reply = self.wait_reply(node_name, reply_key, header_of(msg)[1], what, resend=resend)
         if self.round_trips is not None:  # the planner's own work while waiting is not the round trip
             self.round_trips.append((reply_key, time.perf_counter() - t0 - t_work))
         return reply
@@ -232,18 +237,22 @@ class LockstepLink:
         """Wait for the ``count`` replies with ``seq`` on a ``keep_all`` reply topic; return them in
         slot order and forget them (and any older ones)."""
         t0 = time.monotonic()
+        got = self._wait_records(node_name, reply_key, seq, count, what)
+        if self.round_trips is not None:
+            self.round_trips.append((reply_key + " (awaited)", time.monotonic() - t0))
+        return got
+
+    def _wait_records(self, node_name: str, reply_key: str, seq: int, count: int, what: str, resend=None) -> list:
         store = self._records[reply_key]
 
         def ready():
             got = store.get(seq)
             return got if got is not None and len(got) >= count else None
 
-        got = self._wait(node_name, seq, what, ready,
+        got = self._wait(node_name, seq, what, ready, resend,
                          missing=lambda: f" ({len(store.get(seq, ()))} of {count} records came)" if count > 1 else "")
         for old in [k for k in store if k <= seq]:
             del store[old]
-        if self.round_trips is not None:
-            self.round_trips.append((reply_key + " (awaited)", time.monotonic() - t0))
         return [got[k] for k in sorted(got)]
 
     def _wait(self, node_name: str, seq: int, what: str, ready: Callable[[], Any], resend=None,
@@ -276,12 +285,18 @@ class LockstepLink:
             raise LockstepError(f"{node_name} refused {what}: {err.get('error')}")
 
     def _check_watch(self, node_name: str, what: str) -> None:
+        self.check_nodes(f"waiting for {node_name} to answer {what}")
+
+    def check_nodes(self, doing: str) -> None:
+        """Raise LockstepError if a watched node process has exited (``doing``: what the planner was
+        doing, for the message).  Called while waiting, and by a planner that does not wait
+        (``mirror="all"``) at every flight period."""
         if self.watch is None:
             return
         try:
             self.watch()
         except Exception as exc:  # e.g. supervisor.NodeExitedError naming the process and its last lines
-            raise LockstepError(f"{exc}\n(the planner was waiting for {node_name} to answer {what})") from exc
+            raise LockstepError(f"{exc}\n(the planner was {doing})") from exc
 
     # ---- waiting ---------------------------------------------------------------------------------
     def spin(self, timeout_s: float) -> None:
@@ -332,6 +347,20 @@ def _bits(values) -> bytes:
     return np.asarray(values, dtype=np.float64).tobytes()
 
 
+def _differences(got: dict, expected: dict) -> list[str]:
+    """The fields of ``expected`` whose values ``got`` does not hold bit for bit."""
+    return [k for k, v in expected.items() if _bits(got[k]) != _bits(v)]
+
+
+def _mismatch(node_name: str, what: str, got: dict, expected: dict, differ: list[str], model: str) -> LockstepError:
+    k = differ[0]
+    return LockstepError(
+        f"{node_name}'s {what} differs from the planner's mirror of the {model} in {', '.join(differ)} (node "
+        f"{np.asarray(got[k]).tolist()}, mirror {np.asarray(expected[k]).tolist()}): node and planner must run "
+        f"the same {node_name} code and scenario (for a node with another {model} model, use "
+        "make_ros_sim(..., mirror='none'))")
+
+
 def _check_fingerprint(node_name: str, rec: dict, expected: int) -> None:
     got = int(rec["fingerprint"])
     if got != expected:
@@ -341,11 +370,17 @@ def _check_fingerprint(node_name: str, rec: dict, expected: int) -> None:
 
 
 class RosUavProxy:
-    """UavBackend over the ``uav_sim`` node (same attributes as :class:`~uav_sim.flight.UavSim`)."""
+    """UavBackend over the ``uav_sim`` node (same attributes as :class:`~uav_sim.flight.UavSim`).
+
+    ``mirror``: fly a mirror of the UAV (:class:`~uav_sim.flight.UavSim`, the code the node runs; it
+    has no randomness) instead of waiting for each flight's reply; the replies are checked against
+    it, bit for bit, by :meth:`settle` (``RosMissionSim`` with ``mirror="all"``).  The reset is
+    always awaited."""
 
     node_name = T.UAV_NODE
 
-    def __init__(self, link: LockstepLink, world: GridMap, params: UavParams, fingerprint: int) -> None:
+    def __init__(self, link: LockstepLink, world: GridMap, params: UavParams, fingerprint: int,
+                 mirror: bool = False) -> None:
         self.link = link
         self.world = world
         self.params = params
@@ -353,21 +388,32 @@ class RosUavProxy:
         self.schemas = uav_schemas()
         self._reset_pub = link.publisher(T.UAV_CMD_RESET, self.node_name)
         self._fly_pub = link.publisher(T.UAV_CMD_FLY, self.node_name)
-        self._state = link.reply_topic(T.UAV_STATE, self.node_name)
+        self._state = link.reply_topic(T.UAV_STATE, self.node_name, keep_all=True)
         link.error_topic(T.UAV_ERROR, self.node_name)
         self.move_cost = move_cost(params.speed_mps, params.rotorcraft)  # replaced by the node's at reset
         self.hover_cost = 1.0
         self.cell: Cell = world.default_start()
         self.energy = params.energy_max
         self.landed = False
+        self.mirror = UavSim(world, params) if mirror else None
+        self._unsettled: list[tuple[int, int, str, dict]] = []  # (period, seq, what, the mirror's state) per flight
 
     def _apply(self, rec: dict) -> None:
         self.cell = (int(rec["cell_x"]), int(rec["cell_y"]))
         self.energy = rec["energy"]
         self.landed = bool(rec["landed"])
 
+    def _mirror_state(self, res: FlightResult | None) -> dict:
+        """The UAV_STATE fields the node answers with, from the mirror (``res``: the flight; None: a reset)."""
+        m = self.mirror
+        return {"fingerprint": self.fingerprint, "cell_x": m.cell[0], "cell_y": m.cell[1], "energy": m.energy,
+                "energy_used": res.energy_used if res else 0.0, "collided": float(res.collided) if res else 0.0,
+                "landed": float(res.landed) if res else 0.0, "energy_max": m.params.energy_max,
+                "move_cost": m.move_cost, "hover_cost": m.hover_cost}
+
     def reset(self, start: Cell) -> None:
         link = self.link
+        self.settle()
         link.new_episode()
         msg = self.schemas["reset"].encode(link.header(link.time.base_ns), start_x=start[0], start_y=start[1])
         reply = link.request(self.node_name, self._reset_pub, msg, self._state, "the episode reset", retry=True)
@@ -375,49 +421,118 @@ class RosUavProxy:
         _check_fingerprint(self.node_name, rec, self.fingerprint)
         self.move_cost, self.hover_cost = rec["move_cost"], rec["hover_cost"]
         self._apply(rec)
+        if self.mirror is not None:
+            self.mirror.reset((int(start[0]), int(start[1])))
+            expected = self._mirror_state(None)
+            differ = _differences(rec, expected)
+            if differ:
+                raise _mismatch(self.node_name, "episode reset", rec, expected, differ, "UAV")
 
     def fly(self, option: int) -> FlightResult:
         link = self.link
         stamp = link.begin_period()
         msg = self.schemas["fly"].encode(link.header(stamp), option=int(option))
-        reply = link.request(self.node_name, self._fly_pub, msg, self._state,
-                             f"the flight of period {link.period + 1}")
-        rec = self.schemas["state"].decode(reply)
-        self._apply(rec)
-        return FlightResult(self.cell, self.energy, bool(rec["collided"]), bool(rec["landed"]), rec["energy_used"])
+        what = f"the flight of period {link.period + 1}"
+        if self.mirror is None:
+            reply = link.request(self.node_name, self._fly_pub, msg, self._state, what)
+            rec = self.schemas["state"].decode(reply)
+            self._apply(rec)
+            return FlightResult(self.cell, self.energy, bool(rec["collided"]), bool(rec["landed"]), rec["energy_used"])
+        seq = link.send(self._fly_pub, msg)  # runs the queued work: it sees the state before the flight
+        res = self.mirror.fly(option)
+        expected = self._mirror_state(res)
+        self._unsettled.append((link.period, seq, what, expected))
+        self._apply(expected)
+        return res
+
+    def settle(self, before_period: int | None = None) -> None:
+        """Wait for the replies to the flights flown by the mirror (those of periods before
+        ``before_period``; None: all) and check them against it, bit for bit."""
+        keep = []
+        for entry in self._unsettled:
+            period, seq, what, expected = entry
+            if before_period is not None and period >= before_period:
+                keep.append(entry)
+                continue
+            (msg,) = self.link.wait_replies(self.node_name, self._state, seq, 1, what)
+            if msg.data.tobytes() == self.schemas["state"].encode(msg.data[:len(HEADER)], **expected).data.tobytes():
+                continue
+            rec = self.schemas["state"].decode(msg)
+            raise _mismatch(self.node_name, what.removeprefix("the "), rec, expected,
+                            _differences(rec, expected) or ["fingerprint"], "UAV")
+        self._unsettled = keep
+
+
+#: How much of the nodes' work the planner mirrors (``make_ros_sim(..., mirror=...)``).
+MIRRORS = ("none", "field", "all")
+
+
+@dataclass
+class _Split:
+    """One slot's split as the proxy sent it, with the mirror's records of that slot."""
+
+    stamp_ns: int
+    slot: int
+    bandwidth_hz: np.ndarray
+    what: str  # "slot s of period p"
+    channel: dict | None  # the slot's FIELD_CHANNEL row (mirror "all": the node draws it at the split)
+    outcome: dict | None = None  # the mirror's FIELD_SLOT row, once the mirror has applied the split
+
+
+@dataclass
+class _SentSplits:
+    """One FIELD_SPLIT record sent, not checked yet."""
+
+    period: int
+    seq: int
+    cell: Cell
+    splits: list[_Split]
+
+    @property
+    def what(self) -> str:
+        whats = [s.what for s in self.splits]
+        return whats[0] if len(whats) == 1 else f"the splits of {whats[0]} and the {len(whats) - 1} after it"
 
 
 class RosFieldProxy:
     """FieldBackend over the ``iot_field`` node (same attributes as :class:`~iot_field.field.IoTFieldSim`).
 
-    One round trip per flight period, without changing any number:
+    The proxy keeps a mirror of the field (:class:`~iot_field.field.IoTFieldSim`, the code the node
+    runs).  How much of the node's work it mirrors, without changing any number (``mirror``):
 
-    * the period's first slot asks the node for the channels of all M slots at once
-      (``FIELD_BEGIN`` with ``slots`` = M): the shadowing draws depend only on the cell, which is
-      fixed within a period.  ``RosMissionSim.flight_step`` sends that request while the flight is
-      under way (:meth:`begin_early`, for the cell the flight rule predicts), so it runs beside
-      uav_sim's round trip;
-    * the splits are not awaited (:meth:`apply_split`): the proxy keeps a mirror of the field
-      (:class:`~iot_field.field.IoTFieldSim`, the code the node runs, with the node's channels) and
-      returns what the mirror computes.  The period's splits go to the node in one ``FIELD_SPLIT``
+    * ``"field"`` (the planner node's default): the period's first slot asks the node for the
+      channels of all M slots at once (``FIELD_BEGIN`` with ``slots`` = M; the shadowing draws do
+      not depend on the splits).  ``RosMissionSim.flight_step`` sends that request while the flight
+      is under way (:meth:`begin_early`, for the cell the flight rule predicts), so it runs beside
+      uav_sim's round trip.  The splits are not awaited (:meth:`apply_split`): the mirror, given the
+      node's channels, applies them.  The period's splits go to the node in one ``FIELD_SPLIT``
       record after its last slot (one per slot when the link paces real time, so a recording shows
-      each split at its slot's time), answered by one ``FIELD_SLOT`` record.  The node's replies are
+      each split at its slot's time), answered by one ``FIELD_SLOT`` record.  The replies are
       checked against the mirror, bit for bit, before the next begin or reset and at the end of the
       episode (:meth:`settle`); any difference raises LockstepError.  (Commands on different topics
       may be taken out of order, so a begin or a reset waits until the splits before it are
-      answered.)
-
-    ``mirror_field=False``: send each split in its own record when its slot is split, wait for the
-    reply and take the node's numbers (one more round trip per slot), for an iot_field node whose
-    field model is not this package's.
+      answered.)  One round trip per flight period.
+    * ``"all"`` (``make_ros_sim``'s default: training and evaluation over ROS): the mirror also
+      draws the channels, from the episode's seed as the node does (:meth:`IoTFieldSim.reset`), and
+      no begin is sent: the node draws a split's channels at the split's cell and answers with a
+      ``FIELD_CHANNEL`` and a ``FIELD_SLOT`` record, both checked against the mirror, bit for bit,
+      up to one flight period later (:meth:`settle` with ``before_period``).  With the UAV mirror
+      (:class:`RosUavProxy`) the planner never waits for a node within an episode: the nodes
+      compute every slot in parallel with it and are checked one period behind.  Only the reset is
+      awaited.
+    * ``"none"``: send each split in its own record when its slot is split, wait for the reply and
+      take the node's numbers (one more round trip per slot), for an iot_field node whose field
+      model is not this package's.
     """
 
     node_name = T.FIELD_NODE
 
     def __init__(self, link: LockstepLink, scenario: Scenario, config: Config, fingerprint: int,
-                 mirror_field: bool = True) -> None:
+                 mirror: str = "field") -> None:
+        if mirror not in MIRRORS:
+            raise ValueError(f"mirror must be one of {', '.join(MIRRORS)}, got {mirror!r}")
         self.link = link
-        self.mirror_field = mirror_field
+        self.mirror_mode = mirror
         self.fingerprint = fingerprint
         self.num_nodes = scenario.num_nodes
         self.size = scenario.world.size
@@ -429,19 +544,17 @@ class RosFieldProxy:
         self._channel_key = link.reply_topic(T.FIELD_SLOT_CHANNEL, self.node_name, keep_all=True)
         self._slot = link.reply_topic(T.FIELD_SLOT, self.node_name, keep_all=True)
         link.error_topic(T.FIELD_ERROR, self.node_name)
-        # the mirror of the field: the node's own model, given the node's channels (it draws nothing)
+        # the mirror of the field: the node's own model (mirror "field": given the node's channels)
         self.mirror = IoTFieldSim(scenario.world, list(scenario.node_cells), list(scenario.initial_data_mb),
-                                list(scenario.jammer_cells), config.uav.altitude_m, config.channel,
-                                config.field_params())
+                                  list(scenario.jammer_cells), config.uav.altitude_m, config.channel,
+                                  config.field_params())
         self.jammers: JammerDraw | None = None
         self._jammer_layer = np.zeros((self.size, self.size))
         self._channels: list[SlotChannel] = []  # the channels of the period's slots not split yet
         self._slot_cell: Cell | None = None  # the cell the period's slots are begun at
         self._early: tuple[Cell, int, int] | None = None  # (cell, seq, slots) of begin_early, not yet answered
-        self._unsent: list[tuple[tuple[int, int], np.ndarray, str]] = []  # splits not sent: ((stamp, slot),
-        #                                                               bandwidth_hz, "slot s of period p")
-        self._expected: list[dict] = []  # the mirror's FIELD_SLOT rows of the splits not checked yet, in order
-        self._unsettled: list[tuple[int, list[str]]] = []  # (seq, its slots) of the split records not checked
+        self._unsent: list[_Split] = []  # splits not sent yet
+        self._unsettled: list[_SentSplits] = []  # split records sent, their replies not checked yet
 
     # the field's state is the mirror's: the node's as of the last reply checked, plus the splits sent
     remaining_mb = property(lambda self: self.mirror.remaining_mb)
@@ -466,6 +579,13 @@ class RosFieldProxy:
                              retry=True)
         rec = self.schemas["episode"].decode(reply)
         _check_fingerprint(self.node_name, rec, self.fingerprint)
+        if self.mirror_mode == "all":
+            draw = self.mirror.reset(seed)
+            expected = {"jammer_power_w": draw.power_w, "jammer_beamwidth_rad": draw.beamwidth_rad,
+                        "jammer_layer": self.mirror.channel.jammer_layer().reshape(-1), **self.mirror.totals()}
+            differ = _differences(rec, expected)
+            if differ:
+                raise _mismatch(self.node_name, f"episode reset (seed {seed})", rec, expected, differ, "field")
         self.mirror.set_totals(rec)
         self._jammer_layer = rec["jammer_layer"].reshape(self.size, self.size)
         self._channels, self._slot_cell, self._early = [], None, None
@@ -496,6 +616,10 @@ class RosFieldProxy:
                 raise LockstepError(f"iot_field drew the channel of {self._what()} at cell {list(self._slot_cell)}, "
                                     f"but begin_slot asks for {list(cell)}: the UAV must not move within a period")
             return self._channels[0]
+        if self.mirror_mode == "all":  # the mirror draws the period's channels; the node draws them at the splits
+            self._channels = self.mirror.draw_slots(cell, self.link.slots_per_period - self.link.slot)
+            self._slot_cell = cell
+            return self._channels[0]
         early, self._early = self._early, None
         asked, seq, slots = early if early is not None else self._send_begin(cell)
         if asked != cell:
@@ -515,9 +639,14 @@ class RosFieldProxy:
         if not self._channels:
             raise RuntimeError("apply_split() called before begin_slot()")
         link = self.link
-        self._unsent.append(((link.slot_stamp(), link.slot), np.asarray(bandwidth_hz, dtype=float), self._what()))
-        if not self.mirror_field:
-            seq, _ = self._send_splits()
+        ch = self._channels[0]
+        split = _Split(link.slot_stamp(), link.slot, np.asarray(bandwidth_hz, dtype=float), self._what(),
+                       {"signal_w": ch.signal_w, "interference_w": ch.interference_w, "noise_factor": ch.noise_factor}
+                       if self.mirror_mode == "all" else None)
+        self._unsent.append(split)
+        if self.mirror_mode == "none":
+            seq = self._send_splits().seq
+            self._unsettled.pop()  # taken now, not checked
             (msg,) = link.wait_replies(self.node_name, self._slot, seq, 1, self._what())
             _, (rec,) = self.schemas["slot"].decode(msg)
             self._channels.pop(0)
@@ -525,50 +654,62 @@ class RosFieldProxy:
             link.end_slot()
             return SlotOutcome(rec["rate_bps"], rec["collected_mb"], rec["lost_mb"], int(rec["nodes_at_capacity"]))
         if len(self._channels) == 1 or link.real_time_factor > 0.0:  # the period's last slot, or real time
-            self._unsettled.append(self._send_splits())  # runs the queued work: it sees the state before the slot
+            self._send_splits()  # runs the queued work: it sees the state before the slot
         else:
             link.run_queued()
         out = self.mirror.apply_split(bandwidth_hz, channel=self._channels.pop(0))
-        self._expected.append({"rate_bps": out.rate_bps, "collected_mb": out.collected_mb, "lost_mb": out.lost_mb,
-                               "nodes_at_capacity": float(out.nodes_at_capacity), **self.mirror.totals()})
+        split.outcome = {"rate_bps": out.rate_bps, "collected_mb": out.collected_mb, "lost_mb": out.lost_mb,
+                         "nodes_at_capacity": float(out.nodes_at_capacity), **self.mirror.totals()}
         link.end_slot()
         return out
 
-    def _send_splits(self) -> tuple[int, list[str]]:
+    def _send_splits(self) -> _SentSplits:
         """Send the splits not sent yet in one FIELD_SPLIT record (header: the first one's stamp and
-        slot); return its seq and the slots it carries ("slot s of period p")."""
+        slot) and keep it for :meth:`settle`."""
         unsent, self._unsent = self._unsent, []
-        (stamp, slot), cell = unsent[0][0], self._slot_cell
-        header = self.link.header(stamp)
-        header[4] = slot
-        msg = self.schemas["split"].encode(header, [{"bandwidth_hz": b} for _, b, _ in unsent],
+        cell = self._slot_cell
+        header = self.link.header(unsent[0].stamp_ns)
+        header[4] = unsent[0].slot
+        msg = self.schemas["split"].encode(header, [{"bandwidth_hz": s.bandwidth_hz} for s in unsent],
                                            cell_x=cell[0], cell_y=cell[1])
-        return self.link.send(self._split_pub, msg), [what for _, _, what in unsent]
+        sent = _SentSplits(self.link.period, header_of(msg)[1], cell, unsent)
+        self._unsettled.append(sent)
+        self.link.send(self._split_pub, msg)
+        return sent
 
-    def settle(self) -> None:
-        """Send the splits not sent yet, wait for the replies to the splits sent and check them
-        against the mirror, bit for bit."""
-        if self._unsent:
-            self._unsettled.append(self._send_splits())
-        pending, self._unsettled = self._unsettled, []
-        expected_rows, self._expected = self._expected, []
-        for seq, whats in pending:
-            what = whats[0] if len(whats) == 1 else f"the splits of {whats[0]} and the {len(whats) - 1} after it"
-            (msg,) = self.link.wait_replies(self.node_name, self._slot, seq, 1, what)
-            mine, expected_rows = expected_rows[:len(whats)], expected_rows[len(whats):]
-            expected_msg = self.schemas["slot"].encode(msg.data[:len(HEADER)], mine)  # the reply the mirror gives
-            if msg.data.tobytes() == expected_msg.data.tobytes():  # bit for bit (the usual case: one comparison)
+    def settle(self, before_period: int | None = None) -> None:
+        """Send the splits not sent yet, wait for the replies to the split records sent (those of
+        periods before ``before_period``; None: all) and check them against the mirror, bit for bit."""
+        if self._unsent and before_period is None:
+            self._send_splits()
+        keep = []
+        for sent in self._unsettled:
+            if before_period is not None and sent.period >= before_period:
+                keep.append(sent)
                 continue
-            _, rows = self.schemas["slot"].decode(msg)
-            if len(rows) != len(whats):
-                raise LockstepError(f"iot_field answered {what} with {len(rows)} slot outcomes, "
-                                    f"{len(whats)} splits were sent")
-            for rec, what, expected in zip(rows, whats, mine):
-                differ = [k for k, v in expected.items() if _bits(rec[k]) != _bits(v)]
-                if differ:
-                    raise LockstepError(
-                        f"iot_field's {what} differs from the planner's mirror of the field in "
-                        f"{', '.join(differ)} (node {np.asarray(rec[differ[0]]).tolist()}, mirror "
-                        f"{np.asarray(expected[differ[0]]).tolist()}): "
-                        "node and planner must run the same iot_field code and scenario (for a "
-                        "node with another field model, use make_ros_sim(..., mirror_field=False))")
+            if self.mirror_mode == "all":  # the node drew the slots' channels at the split
+                self._check(sent, "channel", self._channel_key, [s.channel for s in sent.splits],
+                            cell_x=sent.cell[0], cell_y=sent.cell[1])
+            self._check(sent, "slot", self._slot, [s.outcome for s in sent.splits])
+        self._unsettled = keep
+
+    def _check(self, sent: _SentSplits, kind: str, key: str, rows: list[dict], **once) -> None:
+        """Wait for the node's ``kind`` record answering ``sent`` and check it against the mirror's
+        ``rows`` (and ``once`` fields): one byte comparison; on a difference, name the slot and fields."""
+        what = sent.what
+        (msg,) = self.link.wait_replies(self.node_name, key, sent.seq, 1, what)
+        schema = self.schemas[kind]
+        if msg.data.tobytes() == schema.encode(msg.data[:len(HEADER)], rows, **once).data.tobytes():
+            return  # bit for bit (the usual case: one comparison)
+        rec, got = schema.decode(msg)
+        if len(got) != len(rows):
+            raise LockstepError(f"iot_field answered {what} with {len(got)} {kind} records, "
+                                f"{len(rows)} splits were sent")
+        for row, split, expected in zip(got, sent.splits, rows):
+            differ = _differences(row, expected)
+            if differ:
+                raise _mismatch(self.node_name, split.what, row, expected, differ, "field")
+        differ = _differences(rec, once)
+        if differ:
+            raise _mismatch(self.node_name, what, rec, once, differ, "field")
+        raise LockstepError(f"iot_field's {kind} record for {what} differs from the planner's mirror of the field")
