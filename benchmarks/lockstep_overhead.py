@@ -3,13 +3,16 @@
 processes) versus the same episode in-process, and the per-slot round trip, in one run.
 
     .venv/bin/python benchmarks/lockstep_overhead.py [--scenario 1] [--policy hover] [--episodes 5]
+        [--mirror all|field|none]
 
 Prints, per episode, the wall time of the ROS and the in-process episode and the overhead per slot
 ((t_ros - t_direct) / slots), then the round trips the client measured (publish -> matching reply):
 ``uav/state`` = one flight (the period's channels are asked for beside it);
 ``iot_field/slot_channel (awaited)`` = the wait for those channels after the flight's reply;
 ``iot_field/slot (awaited)`` = the wait for the reply to a period's split record when it is
-checked, at the next flight (the splits go out without waiting).
+checked, at the next flight (the splits go out without waiting).  These are ``--mirror field``'s
+(the planner node's mode).  With ``--mirror all`` (``make_ros_sim``'s default) nothing is awaited
+within an episode: the "(awaited)" lines are the checks of each period's replies one period later.
 Target: the ROS lockstep adds at most 1 ms per slot.  Both paths give identical summaries (checked).
 Uses ROS_DOMAIN_ID 19 unless --domain-id says otherwise; DDS stays on loopback.
 """
@@ -63,6 +66,8 @@ def main(argv=None) -> int:
     p.add_argument("--episodes", type=int, default=5)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--domain-id", type=int, default=19)
+    p.add_argument("--mirror", default="all", choices=("all", "field", "none"),
+                   help="make_ros_sim(mirror=...): what the planner mirrors instead of waiting (default all)")
     p.add_argument("--json", action="store_true", help="also print the numbers as one JSON line")
     args = p.parse_args(argv)
 
@@ -79,10 +84,11 @@ def main(argv=None) -> int:
     print(f"date: {dt.datetime.now().isoformat(timespec='seconds')}")
     print(f"machine: {machine()}")
     t0 = time.perf_counter()
-    ros = make_sim(args.scenario, cfg, "ros", domain_id=args.domain_id)
+    ros = make_sim(args.scenario, cfg, "ros", domain_id=args.domain_id, mirror=args.mirror)
     startup = time.perf_counter() - t0
     direct = make_sim(args.scenario, cfg, "direct")
-    print(f"scenario {ros.scenario.name}, policy {args.policy}; node startup + discovery {startup:.2f} s")
+    print(f"scenario {ros.scenario.name}, policy {args.policy}, mirror {args.mirror}; node startup + discovery "
+          f"{startup:.2f} s")
     rows, trips = [], []
     pids = ros.supervisor.pids()
     cpu = {"direct": 0.0}
