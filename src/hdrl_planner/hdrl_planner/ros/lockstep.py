@@ -10,7 +10,10 @@ asked, ``/clock``.
 separate OS processes under a private namespace, through :class:`~hdrl_planner.ros.supervisor.Supervisor`
 (process groups, parent-death signal), waits for discovery, and stops them on :meth:`close`.
 The scenario and config travel to the nodes as YAML files; node and client check that they agree
-(fingerprint) at every reset.
+(fingerprint) at every reset.  How much the client waits for the nodes is ``mirror``
+(:func:`make_ros_sim`): with ``"all"`` it runs the nodes' own code beside them and checks every
+reply one flight period behind, so the nodes still compute every step and any difference fails
+the run.
 """
 
 from __future__ import annotations
@@ -83,11 +86,12 @@ class RosMissionSim(MissionSim):
         self._episode_pub.publish(String(data=json.dumps(setup)))
 
     def flight_step(self, option: int) -> FlightStep:
-        # Where the flight ends is known before uav_sim answers (uav_sim.flight.flight_outcome: the
-        # map alone decides it), so the period's channels are asked of iot_field right after the
-        # flight command: the two nodes answer in parallel, one round trip instead of two.  The node
-        # draws the same random numbers either way; begin_slot checks the cell uav_sim reports.
-        # The splits then go out without waiting (RosFieldProxy.apply_split): one round trip per period.
+        # mirror "field" / "none": where the flight ends is known before uav_sim answers
+        # (uav_sim.flight.flight_outcome: the map alone decides it), so the period's channels are
+        # asked of iot_field right after the flight command: the two nodes answer in parallel, one
+        # round trip instead of two.  The node draws the same random numbers either way; begin_slot
+        # checks the cell uav_sim reports.  The splits then go out without waiting
+        # (RosFieldProxy.apply_split): one round trip per period.
         if self.mirror == "all":  # nothing to ask: the mirrors fly and draw; check the nodes one period behind
             self.link.check_nodes(f"starting the flight of period {self.link.period + 2}")
             self._settle(before_period=self.link.period)
