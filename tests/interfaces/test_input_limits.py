@@ -413,3 +413,12 @@ def test_planner_node_refuses_a_model_for_another_scenario(tmp_path, monkeypatch
     code = planner_node.main(["--ros-args", "-p", "policy:=learned", "-p", f"scenario:={path}"])
     assert code == 2
     assert "the model does not fit scenario small" in capsys.readouterr().err
+
+
+def test_planner_node_refuses_an_unknown_mirror(tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    monkeypatch.setenv("ROS_LOG_DIR", str(tmp_path / "ros_log"))
+    from hdrl_planner.ros import planner_node
+
+    assert planner_node.main(["--ros-args", "-p", "mirror:=everything"]) == 2
+    assert "parameter mirror: must be one of none, field, all, got 'everything'" in capsys.readouterr().err

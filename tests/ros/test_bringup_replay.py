@@ -36,7 +36,7 @@ from helpers import LineReader, group_members, pid_alive
 pytestmark = pytest.mark.slow
 
 HDRL = [sys.executable, "-c", "import sys; from hdrl_planner.cli import main; sys.exit(main())"]
-DOMAIN_GREEDY, DOMAIN_SIGINT, DOMAIN_LEARNED = 33, 34, 35
+DOMAIN_GREEDY, DOMAIN_SIGINT, DOMAIN_LEARNED, DOMAIN_MIRROR = 33, 34, 35, 36
 MODEL = Path(__file__).resolve().parents[2] / "src/hdrl_planner/hdrl_planner/models" / DEFAULT_MODEL
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 BRINGUP_TIMEOUT = 120  # s; a full-speed mission takes ~15 s on the loaded 2-core machine
@@ -171,6 +171,17 @@ def test_bringup_makes_the_planner_wait_for_the_recorder(tmp_path):
     assert "-p extra_subscribers:=0" in planner_params("--no-record")
     assert "-p linger_s:=2.5" in planner_params("--linger-s", "2.5")
     assert "linger_s" not in planner_params()  # the params file's value (planner.yaml) applies
+    assert "-p mirror:='none'" in planner_params("--mirror", "none") and "mirror" not in planner_params()
+
+
+@pytest.mark.parametrize("mirror", ["none", "all"])
+def test_bringup_with_another_mirror_flies_the_same_mission(tmp_path, mirror):
+    """The planner node's other mirror modes (every reply awaited and taken; the nodes run beside
+    the planner and are checked one period behind) fly the same greedy mission, bit for bit."""
+    result = bringup(tmp_path / "run", DOMAIN_MIRROR, "--scenario", "1", "--policy", "greedy", "--seed", "0",
+                     "--real-time-factor", "0", "--mirror", mirror)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout == fmt_summary(direct_summary("greedy")) + "\n"
 
 
 def test_bag_replay_json_equals_hdrl_episode(greedy_run, capsys):

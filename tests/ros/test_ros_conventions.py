@@ -111,7 +111,8 @@ def _expected_parameters() -> dict[str, dict]:
     planner = {**common, "seed": (PT.PARAMETER_INTEGER, 0), "policy": (PT.PARAMETER_STRING, "hover"),
                "model_path": (PT.PARAMETER_STRING, ""), "real_time_factor": (PT.PARAMETER_DOUBLE, 1.0),
                "step_timeout_s": (PT.PARAMETER_DOUBLE, 5.0), "startup_timeout_s": (PT.PARAMETER_DOUBLE, 30.0),
-               "extra_subscribers": (PT.PARAMETER_INTEGER, 1), "linger_s": (PT.PARAMETER_DOUBLE, 3.0)}
+               "extra_subscribers": (PT.PARAMETER_INTEGER, 1), "linger_s": (PT.PARAMETER_DOUBLE, 3.0),
+               "mirror": (PT.PARAMETER_STRING, "field")}
     recorder = {k: common[k] for k in ("use_sim_time", "start_type_description_service")}  # no parameters of its own
     for label, want in (("uav_sim", uav), ("iot_field", field)):
         for k, v in files[label].items():  # the files' values are what the nodes hold

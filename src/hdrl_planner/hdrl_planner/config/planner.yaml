@@ -16,3 +16,7 @@ planner:
     # sets it to 1 (its recorder) and to 0 with --no-record.
     extra_subscribers: 0
     linger_s: 1.0            # stay up this long after mission/summary, s (late subscribers of the latched summary)
+    # What the planner runs itself instead of waiting for the nodes (every reply is checked against
+    # it, bit for bit): "field" (the splits; the flight and the channels come from the nodes),
+    # "none" (nothing: nodes with their own UAV or field model) or "all" (docs/ROS_GRAPH.md).
+    mirror: "field"

@@ -72,7 +72,7 @@ def bringup_values(args) -> dict:
     return {"scenario": args.scenario, "seed": args.seed, "config": args.config,
             "overrides": args.overrides, "real_time_factor": args.real_time_factor,
             "policy": args.policy, "model_path": args.model_path, "step_timeout_s": args.step_timeout_s,
-            "startup_timeout_s": args.startup_timeout_s, "linger_s": args.linger_s}
+            "startup_timeout_s": args.startup_timeout_s, "linger_s": args.linger_s, "mirror": args.mirror}
 
 
 def check_launch_inputs(scenario: str | None, config_path: str | None, overrides: list[str], policy: str | None,
@@ -173,6 +173,9 @@ def register(sub) -> None:
     p.add_argument("--startup-timeout-s", type=float, default=None, help="planner: max wait for the nodes")
     p.add_argument("--linger-s", type=float, default=None,
                    help="planner: stay up this long after the mission summary (default: params file, 1 s)")
+    p.add_argument("--mirror", default=None, choices=("field", "none", "all"),
+                   help="planner: what it mirrors instead of waiting for the nodes (default: params file, "
+                        "field; none for nodes with their own models; docs/ROS_GRAPH.md)")
     where = p.add_mutually_exclusive_group()
     where.add_argument("--run-dir", default=None, help="run directory (default: RUNS_ROOT/<timestamp>)")
     where.add_argument("--runs-root", default="runs")

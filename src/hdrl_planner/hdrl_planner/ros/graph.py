@@ -32,11 +32,11 @@ GRAPH = {
     "iot_field": ("iot_field", "iot_field_node", "iot_field", ("scenario", "config", "overrides")),
     "planner": ("hdrl_planner", "planner", "planner",
                 ("scenario", "config", "overrides", "seed", "policy", "model_path", "real_time_factor",
-                 "step_timeout_s", "startup_timeout_s", "extra_subscribers", "linger_s")),
+                 "step_timeout_s", "startup_timeout_s", "extra_subscribers", "linger_s", "mirror")),
 }
 #: Start stage of each label (the recorder is stage 0): sims first, then the planner.
 STAGES = {"uav_sim": 1, "iot_field": 1, "planner": 2}
-STRING_PARAMS = ("scenario", "config", "policy", "model_path")
+STRING_PARAMS = ("scenario", "config", "policy", "model_path", "mirror")
 FLOAT_PARAMS = ("real_time_factor", "step_timeout_s", "startup_timeout_s", "linger_s")
 INT_PARAMS = ("seed", "extra_subscribers")
 #: The bag recorder of the graph (a node too: ROS name /hdrl_recorder), started first, stopped last.

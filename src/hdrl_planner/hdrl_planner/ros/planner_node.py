@@ -13,7 +13,12 @@ Parameters: ``scenario``, ``config``, ``overrides`` (as the other nodes), ``seed
 ``model_path``, ``real_time_factor``, ``step_timeout_s`` (a node that does not answer a step within
 it ends the mission with an error naming it, exit status 1), ``startup_timeout_s``,
 ``extra_subscribers`` (wait for e.g. a bag recorder on every mission topic before starting),
-``linger_s`` (stay up after the summary so that late subscribers of the latched summary get it).
+``linger_s`` (stay up after the summary so that late subscribers of the latched summary get it),
+``mirror`` (``field``, the default: the flight and the channels come from the nodes' replies, the
+splits are applied by the planner's mirror of the field and checked against the node's replies;
+``none``: every reply is awaited and taken as it is, for nodes with their own UAV or field model;
+``all``: the planner runs the nodes' code beside them and checks them one period behind; see
+docs/ROS_GRAPH.md).
 Writable at runtime (``ros2 param set``; an on-set callback checks and applies them):
 ``real_time_factor``, ``step_timeout_s``, ``linger_s``; the others are read-only.
 
@@ -35,14 +40,14 @@ from hdrl_interfaces import topics as T
 from .lockstep import make_ros_mission
 from hdrl_interfaces.runtime import declare, declare_mission, node_session, nonnegative, positive, print_problems
 from ..policies import load_policy
-from .proxies import LockstepError
+from .proxies import MIRRORS, LockstepError
 
 
 class PlannerNode(Node):
     def __init__(self, **kwargs) -> None:
         super().__init__(T.PLANNER_NODE, **kwargs)
         # read-only: scenario, config, overrides, seed, policy, model_path, startup_timeout_s,
-        # extra_subscribers (they are used once, at start-up); writable: real_time_factor,
+        # extra_subscribers, mirror (they are used once, at start-up); writable: real_time_factor,
         # step_timeout_s, linger_s
         self.setup = declare_mission(self)
         self.link = None  # the LockstepLink of the mission, once it runs (fly_mission)
@@ -67,6 +72,10 @@ class PlannerNode(Node):
         self.linger_s = declare(self, "linger_s", 1.0, "stay up this long after the summary, s (late subscribers "
                                 "of the latched mission/summary still get it; writable)", check=nonnegative,
                                 on_set=lambda v: setattr(self, "linger_s", v))
+        self.mirror = declare(self, "mirror", "field", "what the planner mirrors instead of waiting for the "
+                              "nodes: field (default), none (nodes with their own models) or all",
+                              check=lambda v: None if v in MIRRORS else f"must be one of {', '.join(MIRRORS)}, "
+                              f"got {v!r}")
         self.policy = load_policy(self.policy_name, self.model_path, self.setup.config, self.setup.scenario)
 
     def _set_real_time_factor(self, value: float) -> None:
@@ -85,7 +94,7 @@ def fly_mission(node: PlannerNode, executor) -> int:
     log = node.get_logger()
     sc, cfg = node.setup.scenario, node.setup.config
     sim = make_ros_mission(sc, cfg, node, executor, step_timeout_s=node.step_timeout_s, publish_clock=True,
-                           real_time_factor=node.real_time_factor)
+                           real_time_factor=node.real_time_factor, mirror=node.mirror)
     node.link = sim.link  # runtime changes of real_time_factor / step_timeout_s now reach it
     sim.link.wait_for_graph(node.startup_timeout_s, extra_subscribers=node.extra_subscribers)
     log.info(f"mission: {sc.name}, policy {node.policy_name}, seed {node.seed}, "
