@@ -521,6 +521,20 @@ def test_in_real_time_each_split_goes_out_at_its_slot(graph):
     assert np.array_equal(graph.field.sim.remaining_mb, sim.field.remaining_mb)  # node and mirror agree
 
 
+def test_in_real_time_with_the_mirror_all_the_node_begins_each_split_slot(ros_ctx):
+    """mirror="all" pacing real time: each split goes out at its slot, so the node draws one channel
+    per split record (slots 0, 1, 2, 3 of the period); the episode still equals the direct one."""
+    g = Graph(ros_ctx, mirror="all")
+    try:
+        g.sim.link.set_real_time_factor(1000.0)  # 1 s periods in 1 ms: paced, but fast
+        a = trace_episode(g.sim, make_policy("greedy"), 4)
+        b = trace_episode(MissionSim(g.scenario, g.config), make_policy("greedy"), 4)
+        assert_identical(a, b)
+        assert g.sim.field._unsettled == [] and a[-1][1]["slots"] > 100
+    finally:
+        g.close()
+
+
 def test_a_reply_that_differs_from_the_mirror_fails_naming_the_slot(ros_ctx):
     """The splits go out without waiting and the planner reads the next state from its mirror of
     the field; the node's replies are checked against the mirror at the next begin.  A mirror whose
