@@ -291,9 +291,12 @@ def test_killed_iot_field_fails_the_step_naming_it_and_leaves_no_orphans(spawned
         sim.flight_step(policy.option(sim))
         for _m in range(2 if _ == 9 else 4):
             sim.slot_step(policy.split(sim))
-    sim.field.settle()  # the replies to the splits so far are in
+    sim._settle()  # the replies so far are in
     os.kill(pids["iot_field"], signal.SIGKILL)
     t0 = time.monotonic()
+    while sim.supervisor.alive("iot_field"):  # gone (mirror "all" looks at the processes once per period)
+        assert time.monotonic() - t0 < 2.0
+        time.sleep(0.005)
     with pytest.raises(LockstepError) as err:  # the splits go out unanswered; the next flight waits for them
         for _m in range(2):
             sim.slot_step(policy.split(sim))
@@ -340,6 +343,7 @@ def test_stopped_uav_sim_times_out_naming_it(spawned, mirror):
     sim.flight_step(4)
     for _ in range(4):
         sim.slot_step(np.full(sim.num_nodes, sim.bandwidth_hz / sim.num_nodes))
+    sim._settle()  # the replies so far are in (mirror "all" does not wait for them by itself)
     os.kill(pid, signal.SIGSTOP)  # alive but silent
     try:
         if mirror == "all":

@@ -663,10 +663,8 @@ def test_with_the_mirror_all_a_differing_node_fails_one_period_later(ros_ctx):
                                                 r"mirror of the UAV in energy, energy_used, hover_cost \(node 89.0, "
                                                 r"mirror 88.5\)"):
             g.sim.flight_step(4)  # period 3 checks period 1
-        g.sim.uav._unsettled.clear()
         g.sim.uav.mirror.hover_cost -= 0.5
-        g.sim.field._unsettled.clear()
-        g.sim.reset(1)
+        g.sim.reset(1)  # the failed episode's unchecked replies are dropped: the next one starts clean
         ch = g.sim.field.mirror.channel
         ch.params = dataclasses.replace(ch.params, delta_inf=1.0)
         g.sim.flight_step(4)
@@ -755,7 +753,7 @@ def test_no_command_record_kills_a_node(graph):
     """Any float64 vector under any label, in the current session or not, sent to any command
     handler: the node refuses or ignores it (or runs it if it is a valid command) and keeps running;
     a real episode afterwards equals the in-process one."""
-    from hypothesis import HealthCheck, given, settings
+    from hypothesis import HealthCheck, example, given, settings
     from hypothesis import strategies as st
 
     from hdrl_planner.ros.protocol import Schema
@@ -766,12 +764,18 @@ def test_no_command_record_kills_a_node(graph):
     graph.sim.reset(0)  # a session with an episode, so that commands get past the session check
     session, seq = graph.sim.link.session, [10**6]
 
+    @example(handler="uav reset", name="UAV_RESET", ours=False, values=[0.0, float("inf")],
+             stamp_period_slot=[0.0, 0.0, 0.0])  # int(inf) raised
+    @example(handler="begin", name="FIELD_BEGIN", ours=True, values=[float("nan"), 1.0, 4.0],
+             stamp_period_slot=[0.0, 0.0, 0.0])  # int(nan) too
+    @example(handler="fly", name="UAV_FLY", ours=True, values=[1.0], stamp_period_slot=[float("inf"), 0.0, 0.0])
     @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
     @given(handler=st.sampled_from(sorted(handlers)), name=st.sampled_from(names), ours=st.booleans(),
-           values=st.lists(st.floats(width=64), max_size=40))
-    def send(handler, name, ours, values):
+           values=st.lists(st.floats(width=64), max_size=40),
+           stamp_period_slot=st.one_of(st.just([0.0, 0.0, 0.0]), st.lists(st.floats(width=64), min_size=3, max_size=3)))
+    def send(handler, name, ours, values, stamp_period_slot):
         seq[0] += 1  # a new command each time (a repeated seq is answered from the cache)
-        header = [float(session if ours else 7), float(seq[0]), 0.0, 0.0, 0.0]
+        header = [float(session if ours else 7), float(seq[0]), *stamp_period_slot]
         fields = [f"f{k}" for k in range(len(values))]
         msg = Schema(name, fields).encode(header, **dict(zip(fields, values)))
         handlers[handler](msg)  # must not raise

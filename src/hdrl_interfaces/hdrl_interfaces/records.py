@@ -163,7 +163,7 @@ def read_record(msg: Float64MultiArray) -> tuple[str, dict[str, Any]]:
 def header_of(msg: Float64MultiArray) -> tuple[int, int]:
     """(session, seq) without decoding the whole record."""
     d = msg.data
-    if len(d) < len(HEADER):
+    if len(d) < len(HEADER) or not (d[0].is_integer() and d[1].is_integer()):  # (NaN, inf: no command of ours)
         return -1, -1
     return int(d[0]), int(d[1])
 

@@ -186,6 +186,11 @@ class LockstepServer:
             return False
         self.last_seq = seq
         self._cache = []
+        stamp_period_slot = msg.data[2:5]
+        if not all(v.is_integer() for v in stamp_period_slot):
+            self.refuse(msg, "malformed command: the header's stamp_ns, period and slot must be integers, got "
+                        f"{list(stamp_period_slot)}")
+            return False
         return True
 
     def decode(self, schema, msg):

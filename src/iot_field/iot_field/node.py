@@ -130,8 +130,8 @@ class IoTFieldNode(Node):
 
     def _cell(self, msg, cmd) -> tuple[int, int] | None:
         x, y = cmd["cell_x"], cmd["cell_y"]
-        cell = (int(x), int(y))
-        if not (x.is_integer() and y.is_integer() and self.world.inside(cell)):
+        cell = (int(x), int(y)) if x.is_integer() and y.is_integer() else None  # (not NaN or inf)
+        if cell is None or not self.world.inside(cell):
             self.server.refuse(msg, f"UAV cell {[x, y]} is not a cell of the {self.world.size}x{self.world.size} map")
             return None
         return cell

@@ -105,9 +105,11 @@ class UavSimNode(Node):
         cmd = self.server.decode(self.schemas["reset"], msg)
         if cmd is None:
             return
-        start = (int(cmd["start_x"]), int(cmd["start_y"]))
-        if not self.world.inside(start) or self.world.no_fly[start[1], start[0]]:
-            self.server.refuse(msg, f"start cell {list(start)} is outside the map or in a no-fly cell")
+        x, y = cmd["start_x"], cmd["start_y"]
+        start = (int(x), int(y)) if x.is_integer() and y.is_integer() else None  # (not NaN or inf)
+        if start is None or not self.world.inside(start) or self.world.no_fly[start[1], start[0]]:
+            self.server.refuse(msg, f"start cell {[x, y] if start is None else list(start)} is outside the map "
+                               "or in a no-fly cell")
             return
         self.sim.reset(start)
         self.server.episode_ready = True

@@ -447,12 +447,13 @@ class RosUavProxy:
 
     def settle(self, before_period: int | None = None) -> None:
         """Wait for the replies to the flights flown by the mirror (those of periods before
-        ``before_period``; None: all) and check them against it, bit for bit."""
-        keep = []
-        for entry in self._unsettled:
+        ``before_period``; None: all) and check them against it, bit for bit.  A check that fails
+        drops the ones after it (the episode is lost; the next reset starts clean)."""
+        pending, self._unsettled = self._unsettled, []
+        for entry in pending:
             period, seq, what, expected = entry
             if before_period is not None and period >= before_period:
-                keep.append(entry)
+                self._unsettled.append(entry)
                 continue
             (msg,) = self.link.wait_replies(self.node_name, self._state, seq, 1, what)
             if msg.data.tobytes() == self.schemas["state"].encode(msg.data[:len(HEADER)], **expected).data.tobytes():
@@ -460,7 +461,6 @@ class RosUavProxy:
             rec = self.schemas["state"].decode(msg)
             raise _mismatch(self.node_name, what.removeprefix("the "), rec, expected,
                             _differences(rec, expected) or ["fingerprint"], "UAV")
-        self._unsettled = keep
 
 
 #: How much of the nodes' work the planner mirrors (``make_ros_sim(..., mirror=...)``).
@@ -679,19 +679,19 @@ class RosFieldProxy:
 
     def settle(self, before_period: int | None = None) -> None:
         """Send the splits not sent yet, wait for the replies to the split records sent (those of
-        periods before ``before_period``; None: all) and check them against the mirror, bit for bit."""
+        periods before ``before_period``; None: all) and check them against the mirror, bit for bit.
+        A check that fails drops the ones after it (the episode is lost; the next reset starts clean)."""
         if self._unsent and before_period is None:
             self._send_splits()
-        keep = []
-        for sent in self._unsettled:
+        pending, self._unsettled = self._unsettled, []
+        for sent in pending:
             if before_period is not None and sent.period >= before_period:
-                keep.append(sent)
+                self._unsettled.append(sent)
                 continue
             if self.mirror_mode == "all":  # the node drew the slots' channels at the split
                 self._check(sent, "channel", self._channel_key, [s.channel for s in sent.splits],
                             cell_x=sent.cell[0], cell_y=sent.cell[1])
             self._check(sent, "slot", self._slot, [s.outcome for s in sent.splits])
-        self._unsettled = keep
 
     def _check(self, sent: _SentSplits, kind: str, key: str, rows: list[dict], **once) -> None:
         """Wait for the node's ``kind`` record answering ``sent`` and check it against the mirror's
