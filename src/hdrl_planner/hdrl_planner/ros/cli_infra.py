@@ -173,7 +173,7 @@ def register(sub) -> None:
     p.add_argument("--startup-timeout-s", type=float, default=None, help="planner: max wait for the nodes")
     p.add_argument("--linger-s", type=float, default=None,
                    help="planner: stay up this long after the mission summary (default: params file, 1 s)")
-    p.add_argument("--mirror", default=None, choices=("field", "none", "all"),
+    p.add_argument("--mirror", default=None, choices=G.MIRRORS,
                    help="planner: what it mirrors instead of waiting for the nodes (default: params file, "
                         "field; none for nodes with their own models; docs/ROS_GRAPH.md)")
     where = p.add_mutually_exclusive_group()

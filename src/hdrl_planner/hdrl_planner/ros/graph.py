@@ -37,6 +37,14 @@ GRAPH = {
 #: Start stage of each label (the recorder is stage 0): sims first, then the planner.
 STAGES = {"uav_sim": 1, "iot_field": 1, "planner": 2}
 STRING_PARAMS = ("scenario", "config", "policy", "model_path", "mirror")
+#: The planner's ``mirror`` values: how much of the nodes' work the lockstep client runs itself
+#: instead of waiting for them (``make_ros_sim(..., mirror=...)``, :class:`~.proxies.RosFieldProxy`).
+MIRRORS = ("none", "field", "all")
+
+
+def mirror_problem(value: Any) -> str | None:
+    """What is wrong with a ``mirror`` value (None: nothing)."""
+    return None if value in MIRRORS else f"must be one of {', '.join(MIRRORS)}, got {value!r}"
 FLOAT_PARAMS = ("real_time_factor", "step_timeout_s", "startup_timeout_s", "linger_s")
 INT_PARAMS = ("seed", "extra_subscribers")
 #: The bag recorder of the graph (a node too: ROS name /hdrl_recorder), started first, stopped last.

@@ -209,10 +209,10 @@ def make_ros_sim(scenario: Scenario | str | int = 1, config: Config | None = Non
                   "none": every reply is awaited and the nodes' numbers are taken (nodes with
                   their own UAV or field model)
     """
-    from .proxies import MIRRORS
+    from .graph import mirror_problem
 
-    if mirror not in MIRRORS:
-        raise ValueError(f"mirror must be one of {', '.join(MIRRORS)}, got {mirror!r}")
+    if problem := mirror_problem(mirror):  # before any node is spawned
+        raise ValueError(f"mirror {problem}")
     ros_env()  # discovery range (LOCALHOST when unset), for our context and (inherited) the nodes
     config = config or load_config()
     if not isinstance(scenario, Scenario):

@@ -40,7 +40,8 @@ from hdrl_interfaces import topics as T
 from .lockstep import make_ros_mission
 from hdrl_interfaces.runtime import declare, declare_mission, node_session, nonnegative, positive, print_problems
 from ..policies import load_policy
-from .proxies import MIRRORS, LockstepError
+from .graph import mirror_problem
+from .proxies import LockstepError
 
 
 class PlannerNode(Node):
@@ -74,8 +75,7 @@ class PlannerNode(Node):
                                 on_set=lambda v: setattr(self, "linger_s", v))
         self.mirror = declare(self, "mirror", "field", "what the planner mirrors instead of waiting for the "
                               "nodes: field (default), none (nodes with their own models) or all",
-                              check=lambda v: None if v in MIRRORS else f"must be one of {', '.join(MIRRORS)}, "
-                              f"got {v!r}")
+                              check=mirror_problem)
         self.policy = load_policy(self.policy_name, self.model_path, self.setup.config, self.setup.scenario)
 
     def _set_real_time_factor(self, value: float) -> None:

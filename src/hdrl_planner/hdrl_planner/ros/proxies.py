@@ -33,6 +33,7 @@ from hdrl_interfaces.scenario import Scenario
 from hdrl_interfaces import topics as T
 from hdrl_interfaces.fastwait import DirectWaiter
 from hdrl_interfaces.records import HEADER, SimTime, check_exact_int, field_schemas, header_of, stamp_msg, uav_schemas
+from .graph import mirror_problem
 
 
 class LockstepError(UsageError, RuntimeError):
@@ -463,10 +464,6 @@ class RosUavProxy:
                             _differences(rec, expected) or ["fingerprint"], "UAV")
 
 
-#: How much of the nodes' work the planner mirrors (``make_ros_sim(..., mirror=...)``).
-MIRRORS = ("none", "field", "all")
-
-
 @dataclass
 class _Split:
     """One slot's split as the proxy sent it, with the mirror's records of that slot."""
@@ -529,8 +526,8 @@ class RosFieldProxy:
 
     def __init__(self, link: LockstepLink, scenario: Scenario, config: Config, fingerprint: int,
                  mirror: str = "field") -> None:
-        if mirror not in MIRRORS:
-            raise ValueError(f"mirror must be one of {', '.join(MIRRORS)}, got {mirror!r}")
+        if problem := mirror_problem(mirror):
+            raise ValueError(f"mirror {problem}")
         self.link = link
         self.mirror_mode = mirror
         self.fingerprint = fingerprint
