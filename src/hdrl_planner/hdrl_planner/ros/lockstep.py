@@ -49,7 +49,6 @@ class RosMissionSim(MissionSim):
     def __init__(self, scenario: Scenario, config: Config, link: LockstepLink,
                  closer: Callable[[], None] | None = None, mirror: str = "field") -> None:
         self.fingerprint = fingerprint(scenario, config)
-        self.mirror = mirror
         uav = RosUavProxy(link, scenario.world, config.uav_params(), self.fingerprint, mirror=mirror == "all")
         field = RosFieldProxy(link, scenario, config, self.fingerprint, mirror)
         super().__init__(scenario, config, uav, field)
@@ -92,7 +91,7 @@ class RosMissionSim(MissionSim):
         # round trip instead of two.  The node draws the same random numbers either way; begin_slot
         # checks the cell uav_sim reports.  The splits then go out without waiting
         # (RosFieldProxy.apply_split): one round trip per period.
-        if self.mirror == "all":  # nothing to ask: the mirrors fly and draw; check the nodes one period behind
+        if self.field.mirror_mode == "all":  # nothing to ask: the mirrors fly and draw; check the nodes one period behind
             self.link.check_nodes(f"starting the flight of period {self.link.period + 2}")
             self._settle(before_period=self.link.period)
         else:

@@ -642,8 +642,7 @@ class RosFieldProxy:
                        if self.mirror_mode == "all" else None)
         self._unsent.append(split)
         if self.mirror_mode == "none":
-            seq = self._send_splits().seq
-            self._unsettled.pop()  # taken now, not checked
+            seq = self._send_splits(check=False).seq  # its reply is taken now, not checked
             (msg,) = link.wait_replies(self.node_name, self._slot, seq, 1, self._what())
             _, (rec,) = self.schemas["slot"].decode(msg)
             self._channels.pop(0)
@@ -660,9 +659,9 @@ class RosFieldProxy:
         link.end_slot()
         return out
 
-    def _send_splits(self) -> _SentSplits:
+    def _send_splits(self, check: bool = True) -> _SentSplits:
         """Send the splits not sent yet in one FIELD_SPLIT record (header: the first one's stamp and
-        slot) and keep it for :meth:`settle`."""
+        slot) and, with ``check``, keep it for :meth:`settle`."""
         unsent, self._unsent = self._unsent, []
         cell = self._slot_cell
         header = self.link.header(unsent[0].stamp_ns)
@@ -670,7 +669,8 @@ class RosFieldProxy:
         msg = self.schemas["split"].encode(header, [{"bandwidth_hz": s.bandwidth_hz} for s in unsent],
                                            cell_x=cell[0], cell_y=cell[1])
         sent = _SentSplits(self.link.period, header_of(msg)[1], cell, unsent)
-        self._unsettled.append(sent)
+        if check:
+            self._unsettled.append(sent)
         self.link.send(self._split_pub, msg)
         return sent
 
