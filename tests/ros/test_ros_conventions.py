@@ -259,3 +259,42 @@ def test_writable_rates_are_applied_and_checked(ros_env_vars):
         for n in nodes:
             n.destroy_node()
         ctx.try_shutdown()
+
+
+def test_a_signal_during_a_callback_is_a_clean_shutdown(ros_env_vars):
+    """In-process: when SIGINT/SIGTERM shuts the context down while a lockstep callback is still
+    publishing (uav_sim publishing its views after a flight reply, seen in CI as exit code 1 with
+    RCLError "publisher's context is invalid"), the spin ends with ExternalShutdownException -- the
+    clean-shutdown path of run_node -- and a callback's own error, context intact, is still raised."""
+    import rclpy
+    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
+    from std_msgs.msg import String
+
+    from hdrl_interfaces.fastwait import spin_lockstep
+
+    for fail in ("shutdown", "own error"):
+        ctx = rclpy.Context()
+        rclpy.init(context=ctx, domain_id=ros_env_vars, signal_handler_options=SignalHandlerOptions.NO)
+        node = rclpy.create_node("shutdown_probe", namespace=f"/s{os.getpid()}", context=ctx)
+        executor = SingleThreadedExecutor(context=ctx)
+        executor.add_node(node)
+        pub = node.create_publisher(String, "probe", 10)
+        after = node.create_publisher(String, "after", 10)
+
+        def callback(msg, fail=fail):
+            if fail == "own error":
+                raise ValueError("the node's own bug")
+            ctx.shutdown()  # what rclpy's signal handler does on SIGTERM
+            after.publish(String(data="view"))  # raises RCLError: the context is gone
+
+        sub = node.create_subscription(String, "probe", callback, 10)
+        try:
+            pub.publish(String(data="command"))
+            expected = ExternalShutdownException if fail == "shutdown" else ValueError
+            with pytest.raises(expected):
+                spin_lockstep(node, executor, [sub])
+        finally:
+            executor.shutdown()
+            node.destroy_node()
+            ctx.try_shutdown()

@@ -15,7 +15,7 @@ It uses rclpy's wait-set binding (``rclpy.impl.implementation_singleton``), as r
 from __future__ import annotations
 
 import time
-from contextlib import ExitStack
+from contextlib import ExitStack, contextmanager
 from typing import Sequence
 
 from rclpy.executors import ExternalShutdownException
@@ -37,7 +37,7 @@ class DirectWaiter:
     def wait(self, timeout_s: float) -> int:
         """Wait up to ``timeout_s`` for a message; handle all that are ready; return how many."""
         ctx = self.node.context
-        with ExitStack() as stack:
+        with shutdown_ends(ctx), ExitStack() as stack:  # a signal may shut the context down mid-wait
             for sub in self.subs:
                 stack.enter_context(sub.handle)
             stack.enter_context(ctx.handle)
@@ -50,14 +50,30 @@ class DirectWaiter:
             ws.wait(max(int(timeout_s * 1e9), 0))
             ready = [sub for i, sub in enumerate(self.subs) if ws.is_ready("subscription", i)]
         handled = 0
-        for sub in ready:
-            with sub.handle:
-                while (taken := sub.handle.take_message(sub.msg_type, sub.raw)) is not None:
-                    sub.callback(taken[0])
-                    handled += 1
+        with shutdown_ends(ctx):  # ... or while a callback publishes its reply
+            for sub in ready:
+                with sub.handle:
+                    while (taken := sub.handle.take_message(sub.msg_type, sub.raw)) is not None:
+                        sub.callback(taken[0])
+                        handled += 1
         if not ctx.ok():
             raise ExternalShutdownException()
         return handled
+
+
+@contextmanager
+def shutdown_ends(ctx):
+    """A callback that fails because SIGINT/SIGTERM shut the context down under it (a publish then
+    raises RCLError "publisher's context is invalid") ends the spin as a clean shutdown, not a crash;
+    any other error is raised as it is."""
+    try:
+        yield
+    except ExternalShutdownException:
+        raise
+    except Exception:
+        if not ctx.ok():
+            raise ExternalShutdownException() from None
+        raise
 
 
 def spin_lockstep(node, executor, subscriptions: Sequence, housekeeping_s: float = 0.05) -> None:
@@ -73,6 +89,7 @@ def spin_lockstep(node, executor, subscriptions: Sequence, housekeeping_s: float
         now = time.monotonic()
         if not handled or now - last >= housekeeping_s:
             last = now
-            executor.spin_once(timeout_sec=0.0)
+            with shutdown_ends(node.context):
+                executor.spin_once(timeout_sec=0.0)
             if not node.context.ok():
                 raise ExternalShutdownException()

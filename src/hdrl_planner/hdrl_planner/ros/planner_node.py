@@ -38,6 +38,7 @@ from hdrl_interfaces.config import ConfigError
 from ..runner import format_summary, run_episode
 from hdrl_interfaces import topics as T
 from .lockstep import make_ros_mission
+from hdrl_interfaces.fastwait import shutdown_ends
 from hdrl_interfaces.runtime import declare, declare_mission, node_session, nonnegative, positive, print_problems
 from ..policies import load_policy
 from .graph import mirror_problem
@@ -114,7 +115,8 @@ def main(args: list[str] | None = None) -> int:
     try:
         with node_session(PlannerNode, args) as (node, executor):
             try:
-                return fly_mission(node, executor)
+                with shutdown_ends(node.context):  # Ctrl-C while a step publishes: a clean stop
+                    return fly_mission(node, executor)
             except LockstepError as exc:
                 node.get_logger().error(f"mission aborted: {exc}")
                 return 1
