@@ -275,6 +275,15 @@ def test_episode_bound_and_cap():
     assert lines == ["--set uav.energy_max=2000 --set episode.slots_per_period=6: uav.energy_max: an episode could "
                      "last 2000 flight periods (12000 slots) with E_max = 2000, min(1, P(v)/P(0)) per period and M = 6; "
                      "the cap is 2000 periods and 10000 slots (lower uav.energy_max or episode.slots_per_period)"]
+    # a preset's overrides beside the user's: only the ones a problem concerns are named
+    from hdrl_planner.learning.presets import preset_overrides
+
+    preset = preset_overrides("default")
+    lines = problems_of(load_config, overrides=preset + ["agent.upper.expert_weight_final=-1"])
+    # not also "--set agent.upper.expert_weight=50.0" (its key is a prefix of the wrong one's)
+    assert [line.split(": ", 1)[0] for line in lines] == ["--set agent.upper.expert_weight_final=-1"]
+    lines = problems_of(load_config, overrides=preset + ["uav.energy_max=2000", "episode.slots_per_period=6"])
+    assert [line.split(": ", 1)[0] for line in lines] == ["--set uav.energy_max=2000 --set episode.slots_per_period=6"]
     # at v = 10 m/s a move is cheaper than a hover (eq. 7, Table 2): P(10) = 79.85 (1 + 300/14400)
     # + 88.62 sqrt(sqrt(1 + 10^4 / (4 4.03^4)) - 100 / (2 4.03^2)) + 0.5 0.6 1.225 0.05 0.503 10^3
     # = 81.514 + 35.261 + 9.243 = 126.017 W against P(0) = 168.47 W: 0.7480 per move, so E_max 1900

@@ -509,3 +509,27 @@ def test_each_algorithm_builds_the_learners_its_levels_declare(algo):
     assert algorithm_levels(algo, 20, 24, 6, 3, 2) == specs
     with pytest.raises(ValueError, match=f"unknown algorithm 'dqn'; choose one of {', '.join(ALGORITHMS)}$"):
         make_agent("dqn", Dims(20, 24, 3, 2), AgentConfig())
+
+
+@pytest.mark.parametrize("algo", ALGORITHMS)
+def test_set_episode_anneals_noise_and_imitation_weight_linearly(algo):
+    """set_episode's schedules, by hand.  Upper: noise 0.5 -> 0.1 over 200 episodes, imitation
+    weight 50 -> 10 over 400; lower: weight 0 -> 20 over 100 (labels kept although it starts at 0).
+    Episode 100: noise 0.5 + (100/200)(0.1 - 0.5) = 0.3, upper weight 50 + (100/400)(10 - 50) = 40,
+    lower weight 0 + 1 x 20 = 20.  Episode 1000 (past every span): 0.1, 10, 20.  Noise is a DDPG
+    learner's (SAC explores by entropy, TBJN-DDPG's noise is the agent's own, fixed)."""
+    from hdrl_planner.config import AgentConfig, LevelConfig
+
+    up = LevelConfig(buffer_size=64, exploration_noise=0.5, noise_anneal_episodes=200, exploration_noise_final=0.1,
+                     expert_weight=50.0, expert_anneal_episodes=400, expert_weight_final=10.0)
+    lo = LevelConfig(buffer_size=64, expert_weight=0.0, expert_anneal_episodes=100, expert_weight_final=20.0)
+    agent = make_agent(algo, Dims(20, 24, 3, 2), AgentConfig(hidden_size=8, batch_size=16, upper=up, lower=lo))
+    anneals_noise = agent.upper.algo == "ddpg" and algo != "tbjn-ddpg"
+    for episode, noise, w_up, w_lo in ((0, 0.5, 50.0, 0.0), (100, 0.3, 40.0, 20.0), (1000, 0.1, 10.0, 20.0)):
+        agent.set_episode(episode)
+        assert agent.upper.config.expert_weight == pytest.approx(w_up, abs=1e-12)
+        if anneals_noise:
+            assert agent.upper.config.exploration_noise == pytest.approx(noise, abs=1e-12)
+        if agent.lower is not None:
+            assert agent.lower.config.expert_weight == pytest.approx(w_lo, abs=1e-12)
+    assert agent.lower_expert == ("lower" in agent.expert_levels)  # weight 0 at the start, labels still kept

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 import typing
 from dataclasses import dataclass
 from dataclasses import field as dc_field
@@ -72,6 +73,8 @@ class LevelConfig:
     noise_anneal_episodes: int = 0  # anneal the noise linearly to exploration_noise_final over this many episodes
     exploration_noise_final: float = 0.0
     expert_weight: float = 0.0  # weight of the auxiliary cross-entropy toward the expert's action (DDPG and SAC)
+    expert_anneal_episodes: int = 0  # anneal expert_weight linearly to expert_weight_final over this many episodes
+    expert_weight_final: float = 0.0
     update_every: int = 1  # update after every k-th flight period (1: Algorithm 1, an update per period)
 
 
@@ -173,6 +176,8 @@ _LEVEL_RANGES = {
     "noise_anneal_episodes": Range(0, 100_000_000, "episodes"),
     "exploration_noise_final": Range(0, 100),
     "expert_weight": Range(0, 1e6),
+    "expert_anneal_episodes": Range(0, 100_000_000, "episodes"),
+    "expert_weight_final": Range(0, 1e6),
     "update_every": Range(1, 10_000, "flight periods", "1 updates after every period (Algorithm 1)"),
 }
 
@@ -429,7 +434,27 @@ def load_config(path: str | Path | None = None, overrides: list[str] | None = No
     if not overrides:
         return cfg
     merged = apply_overrides(data if isinstance(data, dict) else {}, overrides)
-    return config_from_dict(merged, " ".join(_override_label(o) for o in overrides))
+    try:
+        return config_from_dict(merged, _SOURCE)
+    except ConfigError as exc:
+        raise ConfigError([_name_overrides(p, overrides) for p in exc.problems]) from None
+
+
+_SOURCE = "\0overrides"  # placeholder source of a problem, replaced by the overrides it concerns
+
+
+def _name_overrides(problem: str, overrides: list[str]) -> str:
+    """``problem`` (``_SOURCE: path: message``) named after the ``--set`` options it concerns: those
+    whose key is the problem's path, lies above or below it, or is named in the message (a check
+    across fields), so a preset's dozen overrides are not all listed when one of them, or the
+    user's, is wrong; after all of them where none matches."""
+    text = problem.removeprefix(_SOURCE + ": ")
+    path = text.split(":", 1)[0].split("[", 1)[0]
+    keys = [o.split("=", 1)[0].strip() for o in overrides]
+    hit = [o for o, k in zip(overrides, keys)
+           if k == path or path.startswith(k + ".") or k.startswith(path + ".")
+           or re.search(rf"(?<![\w.]){re.escape(k)}(?!\w)", text)]
+    return " ".join(_override_label(o) for o in (hit or overrides)) + ": " + text
 
 
 def config_to_dict(cfg: Any) -> dict:

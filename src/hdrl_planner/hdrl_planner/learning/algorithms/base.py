@@ -130,8 +130,8 @@ class HierarchicalAgent:
         self.lower: LearnerT | None
         self.upper, self.lower = self.build(specs[0], specs[1] if len(specs) > 1 else None)
         up, lo = config.upper, config.lower
-        self.upper_expert = "upper" in self.expert_levels and up.expert_weight > 0
-        self.lower_expert = "lower" in self.expert_levels and lo.expert_weight > 0
+        self.upper_expert = "upper" in self.expert_levels and _imitates(up)
+        self.lower_expert = "lower" in self.expert_levels and _imitates(lo)
         self.upper_buffer = ReplayBuffer(dims.upper_in, self.upper.config.action_dim, up.buffer_size, seed + 10,
                                          expert_dim=self.upper_label_dim if self.upper_expert else 0)
         self.lower_buffer = (ReplayBuffer(dims.lower_in, dims.num_nodes, lo.buffer_size, seed + 11,
@@ -172,14 +172,27 @@ class HierarchicalAgent:
         return self.lower is not None
 
     def set_episode(self, episode: int) -> None:
-        """Exploration noise for this episode: linear annealing of each DDPG level's N(0, sigma^2)
-        when ``noise_anneal_episodes`` > 0 (SAC explores through its policy's entropy: nothing to anneal)."""
+        """Schedules for this episode, each linear from its start value at episode 0 to its final
+        value at the end of its annealing span, then constant:
+
+        * each DDPG level's exploration noise N(0, sigma^2) when ``noise_anneal_episodes`` > 0 (SAC
+          explores through its policy's entropy: nothing to anneal);
+        * each level's imitation weight (DDPG and SAC) when ``expert_anneal_episodes`` > 0
+          (:meth:`anneal_expert_weights`).
+        """
         for learner, level in ((self.upper, self.config.upper), (self.lower, self.config.lower)):
-            if learner is None or learner.algo != "ddpg" or level.noise_anneal_episodes <= 0:
-                continue
-            frac = min(1.0, episode / level.noise_anneal_episodes)
-            learner.config.exploration_noise = (level.exploration_noise
-                                                + frac * (level.exploration_noise_final - level.exploration_noise))
+            if learner is not None and learner.algo == "ddpg" and level.noise_anneal_episodes > 0:
+                learner.config.exploration_noise = _linear(level.exploration_noise, level.exploration_noise_final,
+                                                           episode, level.noise_anneal_episodes)
+        self.anneal_expert_weights(episode)
+
+    def anneal_expert_weights(self, episode: int) -> None:
+        """Each learner's imitation weight for this episode where its level has
+        ``expert_anneal_episodes`` > 0: ``expert_weight`` -> ``expert_weight_final``."""
+        for learner, level in ((self.upper, self.config.upper), (self.lower, self.config.lower)):
+            if learner is not None and level.expert_anneal_episodes > 0:
+                learner.config.expert_weight = _linear(level.expert_weight, level.expert_weight_final,
+                                                       episode, level.expert_anneal_episodes)
 
     # ---- learning (Algorithm 1) --------------------------------------------------------------------
     def count_period(self) -> None:
@@ -240,3 +253,13 @@ class HierarchicalAgent:
             out["lower_actor"] = self.lower.actor.state_dict()
         out.update(extra or {})
         return out
+
+
+def _linear(start: float, final: float, episode: int, span_episodes: int) -> float:
+    """``start`` at episode 0, ``final`` from episode ``span_episodes`` on, linear in between."""
+    return start + min(1.0, episode / span_episodes) * (final - start)
+
+
+def _imitates(level) -> bool:
+    """Whether a level's imitation weight is ever > 0 (its buffer then keeps the expert labels)."""
+    return level.expert_weight > 0 or (level.expert_anneal_episodes > 0 and level.expert_weight_final > 0)

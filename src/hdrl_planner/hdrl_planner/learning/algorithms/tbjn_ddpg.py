@@ -57,4 +57,6 @@ class TbjnDdpg(HierarchicalAgent):
         return bandwidth_ratios(scores), None
 
     def set_episode(self, episode):
-        """Nothing to anneal: the noise is the agent's (``_noise_std``), not the learner's."""
+        """The noise is the agent's (``_noise_std``, fixed), not the learner's: no noise to anneal;
+        the joint learner's imitation weight follows ``agent.upper`` (``expert_anneal_episodes``)."""
+        self.anneal_expert_weights(episode)
