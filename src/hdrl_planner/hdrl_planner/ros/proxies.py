@@ -72,8 +72,7 @@ class LockstepLink:
         self.slots_per_period = config.episode.slots_per_period
         self.period = -1  # 0-based flight period of the episode (-1: before the first flight)
         self.slot = 0  # 0-based slot of the period
-        self._inbox: dict[str, Any] = {}  # reply key -> the newest reply
-        self._records: dict[str, dict[int, dict[int, Any]]] = {}  # keep_all reply key -> seq -> slot -> reply
+        self._records: dict[str, dict[int, dict[int, Any]]] = {}  # reply key -> seq -> header slot -> reply
         self._errors: dict[str, dict[int, dict]] = {}  # node name -> seq -> error
         self._waiter = DirectWaiter(node, [])
         self._commands: list = []  # (node name, publisher, topic) of the commands, for wait_for_graph
@@ -92,28 +91,19 @@ class LockstepLink:
         self._commands.append((node_name, pub, spec.name))
         return pub
 
-    def reply_topic(self, spec: T.TopicSpec, node_name: str, keep_all: bool = False) -> str:
-        """Subscribe to a reply topic; replies of our session land in the inbox under ``spec.name``.
-
-        ``keep_all``: keep every reply until :meth:`wait_replies` takes it (a command answered with
-        several records, or several commands sent before their replies are awaited); else only the
-        newest is kept (:meth:`wait_reply`)."""
+    def reply_topic(self, spec: T.TopicSpec, node_name: str) -> str:
+        """Subscribe to a reply topic; returns its key (``spec.name``).  Every reply of our session is
+        kept, by seq and header slot, until :meth:`request` or :meth:`wait_replies` takes it (a
+        command may be answered with several records, and several commands may be sent before their
+        replies are awaited); a resent command's duplicate reply collapses onto the first."""
         key = spec.name
-        if keep_all:
-            store = self._records.setdefault(key, {})
+        store = self._records.setdefault(key, {})
 
-            def on_reply(msg) -> None:
-                session, seq = header_of(msg)
-                if session == self.session:
-                    store.setdefault(seq, {})[int(msg.data[4])] = msg  # header slot: duplicates collapse
-        else:
-            def on_reply(msg) -> None:
-                session, seq = header_of(msg)
-                if session != self.session:
-                    return
-                old = self._inbox.get(key)
-                if old is None or header_of(old)[1] <= seq:
-                    self._inbox[key] = msg
+        def on_reply(msg) -> None:
+            session, seq = header_of(msg)
+            if session == self.session:  # keyed by the header slot (a resend's duplicate collapses)
+                slot = float(msg.data[4])
+                store.setdefault(seq, {})[int(slot) if slot.is_integer() else -1] = msg
 
         self._add_sub(spec, on_reply, node_name)
         return key
@@ -214,29 +204,14 @@ class LockstepLink:
         for w in work:
             w()
         t_work = time.perf_counter() - t_work
-        resend = (pub, msg) if retry else None
-        if reply_key in self._records:  # a keep_all reply topic
-            (reply,) = self._wait_records(node_name, reply_key, header_of(msg)[1], 1, what, resend)
-        else:
-            reply = self.wait_reply(node_name, reply_key, header_of(msg)[1], what, resend=resend)
+        (reply,) = self._wait_records(node_name, reply_key, header_of(msg)[1], 1, what, (pub, msg) if retry else None)
         if self.round_trips is not None:  # the planner's own work while waiting is not the round trip
             self.round_trips.append((reply_key, time.perf_counter() - t0 - t_work))
         return reply
 
-    def wait_reply(self, node_name: str, reply_key: str, seq: int, what: str, resend=None):
-        """Wait for the reply with ``seq`` on ``reply_key`` (resending ``resend`` = (publisher,
-        message) every ``retry_s``)."""
-        inbox = self._inbox
-
-        def ready():
-            msg = inbox.get(reply_key)
-            return msg if msg is not None and header_of(msg)[1] == seq else None
-
-        return self._wait(node_name, seq, what, ready, resend)
-
     def wait_replies(self, node_name: str, reply_key: str, seq: int, count: int, what: str) -> list:
-        """Wait for the ``count`` replies with ``seq`` on a ``keep_all`` reply topic; return them in
-        slot order and forget them (and any older ones)."""
+        """Wait for the ``count`` replies with ``seq`` on ``reply_key``; return them in slot order and
+        forget them (and any older ones)."""
         t0 = time.monotonic()
         got = self._wait_records(node_name, reply_key, seq, count, what)
         if self.round_trips is not None:
@@ -348,6 +323,13 @@ def _bits(values) -> bytes:
     return np.asarray(values, dtype=np.float64).tobytes()
 
 
+def _same_bits(msg, schema, *values, **fields) -> bool:
+    """Whether a node's reply ``msg`` is, byte for byte, the record ``schema`` encodes from the
+    mirror's values under the reply's own header (one comparison; the fields are named only on a
+    difference, :func:`_differences`)."""
+    return msg.data.tobytes() == schema.encode(msg.data[:len(HEADER)], *values, **fields).data.tobytes()
+
+
 def _differences(got: dict, expected: dict) -> list[str]:
     """The fields of ``expected`` whose values ``got`` does not hold bit for bit."""
     return [k for k, v in expected.items() if _bits(got[k]) != _bits(v)]
@@ -389,7 +371,7 @@ class RosUavProxy:
         self.schemas = uav_schemas()
         self._reset_pub = link.publisher(T.UAV_CMD_RESET, self.node_name)
         self._fly_pub = link.publisher(T.UAV_CMD_FLY, self.node_name)
-        self._state = link.reply_topic(T.UAV_STATE, self.node_name, keep_all=True)
+        self._state = link.reply_topic(T.UAV_STATE, self.node_name)
         link.error_topic(T.UAV_ERROR, self.node_name)
         self.move_cost = move_cost(params.speed_mps, params.rotorcraft)  # replaced by the node's at reset
         self.hover_cost = 1.0
@@ -457,7 +439,7 @@ class RosUavProxy:
                 self._unsettled.append(entry)
                 continue
             (msg,) = self.link.wait_replies(self.node_name, self._state, seq, 1, what)
-            if msg.data.tobytes() == self.schemas["state"].encode(msg.data[:len(HEADER)], **expected).data.tobytes():
+            if _same_bits(msg, self.schemas["state"], **expected):
                 continue
             rec = self.schemas["state"].decode(msg)
             raise _mismatch(self.node_name, what.removeprefix("the "), rec, expected,
@@ -538,8 +520,8 @@ class RosFieldProxy:
         self._begin_pub = link.publisher(T.FIELD_CMD_BEGIN, self.node_name)
         self._split_pub = link.publisher(T.FIELD_CMD_SPLIT, self.node_name)
         self._episode = link.reply_topic(T.FIELD_EPISODE, self.node_name)
-        self._channel_key = link.reply_topic(T.FIELD_SLOT_CHANNEL, self.node_name, keep_all=True)
-        self._slot = link.reply_topic(T.FIELD_SLOT, self.node_name, keep_all=True)
+        self._channel_key = link.reply_topic(T.FIELD_SLOT_CHANNEL, self.node_name)
+        self._slot = link.reply_topic(T.FIELD_SLOT, self.node_name)
         link.error_topic(T.FIELD_ERROR, self.node_name)
         # the mirror of the field: the node's own model (mirror "field": given the node's channels)
         self.mirror = IoTFieldSim(scenario.world, list(scenario.node_cells), list(scenario.initial_data_mb),
@@ -696,7 +678,7 @@ class RosFieldProxy:
         what = sent.what
         (msg,) = self.link.wait_replies(self.node_name, key, sent.seq, 1, what)
         schema = self.schemas[kind]
-        if msg.data.tobytes() == schema.encode(msg.data[:len(HEADER)], rows, **once).data.tobytes():
+        if _same_bits(msg, schema, rows, **once):
             return  # bit for bit (the usual case: one comparison)
         rec, got = schema.decode(msg)
         if len(got) != len(rows):
