@@ -251,6 +251,9 @@ def main() -> int:
                         "(updates after every flight period, as Algorithm 1)")
     p.add_argument("--gated", nargs="*", default=[], metavar="RUN",
                    help="default-preset runs with agent.upper_inputs=planner+gated")
+    p.add_argument("--anneal", nargs="*", default=[], metavar="RUN",
+                   help="default-preset runs with the upper imitation weight annealed "
+                        "(agent.upper.expert_anneal_episodes=500, agent.upper.expert_weight_final=2)")
     p.add_argument("--per-scenario", nargs="*", default=[], metavar="RUN",
                    help="default-preset runs trained on one scenario each (the paper's Fig. 10 setting)")
     p.add_argument("--select", default="final", choices=("final", "best"))
@@ -279,6 +282,7 @@ def main() -> int:
                                      ("default without the land flag (planner+scaled)", args.no_land),
                                      ("default, previous inputs (planner / nodes / mlp)", args.previous),
                                      ("default + planner+gated", args.gated),
+                                     ("default with the upper imitation weight annealed 50 -> 2", args.anneal),
                                      ("default with the previous inputs, one scenario each", args.per_scenario)) if runs}
         report = {"episodes": args.episodes, "seed": args.seed, "select": args.select,
                   "selected_groups": [name for name in groups if name.startswith("default")],
