@@ -561,3 +561,33 @@ def test_per_option_actor_scores_each_move_by_what_lies_that_way():
     assert torch.allclose(b[:, [1, 2, 3, 0]], a[:, :4], atol=1e-6) and torch.allclose(b[:, 4:], a[:, 4:], atol=1e-6)
     with pytest.raises(ValueError, match="planner inputs"):
         upper_option_layout("maps+planner", 7)
+
+
+def test_best_of_experts_picks_the_better_episode_and_flies_it():
+    """agent.upper_expert field+greedy: per episode the candidate with the higher reward on the
+    episode's own layout and seed.  On the generator layout 557001 (seed 424242) greedy beats the field
+    rule (both flown here independently), so the expert chooses greedy and flying it gives greedy's
+    episode exactly; with two equal candidates the first is chosen."""
+    from hdrl_planner.layouts import random_scenario_dict, scenario_from_dict
+    from hdrl_planner.learning.experts import BestOfExperts, make_upper_expert
+    from hdrl_planner.mission import MissionSim
+    from hdrl_planner.policies import make_policy
+    from hdrl_planner.runner import run_episode
+
+    cfg = load_config()
+    sc = scenario_from_dict(random_scenario_dict(557001), "random-557001", cfg)
+    seed = 424242
+    greedy = run_episode(MissionSim(sc, cfg), make_policy("greedy"), seed)
+    field = run_episode(MissionSim(sc, cfg), make_policy("field"), seed)
+    assert greedy["reward"] > field["reward"] + 10  # the case the best-of expert exists for
+    expert = make_upper_expert("field+greedy")
+    assert isinstance(expert, BestOfExperts) and expert.names == ("field", "greedy")
+    flown = run_episode(MissionSim(sc, cfg), expert, seed)  # run_episode resets it on its own sim first
+    assert expert.choices == [1] and flown == greedy
+    tie = BestOfExperts(["field", "field"])
+    run_episode(MissionSim(sc, cfg), tie, seed)
+    assert tie.choices == [0]
+    with pytest.raises(ValueError, match="at least two"):
+        BestOfExperts(["field"])
+    with pytest.raises(ConfigError, match="agent.upper_expert: must be one of .*field\\+greedy, got 'field\\+oracle'"):
+        load_config(overrides=["agent.upper_expert=field+oracle"])

@@ -52,7 +52,9 @@ class RewardParams:
 
 UPPER_INPUTS = ("maps", "maps+planner", "planner", "planner+gated", "planner+scaled", "planner+scaled+land",
                 "planner+reach+land", "planner+field+land")  # learning/features.py
-UPPER_EXPERTS = ("oracle", "climb", "reach", "field")  # reference policies that may label the upper level
+# reference policies that may label the upper level; "field+greedy": per episode the better of the two
+# (hdrl_planner.learning.experts)
+UPPER_EXPERTS = ("oracle", "climb", "reach", "field", "field+greedy")
 LOWER_INPUTS = ("maps", "maps+nodes", "nodes", "nodes+risk")
 LOWER_ACTORS = ("mlp", "per_node")  # learning/networks.py
 UPPER_ACTORS = ("mlp", "per_option")  # learning/networks.py
@@ -98,7 +100,7 @@ class AgentConfig:
     # tbh-sac's keep the MLP, as lower_actor per_node applies to tbh-ddpg alone)
     upper_actor: str = "mlp"
     expert_episodes: int = 0  # the first N training episodes are flown by the experts (demonstrations)
-    upper_expert: str = "oracle"  # who labels the upper level's states: oracle, climb, reach or field (policies)
+    upper_expert: str = "oracle"  # who labels the upper level's states: oracle, climb, reach, field or field+greedy
     expert_flies_upper: bool = False  # diagnostics: the upper expert flies every episode (trains the lower level alone)
     upper: LevelConfig = dc_field(default_factory=LevelConfig)
     lower: LevelConfig = dc_field(default_factory=_lower_default)

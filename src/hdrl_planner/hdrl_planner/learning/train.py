@@ -38,10 +38,11 @@ from uav_sim.flight import NUM_OPTIONS
 from hdrl_interfaces.config import Config, config_from_dict, config_to_dict
 from ..envs import HierarchicalUavEnv
 from ..mission import MissionSim
-from ..policies import make_policy, reward_split
+from ..policies import reward_split
 from ..runner import run_episode
 from hdrl_interfaces.scenario import load_scenario
 from .algorithms import Dims, algorithm_class, make_agent
+from .experts import make_upper_expert
 from .learned import LearnedPolicy
 from .encoder import ObservationEncoder
 from .features import StateEncoder
@@ -147,9 +148,9 @@ class Trainer:
         self.agent = make_agent(args.algo, self.dims, config.agent, args.seed)
         self.experts = (a.expert_episodes > 0 or a.expert_flies_upper or self.agent.upper_expert
                         or self.agent.lower_expert)
-        self.oracle = None  # the upper level's expert: oracle, climb or reach (a reference policy)
+        self.oracle = None  # the upper level's expert (learning/experts.py)
         if self.experts:
-            self.oracle = make_policy(a.upper_expert)
+            self.oracle = make_upper_expert(a.upper_expert)
         self.best_eval = -float("inf")
         self.episode = 0  # next episode to run
         self.writer = None
