@@ -254,6 +254,9 @@ def main() -> int:
     p.add_argument("--anneal", nargs="*", default=[], metavar="RUN",
                    help="default-preset runs with the upper imitation weight annealed "
                         "(agent.upper.expert_anneal_episodes=500, agent.upper.expert_weight_final=2)")
+    p.add_argument("--best-of", nargs="*", default=[], metavar="RUN",
+                   help="default-preset runs with agent.upper_expert=field+greedy (per episode the better "
+                        "of the field rule and greedy labels the upper level)")
     p.add_argument("--per-scenario", nargs="*", default=[], metavar="RUN",
                    help="default-preset runs trained on one scenario each (the paper's Fig. 10 setting)")
     p.add_argument("--select", default="final", choices=("final", "best"))
@@ -283,6 +286,7 @@ def main() -> int:
                                      ("default, previous inputs (planner / nodes / mlp)", args.previous),
                                      ("default + planner+gated", args.gated),
                                      ("default with the upper imitation weight annealed 50 -> 2", args.anneal),
+                                     ("default with the best-of expert (upper_expert field+greedy)", args.best_of),
                                      ("default with the previous inputs, one scenario each", args.per_scenario)) if runs}
         report = {"episodes": args.episodes, "seed": args.seed, "select": args.select,
                   "selected_groups": [name for name in groups if name.startswith("default")],
