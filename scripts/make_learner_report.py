@@ -226,39 +226,43 @@ def markdown(report: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+#: the run groups of the report, in report order: (option, group name in LEARNER.md, what its runs are)
+GROUPS = (
+    ("--default", "default", "runs of the default preset"),
+    ("--paper", "paper", "runs of the paper preset"),
+    ("--every-period", "default with updates after every period (update_every 1)",
+     "default-preset runs with agent.upper.update_every=1, agent.lower.update_every=1 (updates after every "
+     "flight period, as Algorithm 1)"),
+    ("--field-mlp", "default with the MLP upper actor (upper_actor mlp)",
+     "default-preset runs with the MLP upper actor (agent.upper_actor=mlp), the default preset before the "
+     "per-option actor"),
+    ("--climb", "default with the climb expert (planner+scaled+land)",
+     "default-preset runs with the climb expert (agent.upper_inputs=planner+scaled+land, "
+     "agent.upper_expert=climb), the default preset before the field expert"),
+    ("--reach", "default with the reach expert (planner+reach+land)",
+     "default-preset runs with the reach expert (agent.upper_inputs=planner+reach+land, agent.upper_expert=reach)"),
+    ("--no-land", "default without the land flag (planner+scaled)",
+     "default-preset runs with agent.upper_inputs=planner+scaled (no land-now flag)"),
+    ("--previous", "default, previous inputs (planner / nodes / mlp)",
+     "runs of the previous default preset (agent.upper_inputs=planner, lower_inputs=nodes, lower_actor=mlp)"),
+    ("--gated", "default + planner+gated", "default-preset runs with agent.upper_inputs=planner+gated"),
+    ("--anneal", "default with the upper imitation weight annealed 50 -> 2",
+     "default-preset runs with the upper imitation weight annealed (agent.upper.expert_anneal_episodes=500, "
+     "agent.upper.expert_weight_final=2)"),
+    ("--best-of", "default with the best-of expert (upper_expert field+greedy)",
+     "default-preset runs with agent.upper_expert=field+greedy (per episode the better of the field rule and "
+     "greedy labels the upper level)"),
+    ("--per-scenario", "default with the previous inputs, one scenario each",
+     "default-preset runs trained on one scenario each (the paper's Fig. 10 setting)"),
+)
+
+
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--default", nargs="*", default=[], metavar="RUN")
-    p.add_argument("--paper", nargs="*", default=[], metavar="RUN")
-    p.add_argument("--reach", nargs="*", default=[], metavar="RUN",
-                   help="default-preset runs with the reach expert (agent.upper_inputs=planner+reach+land, "
-                        "agent.upper_expert=reach)")
-    p.add_argument("--field-mlp", nargs="*", default=[], metavar="RUN",
-                   help="default-preset runs with the MLP upper actor (agent.upper_actor=mlp), the default "
-                        "preset before the per-option actor")
-    p.add_argument("--climb", nargs="*", default=[], metavar="RUN",
-                   help="default-preset runs with the climb expert (agent.upper_inputs=planner+scaled+land, "
-                        "agent.upper_expert=climb), the default preset before the field expert")
+    for flag, _name, what in GROUPS:
+        p.add_argument(flag, nargs="*", default=[], metavar="RUN", help=what)
     p.add_argument("--keep-previous", action="store_true",
                    help="keep, as they are in learner_report.json, the groups not given on this command line")
-    p.add_argument("--no-land", nargs="*", default=[], metavar="RUN",
-                   help="default-preset runs with agent.upper_inputs=planner+scaled (no land-now flag)")
-    p.add_argument("--previous", nargs="*", default=[], metavar="RUN",
-                   help="runs of the previous default preset (agent.upper_inputs=planner, lower_inputs=nodes, "
-                        "lower_actor=mlp)")
-    p.add_argument("--every-period", nargs="*", default=[], metavar="RUN",
-                   help="default-preset runs with agent.upper.update_every=1, agent.lower.update_every=1 "
-                        "(updates after every flight period, as Algorithm 1)")
-    p.add_argument("--gated", nargs="*", default=[], metavar="RUN",
-                   help="default-preset runs with agent.upper_inputs=planner+gated")
-    p.add_argument("--anneal", nargs="*", default=[], metavar="RUN",
-                   help="default-preset runs with the upper imitation weight annealed "
-                        "(agent.upper.expert_anneal_episodes=500, agent.upper.expert_weight_final=2)")
-    p.add_argument("--best-of", nargs="*", default=[], metavar="RUN",
-                   help="default-preset runs with agent.upper_expert=field+greedy (per episode the better "
-                        "of the field rule and greedy labels the upper level)")
-    p.add_argument("--per-scenario", nargs="*", default=[], metavar="RUN",
-                   help="default-preset runs trained on one scenario each (the paper's Fig. 10 setting)")
     p.add_argument("--select", default="final", choices=("final", "best"))
     p.add_argument("--episodes", type=int, default=5)
     p.add_argument("--seed", type=int, default=424242)
@@ -276,18 +280,9 @@ def main() -> int:
         if all((run / "metrics.csv").exists() for runs in groups.values() for run in runs):
             plot(groups, OUT / "learner_curves.png")
     else:
+        given = [(name, getattr(args, flag[2:].replace("-", "_"))) for flag, name, _what in GROUPS]
         groups = {name: [copy_run(Path(r), args.select if name.startswith("default") else "final") for r in runs]
-                  for name, runs in (("default", args.default), ("paper", args.paper),
-                                     ("default with updates after every period (update_every 1)", args.every_period),
-                                     ("default with the MLP upper actor (upper_actor mlp)", args.field_mlp),
-                                     ("default with the climb expert (planner+scaled+land)", args.climb),
-                                     ("default with the reach expert (planner+reach+land)", args.reach),
-                                     ("default without the land flag (planner+scaled)", args.no_land),
-                                     ("default, previous inputs (planner / nodes / mlp)", args.previous),
-                                     ("default + planner+gated", args.gated),
-                                     ("default with the upper imitation weight annealed 50 -> 2", args.anneal),
-                                     ("default with the best-of expert (upper_expert field+greedy)", args.best_of),
-                                     ("default with the previous inputs, one scenario each", args.per_scenario)) if runs}
+                  for name, runs in given if runs}
         report = {"episodes": args.episodes, "seed": args.seed, "select": args.select,
                   "selected_groups": [name for name in groups if name.startswith("default")],
                   "presets": {name: evaluate_runs(runs, args.episodes, args.seed, unseen=name.startswith("default")
