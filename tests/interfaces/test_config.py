@@ -138,6 +138,9 @@ def test_bad_values_in_file(write_yaml, section, key, value, word):
      "out of range [1, 179] deg, got 180"),
     ("agent.upper.buffer_size=10", "agent.upper.buffer_size", "at least one batch"),
     ("uav.energy_max=.nan", "uav.energy_max", "finite"),
+    ("agent.potential_horizons_slots=[4, 0]", "agent.potential_horizons_slots[1]", "greater than 0"),
+    ("agent.field_step_weight=-1", "agent.field_step_weight", "must not be negative"),
+    ("agent.field_return=last", "agent.field_return", "must be one of first, best, got 'last'"),
 ])
 def test_semantic_refusals(override, field, word):
     # (an override's problems name the --set text as their source, the field and the problem)

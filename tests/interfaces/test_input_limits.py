@@ -199,7 +199,7 @@ def _nested(key: str, value) -> dict:
 @pytest.mark.parametrize("key", sorted(RANGES))
 def test_range_boundaries(key):
     r = RANGES[key]
-    is_list = key.endswith("_choices")
+    is_list = isinstance(getattr_path(Config(), key, item=False), tuple)  # a list field: the range holds for each item
     is_int = isinstance(getattr_path(Config(), key), int)
 
     def cfg(v):
@@ -229,10 +229,11 @@ def test_range_boundaries(key):
     assert any(line.startswith(f"c: {where}: ") and r.text() in line for line in lines), lines
 
 
-def getattr_path(obj, key):
+def getattr_path(obj, key, item=True):
+    """The config value at a dotted key; of a list field its first item (``item``) or the list."""
     for p in key.split("."):
         obj = getattr(obj, p)
-    return obj[0] if isinstance(obj, tuple) else obj
+    return obj[0] if item and isinstance(obj, tuple) else obj
 
 
 @pytest.mark.parametrize("override,line", [

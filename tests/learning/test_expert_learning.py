@@ -348,6 +348,59 @@ def test_field_gains_by_hand():
     assert g[1] == -np.inf and g[[0, 2, 3]].tolist() == pytest.approx([0.003, -0.002, -0.003])
 
 
+def test_field_gains_with_a_step_weight_by_hand():
+    # 16 x 16 free map, UAV at (5, 5), move cost 0.003.  Potential 0 everywhere except P(5, 8) = 0.05
+    # (3 moves north), P(6, 5) = 0.002 (the cell E enters) and P(5, 6) = 0.001 (the cell N enters).
+    # P_s(c) = max_t [P(t) - 0.003 d(c, t)]:
+    #   here (5, 5): (5, 8) at 3 -> 0.041;  N (5, 6): (5, 8) at 2 -> 0.044, gain +0.003;
+    #   E (6, 5): (5, 8) at 4 -> 0.038 (its own 0.002 is less), gain -0.003; S and W: at 4, -0.003.
+    # Step weight 2 adds 2 x (P(n_m) - P(5, 5)): N 2 x 0.001 -> 0.005, E 2 x 0.002 -> 0.001, S, W +0.
+    from types import SimpleNamespace
+
+    from hdrl_interfaces.world import GridMap
+    from hdrl_planner.oracle import field_gains
+
+    pot = np.zeros(256)
+    pot[8 * 16 + 5], pot[5 * 16 + 6], pot[6 * 16 + 5] = 0.05, 0.002, 0.001
+    sim = SimpleNamespace(world=GridMap(tuple(["." * 16] * 16)), cell=(5, 5),
+                          field=SimpleNamespace(remaining_mb=np.ones(7)))
+    assert field_gains(sim, _FlatPotential(pot), 0.003).tolist() == pytest.approx([0.003, -0.003, -0.003, -0.003])
+    assert field_gains(sim, _FlatPotential(pot), 0.003, 2.0).tolist() == pytest.approx(
+        [0.005, 0.001, -0.003, -0.003])
+
+
+def test_the_field_rule_goes_home_along_the_best_shortest_move():
+    # Scenario 1 from (5, 10), return due (E = 11): the landing cells are at x = 14-15, y = 0-1, so
+    # both E (6, 10) and S (5, 9) are one move closer.  "first" takes the first of them in N/E/S/W
+    # order (E); "best" the one with the larger field gain (S here).
+    import dataclasses
+
+    from hdrl_planner.mission import MissionSim
+    from hdrl_planner.oracle import FIELD_MOVE_COST, field_gains, field_policy, return_due
+    from hdrl_planner.scenario import load_scenario
+    from uav_sim.flight import Option
+
+    cfg = load_config()
+    sc = load_scenario("1", cfg)
+    for field_return in ("first", "best"):
+        c = dataclasses.replace(cfg, agent=dataclasses.replace(cfg.agent, field_return=field_return))
+        sim = MissionSim(sc, c)
+        sim.reset(0)
+        sim.uav.cell, sim.uav.energy = (5, 10), 11.0
+        assert return_due(sim)
+        k = sim.world.moves_to_landing[10, 5]
+        assert sim.world.moves_to_landing[10, 6] == k - 1 and sim.world.moves_to_landing[9, 5] == k - 1
+        rule = field_policy()
+        rule.reset(sim, 0)
+        got = rule.option(sim)
+        if field_return == "first":
+            assert got == int(Option.EAST)
+        else:
+            g = field_gains(sim, rule.knowledge, FIELD_MOVE_COST)
+            assert g[int(Option.SOUTH)] > g[int(Option.EAST)]  # measured: S +0.01 (toward the best target), E +0.002
+            assert got == int(Option.SOUTH)
+
+
 def test_storage_risk_terms_by_hand():
     # B = 0.5 MHz, N0 = config value; a signal S = 3 B N0 with no interference gives SINR 3, so
     # log2(1 + 3) = 2 bit/s/Hz and the whole band carries q = 2 B x 0.25 s / 1e6 = 0.25 Mb per slot.

@@ -99,6 +99,28 @@ def test_collection_potential_by_hand():
         (np.log(1.4) + np.log(2.0)) / 2)
 
 
+def test_collection_potential_over_several_horizons_by_hand(cfg):
+    import dataclasses
+    from types import SimpleNamespace
+
+    from hdrl_planner.oracle import ExpectedChannel
+
+    # the cell of test_collection_potential_by_hand, node 1 holding 40 Mb (weight 1), q = 1 Mb per slot:
+    # T = 4: log(1 + 4 / 40) = log 1.1; T = 8: log 1.2; the potential is their mean
+    want = (np.log(1.1) + np.log(1.2)) / 2
+    k = ExpectedChannel((4, 8))
+    k.update = lambda sim: np.array([[1.0, 5.0]])
+    assert k.potential(None, np.array([40.0, 0.0]), np.array([0]))[0] == pytest.approx(want)
+    # a rule's potential (no horizons given) reads them from the config it flies under
+    rule = ExpectedChannel()
+    rule.update = k.update
+    sim = SimpleNamespace(config=dataclasses.replace(cfg, agent=dataclasses.replace(
+        cfg.agent, potential_horizons_slots=(4.0, 8.0))))
+    assert rule.potential(sim, np.array([40.0, 0.0]), np.array([0]))[0] == pytest.approx(want)
+    assert rule.potential(SimpleNamespace(config=cfg), np.array([40.0, 0.0]), np.array([0]))[0] == pytest.approx(
+        np.log(1.4))  # the default, T = 16
+
+
 def test_return_due_by_hand(cfg):
     from hdrl_planner.oracle import return_due
     from uav_sim.energy import move_cost

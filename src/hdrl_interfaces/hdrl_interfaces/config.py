@@ -55,6 +55,9 @@ UPPER_INPUTS = ("maps", "maps+planner", "planner", "planner+gated", "planner+sca
 # reference policies that may label the upper level; "field+greedy": per episode the better of the two
 # (hdrl_planner.learning.experts)
 UPPER_EXPERTS = ("oracle", "climb", "reach", "field", "field+greedy")
+# the field rule's way home once the return is due (hdrl_planner.oracle.ClimbPolicy): the first shortest
+# move in N/E/S/W order, or the shortest move with the largest field gain
+FIELD_RETURNS = ("first", "best")
 LOWER_INPUTS = ("maps", "maps+nodes", "nodes", "nodes+risk")
 LOWER_ACTORS = ("mlp", "per_node")  # learning/networks.py
 UPPER_ACTORS = ("mlp", "per_option")  # learning/networks.py
@@ -101,6 +104,11 @@ class AgentConfig:
     upper_actor: str = "mlp"
     expert_episodes: int = 0  # the first N training episodes are flown by the experts (demonstrations)
     upper_expert: str = "oracle"  # who labels the upper level's states: oracle, climb, reach, field or field+greedy
+    # the collection potential of the planner inputs and the local rules (hdrl_planner.oracle): the mean
+    # over these horizons T (slots) of sum_i w_i min(log(1 + q_i T / max(D_i, 1 Mb)), log 2)
+    potential_horizons_slots: tuple[float, ...] = (16.0,)
+    field_step_weight: float = 0.0  # the field rule's gain per move adds this x the move's one-step change of the potential
+    field_return: str = "first"  # the field rule's way home (FIELD_RETURNS)
     expert_flies_upper: bool = False  # diagnostics: the upper expert flies every episode (trains the lower level alone)
     upper: LevelConfig = dc_field(default_factory=LevelConfig)
     lower: LevelConfig = dc_field(default_factory=_lower_default)
@@ -230,6 +238,8 @@ RANGES: dict[str, Range] = {
     "agent.hidden_size": Range(1, 4096, "units"),
     "agent.sac_lower_action_scale": Range(0, 100, "", "scores = scale tanh(u)", lo_open=True),
     "agent.expert_episodes": Range(0, 100_000_000, "episodes"),
+    "agent.potential_horizons_slots": Range(0, 10_000, "slots", "each; T = 0 makes every cell worth 0", lo_open=True),
+    "agent.field_step_weight": Range(0, 1000, "", "0: the field gains alone"),
     **{f"agent.{level}.{k}": r for level in ("upper", "lower") for k, r in _LEVEL_RANGES.items()},
 }
 
@@ -412,6 +422,8 @@ def semantic_problems(cfg: Config) -> list[str]:
         out.append(f"agent.upper_inputs: must be one of {', '.join(UPPER_INPUTS)}, got {short(cfg.agent.upper_inputs)}")
     if cfg.agent.upper_expert not in UPPER_EXPERTS:
         out.append(f"agent.upper_expert: must be one of {', '.join(UPPER_EXPERTS)}, got {short(cfg.agent.upper_expert)}")
+    if cfg.agent.field_return not in FIELD_RETURNS:
+        out.append(f"agent.field_return: must be one of {', '.join(FIELD_RETURNS)}, got {short(cfg.agent.field_return)}")
     if cfg.agent.lower_inputs not in LOWER_INPUTS:
         out.append(f"agent.lower_inputs: must be one of {', '.join(LOWER_INPUTS)}, got {short(cfg.agent.lower_inputs)}")
     if cfg.agent.upper_actor not in UPPER_ACTORS:

@@ -49,7 +49,7 @@ _NUM_H = 5  # h values per (w, L*) in the coarse search
 ALTERNATIVES = ("greedy", "reach")
 #: An alternative replaces the plan only when it beats it by more than this reward in the expected world.
 ROLLOUT_MARGIN = 1.0
-POTENTIAL_HORIZON_SLOTS = 16  # T of the collection potential
+POTENTIAL_HORIZON_SLOTS = 16.0  # T of the collection potential (the default of agent.potential_horizons_slots)
 
 
 @dataclass(frozen=True)
@@ -136,10 +136,14 @@ class ExpectedChannel:
     q_i(c) of every node from every cell (mean path loss, the episode's jammer draw), ``[cells, I]``.
     Rebuilt when the map, the nodes or the jammer draw change."""
 
-    def __init__(self) -> None:
+    def __init__(self, horizons_slots: tuple[float, ...] | None = None) -> None:
+        """``horizons_slots``: the horizons T of :meth:`potential`; None (the rules) reads
+        ``agent.potential_horizons_slots`` of the sim's config at each call, a learned planner's
+        inputs pass the ones it was trained with."""
         self._world_key = None
         self._draw_key = None
         self.capacity_mb: np.ndarray | None = None
+        self.horizons_slots = None if horizons_slots is None else tuple(float(t) for t in horizons_slots)
 
     def update(self, sim) -> np.ndarray:
         key = (sim.world.rows, tuple(sim.scenario.node_cells), tuple(sim.scenario.jammer_cells))
@@ -159,16 +163,25 @@ class ExpectedChannel:
     def potential(self, sim, remaining_mb: np.ndarray, cells: np.ndarray) -> np.ndarray:
         """Collection potential of UAV cells (flat indices): how well each cell drains the backlog,
 
-            sum_i w_i min(log(1 + q_i(c) T / max(D_i, 1 Mb)), log 2),   T = POTENTIAL_HORIZON_SLOTS,
+            P(c) = mean over T in H of  sum_i w_i min(log(1 + q_i(c) T / max(D_i, 1 Mb)), log 2),
 
-        w_i the node's share of the remaining data: a node counts fully once the cell could empty it
-        in T slots with the whole band.  (Of the forms tried, on 17 layouts x 2 seeds, this one let
-        the climb rule reach 99.6% of the oracle on average: log(1 + q) 99.1%, min(D, q T) 99.5%.)"""
+        w_i the node's share of the remaining data, H the horizons ``agent.potential_horizons_slots``
+        (default one, T = :data:`POTENTIAL_HORIZON_SLOTS`): a node counts fully once the cell could
+        empty it in T slots with the whole band.  A short horizon asks the UAV to come close to a
+        node, a long one is content with a cell that serves several from afar.  (Of the forms tried,
+        on 17 layouts x 2 seeds, T = 16 let the climb rule reach 99.6% of the oracle on average:
+        log(1 + q) 99.1%, min(D, q T) 99.5%.)"""
+        horizons = self.horizons_slots
+        if horizons is None:  # a rule: the horizons of the config it flies under
+            config = getattr(sim, "config", None)
+            horizons = config.agent.potential_horizons_slots if config is not None else (POTENTIAL_HORIZON_SLOTS,)
         rem = np.asarray(remaining_mb, dtype=float)
         weight = rem / max(float(rem.sum()), 1e-9)
         q = self.update(sim)[cells]
-        drain = np.log1p(q * POTENTIAL_HORIZON_SLOTS / np.maximum(rem, 1.0))
-        return np.minimum(drain, np.log(2.0)) @ weight
+        total = 0.0
+        for t in horizons:
+            total = total + np.minimum(np.log1p(q * t / np.maximum(rem, 1.0)), np.log(2.0)) @ weight
+        return total / len(horizons)
 
 
 def return_due(sim) -> bool:
@@ -240,16 +253,27 @@ def field_potential(sim, knowledge: ExpectedChannel, move_cost: float, cells: np
     return value.max(axis=1)
 
 
-def field_gains(sim, knowledge: ExpectedChannel, move_cost: float) -> np.ndarray:
-    """Per move N/E/S/W (:data:`MOVES` order): P_s(n_m) - P_s(c) of :func:`field_potential`, in
-    [-move_cost, move_cost], -inf for a blocked move (the terms of the field rule)."""
+def field_gains(sim, knowledge: ExpectedChannel, move_cost: float, step_weight: float = 0.0) -> np.ndarray:
+    """Per move N/E/S/W (:data:`MOVES` order): the terms of the field rule, -inf for a blocked move,
+
+        g_m = P_s(n_m) - P_s(c) + step_weight * (P(n_m) - P(c)),
+
+    P_s of :func:`field_potential` (so the first part lies in [-move_cost, move_cost]), P the
+    collection potential, n_m the cell move m enters (``agent.field_step_weight``; 0 by default).
+    The second part separates moves the first part ties (several shortest paths to the best
+    target): of those, the one whose next cell collects more.  It reads only what the planner's
+    inputs hold, so an actor that scores every move with the same weights can learn the choice,
+    where the first-in-N/E/S/W order of a tie it cannot."""
     size = sim.world.size
     x, y = sim.cell
     moves = open_moves(sim.world, sim.cell)
-    cells = [y * size + x] + [ny * size + nx for _, (nx, ny) in moves]
-    value = field_potential(sim, knowledge, move_cost, np.array(cells))
+    cells = np.array([y * size + x] + [ny * size + nx for _, (nx, ny) in moves])
+    value = field_potential(sim, knowledge, move_cost, cells)
     gains = np.full(len(MOVES), -np.inf)
     gains[[j for j, _ in moves]] = value[1:] - value[0]
+    if step_weight:
+        pot = knowledge.potential(sim, sim.field.remaining_mb, cells)
+        gains[[j for j, _ in moves]] += step_weight * (pot[1:] - pot[0])
     return gains
 
 
@@ -260,7 +284,9 @@ class ClimbPolicy:
     Each period: on an L cell with E <= 1, land; once :func:`return_due`, step along a shortest path to
     the nearest L cell (hover on it); otherwise take the move with the largest :func:`reach_gains`
     if it exceeds :data:`POTENTIAL_MARGIN` (the first in N/E/S/W order on a tie), else hover.
-    Reward-aware split per slot.
+    Reward-aware split per slot.  The field rule reads ``agent.field_step_weight`` (its gains) and
+    ``agent.field_return`` of the sim's config: ``first`` steps home along the first shortest move
+    in N/E/S/W order, ``best`` along the shortest move with the largest field gain.
 
     ``radius_moves=1, move_cost=0`` (``--policy climb``): move to the neighbour with the highest
     potential.  It stops on a local maximum: on hand-written layout C it hovers 53 periods next to a
@@ -284,11 +310,21 @@ class ClimbPolicy:
         x, y = sim.cell
         if land_now(sim):
             return int(Option.LAND)
+        agent = sim.config.agent
         if return_due(sim):
-            if world.moves_to_landing[y, x] == 0:
+            home = world.moves_to_landing[y, x]
+            if home == 0:
                 return int(Option.HOVER)
-            return step_towards(world, sim.cell, world.moves_to_landing)
-        gains = (field_gains(sim, self.knowledge, self.move_cost) if self.field
+            if not (self.field and agent.field_return == "best"):
+                return step_towards(world, sim.cell, world.moves_to_landing)
+            # field_return "best": of the moves one closer to L, the one with the largest field gain
+            gains = field_gains(sim, self.knowledge, self.move_cost, agent.field_step_weight)
+            closer = np.full(len(MOVES), -np.inf)
+            for j, (nx, ny) in open_moves(world, sim.cell):
+                if world.moves_to_landing[ny, nx] == home - 1:
+                    closer[j] = gains[j]
+            return list(MOVES)[int(np.argmax(closer))].value
+        gains = (field_gains(sim, self.knowledge, self.move_cost, agent.field_step_weight) if self.field
                  else reach_gains(sim, self.knowledge, self.radius_moves, self.move_cost))
         best = int(np.argmax(gains))
         return list(MOVES)[best].value if gains[best] > POTENTIAL_MARGIN else int(Option.HOVER)

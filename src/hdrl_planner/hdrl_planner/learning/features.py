@@ -46,7 +46,8 @@ from iot_field.bandwidth import slot_data_mb
 from uav_sim.flight import MOVES
 
 from hdrl_interfaces.config import LOWER_INPUTS, UPPER_INPUTS  # noqa: F401  (the choices live with the config)
-from ..oracle import FIELD_MOVE_COST, POTENTIAL_MARGIN, REACH_MOVE_COST, REACH_RADIUS_MOVES, field_gains, reach_gains
+from ..oracle import (FIELD_MOVE_COST, POTENTIAL_HORIZON_SLOTS, POTENTIAL_MARGIN, REACH_MOVE_COST, REACH_RADIUS_MOVES,
+                      field_gains, reach_gains)
 from ..policies import open_moves
 
 
@@ -127,12 +128,16 @@ class _MapTables:
 class PlannerFeatures:
     """Computes the optional inputs from a sim (direct or ROS proxy: the same attributes)."""
 
-    def __init__(self) -> None:
+    def __init__(self, potential_horizons_slots: tuple[float, ...] = (POTENTIAL_HORIZON_SLOTS,),
+                 field_step_weight: float = 0.0) -> None:
+        """The collection potential's horizons and the field terms' step weight are the trained
+        model's (``agent.potential_horizons_slots``, ``agent.field_step_weight``), not the sim's."""
         from ..oracle import ExpectedChannel
 
         self._key = None
         self._tables: _MapTables | None = None
-        self.knowledge = ExpectedChannel()
+        self.knowledge = ExpectedChannel(potential_horizons_slots)
+        self.field_step_weight = float(field_step_weight)
 
     def _tables_for(self, sim) -> _MapTables:
         self.knowledge.update(sim)  # the episode's channel knowledge (rebuilt only when it changes)
@@ -222,7 +227,7 @@ class PlannerFeatures:
         near-equal targets by a few move costs out of their size, these are +-1 after scaling: the
         step toward the best target reads 1, the step back -1 unless another target is as good."""
         self._tables_for(sim)
-        return self._rule_terms(planner, field_gains(sim, self.knowledge, FIELD_MOVE_COST))
+        return self._rule_terms(planner, field_gains(sim, self.knowledge, FIELD_MOVE_COST, self.field_step_weight))
 
     @staticmethod
     def _rule_terms(planner: np.ndarray, gains: np.ndarray) -> np.ndarray:
@@ -299,7 +304,9 @@ class StateEncoder:
     """The actors' inputs for the configured ``upper_inputs`` / ``lower_inputs`` (one place, used by
     training, evaluation and the planner node): frozen CNN features and/or the features above."""
 
-    def __init__(self, encoder, upper_inputs: str, lower_inputs: str, num_nodes: int, num_slots: int) -> None:
+    def __init__(self, encoder, upper_inputs: str, lower_inputs: str, num_nodes: int, num_slots: int,
+                 potential_horizons_slots: tuple[float, ...] = (POTENTIAL_HORIZON_SLOTS,),
+                 field_step_weight: float = 0.0) -> None:
         if upper_inputs not in UPPER_INPUTS or lower_inputs not in LOWER_INPUTS:
             raise ValueError(f"inputs must be one of {UPPER_INPUTS} / {LOWER_INPUTS}, "
                              f"got {upper_inputs!r} / {lower_inputs!r}")
@@ -307,7 +314,7 @@ class StateEncoder:
         self.upper_parts = upper_inputs.split("+")
         self.lower_parts = lower_inputs.split("+")
         self.num_slots = num_slots
-        self.features = PlannerFeatures()
+        self.features = PlannerFeatures(potential_horizons_slots, field_step_weight)
         self.upper_dim = ((encoder.feature_dim if "maps" in self.upper_parts else 0)
                           + (upper_planner_dim(num_nodes) if "planner" in self.upper_parts else 0)
                           + (upper_gated_dim() if "gated" in self.upper_parts else 0)

@@ -248,7 +248,10 @@ class HierarchicalAgent:
                "encoder": encoder.state_dict(), "sac_lower_action_scale": self.config.sac_lower_action_scale,
                "upper_actor": self.upper.actor.state_dict(), "upper_mode": type(self.upper).__name__,
                "upper_inputs": self.config.upper_inputs, "lower_inputs": self.config.lower_inputs,
-               "lower_actor_arch": self.config.lower_actor, "upper_actor_arch": self.config.upper_actor}
+               "lower_actor_arch": self.config.lower_actor, "upper_actor_arch": self.config.upper_actor,
+               # the planner inputs' collection potential and field terms (PlannerFeatures)
+               "potential_horizons_slots": list(self.config.potential_horizons_slots),
+               "field_step_weight": self.config.field_step_weight}
         if self.lower is not None:
             out["lower_actor"] = self.lower.actor.state_dict()
         out.update(extra or {})
