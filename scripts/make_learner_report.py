@@ -252,6 +252,9 @@ GROUPS = (
     ("--best-of", "default with the best-of expert (upper_expert field+greedy)",
      "default-preset runs with agent.upper_expert=field+greedy (per episode the better of the field rule and "
      "greedy labels the upper level)"),
+    ("--field-variants", "default with the field-rule variants (horizons 4 and 8, step weight 0.3, best way home)",
+     "default-preset runs with agent.potential_horizons_slots=[4,8], agent.field_step_weight=0.3, "
+     "agent.field_return=best"),
     ("--per-scenario", "default with the previous inputs, one scenario each",
      "default-preset runs trained on one scenario each (the paper's Fig. 10 setting)"),
 )
