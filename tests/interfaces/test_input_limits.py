@@ -92,7 +92,13 @@ def test_recursive_alias_and_deep_nesting_are_refused():
     assert problems_of(load_yaml_text, "a: " + "[" * 70 + "]" * 70, "s") == ["s: refused YAML: nested more than 64 levels deep"]
     t0 = time.monotonic()
     assert problems_of(load_yaml_text, "a: " + "[" * 20000 + "]" * 20000, "s") == ["s: refused YAML: nested too deeply"]
-    assert time.monotonic() - t0 < 4
+    deep_s = time.monotonic() - t0
+    t0 = time.monotonic()
+    load_yaml_text("a: [" + ", ".join(["1"] * 20000) + "]", "s")  # a flat list of 20000 items, measured alike
+    flat_s = time.monotonic() - t0
+    # refused about as fast as a flat list of as many items is read (measured 1.9x; a ratio in one run, so
+    # a loaded machine does not fail it, where the former 4 s bound did)
+    assert deep_s < 10 * flat_s, (deep_s, flat_s)
 
 
 def test_size_limit_and_special_files(tmp_path):
