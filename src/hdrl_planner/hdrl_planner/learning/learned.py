@@ -86,7 +86,7 @@ class LearnedPolicy:
                           upper_actor=str(actors.get("upper_actor_arch", "mlp")),
                           potential_horizons_slots=tuple(float(t) for t in actors.get(
                               "potential_horizons_slots", AgentConfig.potential_horizons_slots)),
-                          field_step_weight=float(actors.get("field_step_weight", 0.0)))
+                          field_step_weight=float(actors.get("field_step_weight", AgentConfig.field_step_weight)))
         self.meta = {k: v for k, v in actors.items() if not k.endswith("_actor") and k != "encoder"}
         self.dims = Dims(**actors["dims"])
         self.agent = make_agent(actors["algo"], self.dims, cfg, seed=0)
