@@ -14,6 +14,7 @@ from hdrl_planner.layouts import (
     DATA_CHOICES_MB,
     NUM_SYMMETRIES,
     corner_block,
+    design_layouts,
     random_scenario_dict,
     scenario_yaml,
     training_layout,
@@ -260,3 +261,12 @@ def test_cli_bad_arguments_exit_2(tmp_path, capsys, argv, word):
     err = capsys.readouterr().err
     assert err.startswith("error: ") and word in err
     assert not out.exists()
+
+
+def test_the_design_layouts_are_the_generator_layouts_of_their_seeds():
+    # design_layouts(count=2): seeds 556000 and 556001, each the validated random_scenario_dict of its seed
+    got = design_layouts(CFG, count=2)
+    assert [label for label, _ in got] == ["design 556000", "design 556001"]
+    for (_, sc), seed in zip(got, (556000, 556001)):
+        want = scenario_from_dict(random_scenario_dict(seed), f"random-{seed}", CFG)
+        assert sc.node_cells == want.node_cells and sc.jammer_cells == want.jammer_cells and sc.name == want.name

@@ -1,6 +1,7 @@
 """The convergence rule and moving average of scripts/make_results.py, on hand-made curves."""
 
 import importlib.util
+import json
 from pathlib import Path
 
 import numpy as np
@@ -54,3 +55,31 @@ def test_planner_comparison_markdown():
            "collisions_mean": 0.0, "ceiling": 1082.1}
     md = mod.markdown({"episodes": 1, "seed": 3, "layouts": {"scenario 1": {"greedy": row, "oracle": row}}})
     assert "| scenario 1 | 1082.1 | 990.0 (100% / 0.0) | 990.0 (100% / 0.0) |" in md
+
+
+def test_layout_sweep_judges_each_criterion_by_hand():
+    mod = _script("layout_sweep")
+    # 960 vs greedy 950 and oracle 1000: 960 >= 950 and 960 >= 0.95 * 1000 = 950, so nothing missed;
+    # 949 misses both; a landed rate of 0.8 or one collision is a crash whatever the reward.
+    assert mod.judge(960.0, 950.0, 1000.0, 1.0, 0.0) == []
+    assert mod.judge(949.0, 950.0, 1000.0, 1.0, 0.0) == ["below greedy", "below 95% oracle"]
+    assert mod.judge(1200.0, 950.0, 1000.0, 0.8, 0.0) == ["crash"]
+    assert mod.judge(1200.0, 950.0, 1000.0, 1.0, 0.2) == ["crash"]
+    rows = [{"reward": 960.0, "misses": []}, {"reward": 940.0, "misses": ["below greedy", "below 95% oracle"]},
+            {"reward": 1000.0, "misses": ["crash", "below greedy"]}]
+    # greedy passed by row 1 only; the oracle share by rows 1 and 3; no crash in rows 1 and 2; mean 2900 / 3
+    assert mod.tally(rows) == {"layouts": 3, "at_least_greedy": 1, "at_least_oracle_share": 2, "no_crash": 2,
+                               "mean_reward": 2900.0 / 3}
+
+
+def test_layout_sweep_of_greedy_ties_its_own_reference(tmp_path, capsys):
+    # Greedy is deterministic given the seeds, so flown as the planner it scores exactly its reference:
+    # never below greedy, and the proxy (greedy's options with greedy's split) is the same planner.
+    mod = _script("layout_sweep")
+    out = tmp_path / "sweep.json"
+    assert mod.main(["--policy", "greedy", "--limit", "1", "--episodes", "1", "--json", str(out)]) == 0
+    data = json.loads(out.read_text())
+    row = data["rows"][0]
+    assert row["layout"] == "generator 555000" and row["reward"] == row["greedy"]
+    assert "below greedy" not in row["misses"] and data["counts"]["at_least_greedy"] == 1
+    assert mod.main(["--policy", "nope"]) == 2 and "unknown policy 'nope'" in capsys.readouterr().err

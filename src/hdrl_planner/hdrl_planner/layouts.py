@@ -290,6 +290,20 @@ def unseen_layouts(root, config: Config | None = None, count: int = 4,
     return out
 
 
+#: Generator seeds of the design layouts: the rules' constants (the reach rule's radius and move
+#: cost, the field rule's move cost) were chosen on DESIGN_LAYOUT_SEED + k, k < DESIGN_LAYOUT_COUNT.
+DESIGN_LAYOUT_SEED = 556_000
+DESIGN_LAYOUT_COUNT = 20
+
+
+def design_layouts(config: Config | None = None, count: int = DESIGN_LAYOUT_COUNT) -> list[tuple[str, Scenario]]:
+    """(label, scenario) of the design layouts (:data:`DESIGN_LAYOUT_SEED` + k): seen by the rules'
+    design, never by a shipped model's training stream; a second check beside :func:`unseen_layouts`."""
+    return [(f"design {DESIGN_LAYOUT_SEED + k}",
+             scenario_from_dict(random_scenario_dict(DESIGN_LAYOUT_SEED + k), f"random-{DESIGN_LAYOUT_SEED + k}", config))
+            for k in range(count)]
+
+
 # ---- files --------------------------------------------------------------------------------------
 def layout_seed(seed: int, k: int) -> int:
     """The random_scenario_dict seed of file k written by ``write_layouts(..., seed, ...)``."""
