@@ -143,3 +143,35 @@ def test_a_reservation_that_falls_an_ulp_short_is_raised():
     q = slot_data_mb(b, s, interference, N0, 1.0, 0.25)
     assert q[1] >= XI
     assert _reward(b, s, interference, d) >= _grid_best(s, interference, d, 200) - (CF * XI * 2 + 1e-6)
+
+
+# ---- (6) a training label's margin below the cap ----------------------------------------------------
+def test_a_save_margin_leaves_the_node_that_far_below_the_cap_by_hand():
+    # As in (1), bands in MHz, q = 0.25 b log2(1 + s' / b) Mb.  Weak node 1: s1' = 0.4, D_1 = 64.85
+    # (need = 64.85 + 0.2 - 65 = 0.05 Mb).  Strong node 2: s2' = 3.0, D_2 = 30.  B = 0.6 MHz.
+    # Throughput-optimal: b proportional to s, b_1 = 0.6 * 0.4 / 3.4 = 0.0706, SNR 3.4 / 0.6 = 5.667,
+    # q_1 = 0.25 * 0.0706 * log2(6.667) = 0.0483 < 0.05: node 1 ends at the cap.
+    # With a margin of 0.05 Mb node 1 must deliver 0.1 Mb: b_1 = 0.4 (SNR 1, 0.25 * 0.4 * 1 = 0.1),
+    # node 2 gets 0.2 MHz at SNR 15: q_2 = 0.25 * 0.2 * log2 16 = 0.2.  r_lo = 1.5 * (0.1 + 0.2) = 0.45,
+    # and node 1 ends at 64.85 - 0.1 + 0.2 = 64.95, the margin below D_max.  The exact save (no margin)
+    # delivers only 0.05 from node 1 and leaves node 2 more band, so its r_lo is higher.
+    s = np.array([4e-12, 3e-11])
+    d = np.array([64.85, 30.0])
+    total = 6e5
+    b_exact = reward_aware_split(s, 0.0, d, total, N0)
+    b_margin = reward_aware_split(s, 0.0, d, total, N0, save_margin_mb=0.05)
+    assert b_margin == pytest.approx([4e5, 2e5], rel=1e-6) and b_margin.sum() == pytest.approx(total, rel=1e-12)
+    q_exact, q_margin = slot_data_mb(b_exact, s, 0.0, N0), slot_data_mb(b_margin, s, 0.0, N0)
+    assert q_margin == pytest.approx([0.1, 0.2], abs=1e-7)
+    assert q_exact[0] == pytest.approx(0.05, abs=1e-8)
+    assert _reward(b_margin, s, 0.0, d) == pytest.approx(0.45, abs=1e-6)
+    assert _reward(b_margin, s, 0.0, d) < _reward(b_exact, s, 0.0, d)
+
+
+def test_a_margin_the_whole_band_cannot_deliver_falls_back_to_the_exact_save():
+    # The case of (1): node 1 needs 0.1 Mb; with a margin of 0.1 it would need 0.2 Mb, more than the
+    # whole band gives it (q_1 < 0.25 * 0.4 / ln 2 = 0.144 Mb for any b), so it is saved by a hair.
+    s = np.array([4e-12, 1.4e-11])
+    d = np.array([64.9, 30.0])
+    exact = reward_aware_split(s, 0.0, d, 6e5, N0)
+    np.testing.assert_array_equal(reward_aware_split(s, 0.0, d, 6e5, N0, save_margin_mb=0.1), exact)

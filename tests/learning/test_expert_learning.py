@@ -17,6 +17,7 @@ from hdrl_planner.learning.encoder import ObservationEncoder
 from hdrl_planner.learning.features import StateEncoder, lower_nodes_dim, upper_planner_dim
 from hdrl_planner.learning.presets import preset_overrides
 from hdrl_planner.learning.train import TrainArgs, Trainer
+from hdrl_planner.policies import reward_split
 from uav_sim.energy import move_cost
 
 
@@ -122,6 +123,22 @@ def test_tbjn_default_preset_labels_the_option_and_each_slots_split(tmp_path):
     assert np.allclose(split_sums[flown], 1.0, atol=1e-5)
     assert np.all((np.isclose(split_sums, 1.0, atol=1e-5) | (split_sums == 0.0)))
     assert "upper/imitation_loss" in t.agent.update_level("upper")
+
+
+def test_the_lower_label_saves_with_the_configured_margin(tmp_path, monkeypatch):
+    # agent.lower_expert_margin_mb reaches every lower label of training (and nothing else calls the
+    # split there): record the margins the trainer asks reward_split for, one episode of scenario 1.
+    from hdrl_planner.learning import train as train_module
+
+    asked = []
+
+    def recording_split(sim, save_margin_mb=0.0):
+        asked.append(save_margin_mb)
+        return reward_split(sim, save_margin_mb)
+
+    monkeypatch.setattr(train_module, "reward_split", recording_split)
+    tiny_default_trainer(tmp_path, "tbh-ddpg", "1", 1, ["agent.lower_expert_margin_mb=0.25"], eval_every=0)
+    assert len(asked) > 100 and set(asked) == {0.25}  # about 88 periods x 4 slots, every one labelled
 
 
 def test_expert_buffer_round_trips_and_refuses_a_plain_state():

@@ -109,6 +109,9 @@ class AgentConfig:
     potential_horizons_slots: tuple[float, ...] = (16.0,)
     field_step_weight: float = 0.0  # the field rule's gain per move adds this x the move's one-step change of the potential
     field_return: str = "first"  # the field rule's way home (FIELD_RETURNS)
+    # the lower level's training label (the reward-aware split) saves a node at the storage cap to this
+    # far below D_max instead of by a hair (iot_field.reward_split; 0: the exact r_lo-optimal split)
+    lower_expert_margin_mb: float = 0.0
     expert_flies_upper: bool = False  # diagnostics: the upper expert flies every episode (trains the lower level alone)
     upper: LevelConfig = dc_field(default_factory=LevelConfig)
     lower: LevelConfig = dc_field(default_factory=_lower_default)
@@ -240,6 +243,7 @@ RANGES: dict[str, Range] = {
     "agent.expert_episodes": Range(0, 100_000_000, "episodes"),
     "agent.potential_horizons_slots": Range(0, 10_000, "slots", "each; T = 0 makes every cell worth 0", lo_open=True),
     "agent.field_step_weight": Range(0, 1000, "", "0: the field gains alone"),
+    "agent.lower_expert_margin_mb": Range(0, 1e6, "Mb", "0: the exact reward-aware split"),
     **{f"agent.{level}.{k}": r for level in ("upper", "lower") for k, r in _LEVEL_RANGES.items()},
 }
 

@@ -95,9 +95,11 @@ def best_split(sim) -> np.ndarray:
                          cfg.channel.noise_psd_w_per_hz, ch.noise_factor, cfg.slot_s)
 
 
-def reward_split(sim) -> np.ndarray:
+def reward_split(sim, save_margin_mb: float = 0.0) -> np.ndarray:
     """The per-slot reward-aware split: the optimal split, except that it pays for keeping a node
-    below D_max when the -1 per node at the storage cap (eq. 12) outweighs the data given up."""
+    below D_max when the -1 per node at the storage cap (eq. 12) outweighs the data given up.
+    ``save_margin_mb``: a saved node ends that much below the cap (a training label's margin,
+    ``iot_field.reward_split.reward_aware_split``)."""
     from iot_field.reward_split import reward_aware_split
 
     ch = sim.slot_channel
@@ -107,7 +109,7 @@ def reward_split(sim) -> np.ndarray:
                               growth_mb=cfg.field.growth_mb, storage_mb=cfg.field.storage_mb,
                               threshold_mb=cfg.field.threshold_mb,
                               collection_factor=cfg.reward.collection_factor,
-                              loss_penalty=cfg.reward.loss_penalty)
+                              loss_penalty=cfg.reward.loss_penalty, save_margin_mb=save_margin_mb)
 
 
 def tdma_split(sim) -> np.ndarray:

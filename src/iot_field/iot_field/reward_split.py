@@ -80,10 +80,17 @@ def slot_reward(bandwidth_hz, signal_w, interference_w, remaining_mb, noise_psd_
 def reward_aware_split(signal_w, interference_w, remaining_mb, total_bandwidth_hz, noise_psd_w_per_hz,
                        noise_factor: float = 1.0, slot_s: float = 0.25, *, growth_mb: float = 0.2,
                        storage_mb: float = 65.0, collection_factor: float = 1.5, loss_penalty: float = -1.0,
-                       threshold_mb: float = 0.001) -> np.ndarray:
+                       threshold_mb: float = 0.001, save_margin_mb: float = 0.0) -> np.ndarray:
     """Bandwidth split in Hz (non-negative, sums to B) that maximises the slot's r_lo (eq. 12).
 
-    Exactly ``optimal_split(...)`` when no node is at risk (D_i + growth_mb < storage_mb for all i)."""
+    Exactly ``optimal_split(...)`` when no node is at risk (D_i + growth_mb < storage_mb for all i).
+    ``save_margin_mb`` > 0: a saved node delivers need_i + save_margin_mb (it ends that much below
+    the cap), where 0 saves it by a hair.  The split is then no longer r_lo-optimal: a training label
+    (``agent.lower_expert_margin_mb``) that leaves a learned split room for its errors.  A node the
+    exact split holds at the cap must deliver d_inc in every slot.  A learned split that delivers a
+    share (1 - e) of its label's need_i + m moves the node's distance to the cap, u = D_max - D_i,
+    to u' = e u + (1 - e) m - e d_inc, which settles at u* = m - e d_inc / (1 - e): below zero for
+    m = 0 (the node sits at D_max and pays -1 every slot), about m for a margin m >> e d_inc."""
     base = optimal_split(signal_w, interference_w, remaining_mb, total_bandwidth_hz, noise_psd_w_per_hz,
                          noise_factor, slot_s)  # also validates the inputs
     s = np.asarray(signal_w, dtype=float).reshape(-1)
@@ -102,14 +109,24 @@ def reward_aware_split(signal_w, interference_w, remaining_mb, total_bandwidth_h
 
     # step 1: the smallest band that saves each at-risk node
     need = d[at_risk] + growth_mb - storage_mb
-    target = np.maximum(need + _NEED_MARGIN_MB, threshold_mb)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore", under="ignore"):
-        reserve = _caps(s[at_risk], target, interference, n0, kappa, total, noise_psd_w_per_hz, noise_factor,
-                        slot_s)
-    got = collected_mb(slot_data_mb(reserve, s[at_risk], interference, noise_psd_w_per_hz, noise_factor, slot_s),
-                       d[at_risk], threshold_mb)
-    saved = (d[at_risk] - got) + growth_mb < storage_mb
-    savable = saved & (s[at_risk] > _TINY) & (reserve <= total)
+
+    def reservations(margin_mb: float) -> tuple[np.ndarray, np.ndarray]:
+        """The band that delivers need_i + margin_mb, and whether it fits in B and delivers that much
+        (for margin 0: whether it saves the node)."""
+        target = np.maximum(need + _NEED_MARGIN_MB + margin_mb, threshold_mb)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore", under="ignore"):
+            reserve = _caps(s[at_risk], target, interference, n0, kappa, total, noise_psd_w_per_hz, noise_factor,
+                            slot_s)
+        got = collected_mb(slot_data_mb(reserve, s[at_risk], interference, noise_psd_w_per_hz, noise_factor,
+                                        slot_s), d[at_risk], threshold_mb)
+        ok = ((d[at_risk] - got) + growth_mb < storage_mb) & (reserve <= total)
+        return reserve, (ok & (got >= target)) if margin_mb > 0.0 else ok
+
+    reserve, fits = reservations(0.0)
+    if save_margin_mb > 0.0:  # the margin where the whole band can deliver it, else a save by a hair
+        wide, wide_fits = reservations(save_margin_mb)
+        reserve = np.where(wide_fits, wide, reserve)
+    savable = fits & (s[at_risk] > _TINY)
     if not savable.any():
         return base
     order = np.argsort(reserve[savable], kind="stable")  # cheapest first
