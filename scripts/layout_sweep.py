@@ -2,12 +2,13 @@
 """One planner over the generalisation layouts, beside greedy and the oracle on the same seeds.
 
     python scripts/layout_sweep.py (--model ACTORS | --policy NAME) [--split-model ACTORS]
-        [--layouts unseen|design] [--set KEY=VALUE ...] [--episodes 5] [--seed 424242]
-        [--limit N] [--json OUT]
+        [--layouts unseen|design|generator [--first-seed K] [--count N]] [--set KEY=VALUE ...]
+        [--episodes 5] [--seed 424242] [--limit N] [--json OUT]
 
 ``--layouts unseen`` (default) is ``hdrl_planner.layouts.unseen_layouts`` (the 36 layouts of the
 learner reports), ``design`` the 20 generator layouts the rules' constants were chosen on
-(``design_layouts``).  ``--policy`` takes any reference policy (``field``, ``reach``, ...);
+(``design_layouts``), ``generator`` the generator layouts of seeds K, K + 1, ... (``--first-seed``,
+``--count``; a seed range no one has looked at is a fresh held-out set).  ``--policy`` takes any reference policy (``field``, ``reach``, ...);
 ``--set`` overrides the config for the planner and the references alike (e.g. the field-rule
 options ``agent.potential_horizons_slots=[4,8]``).  ``--split-model`` is the proxy used to tell the
 two levels apart without training: the options of the planner, the bandwidth split of those actors.
@@ -30,6 +31,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 #: A layout passes when the planner reaches greedy and this share of the oracle (same seeds).
 ORACLE_SHARE = 0.95
+#: Rewards this close count as a tie with greedy (the same path summed in another order differs by
+#: ~1e-13), as in scripts/make_learner_report.py.
+TIE_TOLERANCE = 1e-9
 
 
 class SplitFrom:
@@ -54,7 +58,7 @@ def judge(reward: float, greedy: float, oracle: float, landed_rate: float, colli
     out = []
     if landed_rate < 1.0 or collisions > 0.0:
         out.append("crash")
-    if reward < greedy:
+    if reward < greedy - TIE_TOLERANCE:
         out.append("below greedy")
     if reward < ORACLE_SHARE * oracle:
         out.append(f"below {ORACLE_SHARE:.0%} oracle")
@@ -77,7 +81,9 @@ def main(argv: list[str] | None = None) -> int:
     who.add_argument("--model", help="actors file (hdrl train's actors.pt)")
     who.add_argument("--policy", help="a reference policy: field, reach, greedy, ...")
     p.add_argument("--split-model", help="fly the planner's options with these actors' split")
-    p.add_argument("--layouts", choices=("unseen", "design"), default="unseen")
+    p.add_argument("--layouts", choices=("unseen", "design", "generator"), default="unseen")
+    p.add_argument("--first-seed", type=int, default=558_000, help="with --layouts generator")
+    p.add_argument("--count", type=int, default=20, help="with --layouts generator")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides")
     p.add_argument("--episodes", type=int, default=5)
     p.add_argument("--seed", type=int, default=424242)
@@ -90,7 +96,7 @@ def main(argv: list[str] | None = None) -> int:
     torch.set_num_threads(1)
     from hdrl_interfaces.inputs import ConfigError
     from hdrl_planner.config import load_config
-    from hdrl_planner.layouts import design_layouts, unseen_layouts
+    from hdrl_planner.layouts import design_layouts, random_scenario_dict, scenario_from_dict, unseen_layouts
     from hdrl_planner.learning.evaluate import evaluate_policy
     from hdrl_planner.learning.learned import LearnedPolicy
     from hdrl_planner.policies import make_policy
@@ -103,7 +109,11 @@ def main(argv: list[str] | None = None) -> int:
     except (ConfigError, ValueError, OSError) as exc:
         print(f"layout_sweep: {exc}", file=sys.stderr)
         return 2
-    layouts = unseen_layouts(ROOT, cfg) if a.layouts == "unseen" else design_layouts(cfg)
+    if a.layouts == "generator":
+        seeds = range(a.first_seed, a.first_seed + a.count)
+        layouts = [(f"generator {k}", scenario_from_dict(random_scenario_dict(k), f"random-{k}", cfg)) for k in seeds]
+    else:
+        layouts = unseen_layouts(ROOT, cfg) if a.layouts == "unseen" else design_layouts(cfg)
     if a.limit:
         layouts = layouts[:a.limit]
     rows, start = [], time.monotonic()

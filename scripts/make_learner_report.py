@@ -255,6 +255,11 @@ GROUPS = (
     ("--field-variants", "default with the field-rule variants (horizons 4 and 8, step weight 0.3, best way home)",
      "default-preset runs with agent.potential_horizons_slots=[4,8], agent.field_step_weight=0.3, "
      "agent.field_return=best"),
+    ("--field-only", "default before the field-rule variants and the save margin (field rule, exact split)",
+     "runs of the default preset of 2026-12-21 (the field rule with horizon 16, no step weight, the exact "
+     "reward-aware split as the lower label), the shipped model until 2026-12-22"),
+    ("--save-margin", "default before the variants, with the save margin (lower_expert_margin_mb 0.1)",
+     "runs of the 2026-12-21 default preset with agent.lower_expert_margin_mb=0.1 alone"),
     ("--per-scenario", "default with the previous inputs, one scenario each",
      "default-preset runs trained on one scenario each (the paper's Fig. 10 setting)"),
 )

@@ -62,6 +62,7 @@ def test_layout_sweep_judges_each_criterion_by_hand():
     # 960 vs greedy 950 and oracle 1000: 960 >= 950 and 960 >= 0.95 * 1000 = 950, so nothing missed;
     # 949 misses both; a landed rate of 0.8 or one collision is a crash whatever the reward.
     assert mod.judge(960.0, 950.0, 1000.0, 1.0, 0.0) == []
+    assert mod.judge(1013.6999999999989, 1013.6999999999991, 1000.0, 1.0, 0.0) == []  # a tie (summation order)
     assert mod.judge(949.0, 950.0, 1000.0, 1.0, 0.0) == ["below greedy", "below 95% oracle"]
     assert mod.judge(1200.0, 950.0, 1000.0, 0.8, 0.0) == ["crash"]
     assert mod.judge(1200.0, 950.0, 1000.0, 1.0, 0.2) == ["crash"]
