@@ -257,9 +257,11 @@ def training_layout(index: int, seed: int, config: Config | None = None) -> Scen
 #: Generator seeds of the unseen layouts in the learner reports (the training stream draws its
 #: layout seeds from ``default_rng([seed, index, 7])`` and the validation set from 31_337_000 + k).
 UNSEEN_LAYOUT_SEED = 555_000
-#: A second, larger group of unseen generator layouts, held out from every design decision: the reach
-#: rule's radius and move cost were chosen on 556_000 + k (k < 20) and the 16 layouts before it,
-#: never on these.
+#: A second, larger group of unseen generator layouts (never in a model's training stream).  The reach
+#: rule's radius and move cost were chosen on 556_000 + k (k < 20) and the 16 layouts before it, never
+#: on these; the field-rule variants and the save margin of the 2026-12-22 default preset were chosen
+#: looking at them too, and then checked on generator seeds 558_000 + k (k < 20), which nothing
+#: before had looked at (models/README.md).
 HELD_OUT_LAYOUT_SEED = 557_000
 HELD_OUT_LAYOUT_COUNT = 20
 #: Folders (relative to the repository root) whose scenario YAML files join the unseen set: the
