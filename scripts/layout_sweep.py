@@ -96,7 +96,7 @@ def main(argv: list[str] | None = None) -> int:
     torch.set_num_threads(1)
     from hdrl_interfaces.inputs import ConfigError
     from hdrl_planner.config import load_config
-    from hdrl_planner.layouts import design_layouts, random_scenario_dict, scenario_from_dict, unseen_layouts
+    from hdrl_planner.layouts import design_layouts, generator_layouts, unseen_layouts
     from hdrl_planner.learning.evaluate import evaluate_policy
     from hdrl_planner.learning.learned import LearnedPolicy
     from hdrl_planner.policies import make_policy
@@ -110,8 +110,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"layout_sweep: {exc}", file=sys.stderr)
         return 2
     if a.layouts == "generator":
-        seeds = range(a.first_seed, a.first_seed + a.count)
-        layouts = [(f"generator {k}", scenario_from_dict(random_scenario_dict(k), f"random-{k}", cfg)) for k in seeds]
+        layouts = generator_layouts(a.first_seed, a.count, cfg)
     else:
         layouts = unseen_layouts(ROOT, cfg) if a.layouts == "unseen" else design_layouts(cfg)
     if a.limit:

@@ -278,18 +278,12 @@ def unseen_layouts(root, config: Config | None = None, count: int = 4,
 
     from hdrl_interfaces.scenario import load_scenario
 
-    out = []
-    for k in range(count):
-        seed = UNSEEN_LAYOUT_SEED + k
-        out.append((f"generator {seed}", scenario_from_dict(random_scenario_dict(seed), f"random-{seed}", config)))
+    out = generator_layouts(UNSEEN_LAYOUT_SEED, count, config)
     for folder in UNSEEN_LAYOUT_DIRS:
         for path in sorted((Path(root) / folder).glob("*.yaml")):
             out.append((f"{'hand' if folder.startswith('tests') else 'file'} {path.stem}",
                         load_scenario(str(path), config)))
-    for k in range(held_out):
-        seed = HELD_OUT_LAYOUT_SEED + k
-        out.append((f"held-out {seed}", scenario_from_dict(random_scenario_dict(seed), f"random-{seed}", config)))
-    return out
+    return out + generator_layouts(HELD_OUT_LAYOUT_SEED, held_out, config, "held-out")
 
 
 #: Generator seeds of the design layouts: the rules' constants (the reach rule's radius and move
@@ -298,12 +292,18 @@ DESIGN_LAYOUT_SEED = 556_000
 DESIGN_LAYOUT_COUNT = 20
 
 
+def generator_layouts(first_seed: int, count: int, config: Config | None = None,
+                      label: str = "generator") -> list[tuple[str, Scenario]]:
+    """(``"<label> <seed>"``, scenario) of the generator layouts of seeds first_seed, ..., first_seed +
+    count - 1 (:func:`random_scenario_dict`, validated, named ``random-<seed>``)."""
+    return [(f"{label} {seed}", scenario_from_dict(random_scenario_dict(seed), f"random-{seed}", config))
+            for seed in range(first_seed, first_seed + count)]
+
+
 def design_layouts(config: Config | None = None, count: int = DESIGN_LAYOUT_COUNT) -> list[tuple[str, Scenario]]:
     """(label, scenario) of the design layouts (:data:`DESIGN_LAYOUT_SEED` + k): seen by the rules'
     design, never by a shipped model's training stream; a second check beside :func:`unseen_layouts`."""
-    return [(f"design {DESIGN_LAYOUT_SEED + k}",
-             scenario_from_dict(random_scenario_dict(DESIGN_LAYOUT_SEED + k), f"random-{DESIGN_LAYOUT_SEED + k}", config))
-            for k in range(count)]
+    return generator_layouts(DESIGN_LAYOUT_SEED, count, config, "design")
 
 
 # ---- files --------------------------------------------------------------------------------------
