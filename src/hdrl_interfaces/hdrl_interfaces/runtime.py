@@ -133,6 +133,10 @@ def declare_string_array(node: Node, name: str, description: str) -> list[str]:
     return list(node.get_parameter(name).value or [])
 
 
+#: builtin_interfaces/Time.sec is an int32: a command stamped beyond it could not be published.
+MAX_STAMP_NS = (2**31 - 1) * 10**9
+
+
 @dataclass(frozen=True)
 class MissionSetup:
     scenario: Scenario
@@ -190,6 +194,10 @@ class LockstepServer:
         if not all(v.is_integer() for v in stamp_period_slot):
             self.refuse(msg, "malformed command: the header's stamp_ns, period and slot must be integers, got "
                         f"{list(stamp_period_slot)}")
+            return False
+        if not abs(stamp_period_slot[0]) < MAX_STAMP_NS:
+            self.refuse(msg, f"malformed command: the header's stamp_ns {stamp_period_slot[0]!r} is outside what a "
+                        "ROS time stamp holds (|stamp| < 2^31 - 1 s)")
             return False
         return True
 
