@@ -309,6 +309,9 @@ class _FlatPotential:
     def potential(self, sim, remaining_mb, cells):
         return self.table[np.asarray(cells)]
 
+    def remembered(self, sim, what, key, compute):  # no memory: every call computes
+        return compute()
+
 
 def test_reach_gains_by_hand():
     # 16 x 16 free map, UAV at (5, 5) (flat 5 * 16 + 5 = 85).  Potential 0 everywhere except
@@ -388,6 +391,51 @@ def test_field_gains_with_a_step_weight_by_hand():
     assert field_gains(sim, _FlatPotential(pot), 0.003).tolist() == pytest.approx([0.003, -0.003, -0.003, -0.003])
     assert field_gains(sim, _FlatPotential(pot), 0.003, 2.0).tolist() == pytest.approx(
         [0.005, 0.001, -0.003, -0.003])
+
+
+def test_field_gains_are_remembered_per_state_and_shared_with_the_expert():
+    # The inputs and the field expert ask for the same period's field gains; one ExpectedChannel
+    # remembers them.  What is returned must be what a fresh instance computes, for the same state
+    # and after the state changes (another cell, other remaining data, another jammer draw).
+    from hdrl_planner.mission import MissionSim
+    from hdrl_planner.oracle import FIELD_MOVE_COST, ExpectedChannel, field_gains
+    from hdrl_planner.scenario import load_scenario
+
+    cfg = load_config()
+    sim = MissionSim(load_scenario("1", cfg), cfg)
+    sim.reset(0)
+    shared = ExpectedChannel((4.0, 8.0))
+
+    def fresh():
+        return field_gains(sim, ExpectedChannel((4.0, 8.0)), FIELD_MOVE_COST, 0.3)
+
+    first = field_gains(sim, shared, FIELD_MOVE_COST, 0.3)
+    assert np.array_equal(first, fresh())
+    first[:] = 0.0  # the caller's copy: the remembered gains stay intact
+    assert np.array_equal(field_gains(sim, shared, FIELD_MOVE_COST, 0.3), fresh())
+    sim.uav.cell = (8, 12)
+    assert np.array_equal(field_gains(sim, shared, FIELD_MOVE_COST, 0.3), fresh())
+    sim.field.remaining_mb[2] += 30.0
+    assert np.array_equal(field_gains(sim, shared, FIELD_MOVE_COST, 0.3), fresh())
+    assert not np.array_equal(field_gains(sim, shared, FIELD_MOVE_COST, 0.0), fresh())  # the step weight counts
+    sim.reset(1)  # another jammer draw
+    sim.uav.cell = (8, 12)
+    assert np.array_equal(field_gains(sim, shared, FIELD_MOVE_COST, 0.3), fresh())
+
+
+def test_the_trainer_shares_the_potential_of_its_inputs_with_the_field_expert(tmp_path):
+    from hdrl_planner.learning.presets import preset_overrides
+    from hdrl_planner.learning.train import TrainArgs, Trainer
+
+    cfg = load_config(overrides=preset_overrides("default"))
+    assert cfg.agent.upper_expert == "field"
+    t = Trainer(TrainArgs(algo="tbh-ddpg", scenario="1", episodes=1, backend="direct", tensorboard=False), cfg,
+                tmp_path)
+    try:
+        assert t.oracle.knowledge is t.inputs.features.knowledge
+        assert t.inputs.features.knowledge.horizons_slots == tuple(cfg.agent.potential_horizons_slots)
+    finally:
+        t.close()
 
 
 def test_the_field_rule_goes_home_along_the_best_shortest_move():

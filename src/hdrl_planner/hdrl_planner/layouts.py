@@ -286,6 +286,28 @@ def unseen_layouts(root, config: Config | None = None, count: int = 4,
     return out + generator_layouts(HELD_OUT_LAYOUT_SEED, held_out, config, "held-out")
 
 
+#: The generalisation criterion of the learned planner: on a layout it never saw, a planner must
+#: reach greedy and this share of the oracle on the same seeds, land every episode and never collide.
+ORACLE_SHARE = 0.95
+#: Rewards this close count as a tie with greedy (the same path summed in another order differs by ~1e-13).
+TIE_TOLERANCE = 1e-9
+
+
+def generalisation_misses(reward: float, greedy: float, oracle: float, landed_rate: float = 1.0,
+                          collisions: float = 0.0) -> list[str]:
+    """The parts of the criterion a layout's mean result misses: ``crash`` (not every episode landed,
+    or a collision), ``below greedy``, ``below 95% oracle``; [] when it passes.  One definition for
+    scripts/layout_sweep.py and the learner report."""
+    out = []
+    if landed_rate < 1.0 or collisions > 0.0:
+        out.append("crash")
+    if reward < greedy - TIE_TOLERANCE:
+        out.append("below greedy")
+    if reward < ORACLE_SHARE * oracle:
+        out.append(f"below {ORACLE_SHARE:.0%} oracle")
+    return out
+
+
 #: Generator seeds of the design layouts: the rules' constants (the reach rule's radius and move
 #: cost, the field rule's move cost) were chosen on DESIGN_LAYOUT_SEED + k, k < DESIGN_LAYOUT_COUNT.
 DESIGN_LAYOUT_SEED = 556_000

@@ -34,6 +34,7 @@ gives the allocator).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -142,6 +143,7 @@ class ExpectedChannel:
         inputs pass the ones it was trained with."""
         self._world_key = None
         self._draw_key = None
+        self._memo: dict[str, tuple] = {}
         self.capacity_mb: np.ndarray | None = None
         self.horizons_slots = None if horizons_slots is None else tuple(float(t) for t in horizons_slots)
 
@@ -156,9 +158,31 @@ class ExpectedChannel:
         draw = (power.tobytes(), beam.tobytes())
         if draw != self._draw_key:
             self._draw_key = draw
+            self._memo.clear()
             self.channel.set_jammers(power, beam)
             self.capacity_mb = expected_capacity_mb(self.channel, sim.config.slot_s)
         return self.capacity_mb
+
+    def remembered(self, sim, what: str, key: tuple, compute: Callable[[], np.ndarray]) -> np.ndarray:
+        """A copy of ``compute()``, or of its result from the last call with the same ``what`` and
+        ``key`` under the same knowledge (map, nodes, jammer draw, horizons): one entry per ``what``.
+        ``key`` must hold everything else the result depends on.  The learned planner's inputs and the
+        training expert share one instance, so the period's field terms are computed once for both
+        (:func:`field_gains`)."""
+        self.update(sim)
+        full = (self._world_key, self._draw_key, self.horizons(sim), key)
+        entry = self._memo.get(what)
+        if entry is None or entry[0] != full:
+            entry = (full, np.asarray(compute()))
+            self._memo[what] = entry
+        return entry[1].copy()
+
+    def horizons(self, sim) -> tuple[float, ...]:
+        """The horizons T of :meth:`potential` for ``sim``: this instance's, or (a rule) its config's."""
+        if self.horizons_slots is not None:
+            return self.horizons_slots
+        config = getattr(sim, "config", None)
+        return tuple(config.agent.potential_horizons_slots) if config is not None else (POTENTIAL_HORIZON_SLOTS,)
 
     def potential(self, sim, remaining_mb: np.ndarray, cells: np.ndarray) -> np.ndarray:
         """Collection potential of UAV cells (flat indices): how well each cell drains the backlog,
@@ -171,10 +195,7 @@ class ExpectedChannel:
         node, a long one is content with a cell that serves several from afar.  (Of the forms tried,
         on 17 layouts x 2 seeds, T = 16 let the climb rule reach 99.6% of the oracle on average:
         log(1 + q) 99.1%, min(D, q T) 99.5%.)"""
-        horizons = self.horizons_slots
-        if horizons is None:  # a rule: the horizons of the config it flies under
-            config = getattr(sim, "config", None)
-            horizons = config.agent.potential_horizons_slots if config is not None else (POTENTIAL_HORIZON_SLOTS,)
+        horizons = self.horizons(sim)
         rem = np.asarray(remaining_mb, dtype=float)
         weight = rem / max(float(rem.sum()), 1e-9)
         q = self.update(sim)[cells]
@@ -263,7 +284,17 @@ def field_gains(sim, knowledge: ExpectedChannel, move_cost: float, step_weight: 
     The second part separates moves the first part ties (several shortest paths to the best
     target): of those, the one whose next cell collects more.  It reads only what the planner's
     inputs hold, so an actor that scores every move with the same weights can learn the choice,
-    where the first-in-N/E/S/W order of a tie it cannot."""
+    where the first-in-N/E/S/W order of a tie it cannot.
+
+    Remembered in ``knowledge`` (:meth:`ExpectedChannel.remembered`) for the UAV's cell and remaining
+    data: in training the inputs and the field expert ask for the same period's gains."""
+    key = (tuple(sim.cell), np.asarray(sim.field.remaining_mb, dtype=float).tobytes(), float(move_cost),
+           float(step_weight))
+    return knowledge.remembered(sim, "field_gains", key,
+                                lambda: _field_gains(sim, knowledge, move_cost, step_weight))
+
+
+def _field_gains(sim, knowledge: ExpectedChannel, move_cost: float, step_weight: float) -> np.ndarray:
     size = sim.world.size
     x, y = sim.cell
     moves = open_moves(sim.world, sim.cell)
@@ -295,9 +326,12 @@ class ClimbPolicy:
     3 scenarios and the 16 unseen layouts and 20 more generator layouts it scored at least greedy on
     all but one (measured in ``docs/LEARNER.md``), where the one-step rule lost to greedy on five."""
 
-    def __init__(self, radius_moves: int = 1, move_cost: float = 0.0, field: bool = False) -> None:
-        """``field``: climb :func:`field_potential` one step (:func:`field_gains`, radius unused)."""
-        self.knowledge = ExpectedChannel()
+    def __init__(self, radius_moves: int = 1, move_cost: float = 0.0, field: bool = False,
+                 knowledge: ExpectedChannel | None = None) -> None:
+        """``field``: climb :func:`field_potential` one step (:func:`field_gains`, radius unused).
+        ``knowledge``: share one (a learned planner's inputs, whose horizons must be the config's);
+        by default its own, with the horizons of the config it flies under."""
+        self.knowledge = knowledge if knowledge is not None else ExpectedChannel()
         self.radius_moves = radius_moves
         self.move_cost = move_cost
         self.field = field

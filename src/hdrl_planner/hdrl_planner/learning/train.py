@@ -39,6 +39,7 @@ from hdrl_interfaces.config import Config, config_from_dict, config_to_dict
 from ..envs import HierarchicalUavEnv
 from ..mission import MissionSim
 from ..policies import reward_split
+from ..oracle import ClimbPolicy
 from ..runner import run_episode
 from hdrl_interfaces.scenario import load_scenario
 from .algorithms import Dims, algorithm_class, make_agent
@@ -152,6 +153,9 @@ class Trainer:
         self.oracle = None  # the upper level's expert (learning/experts.py)
         if self.experts:
             self.oracle = make_upper_expert(a.upper_expert)
+            if isinstance(self.oracle, ClimbPolicy):
+                # the rule's potential is the inputs' (same config horizons): one computation per period
+                self.oracle.knowledge = self.inputs.features.knowledge
         self.best_eval = -float("inf")
         self.episode = 0  # next episode to run
         self.writer = None
