@@ -28,12 +28,9 @@ from pathlib import Path
 
 import numpy as np
 
+from hdrl_planner.layouts import ORACLE_SHARE, generalisation_misses
+
 ROOT = Path(__file__).resolve().parents[1]
-#: A layout passes when the planner reaches greedy and this share of the oracle (same seeds).
-ORACLE_SHARE = 0.95
-#: Rewards this close count as a tie with greedy (the same path summed in another order differs by
-#: ~1e-13), as in scripts/make_learner_report.py.
-TIE_TOLERANCE = 1e-9
 
 
 class SplitFrom:
@@ -53,20 +50,8 @@ class SplitFrom:
         return self.lower.split(sim)
 
 
-def judge(reward: float, greedy: float, oracle: float, landed_rate: float, collisions: float) -> list[str]:
-    """The criteria a layout misses: ``below greedy``, ``below 95% oracle``, ``crash``."""
-    out = []
-    if landed_rate < 1.0 or collisions > 0.0:
-        out.append("crash")
-    if reward < greedy - TIE_TOLERANCE:
-        out.append("below greedy")
-    if reward < ORACLE_SHARE * oracle:
-        out.append(f"below {ORACLE_SHARE:.0%} oracle")
-    return out
-
-
 def tally(rows: list[dict]) -> dict:
-    """Counts over the rows (each with ``misses`` from :func:`judge` and ``reward``)."""
+    """Counts over the rows (each with ``misses`` from ``generalisation_misses`` and ``reward``)."""
     n = len(rows)
     return {"layouts": n,
             "at_least_greedy": sum("below greedy" not in r["misses"] for r in rows),
@@ -122,7 +107,7 @@ def main(argv: list[str] | None = None) -> int:
                for name in ("greedy", "oracle")}
         row = {"layout": label, "reward": r["reward"]["mean"], **ref, "landed_rate": r["landed_rate"],
                "collisions": r["collisions"]["mean"]}
-        row["misses"] = judge(row["reward"], row["greedy"], row["oracle"], row["landed_rate"], row["collisions"])
+        row["misses"] = generalisation_misses(row["reward"], row["greedy"], row["oracle"], row["landed_rate"], row["collisions"])
         rows.append(row)
         eta = (time.monotonic() - start) / (k + 1) * (len(layouts) - k - 1)
         print(f"[{k + 1}/{len(layouts)}] {label:26s} {row['reward']:8.1f}  greedy {row['greedy']:8.1f}  "

@@ -25,6 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
+from hdrl_planner.layouts import ORACLE_SHARE, generalisation_misses
+
 os.environ.setdefault("MPLBACKEND", "Agg")
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "docs" / "results"
@@ -194,15 +196,15 @@ def markdown(report: dict) -> str:
                 u = r.get("unseen", [])
                 if not u:
                     continue
-                ge = sum(x["reward"] >= x["greedy"] - 1e-9 for x in u)
-                ge95 = sum(x["reward"] >= 0.95 * x["oracle"] for x in u)
+                ge = sum("below greedy" not in generalisation_misses(x["reward"], x["greedy"], x["oracle"]) for x in u)
+                ge95 = sum(x["reward"] >= ORACLE_SHARE * x["oracle"] for x in u)
                 lines.append(f"| {r['run']} | {np.mean([x['reward'] for x in u]):.1f} | "
                              f"{100 * np.mean([x['landed'] for x in u]):.0f}% | {np.mean([x['collisions'] for x in u]):.2f} | "
                              f"{ge}/{len(u)} | {ge95}/{len(u)} | {min(x['reward'] / x['oracle'] for x in u):.3f} |")
             lines.append("")
             misses = [f"{r['run']} on {x['layout']}: {x['reward']:.1f} (greedy {x['greedy']:.1f}, 95% of the oracle "
-                      f"{0.95 * x['oracle']:.1f})" for r in rows for x in r.get("unseen", [])
-                      if x["reward"] < x["greedy"] - 1e-9 or x["reward"] < 0.95 * x["oracle"]]
+                      f"{ORACLE_SHARE * x['oracle']:.1f})" for r in rows for x in r.get("unseen", [])
+                      if generalisation_misses(x["reward"], x["greedy"], x["oracle"])]
             lines += (["Below greedy or below 95% of the oracle:", ""] + [f"* {m}" for m in misses]
                       if misses else ["Every run reaches greedy and 95% of the oracle on every unseen layout."]) + [""]
     eff = OUT / "lower_split_efficiency.json"  # scripts/lower_split_efficiency.py

@@ -769,6 +769,8 @@ def test_no_command_record_kills_a_node(graph):
     @example(handler="begin", name="FIELD_BEGIN", ours=True, values=[float("nan"), 1.0, 4.0],
              stamp_period_slot=[0.0, 0.0, 0.0])  # int(nan) too
     @example(handler="fly", name="UAV_FLY", ours=True, values=[1.0], stamp_period_slot=[float("inf"), 0.0, 0.0])
+    @example(handler="field reset", name="FIELD_RESET", ours=True, values=[0.0],
+             stamp_period_slot=[1e30, 0.0, 0.0])  # a valid reset stamped beyond int32 seconds: publishing raised
     @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
     @given(handler=st.sampled_from(sorted(handlers)), name=st.sampled_from(names), ours=st.booleans(),
            values=st.lists(st.floats(width=64), max_size=40),

@@ -58,14 +58,16 @@ def test_planner_comparison_markdown():
 
 
 def test_layout_sweep_judges_each_criterion_by_hand():
+    from hdrl_planner.layouts import generalisation_misses
+
     mod = _script("layout_sweep")
     # 960 vs greedy 950 and oracle 1000: 960 >= 950 and 960 >= 0.95 * 1000 = 950, so nothing missed;
     # 949 misses both; a landed rate of 0.8 or one collision is a crash whatever the reward.
-    assert mod.judge(960.0, 950.0, 1000.0, 1.0, 0.0) == []
-    assert mod.judge(1013.6999999999989, 1013.6999999999991, 1000.0, 1.0, 0.0) == []  # a tie (summation order)
-    assert mod.judge(949.0, 950.0, 1000.0, 1.0, 0.0) == ["below greedy", "below 95% oracle"]
-    assert mod.judge(1200.0, 950.0, 1000.0, 0.8, 0.0) == ["crash"]
-    assert mod.judge(1200.0, 950.0, 1000.0, 1.0, 0.2) == ["crash"]
+    assert generalisation_misses(960.0, 950.0, 1000.0, 1.0, 0.0) == []
+    assert generalisation_misses(1013.6999999999989, 1013.6999999999991, 1000.0, 1.0, 0.0) == []  # a tie (summation order)
+    assert generalisation_misses(949.0, 950.0, 1000.0, 1.0, 0.0) == ["below greedy", "below 95% oracle"]
+    assert generalisation_misses(1200.0, 950.0, 1000.0, 0.8, 0.0) == ["crash"]
+    assert generalisation_misses(1200.0, 950.0, 1000.0, 1.0, 0.2) == ["crash"]
     rows = [{"reward": 960.0, "misses": []}, {"reward": 940.0, "misses": ["below greedy", "below 95% oracle"]},
             {"reward": 1000.0, "misses": ["crash", "below greedy"]}]
     # greedy passed by row 1 only; the oracle share by rows 1 and 3; no crash in rows 1 and 2; mean 2900 / 3
