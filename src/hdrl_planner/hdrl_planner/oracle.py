@@ -326,12 +326,11 @@ class ClimbPolicy:
     3 scenarios and the 16 unseen layouts and 20 more generator layouts it scored at least greedy on
     all but one (measured in ``docs/LEARNER.md``), where the one-step rule lost to greedy on five."""
 
-    def __init__(self, radius_moves: int = 1, move_cost: float = 0.0, field: bool = False,
-                 knowledge: ExpectedChannel | None = None) -> None:
+    def __init__(self, radius_moves: int = 1, move_cost: float = 0.0, field: bool = False) -> None:
         """``field``: climb :func:`field_potential` one step (:func:`field_gains`, radius unused).
-        ``knowledge``: share one (a learned planner's inputs, whose horizons must be the config's);
-        by default its own, with the horizons of the config it flies under."""
-        self.knowledge = knowledge if knowledge is not None else ExpectedChannel()
+        :attr:`knowledge` has the horizons of the config the rule flies under; the Trainer replaces
+        it with its inputs' (the same horizons) so that both compute a period's field once."""
+        self.knowledge = ExpectedChannel()
         self.radius_moves = radius_moves
         self.move_cost = move_cost
         self.field = field
