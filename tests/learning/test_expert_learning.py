@@ -258,7 +258,8 @@ def test_scaled_potential_terms_by_hand():
 
 
 RULE_CASES = [("climb", key) for key in ("1", "tests/data/layouts/hand_c.yaml")] + [
-    (rule, key) for rule in ("reach", "field") for key in ("1", "3", "tests/data/layouts/hand_c.yaml")]
+    (rule, key) for rule in ("reach", "field") for key in ("1", "3", "tests/data/layouts/hand_c.yaml")] + [
+    ("field-stay", key) for key in ("1", "generator 559017")]  # 559017: the rule stays where all drains
 
 
 @pytest.mark.parametrize("rule,key", RULE_CASES)
@@ -274,16 +275,24 @@ def test_upper_terms_encode_their_expert_rule(rule, key):
     from hdrl_planner.policies import land_now
     from hdrl_planner.scenario import load_scenario
 
-    cfg = load_config()
-    ref = str(Path(__file__).parents[2] / key) if key.endswith(".yaml") else key
-    sim = MissionSim(load_scenario(ref, cfg), cfg)
+    from hdrl_planner.layouts import generator_layouts
+    from hdrl_planner.oracle import drains_everything
+
+    stay = rule == "field-stay"
+    cfg = load_config(overrides=["agent.field_stay=true"] if stay else [])
+    if key.startswith("generator"):
+        scenario = generator_layouts(int(key.split()[1]), 1, cfg)[0][1]
+    else:
+        scenario = load_scenario(str(Path(__file__).parents[2] / key) if key.endswith(".yaml") else key, cfg)
+    sim = MissionSim(scenario, cfg)
     inputs, terms, expert = {"climb": ("planner+scaled", slice(-9, None), ClimbPolicy()),
                              "reach": ("planner+reach+land", slice(-10, -1), reach_policy()),
-                             "field": ("planner+field+land", slice(-10, -1), field_policy())}[rule]
-    enc = StateEncoder(ObservationEncoder(), inputs, "nodes", 7, 4)
+                             "field": ("planner+field+land", slice(-10, -1), field_policy()),
+                             "field-stay": ("planner+field+land", slice(-10, -1), field_policy())}[rule]
+    enc = StateEncoder(ObservationEncoder(), inputs, "nodes", 7, 4, field_stay=stay)
     sim.reset(3)
     expert.reset(sim, 3)
-    checked = moves = 0
+    checked = moves = stays = 0
     while not sim.done:
         option = expert.option(sim)
         if not land_now(sim) and not return_due(sim):
@@ -291,6 +300,7 @@ def test_upper_terms_encode_their_expert_rule(rule, key):
             assert option == (int(np.argmax(s[1:8:2])) if s[8] == 1.0 else 4)
             checked += 1
             moves += option < 4
+            stays += stay and drains_everything(sim, expert.knowledge)
         if sim.flight_step(option).terminated:
             break
         while sim.in_period and not sim.done:
@@ -298,6 +308,8 @@ def test_upper_terms_encode_their_expert_rule(rule, key):
     assert checked > 20
     if rule != "climb":
         assert moves > 0
+    if stay and key != "1":
+        assert stays > 20  # the flag held (and the rule hovered) in most of the mission
 
 
 class _FlatPotential:
@@ -436,6 +448,55 @@ def test_the_trainer_shares_the_potential_of_its_inputs_with_the_field_expert(tm
         assert t.inputs.features.knowledge.horizons_slots == tuple(cfg.agent.potential_horizons_slots)
     finally:
         t.close()
+
+
+def test_drains_everything_by_hand():
+    # UAV 2 moves from L, c = 1.5 per move, E = 30, E_tsd = 10: H = 30 - 2 x 1.5 - 10 = 17 hover periods
+    # left, T = 17 x 4 = 68 slots; d_inc = 0.2, so each node gets 0.2 x 68 = 13.6 Mb more.
+    # q = [2, 1] Mb per slot here, D = [10, 5]: (10 + 13.6) / 2 + (5 + 13.6) / 1 = 11.8 + 18.6 = 30.4
+    # slots of the whole band <= 68: everything drains.  With q = [0.5, 0.25]: 47.2 + 74.4 = 121.6 > 68.
+    # A node out of reach (q = 0) never drains; nor does anything with no hover left (E = 13: H = 0).
+    from types import SimpleNamespace
+
+    from hdrl_planner.oracle import drains_everything
+
+    world = SimpleNamespace(size=2, moves_to_landing=np.array([[2, 2], [2, 2]]))
+    cfg = SimpleNamespace(reward=SimpleNamespace(return_threshold=10.0), field=SimpleNamespace(growth_mb=0.2))
+    sim = SimpleNamespace(cell=(1, 0), world=world, config=cfg, energy=30.0, uav=SimpleNamespace(move_cost=1.5),
+                          slots_per_period=4, field=SimpleNamespace(remaining_mb=np.array([10.0, 5.0])))
+
+    def knowing(q):  # the full-band capacity table [cells, I]: cell (1, 0) is flat index 1
+        table = np.zeros((4, 2))
+        table[1] = q
+        return SimpleNamespace(update=lambda sim: table)
+
+    assert drains_everything(sim, knowing([2.0, 1.0]))
+    assert not drains_everything(sim, knowing([0.5, 0.25]))
+    assert not drains_everything(sim, knowing([2.0, 0.0]))
+    sim.energy = 13.0
+    assert not drains_everything(sim, knowing([2.0, 1.0]))
+
+
+def test_the_field_rule_stays_where_everything_drains():
+    # Generator layout 559017 (link capacity exceeds data growth: the oracle hovers at node 1 all
+    # mission and reaches the ceiling).  At (5, 11) after the reset, hovering there drains every node
+    # before the return, so with agent.field_stay the rule hovers; without it, it moves on (east).
+    from hdrl_planner.layouts import generator_layouts
+    from hdrl_planner.mission import MissionSim
+    from hdrl_planner.oracle import drains_everything, field_policy
+    from uav_sim.flight import Option
+
+    got = {}
+    for stay in (False, True):
+        cfg = load_config(overrides=[f"agent.field_stay={str(stay).lower()}"])
+        sim = MissionSim(generator_layouts(559017, 1, cfg)[0][1], cfg)
+        sim.reset(424242)
+        sim.uav.cell = (5, 11)
+        rule = field_policy()
+        rule.reset(sim, 424242)
+        assert drains_everything(sim, rule.knowledge)
+        got[stay] = rule.option(sim)
+    assert got[True] == int(Option.HOVER) and got[False] < int(Option.HOVER)
 
 
 def test_the_field_rule_goes_home_along_the_best_shortest_move():

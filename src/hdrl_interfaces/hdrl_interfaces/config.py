@@ -109,6 +109,9 @@ class AgentConfig:
     potential_horizons_slots: tuple[float, ...] = (16.0,)
     field_step_weight: float = 0.0  # the field rule's gain per move adds this x the move's one-step change of the potential
     field_return: str = "first"  # the field rule's way home (FIELD_RETURNS)
+    # the field rule hovers where the mean channel empties every node before the mission ends
+    # (hdrl_planner.oracle.drains_everything), and the field terms' climb flag says so
+    field_stay: bool = False
     # the lower level's training label (the reward-aware split) saves a node at the storage cap to this
     # far below D_max instead of by a hair (iot_field.reward_split; 0: the exact r_lo-optimal split)
     lower_expert_margin_mb: float = 0.0

@@ -274,6 +274,34 @@ def field_potential(sim, knowledge: ExpectedChannel, move_cost: float, cells: np
     return value.max(axis=1)
 
 
+def drains_everything(sim, knowledge: ExpectedChannel) -> bool:
+    """Whether hovering at the UAV's cell until the way home is due empties every node under the mean
+    channel of the episode's jammer draw (a sufficient fluid condition; ``agent.field_stay``).
+
+    From cell c, k moves from L at c per move, the UAV can hover about H = E - k c - E_tsd more
+    periods (1 per hover) before its way home touches E_tsd, i.e. T = H M slots.  By then node i has
+    D_i + d_inc T Mb to send.  With the whole band it sends q_i(c) Mb per slot
+    (:meth:`ExpectedChannel.update`), and with a share lambda of the band at least lambda q_i (less
+    band, less noise), so giving node i the band for (D_i + d_inc T) / q_i slots empties it.  All
+    nodes fit when
+
+        sum_i (D_i + d_inc T) / q_i(c) <= T.
+
+    Where link capacity exceeds data growth, several cells pass and any of them collects all there
+    is: moving on only spends energy (on generator layout 559017 the field rule wandered 50 moves and
+    scored 94% of the oracle, which hovers at one node all mission).  False when T <= 0 or some node
+    is out of reach (q_i = 0)."""
+    x, y = sim.cell
+    q = knowledge.update(sim)[y * sim.world.size + x]
+    cfg = sim.config
+    home = float(sim.world.moves_to_landing[y, x])
+    slots = (sim.energy - home * sim.uav.move_cost - cfg.reward.return_threshold) * sim.slots_per_period
+    if slots <= 0.0 or np.any(q <= 0.0):
+        return False
+    need = (np.asarray(sim.field.remaining_mb, dtype=float) + cfg.field.growth_mb * slots) / q
+    return float(need.sum()) <= slots
+
+
 def field_gains(sim, knowledge: ExpectedChannel, move_cost: float, step_weight: float = 0.0) -> np.ndarray:
     """Per move N/E/S/W (:data:`MOVES` order): the terms of the field rule, -inf for a blocked move,
 
@@ -315,9 +343,10 @@ class ClimbPolicy:
     Each period: on an L cell with E <= 1, land; once :func:`return_due`, step along a shortest path to
     the nearest L cell (hover on it); otherwise take the move with the largest :func:`reach_gains`
     if it exceeds :data:`POTENTIAL_MARGIN` (the first in N/E/S/W order on a tie), else hover.
-    Reward-aware split per slot.  The field rule reads ``agent.field_step_weight`` (its gains) and
-    ``agent.field_return`` of the sim's config: ``first`` steps home along the first shortest move
-    in N/E/S/W order, ``best`` along the shortest move with the largest field gain.
+    Reward-aware split per slot.  The field rule reads ``agent.field_step_weight`` (its gains),
+    ``agent.field_return`` (``first`` steps home along the first shortest move in N/E/S/W order,
+    ``best`` along the shortest move with the largest field gain) and ``agent.field_stay`` (hover,
+    before the return is due, wherever :func:`drains_everything`) of the sim's config.
 
     ``radius_moves=1, move_cost=0`` (``--policy climb``): move to the neighbour with the highest
     potential.  It stops on a local maximum: on hand-written layout C it hovers 53 periods next to a
@@ -357,6 +386,8 @@ class ClimbPolicy:
                 if world.moves_to_landing[ny, nx] == home - 1:
                     closer[j] = gains[j]
             return list(MOVES)[int(np.argmax(closer))].value
+        if self.field and agent.field_stay and drains_everything(sim, self.knowledge):
+            return int(Option.HOVER)
         gains = (field_gains(sim, self.knowledge, self.move_cost, agent.field_step_weight) if self.field
                  else reach_gains(sim, self.knowledge, self.radius_moves, self.move_cost))
         best = int(np.argmax(gains))

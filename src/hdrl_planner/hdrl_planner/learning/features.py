@@ -47,7 +47,7 @@ from uav_sim.flight import MOVES
 
 from hdrl_interfaces.config import LOWER_INPUTS, UPPER_INPUTS  # noqa: F401  (the choices live with the config)
 from ..oracle import (FIELD_MOVE_COST, POTENTIAL_HORIZON_SLOTS, POTENTIAL_MARGIN, REACH_MOVE_COST, REACH_RADIUS_MOVES,
-                      field_gains, reach_gains)
+                      drains_everything, field_gains, reach_gains)
 from ..policies import open_moves
 
 
@@ -129,15 +129,17 @@ class PlannerFeatures:
     """Computes the optional inputs from a sim (direct or ROS proxy: the same attributes)."""
 
     def __init__(self, potential_horizons_slots: tuple[float, ...] = (POTENTIAL_HORIZON_SLOTS,),
-                 field_step_weight: float = 0.0) -> None:
-        """The collection potential's horizons and the field terms' step weight are the trained
-        model's (``agent.potential_horizons_slots``, ``agent.field_step_weight``), not the sim's."""
+                 field_step_weight: float = 0.0, field_stay: bool = False) -> None:
+        """The collection potential's horizons and the field terms' step weight and stay flag are the
+        trained model's (``agent.potential_horizons_slots``, ``agent.field_step_weight``,
+        ``agent.field_stay``), not the sim's."""
         from ..oracle import ExpectedChannel
 
         self._key = None
         self._tables: _MapTables | None = None
         self.knowledge = ExpectedChannel(potential_horizons_slots)
         self.field_step_weight = float(field_step_weight)
+        self.field_stay = bool(field_stay)
 
     def _tables_for(self, sim) -> _MapTables:
         self.knowledge.update(sim)  # the episode's channel knowledge (rebuilt only when it changes)
@@ -225,20 +227,26 @@ class PlannerFeatures:
         one-step change of the distance-discounted potential with move cost :data:`FIELD_MOVE_COST`),
         laid out and scaled as :meth:`upper_reach`.  Unlike the reach gains, which differ between two
         near-equal targets by a few move costs out of their size, these are +-1 after scaling: the
-        step toward the best target reads 1, the step back -1 unless another target is as good."""
+        step toward the best target reads 1, the step back -1 unless another target is as good.
+        With ``field_stay`` the climb flag is 0 wherever :func:`hdrl_planner.oracle.drains_everything`
+        (the rule hovers there), so the rule's option stays the argmax of the terms when the flag is 1
+        and hover otherwise."""
         self._tables_for(sim)
-        return self._rule_terms(planner, field_gains(sim, self.knowledge, FIELD_MOVE_COST, self.field_step_weight))
+        hold = self.field_stay and drains_everything(sim, self.knowledge)
+        return self._rule_terms(planner, field_gains(sim, self.knowledge, FIELD_MOVE_COST, self.field_step_weight),
+                                hold)
 
     @staticmethod
-    def _rule_terms(planner: np.ndarray, gains: np.ndarray) -> np.ndarray:
+    def _rule_terms(planner: np.ndarray, gains: np.ndarray, hold: bool = False) -> np.ndarray:
         """Per move [-(change in moves to L) x return-due, scaled gain x (1 - return-due)], then the
-        climb flag, for a rule's per-move gains (-inf = blocked, read as -1)."""
+        climb flag, for a rule's per-move gains (-inf = blocked, read as -1); ``hold``: the rule hovers
+        whatever the gains (climb flag 0)."""
         due = planner[5]
         per_move = planner[6:6 + 5 * len(MOVES)].reshape(len(MOVES), 5)
         valid = np.isfinite(gains)
         scale = max(float(np.abs(gains[valid]).max()) if valid.any() else 0.0, POTENTIAL_MARGIN)
         scaled = np.where(valid, gains / scale, -1.0) if valid.any() else np.full(len(MOVES), -1.0)
-        climb = float(valid.any() and gains[valid].max() > POTENTIAL_MARGIN) * (1.0 - due)
+        climb = float(valid.any() and gains[valid].max() > POTENTIAL_MARGIN and not hold) * (1.0 - due)
         terms = np.stack([-per_move[:, 1] * due, scaled * (1.0 - due)], axis=1).reshape(-1)
         return np.concatenate([terms, [climb]]).astype(np.float32)
 
@@ -306,7 +314,7 @@ class StateEncoder:
 
     def __init__(self, encoder, upper_inputs: str, lower_inputs: str, num_nodes: int, num_slots: int,
                  potential_horizons_slots: tuple[float, ...] = (POTENTIAL_HORIZON_SLOTS,),
-                 field_step_weight: float = 0.0) -> None:
+                 field_step_weight: float = 0.0, field_stay: bool = False) -> None:
         if upper_inputs not in UPPER_INPUTS or lower_inputs not in LOWER_INPUTS:
             raise ValueError(f"inputs must be one of {UPPER_INPUTS} / {LOWER_INPUTS}, "
                              f"got {upper_inputs!r} / {lower_inputs!r}")
@@ -314,7 +322,7 @@ class StateEncoder:
         self.upper_parts = upper_inputs.split("+")
         self.lower_parts = lower_inputs.split("+")
         self.num_slots = num_slots
-        self.features = PlannerFeatures(potential_horizons_slots, field_step_weight)
+        self.features = PlannerFeatures(potential_horizons_slots, field_step_weight, field_stay)
         self.upper_dim = ((encoder.feature_dim if "maps" in self.upper_parts else 0)
                           + (upper_planner_dim(num_nodes) if "planner" in self.upper_parts else 0)
                           + (upper_gated_dim() if "gated" in self.upper_parts else 0)
