@@ -196,8 +196,9 @@ def markdown(report: dict) -> str:
                 u = r.get("unseen", [])
                 if not u:
                     continue
-                ge = sum("below greedy" not in generalisation_misses(x["reward"], x["greedy"], x["oracle"]) for x in u)
-                ge95 = sum(x["reward"] >= ORACLE_SHARE * x["oracle"] for x in u)
+                misses = [generalisation_misses(x["reward"], x["greedy"], x["oracle"]) for x in u]
+                ge = sum("below greedy" not in m for m in misses)
+                ge95 = sum(not any(k.endswith("oracle") for k in m) for m in misses)
                 lines.append(f"| {r['run']} | {np.mean([x['reward'] for x in u]):.1f} | "
                              f"{100 * np.mean([x['landed'] for x in u]):.0f}% | {np.mean([x['collisions'] for x in u]):.2f} | "
                              f"{ge}/{len(u)} | {ge95}/{len(u)} | {min(x['reward'] / x['oracle'] for x in u):.3f} |")
