@@ -672,6 +672,34 @@ def test_per_option_actor_config_and_model_round_trip(tmp_path):
     assert torch.equal(policy.agent.upper.actor(x), agent.upper.actor(x))
 
 
+def test_upper_critic_input_softmax_makes_the_critic_blind_to_a_common_score_offset():
+    # agent.upper_critic_input: the DDPG upper critic of tbh-ddpg and tdma-ddpg sees the raw scores
+    # (the paper, MODEL.md 9) or softmax(scores).  By hand: softmax(0, 0, 0, 0, 0, ln 2) =
+    # (1, 1, 1, 1, 1, 2) / 7.  Under softmax, Q(s, a + c 1) = Q(s, a) for every offset c, so the
+    # gradient of Q along the scores sums to 0 and the actor loss cannot drive the scores' common
+    # level; under the raw scores it does (the shipped models' scores drifted to ~3e5).
+    from hdrl_planner.learning.agents import Agent, Dims
+
+    with pytest.raises(ConfigError, match="agent.upper_critic_input: must be one of scores, softmax, got 'tanh'"):
+        load_config(None, ["agent.upper_critic_input=tanh"])
+    obs = torch.randn(3, 5)
+    sums = {}
+    for seen in ("scores", "softmax"):
+        cfg = load_config(None, [f"agent.upper_critic_input={seen}"])
+        agents = {algo: Agent(algo, Dims(5, 6, 7, 4), cfg.agent, seed=0) for algo in ("tbh-ddpg", "tdma-ddpg")}
+        for agent in agents.values():
+            up = agent.upper
+            a = torch.zeros(3, 6, requires_grad=True)
+            up.critic(obs, up.transform(a)).sum().backward()
+            sums[seen, agent.algo] = a.grad.sum(dim=1)
+        a = torch.tensor([[0.0, 0, 0, 0, 0, math.log(2.0)]])
+        want = torch.tensor([[1.0, 1, 1, 1, 1, 2]]) / 7 if seen == "softmax" else a
+        assert torch.allclose(agents["tbh-ddpg"].upper.transform(a), want)
+    for algo in ("tbh-ddpg", "tdma-ddpg"):
+        assert torch.allclose(sums["softmax", algo], torch.zeros(3), atol=1e-6)
+        assert sums["scores", algo].abs().min() > 1e-4
+
+
 def test_land_flag_is_set_exactly_on_an_l_cell_with_e_at_most_1():
     # scenario 1's landing zone holds (14, 1) (see the gated test above): there with E = 0.5 the flag
     # is 1 (policies.land_now); with E = 1.5 on the same cell, or E = 0.5 one cell off L, it is 0

@@ -61,6 +61,7 @@ FIELD_RETURNS = ("first", "best")
 LOWER_INPUTS = ("maps", "maps+nodes", "nodes", "nodes+risk")
 LOWER_ACTORS = ("mlp", "per_node")  # learning/networks.py
 UPPER_ACTORS = ("mlp", "per_option")  # learning/networks.py
+UPPER_CRITIC_INPUTS = ("scores", "softmax")  # learning/networks.make_action_transform
 
 
 @dataclass(frozen=True)
@@ -102,6 +103,10 @@ class AgentConfig:
     # inputs only); the DDPG upper level of tbh-ddpg and tdma-ddpg (tbjn-ddpg's joint actor and
     # tbh-sac's keep the MLP, as lower_actor per_node applies to tbh-ddpg alone)
     upper_actor: str = "mlp"
+    # what the DDPG upper critic sees of an option (tbh-ddpg, tdma-ddpg): the actor's raw 6 scores
+    # (MODEL.md 9, the paper) or softmax(scores), which bounds the critic's input (the raw scores of
+    # the shipped models drifted to ~3e5, and a rare state's option, such as landing, lost to the drift)
+    upper_critic_input: str = "scores"
     expert_episodes: int = 0  # the first N training episodes are flown by the experts (demonstrations)
     upper_expert: str = "oracle"  # who labels the upper level's states: oracle, climb, reach, field or field+greedy
     # the collection potential of the planner inputs and the local rules (hdrl_planner.oracle): the mean
@@ -433,6 +438,9 @@ def semantic_problems(cfg: Config) -> list[str]:
         out.append(f"agent.field_return: must be one of {', '.join(FIELD_RETURNS)}, got {short(cfg.agent.field_return)}")
     if cfg.agent.lower_inputs not in LOWER_INPUTS:
         out.append(f"agent.lower_inputs: must be one of {', '.join(LOWER_INPUTS)}, got {short(cfg.agent.lower_inputs)}")
+    if cfg.agent.upper_critic_input not in UPPER_CRITIC_INPUTS:
+        out.append(f"agent.upper_critic_input: must be one of {', '.join(UPPER_CRITIC_INPUTS)}, "
+                   f"got {short(cfg.agent.upper_critic_input)}")
     if cfg.agent.upper_actor not in UPPER_ACTORS:
         out.append(f"agent.upper_actor: must be one of {', '.join(UPPER_ACTORS)}, got {short(cfg.agent.upper_actor)}")
     elif cfg.agent.upper_actor == "per_option" and (

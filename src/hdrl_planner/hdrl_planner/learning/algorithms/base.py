@@ -74,6 +74,12 @@ def make_learner(spec: LevelSpec, level: LevelConfig, agent: AgentConfig, seed: 
                                  seed=seed, **kw))
 
 
+def upper_transform(config: AgentConfig) -> str:
+    """What a DDPG upper critic sees of the 6 option scores (``agent.upper_critic_input``): the raw
+    scores (``identity``, MODEL.md 9) or their softmax."""
+    return "softmax" if config.upper_critic_input == "softmax" else "identity"
+
+
 def upper_layout(config: AgentConfig, dims) -> tuple[list[list[int]], list[int]] | None:
     """The per-option actor's column layout (``agent.upper_actor: per_option``), else None (MLP)."""
     if config.upper_actor != "per_option":

@@ -13,7 +13,7 @@ from __future__ import annotations
 from uav_sim.flight import NUM_OPTIONS
 
 from ..features import lower_node_layout
-from .base import HierarchicalAgent, LevelSpec, make_learner, upper_layout
+from .base import HierarchicalAgent, LevelSpec, make_learner, upper_layout, upper_transform
 
 
 class TbhDdpg(HierarchicalAgent):
@@ -28,5 +28,5 @@ class TbhDdpg(HierarchicalAgent):
     def build(self, upper, lower):
         c, d = self.config, self.dims
         layout = lower_node_layout(c.lower_inputs, d.num_nodes, d.num_slots) if c.lower_actor == "per_node" else None
-        return (make_learner(upper, c.upper, c, self.seed, option_layout=upper_layout(c, d)),
+        return (make_learner(upper, c.upper, c, self.seed, upper_transform(c), option_layout=upper_layout(c, d)),
                 make_learner(lower, c.lower, c, self.seed + 1, "softmax", node_layout=layout))

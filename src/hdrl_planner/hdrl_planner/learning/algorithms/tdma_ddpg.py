@@ -9,7 +9,7 @@ from __future__ import annotations
 from uav_sim.flight import NUM_OPTIONS
 
 from ...policies import tdma_split
-from .base import HierarchicalAgent, LevelSpec, make_learner, upper_layout
+from .base import HierarchicalAgent, LevelSpec, make_learner, upper_layout, upper_transform
 
 
 class TdmaDdpg(HierarchicalAgent):
@@ -22,7 +22,7 @@ class TdmaDdpg(HierarchicalAgent):
 
     def build(self, upper, lower):
         c = self.config
-        return make_learner(upper, c.upper, c, self.seed, option_layout=upper_layout(c, self.dims)), None
+        return make_learner(upper, c.upper, c, self.seed, upper_transform(c), option_layout=upper_layout(c, self.dims)), None
 
     def act_lower(self, features, slot, explore, sim=None):
         return tdma_split(sim) / sim.bandwidth_hz, None
