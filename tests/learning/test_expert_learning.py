@@ -672,6 +672,50 @@ def test_per_option_actor_config_and_model_round_trip(tmp_path):
     assert torch.equal(policy.agent.upper.actor(x), agent.upper.actor(x))
 
 
+def test_per_option_land_actor_gives_the_land_flag_to_the_land_option_alone(tmp_path):
+    # agent.upper_actor per_option_land: the land option's own inputs hold the land-now flag (the last
+    # upper input).  With the network blind to the shared inputs and the options' mean, flipping the flag can then move
+    # the land score and no other; the plain per-option actor (the flag shared only) moves none.  An
+    # actors file flies it back exactly.
+    from hdrl_planner.learning.agents import Agent, Dims, LearnedPolicy
+    from hdrl_planner.learning.features import upper_land_column, upper_option_layout
+
+    with pytest.raises(ConfigError, match="per_option_land needs the land-now flag"):
+        load_config(None, preset_overrides("default") + ["agent.upper_actor=per_option_land",
+                                                         "agent.upper_inputs=planner+field"])
+    cfg = load_config(None, preset_overrides("default") + ["agent.upper_actor=per_option_land"])
+    enc = StateEncoder(ObservationEncoder(), cfg.agent.upper_inputs, cfg.agent.lower_inputs, 7, 4)
+    land = upper_land_column(cfg.agent.upper_inputs, 7)
+    assert land == enc.upper_dim - 1  # planner+field+land: the flag comes last
+    moves, shared = upper_option_layout(cfg.agent.upper_inputs, 7)
+    dims = Dims(enc.upper_dim, enc.lower_dim, 7, 4)
+    x = torch.rand(3, enc.upper_dim)
+    changed = {}
+    for arch in ("per_option", "per_option_land"):
+        agent = Agent("tbh-ddpg", dims, load_config(None, preset_overrides("default")
+                                                     + [f"agent.upper_actor={arch}"]).agent, seed=0)
+        actor = agent.upper.actor
+        with torch.no_grad():
+            actor.embed.weight[:, actor.per_option:] = 0.0  # blind to the shared inputs
+            actor.mix.weight[:, actor.mix.in_features // 2:] = 0.0  # and to the options' mean
+            if arch == "per_option_land":
+                actor.embed.weight[:, actor.per_option - 1] = 1.0  # the land column matters
+        off, on = x.clone(), x.clone()
+        off[:, land], on[:, land] = 0.0, 1.0
+        with torch.no_grad():
+            changed[arch] = (actor(on) - actor(off)).abs().amax(dim=0) > 1e-6
+        if arch == "per_option_land":
+            path = tmp_path / "a.pt"
+            torch.save(agent.export_actors(ObservationEncoder(), "1"), path)
+            policy = LearnedPolicy.load(path)
+            assert policy.agent.upper.actor.land_index == land
+            assert torch.equal(policy.agent.upper.actor(x), actor(x))
+    assert changed["per_option"].tolist() == [False] * 6
+    assert changed["per_option_land"].tolist() == [False] * 5 + [True]
+    # per option: its move's columns, the kind one-hot (3) and the land column, then the shared inputs
+    assert agent.upper.actor.embed.in_features == len(moves[0]) + 3 + 1 + len(shared)
+
+
 def test_upper_critic_input_softmax_makes_the_critic_blind_to_a_common_score_offset():
     # agent.upper_critic_input: the DDPG upper critic of tbh-ddpg and tdma-ddpg sees the raw scores
     # (the paper, MODEL.md 9) or softmax(scores).  By hand: softmax(0, 0, 0, 0, 0, ln 2) =

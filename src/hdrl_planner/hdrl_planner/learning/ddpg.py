@@ -51,7 +51,7 @@ class DDPGConfig:
     # per-node actor (networks.PerNodeActor): the input columns of each node and the shared ones;
     # None: the paper's MLP actor
     node_layout: tuple[list[list[int]], list[int]] | None = None
-    option_layout: tuple[list[list[int]], list[int]] | None = None  # PerOptionActor (upper_actor per_option)
+    option_layout: tuple | None = None  # PerOptionActor (upper_actor per_option[_land]): moves, shared, land column
     seed: int = 0
     device: str = "cpu"
     single_thread: bool = True  # torch.set_num_threads(1) on construction
@@ -106,7 +106,7 @@ class DDPGLearner(Learner):
             if c.node_layout is not None:
                 self.actor = PerNodeActor(*c.node_layout, c.hidden).to(self.device)
             elif c.option_layout is not None:
-                self.actor = PerOptionActor(*c.option_layout, c.hidden).to(self.device)
+                self.actor = PerOptionActor(*c.option_layout[:2], c.hidden, *c.option_layout[2:]).to(self.device)
             else:
                 self.actor = mlp_actor(c.obs_dim, c.hidden, c.action_dim).to(self.device)
             self.critic = QNetwork(c.obs_dim, c.action_dim, c.hidden).to(self.device)

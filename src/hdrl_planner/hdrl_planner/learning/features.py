@@ -115,6 +115,16 @@ def upper_option_layout(upper_inputs: str, num_nodes: int) -> tuple[list[list[in
     return moves, [c for c in range(width) if c not in taken]
 
 
+def upper_land_column(upper_inputs: str, num_nodes: int) -> int:
+    """The column of the land-now flag in the upper inputs (the last one: ``land`` ends the layout of
+    :meth:`StateEncoder.upper`), for ``agent.upper_actor: per_option_land``."""
+    parts = upper_inputs.split("+")
+    if "land" not in parts:
+        raise ValueError(f"upper inputs {upper_inputs!r} hold no land-now flag")
+    _, shared = upper_option_layout(upper_inputs, num_nodes)
+    return shared[-1]
+
+
 class _MapTables:
     """What depends only on the map and node cells: BFS moves to L, LoS from every cell (the LoS
     table of the channel model the collection potential already holds)."""

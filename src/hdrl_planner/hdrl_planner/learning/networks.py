@@ -82,16 +82,25 @@ class PerOptionActor(nn.Module):
     depends on what lies in its direction and the pool, never on which direction it is, so a rule
     learned for heading north also holds for heading east (the flat MLP learns each direction apart).
     Output order: the :class:`uav_sim.flight.Option` order (N, E, S, W, hover, land).
+
+    ``land_index`` (``agent.upper_actor: per_option_land``): each option's inputs get one more column,
+    0 for every option but land, whose column holds input ``land_index`` (the land-now flag).  Landing
+    is due once per episode; with the flag among the shared inputs alone it moves every option's
+    first layer alike and the land score must come from its interaction with the kind one-hot (on
+    generator layout 559017 the flag raised the land and hover scores by about as much, and the
+    UAV hovered on L until the battery was empty).  In its own column it raises the land score alone.
     """
 
     KINDS = (0, 0, 0, 0, 1, 2)  # move, move, move, move, hover, land
 
-    def __init__(self, move_index: list[list[int]], shared_index: list[int], hidden: int) -> None:
+    def __init__(self, move_index: list[list[int]], shared_index: list[int], hidden: int,
+                 land_index: int | None = None) -> None:
         super().__init__()
         self.register_buffer("move_index", torch.as_tensor(move_index, dtype=torch.long), persistent=False)
         self.register_buffer("shared_index", torch.as_tensor(shared_index, dtype=torch.long), persistent=False)
         self.register_buffer("kinds", torch.eye(3)[list(self.KINDS)], persistent=False)  # [6, 3]
-        self.per_option = self.move_index.shape[1] + 3
+        self.land_index = land_index
+        self.per_option = self.move_index.shape[1] + 3 + (land_index is not None)
         self.embed = nn.Linear(self.per_option + len(shared_index), hidden)
         self.mix = nn.Linear(2 * hidden, hidden)
         self.score = nn.Linear(hidden, 1)
@@ -99,8 +108,11 @@ class PerOptionActor(nn.Module):
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         moves = obs[..., self.move_index]  # [..., 4, f]
         stay = moves.new_zeros(moves.shape[:-2] + (len(self.KINDS) - moves.shape[-2], moves.shape[-1]))
-        options = torch.cat([torch.cat([moves, stay], dim=-2),
-                             self.kinds.expand(moves.shape[:-2] + self.kinds.shape)], dim=-1)  # [..., 6, f + 3]
+        columns = [torch.cat([moves, stay], dim=-2), self.kinds.expand(moves.shape[:-2] + self.kinds.shape)]
+        if self.land_index is not None:  # the land-now flag in the land option's own column
+            flag = obs[..., self.land_index:self.land_index + 1].unsqueeze(-2)  # [..., 1, 1]
+            columns.append(torch.cat([flag.new_zeros(flag.shape[:-2] + (len(self.KINDS) - 1, 1)), flag], dim=-2))
+        options = torch.cat(columns, dim=-1)  # [..., 6, f + 3 (+ 1)]
         shared = obs[..., self.shared_index]
         w, b = self.embed.weight, self.embed.bias  # the shared half once per sample (PerNodeActor.forward)
         h = F.relu(F.linear(options, w[:, :self.per_option]) + F.linear(shared, w[:, self.per_option:], b).unsqueeze(-2))

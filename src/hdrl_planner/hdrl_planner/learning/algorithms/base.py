@@ -80,13 +80,16 @@ def upper_transform(config: AgentConfig) -> str:
     return "softmax" if config.upper_critic_input == "softmax" else "identity"
 
 
-def upper_layout(config: AgentConfig, dims) -> tuple[list[list[int]], list[int]] | None:
-    """The per-option actor's column layout (``agent.upper_actor: per_option``), else None (MLP)."""
-    if config.upper_actor != "per_option":
+def upper_layout(config: AgentConfig, dims) -> tuple[list[list[int]], list[int], int | None] | None:
+    """The per-option actor's column layout (``agent.upper_actor: per_option`` or ``per_option_land``):
+    (move columns, shared columns, the land-now flag's column for the land option or None), else None (MLP)."""
+    if config.upper_actor not in ("per_option", "per_option_land"):
         return None
-    from ..features import upper_option_layout
+    from ..features import upper_land_column, upper_option_layout
 
-    return upper_option_layout(config.upper_inputs, dims.num_nodes)
+    moves, shared = upper_option_layout(config.upper_inputs, dims.num_nodes)
+    land = upper_land_column(config.upper_inputs, dims.num_nodes) if config.upper_actor == "per_option_land" else None
+    return moves, shared, land
 
 
 class HierarchicalAgent:
