@@ -258,6 +258,9 @@ GROUPS = (
     ("--field-variants", "default with the field-rule variants (horizons 4 and 8, step weight 0.3, best way home)",
      "default-preset runs with agent.potential_horizons_slots=[4,8], agent.field_step_weight=0.3, "
      "agent.field_return=best"),
+    ("--before-landing-fixes", "default before the stay rule, the softmax critic and the land column",
+     "runs of the default preset of 2026-12-22 (no agent.field_stay, the upper critic on the raw scores, the "
+     "land-now flag among the shared inputs), the shipped model until 2026-12-23"),
     ("--field-only", "default before the field-rule variants and the save margin (field rule, exact split)",
      "runs of the default preset of 2026-12-21 (the field rule with horizon 16, no step weight, the exact "
      "reward-aware split as the lower label), the shipped model until 2026-12-22"),

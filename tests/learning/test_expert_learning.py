@@ -158,7 +158,8 @@ def test_presets():
     assert preset_overrides("paper") == []
     cfg = load_config(None, preset_overrides("default"))
     assert cfg.agent.upper_inputs == "planner+field+land" and cfg.agent.upper_expert == "field" and cfg.agent.lower.expert_weight > 0
-    assert cfg.agent.upper_actor == "per_option"
+    assert (cfg.agent.upper_actor, cfg.agent.upper_critic_input, cfg.agent.field_stay) == ("per_option_land", "softmax",
+                                                                                           True)
     assert (cfg.agent.lower_inputs, cfg.agent.lower_actor) == ("nodes+risk", "per_node")
     assert (cfg.agent.potential_horizons_slots, cfg.agent.field_step_weight, cfg.agent.field_return,
             cfg.agent.lower_expert_margin_mb) == ((4.0, 8.0), 0.3, "best", 0.1)
@@ -167,6 +168,7 @@ def test_presets():
         30000, 1e-5, 3.0)  # Table 4 / Algorithm 1 untouched
     assert (paper.agent.potential_horizons_slots, paper.agent.field_step_weight, paper.agent.field_return,
             paper.agent.lower_expert_margin_mb) == ((16.0,), 0.0, "first", 0.0)
+    assert (paper.agent.upper_actor, paper.agent.upper_critic_input, paper.agent.field_stay) == ("mlp", "scores", False)
     with pytest.raises(ConfigError, match="unknown preset"):
         preset_overrides("fast")
     with pytest.raises(ConfigError, match="upper_inputs"):

@@ -8,14 +8,17 @@ agent:
                                   # with reach: tried, worse; docs/LEARNER.md)
   lower_inputs: nodes+risk        # per-node remaining data, this slot's CSI and the storage / data caps
   lower_actor: per_node           # one network scores every node (equivariant in the node order)
-  upper_actor: per_option         # one network scores every move (equivariant in the move direction)
+  upper_actor: per_option_land    # one network scores every move (equivariant in the move direction);
+                                  # the land option's own inputs hold the land-now flag
+  upper_critic_input: softmax     # the upper critic sees softmax(scores) (paper: the raw scores, which drifted to ~3e5)
   expert_episodes: 40             # the first 40 episodes are flown by the experts (demonstrations)
   upper_expert: field             # label the upper level with the field rule (learnable from the inputs)
   potential_horizons_slots: [4.0, 8.0]  # the collection potential: mean over T = 4 and 8 slots (paper: n/a; 16)
   field_step_weight: 0.3          # the field gains plus 0.3 x each move's one-step change of the potential
   field_return: best              # the way home: the shortest move with the largest field gain
   lower_expert_margin_mb: 0.1     # the lower label saves a node at the cap to 0.1 Mb below D_max
-                                  # (these four: at least greedy on all 36 unseen layouts, 3 seeds; README)
+                                  # (these four, 2026-12-22: at least greedy on all 36 unseen layouts, 3 seeds; README)
+  field_stay: true                # the field rule hovers where hovering until the return empties every node (README)
   upper:
     learning_starts: 1000         # paper: 30000 (first update at episode ~344)
     update_every: 8               # paper: 1 (an update after every flight period); same scores, 1/3 of the time
