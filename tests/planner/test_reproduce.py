@@ -6,6 +6,7 @@ import csv
 import importlib.util
 import io
 import json
+import shutil
 from contextlib import redirect_stdout
 from pathlib import Path
 
@@ -287,6 +288,40 @@ def test_a_result_of_an_earlier_preset_version_is_stale_and_trained_again(tmp_pa
     assert (runs / f"{tid}.stale-00000000" / "actors.pt").is_file()
     assert json.loads((res / "eval.json").read_text())["preset_sha256"] == current
     assert status(plan, tmp_path)["experiments"]["fig6"] == {"planned": 1, "done": 1, "stale": 0}
+
+
+def test_a_run_restored_from_a_stale_result_is_trained_again(tmp_path):
+    # fig7 evaluates fig6's trial from the committed results: restore_committed copies its actors into
+    # runs/ and now records the preset hash those results were trained by.  When the preset changes
+    # later, that run must be set aside and trained again, not passed off as "finished before" and
+    # evaluated under the new hash (seen 2026-12-23: runs restored before the hash was recorded).
+    exps = load_experiments(tiny_experiments(tmp_path, names=("fig6",)))
+    plan = make_plan(exps, "quick")
+    work = missing_work(plan, tmp_path)[0]
+    runs = tmp_path / "runs"
+    assert trial.run_trial(work, tmp_path, runs, report=None)["training"] == "trained"
+    tid = work["trial_id"]
+    current = planmod.preset_sha256("default")
+    res = planmod.results_dir(tmp_path, "fig6", tid)
+    (res / "actors.pt").write_bytes((runs / tid / "actors.pt").read_bytes())
+    restored = tmp_path / "restored" / tid
+    assert trial.restore_committed(tmp_path, tid, restored, 2, preset_sha=current)
+    assert (restored / trial.PRESET_FILE).read_text().strip() == current
+    assert trial.set_aside_stale(restored, current) is None  # trained by today's preset: kept
+    # a restore made before the hash was recorded, of results an older preset trained
+    (restored / trial.PRESET_FILE).unlink()
+    doc = json.loads((res / "eval.json").read_text())
+    (res / "eval.json").write_text(json.dumps(dict(doc, preset_sha256="0" * 64)))
+    moved = trial.set_aside_stale(restored, current)
+    assert moved == restored.with_name(f"{tid}.stale-00000000") and (moved / "actors.pt").is_file()
+    assert not restored.exists()
+    # with the run in runs/ restored that way, --run trains the trial instead of only evaluating it
+    shutil.rmtree(runs / tid)
+    moved.rename(runs / tid)
+    again = missing_work(plan, tmp_path)
+    assert [w["trial_id"] for w in again] == [tid]
+    assert trial.run_trial(again[0], tmp_path, runs, report=None)["training"] == "trained"
+    assert json.loads((res / "eval.json").read_text())["preset_sha256"] == current
 
 
 def test_an_interrupted_trial_resumes_from_its_checkpoint(tmp_path, monkeypatch):

@@ -105,7 +105,37 @@ def restore_committed(root: str | Path, trial_id: str, run: Path, episodes: int,
     (run / "actors.pt").write_bytes(actors.read_bytes())
     (run / "metrics.csv").write_bytes(metrics.read_bytes())
     (run / "config.yaml").write_text(yaml.safe_dump({"dims": dims, "restored_from": [str(actors), str(metrics)]}))
+    trained_by = _recorded_next_to(actors)
+    if trained_by is not None:  # the restored training is that version's (set_aside_stale reads it)
+        (run / PRESET_FILE).write_text(trained_by + "\n")
     return True
+
+
+def _recorded_next_to(actors: Path) -> str | None:
+    """The ``preset_sha256`` of the committed ``eval.json`` beside ``actors`` (None: none recorded)."""
+    path = actors.parent / "eval.json"
+    if not path.is_file():
+        return None
+    try:
+        return json.loads(path.read_text()).get("preset_sha256")
+    except ValueError:
+        return None
+
+
+def _restored_preset_sha(run: Path) -> str | None:
+    """For a run restored from the committed results before restores recorded :data:`PRESET_FILE`:
+    the preset hash recorded beside the actors it was restored from (None: not restored, or unknown)."""
+    config = run / "config.yaml"
+    if not config.is_file():
+        return None
+    import yaml
+
+    try:
+        sources = (yaml.safe_load(config.read_text()) or {}).get("restored_from") or []
+    except yaml.YAMLError:
+        return None
+    actors = next((Path(p) for p in sources if str(p).endswith("actors.pt")), None)
+    return _recorded_next_to(actors) if actors is not None else None
 
 
 #: In a trial's run directory: the SHA-256 of the training preset file that trains it.
@@ -115,10 +145,12 @@ PRESET_FILE = "preset.sha256"
 def set_aside_stale(run: Path, preset_sha: str) -> Path | None:
     """Rename ``run`` to ``<run>.stale-<8 hex>`` when another version of its training preset trained
     it (its :data:`PRESET_FILE` records another hash), so that the trial trains afresh instead of
-    resuming or reusing it; returns the new path (None when nothing was moved).  A run without the
-    file (restored from the committed results, or older) is kept."""
+    resuming or reusing it; returns the new path (None when nothing was moved).  A run restored from
+    the committed results without the file is judged by the hash recorded beside the actors it was
+    restored from (a restore of a stale training would otherwise pass for a finished one and be
+    evaluated under today's hash); a run without either is kept."""
     recorded = run / PRESET_FILE
-    old = recorded.read_text().strip() if recorded.is_file() else preset_sha
+    old = recorded.read_text().strip() if recorded.is_file() else (_restored_preset_sha(run) or preset_sha)
     if old == preset_sha:
         return None
     dest = run.with_name(f"{run.name}.stale-{old[:8]}")
