@@ -260,19 +260,24 @@ def test_a_done_trial_is_not_rerun_and_a_shared_one_only_evaluates(tmp_path):
     assert (runs / work[0]["trial_id"] / "actors.pt").stat().st_mtime_ns == mtime
 
 
-def test_a_result_of_an_earlier_preset_version_is_stale_and_trained_again(tmp_path):
-    # a finished trial whose eval.json and run directory record another hash of the default preset
-    # (as after the preset changed): not done, listed again, and --run trains it afresh instead of
-    # reusing the run or restoring the committed actors
+def _one_trained_fig6_trial(tmp_path):
+    """A tiny quick fig6 plan with its one trial trained: (plan, runs dir, trial id, today's default
+    preset hash, the trial's fig6 results dir)."""
     exps = load_experiments(tiny_experiments(tmp_path, names=("fig6",)))
     plan = make_plan(exps, "quick")
     work = missing_work(plan, tmp_path)[0]
     runs = tmp_path / "runs"
     assert trial.run_trial(work, tmp_path, runs, report=None)["training"] == "trained"
     tid = work["trial_id"]
-    current = planmod.preset_sha256("default")
+    return plan, runs, tid, planmod.preset_sha256("default"), planmod.results_dir(tmp_path, "fig6", tid)
+
+
+def test_a_result_of_an_earlier_preset_version_is_stale_and_trained_again(tmp_path):
+    # a finished trial whose eval.json and run directory record another hash of the default preset
+    # (as after the preset changed): not done, listed again, and --run trains it afresh instead of
+    # reusing the run or restoring the committed actors
+    plan, runs, tid, current, res = _one_trained_fig6_trial(tmp_path)
     assert (runs / tid / trial.PRESET_FILE).read_text().strip() == current
-    res = planmod.results_dir(tmp_path, "fig6", tid)
     doc = json.loads((res / "eval.json").read_text())
     (res / "eval.json").write_text(json.dumps(dict(doc, preset_sha256="0" * 64)))
     (runs / tid / trial.PRESET_FILE).write_text("0" * 64 + "\n")
@@ -295,14 +300,7 @@ def test_a_run_restored_from_a_stale_result_is_trained_again(tmp_path):
     # runs/ and now records the preset hash those results were trained by.  When the preset changes
     # later, that run must be set aside and trained again, not passed off as "finished before" and
     # evaluated under the new hash (seen 2026-12-23: runs restored before the hash was recorded).
-    exps = load_experiments(tiny_experiments(tmp_path, names=("fig6",)))
-    plan = make_plan(exps, "quick")
-    work = missing_work(plan, tmp_path)[0]
-    runs = tmp_path / "runs"
-    assert trial.run_trial(work, tmp_path, runs, report=None)["training"] == "trained"
-    tid = work["trial_id"]
-    current = planmod.preset_sha256("default")
-    res = planmod.results_dir(tmp_path, "fig6", tid)
+    plan, runs, tid, current, res = _one_trained_fig6_trial(tmp_path)
     (res / "actors.pt").write_bytes((runs / tid / "actors.pt").read_bytes())
     restored = tmp_path / "restored" / tid
     assert trial.restore_committed(tmp_path, tid, restored, 2, preset_sha=current)
