@@ -452,6 +452,28 @@ def test_the_trainer_shares_the_potential_of_its_inputs_with_the_field_expert(tm
         t.close()
 
 
+def test_the_normalised_potential_is_the_raw_one_over_its_largest_value():
+    # agent.potential_normalised: P(c) / max over the flyable cells of P.  Computed here from the raw
+    # potential of every flyable cell: the best cell is worth exactly 1, every cell P / max, and a
+    # rule reads the option from its config while a model's inputs keep the value they were given.
+    from hdrl_planner.oracle import ExpectedChannel
+
+    sim = make_sim(1)
+    sim.reset(0)
+    sim.field.remaining_mb[:] = [40.0, 1.0, 5.0, 0.0, 20.0, 3.0, 8.0]
+    rem = sim.field.remaining_mb.copy()
+    flyable = np.nonzero(~sim.world.no_fly.reshape(-1))[0]
+    raw = ExpectedChannel((4.0, 8.0), normalised=False).potential(sim, rem, flyable)
+    best = flyable[int(np.argmax(raw))]
+    norm = ExpectedChannel((4.0, 8.0), normalised=True)
+    np.testing.assert_allclose(norm.potential(sim, rem, flyable), raw / raw.max(), rtol=1e-12)
+    assert norm.potential(sim, rem, np.array([best]))[0] == pytest.approx(1.0, abs=1e-12)
+    assert 0.05 < raw.max() < 0.7  # a raw potential is a weighted sum of terms <= log 2: not 1 already
+    sim.config = load_config(None, ["agent.potential_horizons_slots=[4,8]", "agent.potential_normalised=true"])
+    np.testing.assert_allclose(ExpectedChannel().potential(sim, rem, flyable), raw / raw.max(), rtol=1e-12)
+    np.testing.assert_array_equal(ExpectedChannel(normalised=False).potential(sim, rem, flyable), raw)
+
+
 def test_drains_everything_by_hand():
     # UAV 2 moves from L, c = 1.5 per move, E = 30, E_tsd = 10: H = 30 - 2 x 1.5 - 10 = 17 hover periods
     # left, T = 17 x 4 = 68 slots; d_inc = 0.2, so each node gets 0.2 x 68 = 13.6 Mb more.

@@ -113,6 +113,9 @@ class AgentConfig:
     # the collection potential of the planner inputs and the local rules (hdrl_planner.oracle): the mean
     # over these horizons T (slots) of sum_i w_i min(log(1 + q_i T / max(D_i, 1 Mb)), log 2)
     potential_horizons_slots: tuple[float, ...] = (16.0,)
+    # the collection potential divided by its largest value over the flyable cells (scale-free: the
+    # field rule's cost per move is then a share of the best cell's potential; hdrl_planner.oracle)
+    potential_normalised: bool = False
     field_step_weight: float = 0.0  # the field rule's gain per move adds this x the move's one-step change of the potential
     field_return: str = "first"  # the field rule's way home (FIELD_RETURNS)
     # the field rule hovers where the mean channel empties every node before the mission ends

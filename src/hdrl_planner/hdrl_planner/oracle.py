@@ -137,15 +137,17 @@ class ExpectedChannel:
     q_i(c) of every node from every cell (mean path loss, the episode's jammer draw), ``[cells, I]``.
     Rebuilt when the map, the nodes or the jammer draw change."""
 
-    def __init__(self, horizons_slots: tuple[float, ...] | None = None) -> None:
-        """``horizons_slots``: the horizons T of :meth:`potential`; None (the rules) reads
-        ``agent.potential_horizons_slots`` of the sim's config at each call, a learned planner's
-        inputs pass the ones it was trained with."""
+    def __init__(self, horizons_slots: tuple[float, ...] | None = None, normalised: bool | None = None) -> None:
+        """``horizons_slots`` and ``normalised``: the horizons T of :meth:`potential` and whether it is
+        divided by its largest value; None (the rules) reads ``agent.potential_horizons_slots`` /
+        ``agent.potential_normalised`` of the sim's config at each call, a learned planner's inputs
+        pass the ones it was trained with."""
         self._world_key = None
         self._draw_key = None
         self._memo: dict[str, tuple] = {}
         self.capacity_mb: np.ndarray | None = None
         self.horizons_slots = None if horizons_slots is None else tuple(float(t) for t in horizons_slots)
+        self.normalised = None if normalised is None else bool(normalised)
 
     def update(self, sim) -> np.ndarray:
         key = (sim.world.rows, tuple(sim.scenario.node_cells), tuple(sim.scenario.jammer_cells))
@@ -170,7 +172,7 @@ class ExpectedChannel:
         training expert share one instance, so the period's field terms are computed once for both
         (:func:`field_gains`)."""
         self.update(sim)
-        full = (self._world_key, self._draw_key, self.horizons(sim), key)
+        full = (self._world_key, self._draw_key, self.horizons(sim), self.is_normalised(sim), key)
         entry = self._memo.get(what)
         if entry is None or entry[0] != full:
             entry = (full, np.asarray(compute()))
@@ -184,7 +186,30 @@ class ExpectedChannel:
         config = getattr(sim, "config", None)
         return tuple(config.agent.potential_horizons_slots) if config is not None else (POTENTIAL_HORIZON_SLOTS,)
 
+    def is_normalised(self, sim) -> bool:
+        """Whether :meth:`potential` is divided by its largest value: this instance's, or (a rule) its config's."""
+        if self.normalised is not None:
+            return self.normalised
+        config = getattr(sim, "config", None)
+        return bool(config.agent.potential_normalised) if config is not None else False
+
     def potential(self, sim, remaining_mb: np.ndarray, cells: np.ndarray) -> np.ndarray:
+        """:meth:`raw_potential`, or with ``agent.potential_normalised`` the same divided by its
+        largest value over the flyable cells, max(P) (at least 1e-9), so that it lies in [0, 1]
+        whatever the scale of the data.  Where every node holds much more than a cell can empty in T
+        slots the raw potential is small everywhere (0.11 to 0.22 on generator layout 559005), and a
+        fixed cost per move then outweighs any target; divided by its maximum, the best cell is
+        worth 1 on every layout."""
+        raw = self.raw_potential(sim, remaining_mb, cells)
+        if not self.is_normalised(sim):
+            return raw
+        rem = np.asarray(remaining_mb, dtype=float)
+        flyable = np.nonzero(~sim.world.no_fly.reshape(-1))[0]
+        top = self.remembered(sim, "potential_max", (rem.tobytes(),),
+                              lambda: np.asarray(self.raw_potential(sim, rem, flyable).max()))
+        return raw / max(float(top), 1e-9)
+
+    def raw_potential(self, sim, remaining_mb: np.ndarray, cells: np.ndarray) -> np.ndarray:
         """Collection potential of UAV cells (flat indices): how well each cell drains the backlog,
 
             P(c) = mean over T in H of  sum_i w_i min(log(1 + q_i(c) T / max(D_i, 1 Mb)), log 2),

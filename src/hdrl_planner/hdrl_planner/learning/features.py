@@ -139,15 +139,16 @@ class PlannerFeatures:
     """Computes the optional inputs from a sim (direct or ROS proxy: the same attributes)."""
 
     def __init__(self, potential_horizons_slots: tuple[float, ...] = (POTENTIAL_HORIZON_SLOTS,),
-                 field_step_weight: float = 0.0, field_stay: bool = False) -> None:
-        """The collection potential's horizons and the field terms' step weight and stay flag are the
-        trained model's (``agent.potential_horizons_slots``, ``agent.field_step_weight``,
-        ``agent.field_stay``), not the sim's."""
+                 field_step_weight: float = 0.0, field_stay: bool = False,
+                 potential_normalised: bool = False) -> None:
+        """The collection potential's horizons and normalisation and the field terms' step weight and
+        stay flag are the trained model's (``agent.potential_horizons_slots``,
+        ``agent.potential_normalised``, ``agent.field_step_weight``, ``agent.field_stay``), not the sim's."""
         from ..oracle import ExpectedChannel
 
         self._key = None
         self._tables: _MapTables | None = None
-        self.knowledge = ExpectedChannel(potential_horizons_slots)
+        self.knowledge = ExpectedChannel(potential_horizons_slots, potential_normalised)
         self.field_step_weight = float(field_step_weight)
         self.field_stay = bool(field_stay)
 
@@ -324,7 +325,8 @@ class StateEncoder:
 
     def __init__(self, encoder, upper_inputs: str, lower_inputs: str, num_nodes: int, num_slots: int,
                  potential_horizons_slots: tuple[float, ...] = (POTENTIAL_HORIZON_SLOTS,),
-                 field_step_weight: float = 0.0, field_stay: bool = False) -> None:
+                 field_step_weight: float = 0.0, field_stay: bool = False,
+                 potential_normalised: bool = False) -> None:
         if upper_inputs not in UPPER_INPUTS or lower_inputs not in LOWER_INPUTS:
             raise ValueError(f"inputs must be one of {UPPER_INPUTS} / {LOWER_INPUTS}, "
                              f"got {upper_inputs!r} / {lower_inputs!r}")
@@ -332,7 +334,7 @@ class StateEncoder:
         self.upper_parts = upper_inputs.split("+")
         self.lower_parts = lower_inputs.split("+")
         self.num_slots = num_slots
-        self.features = PlannerFeatures(potential_horizons_slots, field_step_weight, field_stay)
+        self.features = PlannerFeatures(potential_horizons_slots, field_step_weight, field_stay, potential_normalised)
         self.upper_dim = ((encoder.feature_dim if "maps" in self.upper_parts else 0)
                           + (upper_planner_dim(num_nodes) if "planner" in self.upper_parts else 0)
                           + (upper_gated_dim() if "gated" in self.upper_parts else 0)

@@ -260,7 +260,8 @@ class HierarchicalAgent:
                "lower_actor_arch": self.config.lower_actor, "upper_actor_arch": self.config.upper_actor,
                # the planner inputs' collection potential and field terms (PlannerFeatures)
                "potential_horizons_slots": list(self.config.potential_horizons_slots),
-               "field_step_weight": self.config.field_step_weight, "field_stay": self.config.field_stay}
+               "field_step_weight": self.config.field_step_weight, "field_stay": self.config.field_stay,
+               "potential_normalised": self.config.potential_normalised}
         if self.lower is not None:
             out["lower_actor"] = self.lower.actor.state_dict()
         out.update(extra or {})
