@@ -185,10 +185,14 @@ def preset_sha256(name: str) -> str:
 
 def recorded_preset_sha256(root: Path, experiment: str, trial_id: str) -> str | None:
     """The ``preset_sha256`` an experiment's result of a trial records (None: no result, or none recorded)."""
-    path = results_dir(root, experiment, trial_id) / "eval.json"
-    if not path.is_file():
+    return preset_sha256_in(results_dir(root, experiment, trial_id) / "eval.json")
+
+
+def preset_sha256_in(eval_json: Path) -> str | None:
+    """The ``preset_sha256`` an ``eval.json`` records (None: no such file, or none recorded)."""
+    if not eval_json.is_file():
         return None
-    return json.loads(path.read_text()).get("preset_sha256")
+    return json.loads(eval_json.read_text()).get("preset_sha256")
 
 
 def is_stale(root: Path, experiment: str, trial_id: str, training_preset: str) -> bool:

@@ -37,7 +37,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .plan import RESULTS_SUBDIR, TrainSpec, preset_sha256, recorded_preset_sha256
+from .plan import RESULTS_SUBDIR, TrainSpec, preset_sha256, preset_sha256_in, recorded_preset_sha256
 
 ACTORS_LIMIT = 2**20  # actors.pt committed only up to 1 MB
 METRIC_COLUMNS = ("episode", "reward", "collected_mb", "lost_mb", "collisions", "landed", "crashed",
@@ -105,21 +105,10 @@ def restore_committed(root: str | Path, trial_id: str, run: Path, episodes: int,
     (run / "actors.pt").write_bytes(actors.read_bytes())
     (run / "metrics.csv").write_bytes(metrics.read_bytes())
     (run / "config.yaml").write_text(yaml.safe_dump({"dims": dims, "restored_from": [str(actors), str(metrics)]}))
-    trained_by = _recorded_next_to(actors)
+    trained_by = preset_sha256_in(actors.parent / "eval.json")
     if trained_by is not None:  # the restored training is that version's (set_aside_stale reads it)
         (run / PRESET_FILE).write_text(trained_by + "\n")
     return True
-
-
-def _recorded_next_to(actors: Path) -> str | None:
-    """The ``preset_sha256`` of the committed ``eval.json`` beside ``actors`` (None: none recorded)."""
-    path = actors.parent / "eval.json"
-    if not path.is_file():
-        return None
-    try:
-        return json.loads(path.read_text()).get("preset_sha256")
-    except ValueError:
-        return None
 
 
 def _restored_preset_sha(run: Path) -> str | None:
@@ -135,7 +124,12 @@ def _restored_preset_sha(run: Path) -> str | None:
     except yaml.YAMLError:
         return None
     actors = next((Path(p) for p in sources if str(p).endswith("actors.pt")), None)
-    return _recorded_next_to(actors) if actors is not None else None
+    if actors is None:
+        return None
+    try:
+        return preset_sha256_in(actors.parent / "eval.json")
+    except ValueError:  # an unreadable eval.json: unknown, as for a run restored from none
+        return None
 
 
 #: In a trial's run directory: the SHA-256 of the training preset file that trains it.
