@@ -140,6 +140,7 @@ def test_bad_values_in_file(write_yaml, section, key, value, word):
     ("uav.energy_max=.nan", "uav.energy_max", "finite"),
     ("agent.potential_horizons_slots=[4, 0]", "agent.potential_horizons_slots[1]", "greater than 0"),
     ("agent.field_step_weight=-1", "agent.field_step_weight", "must not be negative"),
+    ("agent.field_move_cost=0.001", "agent.field_move_cost", "(0.001, 1000]"),
     ("agent.field_return=last", "agent.field_return", "must be one of first, best, got 'last'"),
 ])
 def test_semantic_refusals(override, field, word):

@@ -405,6 +405,10 @@ def test_field_gains_with_a_step_weight_by_hand():
     assert field_gains(sim, _FlatPotential(pot), 0.003).tolist() == pytest.approx([0.003, -0.003, -0.003, -0.003])
     assert field_gains(sim, _FlatPotential(pot), 0.003, 2.0).tolist() == pytest.approx(
         [0.005, 0.001, -0.003, -0.003])
+    # Capped at 0.25 move costs (agent.field_step_cap): the step term is clipped to +-0.00075, so
+    # N 0.003 + min(0.002, 0.00075) = 0.00375, E -0.003 + 0.00075 = -0.00225, S and W unchanged.
+    assert field_gains(sim, _FlatPotential(pot), 0.003, 2.0, 0.25).tolist() == pytest.approx(
+        [0.00375, -0.00225, -0.003, -0.003])
 
 
 def test_field_gains_are_remembered_per_state_and_shared_with_the_expert():
@@ -553,6 +557,35 @@ def test_the_field_rule_goes_home_along_the_best_shortest_move():
             g = field_gains(sim, rule.knowledge, FIELD_MOVE_COST)
             assert g[int(Option.SOUTH)] > g[int(Option.EAST)]  # measured: S +0.01 (toward the best target), E +0.002
             assert got == int(Option.SOUTH)
+
+
+def test_the_field_rule_charges_the_move_cost_and_step_cap_of_its_config(monkeypatch):
+    # The field rule reads agent.field_move_cost and agent.field_step_cap of the sim's config (as it
+    # reads the step weight): what it passes to field_gains, on scenario 1 at take-off.
+    import dataclasses
+
+    import hdrl_planner.oracle as oracle
+    from hdrl_planner.mission import MissionSim
+    from hdrl_planner.scenario import load_scenario
+
+    seen = []
+    real = oracle.field_gains
+
+    def spy(sim, knowledge, move_cost, step_weight=0.0, step_cap=0.0):
+        seen.append((move_cost, step_weight, step_cap))
+        return real(sim, knowledge, move_cost, step_weight, step_cap)
+
+    monkeypatch.setattr(oracle, "field_gains", spy)
+    cfg = load_config()
+    for cost, cap in ((0.01, 0.0), (0.02, 0.25)):
+        c = dataclasses.replace(cfg, agent=dataclasses.replace(cfg.agent, field_move_cost=cost, field_step_cap=cap,
+                                                               field_step_weight=0.3))
+        sim = MissionSim(load_scenario("1", c), c)
+        sim.reset(0)
+        rule = oracle.field_policy()
+        rule.reset(sim, 0)
+        rule.option(sim)
+        assert seen[-1] == (cost, 0.3, cap)
 
 
 def test_storage_risk_terms_by_hand():

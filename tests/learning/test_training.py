@@ -224,18 +224,20 @@ def test_ros_backend_gives_the_same_learning_curve_as_direct(tmp_path, monkeypat
 
 
 def test_a_model_keeps_the_potential_it_was_trained_with(tmp_path):
-    # Trained with horizons [4, 8], the normalised potential, step weight 0.3 and the stay flag, the
+    # Trained with horizons [4, 8], the normalised potential, step weight 0.3 capped at 0.25 move
+    # costs, move cost 0.02 and the stay flag, the
     # exported planner computes its inputs with them, whatever config it later flies under: its upper
     # input equals the trainer's on the same state, and differs from the input a default-potential
     # encoder computes there.
     t = make_trainer(tmp_path, "tbh-ddpg", "agent.upper_inputs=planner+field+land", "agent.upper_actor=per_option",
                      "agent.potential_horizons_slots=[4, 8]", "agent.field_step_weight=0.3", "agent.field_stay=true",
-                     "agent.potential_normalised=true",
+                     "agent.potential_normalised=true", "agent.field_move_cost=0.02", "agent.field_step_cap=0.25",
                      "agent.upper.learning_starts=4000", "agent.lower.learning_starts=4000")
     policy = LearnedPolicy.load(t.export())  # no agent config given: only what the file holds
     features = policy.inputs.features
     assert features.knowledge.horizons_slots == (4.0, 8.0) and features.field_step_weight == 0.3
     assert features.field_stay is True and features.knowledge.normalised is True
+    assert (features.field_move_cost, features.field_step_cap) == (0.02, 0.25)
     sim = t.env.sim
     sim.reset(3)
     np.testing.assert_array_equal(policy.inputs.upper(sim), t.inputs.upper(sim))

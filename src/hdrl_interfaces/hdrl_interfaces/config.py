@@ -117,6 +117,13 @@ class AgentConfig:
     # field rule's cost per move is then a share of the best cell's potential; hdrl_planner.oracle)
     potential_normalised: bool = False
     field_step_weight: float = 0.0  # the field rule's gain per move adds this x the move's one-step change of the potential
+    # the field rule's charge per move, in collection potential (hdrl_planner.oracle.field_potential):
+    # a target t is worth P(t) - cost x d(c, t) from cell c; above the hover margin 0.001
+    field_move_cost: float = 0.01
+    # the step term (field_step_weight x the one-step change) clipped to +- this x field_move_cost, so
+    # that it orders moves the field part ties but cannot turn a step toward the best target into a
+    # hover (0: not clipped)
+    field_step_cap: float = 0.0
     field_return: str = "first"  # the field rule's way home (FIELD_RETURNS)
     # the field rule hovers where the mean channel empties every node before the mission ends
     # (hdrl_planner.oracle.drains_everything), and the field terms' climb flag says so
@@ -255,6 +262,9 @@ RANGES: dict[str, Range] = {
     "agent.expert_episodes": Range(0, 100_000_000, "episodes"),
     "agent.potential_horizons_slots": Range(0, 10_000, "slots", "each; T = 0 makes every cell worth 0", lo_open=True),
     "agent.field_step_weight": Range(0, 1000, "", "0: the field gains alone"),
+    "agent.field_move_cost": Range(1e-3, 1000, "", "a step toward the best target must gain more than the "
+                                   "hover margin 0.001", lo_open=True),
+    "agent.field_step_cap": Range(0, 1000, "", "0: the step term is not clipped"),
     "agent.lower_expert_margin_mb": Range(0, 1e6, "Mb", "0: the exact reward-aware split"),
     **{f"agent.{level}.{k}": r for level in ("upper", "lower") for k, r in _LEVEL_RANGES.items()},
 }

@@ -41,6 +41,7 @@ import numpy as np
 from iot_field.bandwidth import expected_capacity_mb
 from iot_field.channel import ChannelModel
 from uav_sim.flight import MOVES, Option
+from hdrl_interfaces.config import AgentConfig
 from hdrl_interfaces.world import Cell, GridMap
 
 from .policies import land_now, open_moves, reward_split, step_towards
@@ -272,13 +273,13 @@ def reach_gains(sim, knowledge: ExpectedChannel, radius_moves: int, move_cost: f
     return gains
 
 
-#: The field rule's charge per move, in collection potential (``--policy field``): a target t is
-#: worth P(t) - FIELD_MOVE_COST * d(c, t) from cell c.  It must exceed :data:`POTENTIAL_MARGIN`, the
-#: gain a move needs (a step toward the best target gains exactly this much).  Chosen on the 20
-#: design layouts 556000 + k (5 episodes each): costs 0.002, 0.003, 0.006, 0.01, 0.02 scored 1051.5,
-#: 1053.3, 1059.1, 1059.8, 1059.3 on average and were below greedy on 1, 1, 1, 0, 1 of them
-#: (climb 1046.6 and 3, reach 1060.1 and 0, greedy 993.6).
-FIELD_MOVE_COST = 0.01
+#: The field rule's charge per move by default, in collection potential (``--policy field``,
+#: ``agent.field_move_cost``): a target t is worth P(t) - cost * d(c, t) from cell c.  It must exceed
+#: :data:`POTENTIAL_MARGIN`, the gain a move needs (a step toward the best target gains exactly this
+#: much).  Chosen on the 20 design layouts 556000 + k (5 episodes each, the raw potential): costs
+#: 0.002, 0.003, 0.006, 0.01, 0.02 scored 1051.5, 1053.3, 1059.1, 1059.8, 1059.3 on average and were
+#: below greedy on 1, 1, 1, 0, 1 of them (climb 1046.6 and 3, reach 1060.1 and 0, greedy 993.6).
+FIELD_MOVE_COST = AgentConfig.field_move_cost
 
 
 def field_potential(sim, knowledge: ExpectedChannel, move_cost: float, cells: np.ndarray) -> np.ndarray:
@@ -327,27 +328,33 @@ def drains_everything(sim, knowledge: ExpectedChannel) -> bool:
     return float(need.sum()) <= slots
 
 
-def field_gains(sim, knowledge: ExpectedChannel, move_cost: float, step_weight: float = 0.0) -> np.ndarray:
+def field_gains(sim, knowledge: ExpectedChannel, move_cost: float, step_weight: float = 0.0,
+                step_cap: float = 0.0) -> np.ndarray:
     """Per move N/E/S/W (:data:`MOVES` order): the terms of the field rule, -inf for a blocked move,
 
-        g_m = P_s(n_m) - P_s(c) + step_weight * (P(n_m) - P(c)),
+        g_m = P_s(n_m) - P_s(c) + clip(step_weight * (P(n_m) - P(c)), -a, a),   a = step_cap * move_cost,
 
     P_s of :func:`field_potential` (so the first part lies in [-move_cost, move_cost]), P the
-    collection potential, n_m the cell move m enters (``agent.field_step_weight``; 0 by default).
-    The second part separates moves the first part ties (several shortest paths to the best
-    target): of those, the one whose next cell collects more.  It reads only what the planner's
-    inputs hold, so an actor that scores every move with the same weights can learn the choice,
-    where the first-in-N/E/S/W order of a tie it cannot.
+    collection potential, n_m the cell move m enters (``agent.field_step_weight``, 0 by default;
+    ``agent.field_step_cap``, 0 = no clip).  The second part separates moves the first part ties
+    (several shortest paths to the best target): of those, the one whose next cell collects more.
+    It reads only what the planner's inputs hold, so an actor that scores every move with the same
+    weights can learn the choice, where the first-in-N/E/S/W order of a tie it cannot.  Unclipped
+    it can outweigh the first part: on generator layout 559005 it held the rule 54 periods on a
+    local hill next to take-off.  Clipped below move_cost / 2 it reorders only moves whose first
+    parts differ by less than move_cost, and a step toward the best target keeps a gain above
+    move_cost / 2.
 
     Remembered in ``knowledge`` (:meth:`ExpectedChannel.remembered`) for the UAV's cell and remaining
     data: in training the inputs and the field expert ask for the same period's gains."""
     key = (tuple(sim.cell), np.asarray(sim.field.remaining_mb, dtype=float).tobytes(), float(move_cost),
-           float(step_weight))
+           float(step_weight), float(step_cap))
     return knowledge.remembered(sim, "field_gains", key,
-                                lambda: _field_gains(sim, knowledge, move_cost, step_weight))
+                                lambda: _field_gains(sim, knowledge, move_cost, step_weight, step_cap))
 
 
-def _field_gains(sim, knowledge: ExpectedChannel, move_cost: float, step_weight: float) -> np.ndarray:
+def _field_gains(sim, knowledge: ExpectedChannel, move_cost: float, step_weight: float,
+                 step_cap: float) -> np.ndarray:
     size = sim.world.size
     x, y = sim.cell
     moves = open_moves(sim.world, sim.cell)
@@ -357,7 +364,10 @@ def _field_gains(sim, knowledge: ExpectedChannel, move_cost: float, step_weight:
     gains[[j for j, _ in moves]] = value[1:] - value[0]
     if step_weight:
         pot = knowledge.potential(sim, sim.field.remaining_mb, cells)
-        gains[[j for j, _ in moves]] += step_weight * (pot[1:] - pot[0])
+        step = step_weight * (pot[1:] - pot[0])
+        if step_cap:
+            step = np.clip(step, -step_cap * move_cost, step_cap * move_cost)
+        gains[[j for j, _ in moves]] += step
     return gains
 
 
@@ -368,7 +378,8 @@ class ClimbPolicy:
     Each period: on an L cell with E <= 1, land; once :func:`return_due`, step along a shortest path to
     the nearest L cell (hover on it); otherwise take the move with the largest :func:`reach_gains`
     if it exceeds :data:`POTENTIAL_MARGIN` (the first in N/E/S/W order on a tie), else hover.
-    Reward-aware split per slot.  The field rule reads ``agent.field_step_weight`` (its gains),
+    Reward-aware split per slot.  The field rule reads ``agent.field_move_cost``,
+    ``agent.field_step_weight`` and ``agent.field_step_cap`` (its gains),
     ``agent.field_return`` (``first`` steps home along the first shortest move in N/E/S/W order,
     ``best`` along the shortest move with the largest field gain) and ``agent.field_stay`` (hover,
     before the return is due, wherever :func:`drains_everything`) of the sim's config.
@@ -381,7 +392,8 @@ class ClimbPolicy:
     all but one (measured in ``docs/LEARNER.md``), where the one-step rule lost to greedy on five."""
 
     def __init__(self, radius_moves: int = 1, move_cost: float = 0.0, field: bool = False) -> None:
-        """``field``: climb :func:`field_potential` one step (:func:`field_gains`, radius unused).
+        """``field``: climb :func:`field_potential` one step (:func:`field_gains`; radius and move cost
+        unused: the field rule charges ``agent.field_move_cost`` of the sim's config per move).
         :attr:`knowledge` has the horizons of the config the rule flies under; the Trainer replaces
         it with its inputs' (the same horizons) so that both compute a period's field once."""
         self.knowledge = ExpectedChannel()
@@ -405,7 +417,7 @@ class ClimbPolicy:
             if not (self.field and agent.field_return == "best"):
                 return step_towards(world, sim.cell, world.moves_to_landing)
             # field_return "best": of the moves one closer to L, the one with the largest field gain
-            gains = field_gains(sim, self.knowledge, self.move_cost, agent.field_step_weight)
+            gains = field_gains(sim, self.knowledge, agent.field_move_cost, agent.field_step_weight, agent.field_step_cap)
             closer = np.full(len(MOVES), -np.inf)
             for j, (nx, ny) in open_moves(world, sim.cell):
                 if world.moves_to_landing[ny, nx] == home - 1:
@@ -413,7 +425,7 @@ class ClimbPolicy:
             return list(MOVES)[int(np.argmax(closer))].value
         if self.field and agent.field_stay and drains_everything(sim, self.knowledge):
             return int(Option.HOVER)
-        gains = (field_gains(sim, self.knowledge, self.move_cost, agent.field_step_weight) if self.field
+        gains = (field_gains(sim, self.knowledge, agent.field_move_cost, agent.field_step_weight, agent.field_step_cap) if self.field
                  else reach_gains(sim, self.knowledge, self.radius_moves, self.move_cost))
         best = int(np.argmax(gains))
         return list(MOVES)[best].value if gains[best] > POTENTIAL_MARGIN else int(Option.HOVER)
@@ -429,7 +441,7 @@ def reach_policy() -> ClimbPolicy:
 
 def field_policy() -> ClimbPolicy:
     """The field rule: :class:`ClimbPolicy` on the distance-discounted potential (:func:`field_gains`)."""
-    return ClimbPolicy(move_cost=FIELD_MOVE_COST, field=True)
+    return ClimbPolicy(field=True)
 
 
 class OraclePolicy:

@@ -140,10 +140,12 @@ class PlannerFeatures:
 
     def __init__(self, potential_horizons_slots: tuple[float, ...] = (POTENTIAL_HORIZON_SLOTS,),
                  field_step_weight: float = 0.0, field_stay: bool = False,
-                 potential_normalised: bool = False) -> None:
-        """The collection potential's horizons and normalisation and the field terms' step weight and
-        stay flag are the trained model's (``agent.potential_horizons_slots``,
-        ``agent.potential_normalised``, ``agent.field_step_weight``, ``agent.field_stay``), not the sim's."""
+                 potential_normalised: bool = False, field_move_cost: float = FIELD_MOVE_COST,
+                 field_step_cap: float = 0.0) -> None:
+        """The collection potential's horizons and normalisation and the field terms' step weight,
+        stay flag, move cost and step cap are the trained model's (``agent.potential_horizons_slots``,
+        ``agent.potential_normalised``, ``agent.field_step_weight``, ``agent.field_stay``,
+        ``agent.field_move_cost``, ``agent.field_step_cap``), not the sim's."""
         from ..oracle import ExpectedChannel
 
         self._key = None
@@ -151,6 +153,8 @@ class PlannerFeatures:
         self.knowledge = ExpectedChannel(potential_horizons_slots, potential_normalised)
         self.field_step_weight = float(field_step_weight)
         self.field_stay = bool(field_stay)
+        self.field_move_cost = float(field_move_cost)
+        self.field_step_cap = float(field_step_cap)
 
     def _tables_for(self, sim) -> _MapTables:
         self.knowledge.update(sim)  # the episode's channel knowledge (rebuilt only when it changes)
@@ -235,7 +239,7 @@ class PlannerFeatures:
 
     def upper_field(self, sim, planner: np.ndarray) -> np.ndarray:
         """``planner+field``: the terms of the field rule (:func:`hdrl_planner.oracle.field_gains`, the
-        one-step change of the distance-discounted potential with move cost :data:`FIELD_MOVE_COST`),
+        one-step change of the distance-discounted potential with move cost ``field_move_cost``),
         laid out and scaled as :meth:`upper_reach`.  Unlike the reach gains, which differ between two
         near-equal targets by a few move costs out of their size, these are +-1 after scaling: the
         step toward the best target reads 1, the step back -1 unless another target is as good.
@@ -244,8 +248,8 @@ class PlannerFeatures:
         and hover otherwise."""
         self._tables_for(sim)
         hold = self.field_stay and drains_everything(sim, self.knowledge)
-        return self._rule_terms(planner, field_gains(sim, self.knowledge, FIELD_MOVE_COST, self.field_step_weight),
-                                hold)
+        gains = field_gains(sim, self.knowledge, self.field_move_cost, self.field_step_weight, self.field_step_cap)
+        return self._rule_terms(planner, gains, hold)
 
     @staticmethod
     def _rule_terms(planner: np.ndarray, gains: np.ndarray, hold: bool = False) -> np.ndarray:
@@ -326,7 +330,8 @@ class StateEncoder:
     def __init__(self, encoder, upper_inputs: str, lower_inputs: str, num_nodes: int, num_slots: int,
                  potential_horizons_slots: tuple[float, ...] = (POTENTIAL_HORIZON_SLOTS,),
                  field_step_weight: float = 0.0, field_stay: bool = False,
-                 potential_normalised: bool = False) -> None:
+                 potential_normalised: bool = False, field_move_cost: float = FIELD_MOVE_COST,
+                 field_step_cap: float = 0.0) -> None:
         if upper_inputs not in UPPER_INPUTS or lower_inputs not in LOWER_INPUTS:
             raise ValueError(f"inputs must be one of {UPPER_INPUTS} / {LOWER_INPUTS}, "
                              f"got {upper_inputs!r} / {lower_inputs!r}")
@@ -334,7 +339,8 @@ class StateEncoder:
         self.upper_parts = upper_inputs.split("+")
         self.lower_parts = lower_inputs.split("+")
         self.num_slots = num_slots
-        self.features = PlannerFeatures(potential_horizons_slots, field_step_weight, field_stay, potential_normalised)
+        self.features = PlannerFeatures(potential_horizons_slots, field_step_weight, field_stay, potential_normalised,
+                                        field_move_cost, field_step_cap)
         self.upper_dim = ((encoder.feature_dim if "maps" in self.upper_parts else 0)
                           + (upper_planner_dim(num_nodes) if "planner" in self.upper_parts else 0)
                           + (upper_gated_dim() if "gated" in self.upper_parts else 0)

@@ -89,7 +89,9 @@ class LearnedPolicy:
                           field_step_weight=float(actors.get("field_step_weight", AgentConfig.field_step_weight)),
                           field_stay=bool(actors.get("field_stay", AgentConfig.field_stay)),
                           potential_normalised=bool(actors.get("potential_normalised",
-                                                               AgentConfig.potential_normalised)))
+                                                               AgentConfig.potential_normalised)),
+                          field_move_cost=float(actors.get("field_move_cost", AgentConfig.field_move_cost)),
+                          field_step_cap=float(actors.get("field_step_cap", AgentConfig.field_step_cap)))
         self.meta = {k: v for k, v in actors.items() if not k.endswith("_actor") and k != "encoder"}
         self.dims = Dims(**actors["dims"])
         self.agent = make_agent(actors["algo"], self.dims, cfg, seed=0)
@@ -100,7 +102,8 @@ class LearnedPolicy:
         self.encoder.load_state_dict(actors["encoder"])
         self.inputs = StateEncoder(self.encoder, cfg.upper_inputs, cfg.lower_inputs, self.dims.num_nodes,
                                    self.dims.num_slots, cfg.potential_horizons_slots, cfg.field_step_weight,
-                                   cfg.field_stay, cfg.potential_normalised)
+                                   cfg.field_stay, cfg.potential_normalised, cfg.field_move_cost,
+                                   cfg.field_step_cap)
         lower_ok = self.agent.lower is None or self.inputs.lower_dim == self.dims.lower_in
         if self.inputs.upper_dim != self.dims.upper_in or not lower_ok:
             raise ValueError(f"model inputs do not match this version: it was trained with {self.dims.upper_in} "

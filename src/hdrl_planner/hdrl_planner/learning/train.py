@@ -146,7 +146,7 @@ class Trainer:
         a = config.agent
         self.inputs = StateEncoder(self.encoder, a.upper_inputs, a.lower_inputs, self.scenario.num_nodes, m,
                                    a.potential_horizons_slots, a.field_step_weight, a.field_stay,
-                                   a.potential_normalised)
+                                   a.potential_normalised, a.field_move_cost, a.field_step_cap)
         self.dims = Dims(self.inputs.upper_dim, self.inputs.lower_dim, self.scenario.num_nodes, m)
         self.agent = make_agent(args.algo, self.dims, config.agent, args.seed)
         self.experts = (a.expert_episodes > 0 or a.expert_flies_upper or self.agent.upper_expert

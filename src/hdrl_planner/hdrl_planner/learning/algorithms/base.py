@@ -261,7 +261,8 @@ class HierarchicalAgent:
                # the planner inputs' collection potential and field terms (PlannerFeatures)
                "potential_horizons_slots": list(self.config.potential_horizons_slots),
                "field_step_weight": self.config.field_step_weight, "field_stay": self.config.field_stay,
-               "potential_normalised": self.config.potential_normalised}
+               "potential_normalised": self.config.potential_normalised,
+               "field_move_cost": self.config.field_move_cost, "field_step_cap": self.config.field_step_cap}
         if self.lower is not None:
             out["lower_actor"] = self.lower.actor.state_dict()
         out.update(extra or {})
