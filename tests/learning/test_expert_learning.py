@@ -163,12 +163,14 @@ def test_presets():
     assert (cfg.agent.lower_inputs, cfg.agent.lower_actor) == ("nodes+risk", "per_node")
     assert (cfg.agent.potential_horizons_slots, cfg.agent.field_step_weight, cfg.agent.field_return,
             cfg.agent.lower_expert_margin_mb) == ((4.0, 8.0), 0.3, "best", 0.1)
+    assert (cfg.agent.potential_normalised, cfg.agent.field_move_cost, cfg.agent.field_step_cap) == (True, 0.02, 0.25)
     paper = load_config()
     assert (paper.agent.upper.learning_starts, paper.agent.lower.tau, paper.agent.upper.exploration_noise) == (
         30000, 1e-5, 3.0)  # Table 4 / Algorithm 1 untouched
     assert (paper.agent.potential_horizons_slots, paper.agent.field_step_weight, paper.agent.field_return,
             paper.agent.lower_expert_margin_mb) == ((16.0,), 0.0, "first", 0.0)
     assert (paper.agent.upper_actor, paper.agent.upper_critic_input, paper.agent.field_stay) == ("mlp", "scores", False)
+    assert (paper.agent.potential_normalised, paper.agent.field_move_cost, paper.agent.field_step_cap) == (False, 0.01, 0.0)
     with pytest.raises(ConfigError, match="unknown preset"):
         preset_overrides("fast")
     with pytest.raises(ConfigError, match="upper_inputs"):
