@@ -7,6 +7,8 @@ import math
 import numpy as np
 import pytest
 import torch
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from hdrl_planner.config import ConfigError, load_config
 from hdrl_planner.envs import make_sim
@@ -411,6 +413,32 @@ def test_field_gains_with_a_step_weight_by_hand():
     # N 0.003 + min(0.002, 0.00075) = 0.00375, E -0.003 + 0.00075 = -0.00225, S and W unchanged.
     assert field_gains(sim, _FlatPotential(pot), 0.003, 2.0, 0.25).tolist() == pytest.approx(
         [0.00375, -0.00225, -0.003, -0.003])
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), cost=st.floats(0.002, 0.1), weight=st.floats(0.0, 5.0),
+       cap=st.floats(0.01, 0.49))  # (cap 0 means no clip)
+def test_the_capped_step_term_never_reorders_moves_the_field_part_separates(seed, cost, weight, cap):
+    # Invariants of agent.field_step_cap on a random potential and UAV cell: each move's gain is the
+    # field part (step weight 0) plus a term of magnitude <= cap x cost, so any two moves whose field
+    # parts differ by more than 2 cap x cost keep their order, and a blocked move stays -inf.
+    from types import SimpleNamespace
+
+    from hdrl_interfaces.world import GridMap
+    from hdrl_planner.oracle import field_gains
+
+    rng = np.random.default_rng(seed)
+    sim = SimpleNamespace(world=GridMap(tuple(["." * 16] * 16)), cell=tuple(int(v) for v in rng.integers(0, 16, 2)),
+                          field=SimpleNamespace(remaining_mb=np.ones(7)))
+    pot = _FlatPotential(rng.uniform(0.0, 1.0, 256))
+    field = field_gains(sim, pot, cost)
+    capped = field_gains(sim, pot, cost, weight, cap)
+    open_ = np.isfinite(field)
+    assert np.array_equal(open_, np.isfinite(capped))
+    assert np.all(np.abs(capped[open_] - field[open_]) <= cap * cost + 1e-12)
+    f, g = field[open_], capped[open_]
+    apart = f[:, None] - f[None, :] > 2 * cap * cost + 1e-12
+    assert np.all((g[:, None] - g[None, :])[apart] > 0)
 
 
 def test_field_gains_are_remembered_per_state_and_shared_with_the_expert():
