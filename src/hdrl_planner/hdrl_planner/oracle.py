@@ -404,6 +404,11 @@ class ClimbPolicy:
     def reset(self, sim, seed: int) -> None:
         self.knowledge.update(sim)
 
+    def _field_gains(self, sim) -> np.ndarray:
+        """The field rule's per-move gains under the sim's config (its move cost, step weight and cap)."""
+        agent = sim.config.agent
+        return field_gains(sim, self.knowledge, agent.field_move_cost, agent.field_step_weight, agent.field_step_cap)
+
     def option(self, sim) -> int:
         world = sim.world
         x, y = sim.cell
@@ -417,7 +422,7 @@ class ClimbPolicy:
             if not (self.field and agent.field_return == "best"):
                 return step_towards(world, sim.cell, world.moves_to_landing)
             # field_return "best": of the moves one closer to L, the one with the largest field gain
-            gains = field_gains(sim, self.knowledge, agent.field_move_cost, agent.field_step_weight, agent.field_step_cap)
+            gains = self._field_gains(sim)
             closer = np.full(len(MOVES), -np.inf)
             for j, (nx, ny) in open_moves(world, sim.cell):
                 if world.moves_to_landing[ny, nx] == home - 1:
@@ -425,7 +430,7 @@ class ClimbPolicy:
             return list(MOVES)[int(np.argmax(closer))].value
         if self.field and agent.field_stay and drains_everything(sim, self.knowledge):
             return int(Option.HOVER)
-        gains = (field_gains(sim, self.knowledge, agent.field_move_cost, agent.field_step_weight, agent.field_step_cap) if self.field
+        gains = (self._field_gains(sim) if self.field
                  else reach_gains(sim, self.knowledge, self.radius_moves, self.move_cost))
         best = int(np.argmax(gains))
         return list(MOVES)[best].value if gains[best] > POTENTIAL_MARGIN else int(Option.HOVER)
