@@ -58,8 +58,8 @@ class Learner:
         self.optimizers: dict[str, torch.optim.Optimizer] = {}
 
     # ---- helpers -------------------------------------------------------------------------------
-    def _obs_tensor(self, obs: np.ndarray) -> tuple[torch.Tensor, bool]:
-        """``obs`` as a float32 [N, obs_dim] tensor, and whether it was a single observation."""
+    def _obs_array(self, obs: np.ndarray) -> tuple[np.ndarray, bool]:
+        """``obs`` as a float32 [N, obs_dim] array, and whether it was a single observation."""
         arr = np.asarray(obs, dtype=np.float32)
         single = arr.ndim == 1
         if arr.ndim not in (1, 2) or arr.shape[-1] != self.config.obs_dim:
@@ -67,8 +67,12 @@ class Learner:
                              f"expected [{self.config.obs_dim}] or [N, {self.config.obs_dim}]")
         if not np.all(np.isfinite(arr)):
             raise ValueError(f"{type(self).__name__}.act: non-finite observation")
-        t = torch.from_numpy(np.ascontiguousarray(arr.reshape(-1, self.config.obs_dim)))
-        return t.to(self.device), single
+        return np.ascontiguousarray(arr.reshape(-1, self.config.obs_dim)), single
+
+    def _obs_tensor(self, obs: np.ndarray) -> tuple[torch.Tensor, bool]:
+        """``obs`` as a float32 [N, obs_dim] tensor, and whether it was a single observation."""
+        arr, single = self._obs_array(obs)
+        return torch.from_numpy(arr).to(self.device), single
 
     def _batch(self, batch: Batch) -> tuple[torch.Tensor, ...]:
         dev = self.device

@@ -23,7 +23,7 @@ from torch.nn import functional as F
 
 from hdrl_interfaces.config import AgentConfig, LevelConfig
 from .base import Batch, Learner, expert_shaped
-from .networks import PerNodeActor, PerOptionActor, QNetwork, make_action_transform, mlp_actor
+from .networks import PerNodeActor, PerOptionActor, QNetwork, make_action_transform, mlp_actor, numpy_forward
 from .polyak import polyak_update
 from .utils import make_adam, seeded, set_single_thread
 
@@ -113,6 +113,7 @@ class DDPGLearner(Learner):
         # Targets start as exact copies (theta' = theta), then follow eq. (17).
         self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
+        self._act_forward = numpy_forward(self.actor)
         self.transform = make_action_transform(c.action_transform)
         with torch.no_grad():  # fail now, not at the first update, on a bad transform/action_dim pair
             if self.transform(torch.zeros(1, c.action_dim)).shape != (1, c.action_dim):
@@ -133,9 +134,8 @@ class DDPGLearner(Learner):
 
         The noise comes from the learner's own seeded numpy generator (Algorithm 1: "add noise").
         """
-        x, single = self._obs_tensor(obs)
-        with torch.inference_mode():
-            scores = self.actor(x).cpu().numpy()
+        x, single = self._obs_array(obs)
+        scores = self._act_forward(x)  # the actor's function in numpy (networks.numpy_forward)
         if explore and self.config.exploration_noise > 0.0:
             scores = scores + self.rng.normal(0.0, self.config.exploration_noise, size=scores.shape)
         scores = scores.astype(np.float32, copy=False)

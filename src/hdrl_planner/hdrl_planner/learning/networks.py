@@ -7,6 +7,9 @@ Linear layers (the ReLUs cost no multiply-accumulates), so the depth is fixed at
 
 from __future__ import annotations
 
+from typing import Callable
+
+import numpy as np
 import torch
 from torch import nn
 from torch.nn import functional as F
@@ -30,6 +33,25 @@ def mlp_actor(in_dim: int, hidden: int, out_dim: int) -> nn.Sequential:
     (softmax gives lambda_b, section 3.3.2); TBJN: 6 + M * I = 34 scores.
     """
     return mlp(in_dim, hidden, out_dim)
+
+
+def _np(t: torch.Tensor) -> np.ndarray:
+    """A numpy view of a CPU parameter (or of a slice or transpose of it): it shares the tensor's
+    memory, which optimiser steps and ``load_state_dict`` write in place (see :func:`numpy_forward`)."""
+    return t.detach().numpy()
+
+
+def _mlp_numpy(net: nn.Sequential) -> Callable[[np.ndarray], np.ndarray]:
+    """:func:`mlp`'s function on numpy arrays, on views of its weights (see :func:`numpy_forward`)."""
+    layers = [(_np(m.weight.T), _np(m.bias)) for m in net if isinstance(m, nn.Linear)]
+    if len(layers) != 3 or len(net) != 5:
+        raise TypeError(f"numpy_forward: expected the 3-Linear mlp(), got {net}")
+    (w1, b1), (w2, b2), (w3, b3) = layers
+
+    def forward(x: np.ndarray) -> np.ndarray:
+        h = np.maximum(x @ w1 + b1, 0.0)
+        return np.maximum(h @ w2 + b2, 0.0) @ w3 + b3
+    return forward
 
 
 class PerNodeActor(nn.Module):
@@ -68,6 +90,22 @@ class PerNodeActor(nn.Module):
         pool = h.mean(dim=-2)  # [..., h]
         h = F.relu(F.linear(h, w[:, :hidden]) + F.linear(pool, w[:, hidden:], self.mix.bias).unsqueeze(-2))
         return self.score(h).squeeze(-1)  # [..., I] scores (softmax gives lambda_b)
+
+    def numpy_forward(self) -> Callable[[np.ndarray], np.ndarray]:
+        """:meth:`forward` on numpy arrays [..., obs_dim], on views of the weights (:func:`numpy_forward`)."""
+        per_node, hidden = self.node_index.shape[1], self.mix.weight.shape[0]
+        node_index, global_index = self.node_index.cpu().numpy(), self.global_index.cpu().numpy()
+        w = self.embed.weight
+        w_node, w_shared, b = _np(w[:, :per_node].T), _np(w[:, per_node:].T), _np(self.embed.bias)
+        w = self.mix.weight
+        w_own, w_pool, b_mix = _np(w[:, :hidden].T), _np(w[:, hidden:].T), _np(self.mix.bias)
+        w_score, b_score = _np(self.score.weight[0]), _np(self.score.bias)
+
+        def forward(obs: np.ndarray) -> np.ndarray:
+            h = np.maximum(obs[..., node_index] @ w_node + (obs[..., global_index] @ w_shared + b)[..., None, :], 0.0)
+            h = np.maximum(h @ w_own + (h.mean(axis=-2) @ w_pool + b_mix)[..., None, :], 0.0)
+            return h @ w_score + b_score
+        return forward
 
 
 class PerOptionActor(nn.Module):
@@ -121,6 +159,54 @@ class PerOptionActor(nn.Module):
         h = F.relu(F.linear(h, w[:, :hidden]) + F.linear(h.mean(dim=-2), w[:, hidden:], self.mix.bias).unsqueeze(-2))
         return self.score(h).squeeze(-1)  # [..., 6] option scores
 
+    def numpy_forward(self) -> Callable[[np.ndarray], np.ndarray]:
+        """:meth:`forward` on numpy arrays [..., obs_dim], on views of the weights (:func:`numpy_forward`).
+        The options' first layer is split by column kind: the moves' own columns (zero for hover and
+        land), the kind one-hot (it picks one weight column per option) and the land flag (the land
+        option's alone)."""
+        moves, hidden = self.move_index.shape[1], self.mix.weight.shape[0]
+        move_index, shared_index = self.move_index.cpu().numpy(), self.shared_index.cpu().numpy()
+        w = self.embed.weight
+        w_move, w_kind, b = _np(w[:, :moves].T), _np(w[:, moves:moves + 3].T), _np(self.embed.bias)
+        w_land = _np(w[:, moves + 3]) if self.land_index is not None else None
+        w_shared = _np(w[:, self.per_option:].T)
+        w = self.mix.weight
+        w_own, w_pool, b_mix = _np(w[:, :hidden].T), _np(w[:, hidden:].T), _np(self.mix.bias)
+        w_score, b_score = _np(self.score.weight[0]), _np(self.score.bias)
+        land, num_moves, kinds = self.land_index, self.move_index.shape[0], np.array(self.KINDS)
+
+        def forward(obs: np.ndarray) -> np.ndarray:
+            h = (w_kind[kinds] + b) + (obs[..., shared_index] @ w_shared)[..., None, :]  # [..., 6, h]
+            h[..., :num_moves, :] += obs[..., move_index] @ w_move
+            if land is not None:
+                h[..., -1, :] += obs[..., land:land + 1] * w_land
+            h = np.maximum(h, 0.0)
+            h = np.maximum(h @ w_own + (h.mean(axis=-2) @ w_pool + b_mix)[..., None, :], 0.0)
+            return h @ w_score + b_score
+        return forward
+
+
+def numpy_forward(actor: nn.Module) -> Callable:
+    """An actor's forward pass in numpy, for acting one observation at a time.
+
+    For an actor on the CPU (:func:`mlp_actor`, :class:`PerNodeActor`, :class:`PerOptionActor`, or
+    SAC's :class:`GaussianActor`, which gives (mean, log_std)), a function of float32 observations
+    [..., obs_dim] that computes the module's function (tests/learning/test_numpy_actor.py) on numpy
+    views of its parameters.  They share the tensors' memory, which optimiser steps and
+    ``load_state_dict`` write in place, so it always flies the current weights (nothing is copied,
+    nothing can go stale).  A single observation costs torch about 200 us of per-call overhead on
+    this CPU for 3 Linear layers, numpy about 40 us (BENCHMARKS.md, 2026-12-24); training acts once
+    per slot.  Elsewhere (a CUDA device) the module itself, under ``torch.inference_mode``."""
+    if any(p.device.type != "cpu" for p in actor.parameters()):
+        device = next(actor.parameters()).device
+
+        def on_device(obs: np.ndarray):
+            with torch.inference_mode():
+                out = actor(torch.from_numpy(obs).to(device))
+            return tuple(t.cpu().numpy() for t in out) if isinstance(out, tuple) else out.cpu().numpy()
+        return on_device
+    return actor.numpy_forward() if hasattr(actor, "numpy_forward") else _mlp_numpy(actor)
+
 
 class QNetwork(nn.Module):
     """Q(s, a; theta^Q) = MLP(concat(s, a)) -> scalar, the DDPG critic and the continuous SAC critic."""
@@ -165,6 +251,15 @@ class GaussianActor(nn.Module):
         log_std = torch.tanh(log_std)
         log_std = self.log_std_min + 0.5 * (self.log_std_max - self.log_std_min) * (log_std + 1.0)
         return mean, log_std
+
+    def numpy_forward(self) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
+        """:meth:`forward` on numpy arrays [..., obs_dim] with a copy of the current weights."""
+        net, k, lo, hi = _mlp_numpy(self.net), self.action_dim, self.log_std_min, self.log_std_max
+
+        def forward(obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            out = net(obs)
+            return out[..., :k], lo + 0.5 * (hi - lo) * (np.tanh(out[..., k:]) + 1.0)
+        return forward
 
 
 # ---- action transforms: what the critic sees of an action --------------------------------------

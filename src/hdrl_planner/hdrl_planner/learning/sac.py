@@ -27,7 +27,7 @@ from torch.nn import functional as F
 
 from hdrl_interfaces.config import AgentConfig, LevelConfig
 from .base import Batch, Learner, expert_shaped
-from .networks import DiscreteQNetwork, GaussianActor, QNetwork, make_action_transform, mlp_actor
+from .networks import DiscreteQNetwork, GaussianActor, QNetwork, make_action_transform, mlp_actor, numpy_forward
 from .polyak import polyak_update
 from .utils import make_adam, seeded, set_single_thread
 
@@ -118,6 +118,7 @@ class SACLearner(Learner):
                 self.q1 = QNetwork(c.obs_dim, c.action_dim, c.hidden)
                 self.q2 = QNetwork(c.obs_dim, c.action_dim, c.hidden)
         self.actor.to(self.device)
+        self._act_forward = numpy_forward(self.actor)
         self.q1.to(self.device)
         self.q2.to(self.device)
         self.q1_target = copy.deepcopy(self.q1).requires_grad_(False)
@@ -165,13 +166,12 @@ class SACLearner(Learner):
         """Discrete: one-hot float32 [n] of a sampled (explore) or the most likely option.
         Continuous: scores scale * tanh(u), u sampled (explore) or u = mean; float32 [k].
         A batch [N, obs_dim] gives [N, n] / [N, k]."""
-        x, single = self._obs_tensor(obs)
-        with torch.inference_mode():
-            out = self.actor(x)
-            if self.discrete:
-                logits = out.cpu().numpy().astype(np.float64)
-            else:
-                mean, log_std = (t.cpu().numpy().astype(np.float64) for t in out)
+        x, single = self._obs_array(obs)
+        out = self._act_forward(x)  # the actor's function in numpy (networks.numpy_forward)
+        if self.discrete:
+            logits = out.astype(np.float64)
+        else:
+            mean, log_std = (t.astype(np.float64) for t in out)
         if self.discrete:
             if explore:  # Gumbel-max: argmax(logits + Gumbel noise) ~ Categorical(softmax(logits))
                 logits = logits + self.rng.gumbel(size=logits.shape)
