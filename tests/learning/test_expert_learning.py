@@ -16,7 +16,7 @@ from hdrl_planner.learning.buffer import ReplayBuffer
 from hdrl_planner.learning.base import imitation_loss
 from hdrl_planner.learning.ddpg import DDPGConfig, DDPGLearner
 from hdrl_planner.learning.encoder import ObservationEncoder
-from hdrl_planner.learning.features import StateEncoder, lower_nodes_dim, upper_planner_dim
+from hdrl_planner.learning.features import FieldSettings, StateEncoder, lower_nodes_dim, upper_planner_dim
 from hdrl_planner.learning.presets import preset_overrides
 from hdrl_planner.learning.train import TrainArgs, Trainer
 from hdrl_planner.policies import reward_split
@@ -295,7 +295,7 @@ def test_upper_terms_encode_their_expert_rule(rule, key):
                              "reach": ("planner+reach+land", slice(-10, -1), reach_policy()),
                              "field": ("planner+field+land", slice(-10, -1), field_policy()),
                              "field-stay": ("planner+field+land", slice(-10, -1), field_policy())}[rule]
-    enc = StateEncoder(ObservationEncoder(), inputs, "nodes", 7, 4, field_stay=stay)
+    enc = StateEncoder(ObservationEncoder(), inputs, "nodes", 7, 4, FieldSettings(field_stay=stay))
     sim.reset(3)
     expert.reset(sim, 3)
     checked = moves = stays = 0
@@ -933,3 +933,17 @@ def test_best_of_experts_picks_the_better_episode_and_flies_it():
         BestOfExperts(["field"])
     with pytest.raises(ConfigError, match="agent.upper_expert: must be one of .*field\\+greedy, got 'field\\+oracle'"):
         load_config(overrides=["agent.upper_expert=field+oracle"])
+
+
+def test_field_settings_come_from_the_config_and_an_actors_file_with_defaults_for_missing_keys():
+    # the default preset sets all six (config/presets/default.yaml); an actors file keeps them, and
+    # a file from before field_move_cost / field_step_cap existed flies with their defaults 0.01 / 0
+    import dataclasses
+
+    f = FieldSettings.of(load_config(None, preset_overrides("default")).agent)
+    assert f == FieldSettings((4.0, 8.0), True, 0.3, True, 0.02, 0.25)
+    assert f.to_actors()["potential_horizons_slots"] == [4.0, 8.0]
+    assert FieldSettings.from_actors(f.to_actors()) == f
+    older = {k: v for k, v in f.to_actors().items() if k not in ("field_move_cost", "field_step_cap")}
+    assert FieldSettings.from_actors(older) == dataclasses.replace(f, field_move_cost=0.01, field_step_cap=0.0)
+    assert FieldSettings.from_actors({}) == FieldSettings.of(load_config(None).agent)

@@ -235,9 +235,9 @@ def test_a_model_keeps_the_potential_it_was_trained_with(tmp_path):
                      "agent.upper.learning_starts=4000", "agent.lower.learning_starts=4000")
     policy = LearnedPolicy.load(t.export())  # no agent config given: only what the file holds
     features = policy.inputs.features
-    assert features.knowledge.horizons_slots == (4.0, 8.0) and features.field_step_weight == 0.3
-    assert features.field_stay is True and features.knowledge.normalised is True
-    assert (features.field_move_cost, features.field_step_cap) == (0.02, 0.25)
+    assert features.knowledge.horizons_slots == (4.0, 8.0) and features.field.field_step_weight == 0.3
+    assert features.field.field_stay is True and features.knowledge.normalised is True
+    assert (features.field.field_move_cost, features.field.field_step_cap) == (0.02, 0.25)
     sim = t.env.sim
     sim.reset(3)
     np.testing.assert_array_equal(policy.inputs.upper(sim), t.inputs.upper(sim))

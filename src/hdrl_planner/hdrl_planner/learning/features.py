@@ -40,14 +40,17 @@ climb terms.
 
 from __future__ import annotations
 
+import dataclasses
+from typing import Any
+
 import numpy as np
 
 from iot_field.bandwidth import slot_data_mb
 from uav_sim.flight import MOVES
 
-from hdrl_interfaces.config import LOWER_INPUTS, UPPER_INPUTS  # noqa: F401  (the choices live with the config)
-from ..oracle import (FIELD_MOVE_COST, POTENTIAL_HORIZON_SLOTS, POTENTIAL_MARGIN, REACH_MOVE_COST, REACH_RADIUS_MOVES,
-                      drains_everything, field_gains, reach_gains)
+from hdrl_interfaces.config import LOWER_INPUTS, UPPER_INPUTS, AgentConfig  # noqa: F401  (the input choices live with the config)
+from ..oracle import (POTENTIAL_MARGIN, REACH_MOVE_COST, REACH_RADIUS_MOVES, drains_everything, field_gains,
+                      reach_gains)
 from ..policies import open_moves
 
 
@@ -135,26 +138,55 @@ class _MapTables:
         self.node_xy = np.asarray(node_cells, dtype=np.float32).reshape(-1, 2)
 
 
+@dataclasses.dataclass(frozen=True)
+class FieldSettings:
+    """How the planner inputs compute the collection potential and the field rule's terms: the six
+    ``agent.`` keys of the same names (defaults: :class:`AgentConfig`'s).  A model is trained with
+    them and flies with them whatever the sim's config says, so its actors file stores them
+    (:meth:`to_actors`, :meth:`from_actors`)."""
+
+    potential_horizons_slots: tuple[float, ...] = AgentConfig.potential_horizons_slots
+    potential_normalised: bool = AgentConfig.potential_normalised
+    field_step_weight: float = AgentConfig.field_step_weight
+    field_stay: bool = AgentConfig.field_stay
+    field_move_cost: float = AgentConfig.field_move_cost
+    field_step_cap: float = AgentConfig.field_step_cap
+
+    def __post_init__(self) -> None:  # one type per field, whatever the source (YAML, actors file)
+        object.__setattr__(self, "potential_horizons_slots", tuple(float(t) for t in self.potential_horizons_slots))
+        for name, kind in (("potential_normalised", bool), ("field_step_weight", float), ("field_stay", bool),
+                           ("field_move_cost", float), ("field_step_cap", float)):
+            object.__setattr__(self, name, kind(getattr(self, name)))
+
+    @classmethod
+    def of(cls, agent: AgentConfig) -> FieldSettings:
+        """The settings of an agent config (``agent.potential_horizons_slots`` ...)."""
+        return cls(**{f.name: getattr(agent, f.name) for f in dataclasses.fields(cls)})
+
+    @classmethod
+    def from_actors(cls, actors: dict[str, Any]) -> FieldSettings:
+        """The settings an actors file holds; a key it lacks (an older file) takes the default."""
+        return cls(**{f.name: actors[f.name] for f in dataclasses.fields(cls) if f.name in actors})
+
+    def to_actors(self) -> dict[str, Any]:
+        """The entries of an actors file (:meth:`from_actors` reads them back)."""
+        out = dataclasses.asdict(self)
+        out["potential_horizons_slots"] = list(self.potential_horizons_slots)
+        return out
+
+
 class PlannerFeatures:
     """Computes the optional inputs from a sim (direct or ROS proxy: the same attributes)."""
 
-    def __init__(self, potential_horizons_slots: tuple[float, ...] = (POTENTIAL_HORIZON_SLOTS,),
-                 field_step_weight: float = 0.0, field_stay: bool = False,
-                 potential_normalised: bool = False, field_move_cost: float = FIELD_MOVE_COST,
-                 field_step_cap: float = 0.0) -> None:
-        """The collection potential's horizons and normalisation and the field terms' step weight,
-        stay flag, move cost and step cap are the trained model's (``agent.potential_horizons_slots``,
-        ``agent.potential_normalised``, ``agent.field_step_weight``, ``agent.field_stay``,
-        ``agent.field_move_cost``, ``agent.field_step_cap``), not the sim's."""
+    def __init__(self, field: FieldSettings = FieldSettings()) -> None:
+        """``field``: the collection potential's horizons and normalisation and the field terms' step
+        weight, stay flag, move cost and step cap of the trained model, not the sim's."""
         from ..oracle import ExpectedChannel
 
         self._key = None
         self._tables: _MapTables | None = None
-        self.knowledge = ExpectedChannel(potential_horizons_slots, potential_normalised)
-        self.field_step_weight = float(field_step_weight)
-        self.field_stay = bool(field_stay)
-        self.field_move_cost = float(field_move_cost)
-        self.field_step_cap = float(field_step_cap)
+        self.field = field
+        self.knowledge = ExpectedChannel(field.potential_horizons_slots, field.potential_normalised)
 
     def _tables_for(self, sim) -> _MapTables:
         self.knowledge.update(sim)  # the episode's channel knowledge (rebuilt only when it changes)
@@ -247,8 +279,9 @@ class PlannerFeatures:
         (the rule hovers there), so the rule's option stays the argmax of the terms when the flag is 1
         and hover otherwise."""
         self._tables_for(sim)
-        hold = self.field_stay and drains_everything(sim, self.knowledge)
-        gains = field_gains(sim, self.knowledge, self.field_move_cost, self.field_step_weight, self.field_step_cap)
+        f = self.field
+        hold = f.field_stay and drains_everything(sim, self.knowledge)
+        gains = field_gains(sim, self.knowledge, f.field_move_cost, f.field_step_weight, f.field_step_cap)
         return self._rule_terms(planner, gains, hold)
 
     @staticmethod
@@ -328,10 +361,7 @@ class StateEncoder:
     training, evaluation and the planner node): frozen CNN features and/or the features above."""
 
     def __init__(self, encoder, upper_inputs: str, lower_inputs: str, num_nodes: int, num_slots: int,
-                 potential_horizons_slots: tuple[float, ...] = (POTENTIAL_HORIZON_SLOTS,),
-                 field_step_weight: float = 0.0, field_stay: bool = False,
-                 potential_normalised: bool = False, field_move_cost: float = FIELD_MOVE_COST,
-                 field_step_cap: float = 0.0) -> None:
+                 field: FieldSettings = FieldSettings()) -> None:
         if upper_inputs not in UPPER_INPUTS or lower_inputs not in LOWER_INPUTS:
             raise ValueError(f"inputs must be one of {UPPER_INPUTS} / {LOWER_INPUTS}, "
                              f"got {upper_inputs!r} / {lower_inputs!r}")
@@ -339,8 +369,7 @@ class StateEncoder:
         self.upper_parts = upper_inputs.split("+")
         self.lower_parts = lower_inputs.split("+")
         self.num_slots = num_slots
-        self.features = PlannerFeatures(potential_horizons_slots, field_step_weight, field_stay, potential_normalised,
-                                        field_move_cost, field_step_cap)
+        self.features = PlannerFeatures(field)
         self.upper_dim = ((encoder.feature_dim if "maps" in self.upper_parts else 0)
                           + (upper_planner_dim(num_nodes) if "planner" in self.upper_parts else 0)
                           + (upper_gated_dim() if "gated" in self.upper_parts else 0)

@@ -8,6 +8,7 @@ before torch is imported (importing this module does not import it either).
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 from typing import Any
 
@@ -17,7 +18,7 @@ from hdrl_interfaces.config import AgentConfig, Config, ConfigError, LevelConfig
 from .. import PACKAGE_DIR
 from .actors_file import check_actors_fit, describe_actors, fit_problem, read_actors_meta
 from .algorithms import Dims, make_agent
-from .features import StateEncoder
+from .features import FieldSettings, StateEncoder
 
 #: The shipped default planner: TBH-DDPG actors (default preset) trained on randomised layouts
 #: (see models/README.md).
@@ -78,20 +79,14 @@ class LearnedPolicy:
             raise ValueError("not an hdrl actors file (format hdrl-actors-1)")
         cfg = agent_config or AgentConfig()
         acting_only = LevelConfig(buffer_size=cfg.batch_size)  # a policy keeps no replay memory
+        field = FieldSettings.from_actors(actors)  # the potential and field terms it was trained with
         cfg = AgentConfig(batch_size=cfg.batch_size, hidden_size=int(actors["hidden"]), upper=acting_only,
                           lower=acting_only, sac_lower_action_scale=float(actors["sac_lower_action_scale"]),
                           upper_inputs=str(actors.get("upper_inputs", "maps")),
                           lower_inputs=str(actors.get("lower_inputs", "maps")),
                           lower_actor=_lower_actor_arch(actors),
                           upper_actor=str(actors.get("upper_actor_arch", "mlp")),
-                          potential_horizons_slots=tuple(float(t) for t in actors.get(
-                              "potential_horizons_slots", AgentConfig.potential_horizons_slots)),
-                          field_step_weight=float(actors.get("field_step_weight", AgentConfig.field_step_weight)),
-                          field_stay=bool(actors.get("field_stay", AgentConfig.field_stay)),
-                          potential_normalised=bool(actors.get("potential_normalised",
-                                                               AgentConfig.potential_normalised)),
-                          field_move_cost=float(actors.get("field_move_cost", AgentConfig.field_move_cost)),
-                          field_step_cap=float(actors.get("field_step_cap", AgentConfig.field_step_cap)))
+                          **dataclasses.asdict(field))
         self.meta = {k: v for k, v in actors.items() if not k.endswith("_actor") and k != "encoder"}
         self.dims = Dims(**actors["dims"])
         self.agent = make_agent(actors["algo"], self.dims, cfg, seed=0)
@@ -101,9 +96,7 @@ class LearnedPolicy:
         self.encoder = ObservationEncoder(**actors["encoder_args"])
         self.encoder.load_state_dict(actors["encoder"])
         self.inputs = StateEncoder(self.encoder, cfg.upper_inputs, cfg.lower_inputs, self.dims.num_nodes,
-                                   self.dims.num_slots, cfg.potential_horizons_slots, cfg.field_step_weight,
-                                   cfg.field_stay, cfg.potential_normalised, cfg.field_move_cost,
-                                   cfg.field_step_cap)
+                                   self.dims.num_slots, field)
         lower_ok = self.agent.lower is None or self.inputs.lower_dim == self.dims.lower_in
         if self.inputs.upper_dim != self.dims.upper_in or not lower_ok:
             raise ValueError(f"model inputs do not match this version: it was trained with {self.dims.upper_in} "

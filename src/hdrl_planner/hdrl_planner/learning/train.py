@@ -46,7 +46,7 @@ from .algorithms import Dims, algorithm_class, make_agent
 from .experts import make_upper_expert
 from .learned import LearnedPolicy
 from .encoder import ObservationEncoder
-from .features import StateEncoder
+from .features import FieldSettings, StateEncoder
 from .utils import set_single_thread
 
 METRIC_FIELDS = ["episode", "reward", "collected_mb", "lost_mb", "remaining_mb", "collisions", "landed",
@@ -145,8 +145,7 @@ class Trainer:
         self.num_slots = m
         a = config.agent
         self.inputs = StateEncoder(self.encoder, a.upper_inputs, a.lower_inputs, self.scenario.num_nodes, m,
-                                   a.potential_horizons_slots, a.field_step_weight, a.field_stay,
-                                   a.potential_normalised, a.field_move_cost, a.field_step_cap)
+                                   FieldSettings.of(a))
         self.dims = Dims(self.inputs.upper_dim, self.inputs.lower_dim, self.scenario.num_nodes, m)
         self.agent = make_agent(args.algo, self.dims, config.agent, args.seed)
         self.experts = (a.expert_episodes > 0 or a.expert_flies_upper or self.agent.upper_expert

@@ -250,6 +250,8 @@ class HierarchicalAgent:
     def export_actors(self, encoder: ObservationEncoder, scenario: str, extra: dict | None = None) -> dict[str, Any]:
         """What a planner needs to fly: the actors (no critics, no buffers) and the frozen encoder's
         weights (stored, so a later change of the encoder's initialisation cannot break a model)."""
+        from ..features import FieldSettings
+
         out = {"format": "hdrl-actors-1", "algo": self.algo, "dims": self.dims.__dict__,
                "hidden": self.config.hidden_size, "scenario": scenario,
                "encoder_args": {"map_size": encoder.map_size, "local_crop": encoder.local_crop,
@@ -259,10 +261,7 @@ class HierarchicalAgent:
                "upper_inputs": self.config.upper_inputs, "lower_inputs": self.config.lower_inputs,
                "lower_actor_arch": self.config.lower_actor, "upper_actor_arch": self.config.upper_actor,
                # the planner inputs' collection potential and field terms (PlannerFeatures)
-               "potential_horizons_slots": list(self.config.potential_horizons_slots),
-               "field_step_weight": self.config.field_step_weight, "field_stay": self.config.field_stay,
-               "potential_normalised": self.config.potential_normalised,
-               "field_move_cost": self.config.field_move_cost, "field_step_cap": self.config.field_step_cap}
+               **FieldSettings.of(self.config).to_actors()}
         if self.lower is not None:
             out["lower_actor"] = self.lower.actor.state_dict()
         out.update(extra or {})
