@@ -322,6 +322,26 @@ def test_a_run_restored_from_a_stale_result_is_trained_again(tmp_path):
     assert json.loads((res / "eval.json").read_text())["preset_sha256"] == current
 
 
+def test_a_corrupt_committed_eval_json_stops_every_reader_with_its_name(tmp_path):
+    # a hand edit or a merge conflict in docs/results: the report, the status and a restore all stop
+    # with the file's name and what to do (UsageError: the CLI prints it without a traceback), and
+    # restore_committed writes nothing
+    from hdrl_interfaces.inputs import UsageError
+
+    plan, runs, tid, current, res = _one_trained_fig6_trial(tmp_path)
+    (res / "actors.pt").write_bytes((runs / tid / "actors.pt").read_bytes())
+    exps = load_experiments(tmp_path / "experiments")
+    for text, problem in (("<<<<<<< HEAD\n{}", "not valid JSON"), ("[1, 2]", "expected a JSON object, got list")):
+        (res / "eval.json").write_text(text)
+        with pytest.raises(UsageError, match=f"{res / 'eval.json'}: {problem}.*delete its folder"):
+            report.write_report(tmp_path, exps)
+        with pytest.raises(UsageError, match="eval.json"):
+            status(plan, tmp_path)
+        with pytest.raises(UsageError, match="eval.json"):
+            trial.restore_committed(tmp_path, tid, tmp_path / "fresh", 2, preset_sha=current)
+        assert not (tmp_path / "fresh").exists()
+
+
 def test_an_interrupted_trial_resumes_from_its_checkpoint(tmp_path, monkeypatch):
     monkeypatch.setattr(trial, "CHECKPOINT_EVERY", 1)
     monkeypatch.setattr(trial, "REPORT_EVERY_S", 0.0)

@@ -188,11 +188,28 @@ def recorded_preset_sha256(root: Path, experiment: str, trial_id: str) -> str | 
     return preset_sha256_in(results_dir(root, experiment, trial_id) / "eval.json")
 
 
+def read_eval_json(eval_json: Path) -> dict:
+    """A trial's ``eval.json``, or a :class:`UsageError` naming the file when it is not a JSON object
+    (a hand edit or a merge conflict in the committed results: fix it, or delete the trial's folder
+    to train it again).  Every reader of committed results goes through here."""
+    from hdrl_interfaces.inputs import UsageError
+
+    try:
+        doc = json.loads(Path(eval_json).read_text())
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise UsageError(f"{eval_json}: not valid JSON ({exc}); fix it, or delete its folder to train "
+                         f"the trial again") from None
+    if not isinstance(doc, dict):
+        raise UsageError(f"{eval_json}: expected a JSON object, got {type(doc).__name__}; fix it, or delete "
+                         f"its folder to train the trial again")
+    return doc
+
+
 def preset_sha256_in(eval_json: Path) -> str | None:
     """The ``preset_sha256`` an ``eval.json`` records (None: no such file, or none recorded)."""
     if not eval_json.is_file():
         return None
-    return json.loads(eval_json.read_text()).get("preset_sha256")
+    return read_eval_json(eval_json).get("preset_sha256")
 
 
 def is_stale(root: Path, experiment: str, trial_id: str, training_preset: str) -> bool:

@@ -17,7 +17,6 @@ on its own settings and seeds) and the reward ceiling (``hdrl_planner.bounds.rew
 from __future__ import annotations
 
 import csv
-import json
 import math
 import os
 from dataclasses import dataclass, field
@@ -26,7 +25,8 @@ from typing import Any
 
 import numpy as np
 
-from .plan import Plan, RESULTS_SUBDIR, TrainSpec, done_counts, is_done, is_stale, make_plan, results_dir
+from .plan import (Plan, RESULTS_SUBDIR, TrainSpec, done_counts, is_done, is_stale, make_plan, read_eval_json,
+                   results_dir)
 from .spec import Claim, Experiment
 
 WINDOW = 100  # moving-average window (episodes), as scripts/make_results.py
@@ -117,7 +117,7 @@ def load_results(root: Path, plan: Plan, exp: Experiment) -> list[TrialResult]:
         d = results_dir(root, exp.experiment, tid)
         if not (d / "eval.json").is_file():
             continue
-        doc = json.loads((d / "eval.json").read_text())
+        doc = read_eval_json(d / "eval.json")
         res = TrialResult(tid, plan.trials[tid].spec, tags[tid], doc)
         metrics = d / "metrics.csv"
         if not metrics.is_file():  # another experiment of the same trial may hold the curve

@@ -37,7 +37,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .plan import RESULTS_SUBDIR, TrainSpec, preset_sha256, preset_sha256_in, recorded_preset_sha256
+from .plan import RESULTS_SUBDIR, TrainSpec, preset_sha256, preset_sha256_in, read_eval_json, recorded_preset_sha256
 
 ACTORS_LIMIT = 2**20  # actors.pt committed only up to 1 MB
 METRIC_COLUMNS = ("episode", "reward", "collected_mb", "lost_mb", "collisions", "landed", "crashed",
@@ -100,7 +100,7 @@ def restore_committed(root: str | Path, trial_id: str, run: Path, episodes: int,
             return False
     import yaml
 
-    dims = json.loads(evals[0].read_text()).get("dims") or {}
+    dims = read_eval_json(evals[0]).get("dims") or {}
     run.mkdir(parents=True)
     (run / "actors.pt").write_bytes(actors.read_bytes())
     (run / "metrics.csv").write_bytes(metrics.read_bytes())
@@ -126,10 +126,7 @@ def _restored_preset_sha(run: Path) -> str | None:
     actors = next((Path(p) for p in sources if str(p).endswith("actors.pt")), None)
     if actors is None:
         return None
-    try:
-        return preset_sha256_in(actors.parent / "eval.json")
-    except ValueError:  # an unreadable eval.json: unknown, as for a run restored from none
-        return None
+    return preset_sha256_in(actors.parent / "eval.json")  # a corrupt one stops with its name (read_eval_json)
 
 
 #: In a trial's run directory: the SHA-256 of the training preset file that trains it.
