@@ -7,6 +7,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from hdrl_planner.config import load_config
 from hdrl_planner.learning.features import lower_node_layout, upper_land_column, upper_option_layout
@@ -116,3 +118,27 @@ def test_sac_act_flies_the_actor_it_trains(mode):
             np.testing.assert_allclose(learner.act(x, explore=False), ref, atol=1e-5)
         for _ in range(5):
             learner.update(batch)
+
+
+@settings(max_examples=15, deadline=None)
+@given(num_nodes=st.integers(1, 12), num_slots=st.integers(1, 6), hidden=st.sampled_from([4, 16, 33]),
+       batch=st.integers(1, 5), seed=st.integers(0, 2**16))
+def test_the_per_node_and_per_option_numpy_forward_hold_for_any_node_count(num_nodes, num_slots, hidden, batch,
+                                                                          seed):
+    # a user's scenario may have any number of nodes and slots per period: the numpy pass of the
+    # per-node lower actor and of the per-option upper actor (with the land column) must index the
+    # columns of every node / move and the shared ones as the modules do, whatever I and M
+    inputs = load_config(None, preset_overrides("default")).agent.upper_inputs
+    moves, shared = upper_option_layout(inputs, num_nodes)
+    land = upper_land_column(inputs, num_nodes)
+    lower = lower_node_layout("nodes+risk", num_nodes, num_slots)
+    torch.manual_seed(seed)
+    for actor, dim, width in (
+            (PerNodeActor(*lower, hidden), 1 + max(max(max(r) for r in lower[0]), max(lower[1])), num_nodes),
+            (PerOptionActor(moves, shared, hidden, land), 1 + max(max(max(r) for r in moves), max(shared), land), 6)):
+        x = np.random.default_rng(seed).uniform(-2.0, 2.0, size=(batch, dim)).astype(np.float32)
+        with torch.no_grad():
+            ref = actor(torch.from_numpy(x)).numpy()
+        out = numpy_forward(actor)(x)
+        assert out.shape == (batch, width)
+        np.testing.assert_allclose(out, ref, atol=1e-5, rtol=1e-5)
