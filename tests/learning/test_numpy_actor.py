@@ -142,3 +142,28 @@ def test_the_per_node_and_per_option_numpy_forward_hold_for_any_node_count(num_n
         out = numpy_forward(actor)(x)
         assert out.shape == (batch, width)
         np.testing.assert_allclose(out, ref, atol=1e-5, rtol=1e-5)
+
+
+def test_a_copied_learner_acts_with_its_own_actor():
+    # the numpy pass views the learner's tensors; copy.deepcopy (a snapshot of a policy, as users
+    # take with Stable-Baselines3) must give the copy a pass on its own weights: after updating the
+    # copy alone, the copy acts with its new actor and the original with its unchanged one
+    import copy
+
+    from hdrl_planner.learning.ddpg import DDPGLearner, table4_lower
+
+    learner = DDPGLearner(table4_lower(30, 7, hidden=16, batch_size=8))
+    x = np.random.default_rng(3).normal(size=30).astype(np.float32)
+    before = learner.act(x, explore=False)
+    twin = copy.deepcopy(learner)
+    g = torch.Generator().manual_seed(0)
+    batch = {"obs": torch.randn(8, 30, generator=g), "action": torch.randn(8, 7, generator=g),
+             "reward": torch.randn(8, generator=g), "next_obs": torch.randn(8, 30, generator=g),
+             "done": torch.zeros(8)}
+    for _ in range(10):
+        twin.update(batch)
+    with torch.no_grad():
+        ref = twin.actor(torch.from_numpy(x[None]))[0].numpy()
+    np.testing.assert_allclose(twin.act(x, explore=False), ref, atol=1e-5)
+    assert np.abs(ref - before).max() > 1e-4  # the copy's actor did move
+    np.testing.assert_array_equal(learner.act(x, explore=False), before)

@@ -11,6 +11,8 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
+from .networks import numpy_forward
+
 Batch = dict[str, torch.Tensor]
 
 
@@ -56,6 +58,24 @@ class Learner:
         self.num_updates = 0
         self.modules: dict[str, nn.Module] = {}
         self.optimizers: dict[str, torch.optim.Optimizer] = {}
+
+    # ---- acting --------------------------------------------------------------------------------
+    def _bind_acting(self) -> None:
+        """Build :attr:`_act_forward`, the actor's function in numpy on views of ``self.actor``'s
+        weights (:func:`networks.numpy_forward`), which ``act`` flies.  Subclasses call it once their
+        actor is on its device."""
+        self._act_forward = numpy_forward(self.actor)
+
+    def __getstate__(self) -> dict[str, Any]:
+        # the numpy pass views this learner's tensors: a copy (copy.deepcopy, pickle) builds its own
+        state = self.__dict__.copy()
+        state.pop("_act_forward", None)
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        if "actor" in state:
+            self._bind_acting()
 
     # ---- helpers -------------------------------------------------------------------------------
     def _obs_array(self, obs: np.ndarray) -> tuple[np.ndarray, bool]:

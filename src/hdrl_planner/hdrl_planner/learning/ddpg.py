@@ -23,7 +23,7 @@ from torch.nn import functional as F
 
 from hdrl_interfaces.config import AgentConfig, LevelConfig
 from .base import Batch, Learner, expert_shaped
-from .networks import PerNodeActor, PerOptionActor, QNetwork, make_action_transform, mlp_actor, numpy_forward
+from .networks import PerNodeActor, PerOptionActor, QNetwork, make_action_transform, mlp_actor
 from .polyak import polyak_update
 from .utils import make_adam, seeded, set_single_thread
 
@@ -113,7 +113,7 @@ class DDPGLearner(Learner):
         # Targets start as exact copies (theta' = theta), then follow eq. (17).
         self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
-        self._act_forward = numpy_forward(self.actor)
+        self._bind_acting()  # act() runs the actor in numpy (networks.numpy_forward)
         self.transform = make_action_transform(c.action_transform)
         with torch.no_grad():  # fail now, not at the first update, on a bad transform/action_dim pair
             if self.transform(torch.zeros(1, c.action_dim)).shape != (1, c.action_dim):

@@ -195,7 +195,7 @@ def numpy_forward(actor: nn.Module) -> Callable:
     views of its parameters.  They share the tensors' memory, which optimiser steps and
     ``load_state_dict`` write in place, so it always flies the current weights (nothing is copied,
     nothing can go stale).  A single observation costs torch about 200 us of per-call overhead on
-    this CPU for 3 Linear layers, numpy about 40 us (BENCHMARKS.md, 2026-12-24); training acts once
+    this CPU for 3 Linear layers, numpy about 40 us (BENCHMARKS.md, 2026-12-23 late night); training acts once
     per slot.  Elsewhere (a CUDA device) the module itself, under ``torch.inference_mode``."""
     if any(p.device.type != "cpu" for p in actor.parameters()):
         device = next(actor.parameters()).device
@@ -253,7 +253,7 @@ class GaussianActor(nn.Module):
         return mean, log_std
 
     def numpy_forward(self) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
-        """:meth:`forward` on numpy arrays [..., obs_dim] with a copy of the current weights."""
+        """:meth:`forward` on numpy arrays [..., obs_dim], on views of the weights (:func:`numpy_forward`)."""
         net, k, lo, hi = _mlp_numpy(self.net), self.action_dim, self.log_std_min, self.log_std_max
 
         def forward(obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

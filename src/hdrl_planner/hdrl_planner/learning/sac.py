@@ -27,7 +27,7 @@ from torch.nn import functional as F
 
 from hdrl_interfaces.config import AgentConfig, LevelConfig
 from .base import Batch, Learner, expert_shaped
-from .networks import DiscreteQNetwork, GaussianActor, QNetwork, make_action_transform, mlp_actor, numpy_forward
+from .networks import DiscreteQNetwork, GaussianActor, QNetwork, make_action_transform, mlp_actor
 from .polyak import polyak_update
 from .utils import make_adam, seeded, set_single_thread
 
@@ -118,7 +118,7 @@ class SACLearner(Learner):
                 self.q1 = QNetwork(c.obs_dim, c.action_dim, c.hidden)
                 self.q2 = QNetwork(c.obs_dim, c.action_dim, c.hidden)
         self.actor.to(self.device)
-        self._act_forward = numpy_forward(self.actor)
+        self._bind_acting()  # act() runs the actor in numpy (networks.numpy_forward)
         self.q1.to(self.device)
         self.q2.to(self.device)
         self.q1_target = copy.deepcopy(self.q1).requires_grad_(False)
