@@ -175,3 +175,53 @@ def test_a_margin_the_whole_band_cannot_deliver_falls_back_to_the_exact_save():
     d = np.array([64.9, 30.0])
     exact = reward_aware_split(s, 0.0, d, 6e5, N0)
     np.testing.assert_array_equal(reward_aware_split(s, 0.0, d, 6e5, N0, save_margin_mb=0.1), exact)
+
+
+# ---- (7) the steady save decision (a training label) ------------------------------------------------
+def test_the_steady_decision_saves_at_the_cap_the_node_it_saves_just_below_by_hand():
+    # Bands in MHz, q = 0.25 b log2(1 + s' / b) Mb (I = 0).  Weak node 1: s1' = 3; strong node 2:
+    # s2' = 1e4, D_2 = 60 (plenty).  B = 0.5 MHz, margin m = 0.1, d_inc = 0.2.
+    # D_1 = 64.9: need 0.1, with the margin 0.2 Mb: b_1 = 0.2 (0.25 * 0.2 * log2(1 + 15) = 0.2); node 2
+    #   gets 0.3: q_2 = 0.075 log2(1 + 1e4 / 0.3) = 1.1269.  r_lo = 1.5 (0.2 + 1.1269) = 1.990.
+    #   Giving node 1 up: b proportional to s, q = 0.125 log2(1 + 10003 / 0.5) = 1.7860 Mb, of which
+    #   node 1's share 3 / 10003 (5.4e-4 Mb) is below xi (eq. 8: not collected), so
+    #   r_lo = 1.5 * 1.7860 * 10000 / 10003 - 1 = 1.678.  So both decisions save it (and agree).
+    # D_1 = 65.0: need 0.2, with the margin 0.3 Mb: b_1 solves b log2(1 + 3 / b) = 1.2, 0.381 MHz,
+    #   and node 2's 0.119 MHz gives 0.4867: r_lo = 1.5 (0.3 + 0.4867) = 1.180 < 1.678, so the slot
+    #   decision gives node 1 up.  The steady one decides as at 64.9 (its level once saved) and
+    #   reserves the actual need + m: node 1 delivers 0.3 Mb and ends at 64.9.
+    s = np.array([3e-11, 1e-7])
+    kw = dict(save_margin_mb=0.1)
+    below = np.array([64.9, 60.0])
+    for decision in ("slot", "steady"):
+        b = reward_aware_split(s, 0.0, below, B, N0, save_decision=decision, **kw)
+        assert b == pytest.approx([2e5, 3e5], rel=1e-6)
+        assert _reward(b, s, 0.0, below) == pytest.approx(1.5 * (0.2 + 0.075 * math.log2(1 + 1e4 / 0.3)), abs=1e-6)
+    at_cap = np.array([65.0, 60.0])
+    slot = reward_aware_split(s, 0.0, at_cap, B, N0, **kw)
+    steady = reward_aware_split(s, 0.0, at_cap, B, N0, save_decision="steady", **kw)
+    q_slot, q_steady = slot_data_mb(slot, s, 0.0, N0), slot_data_mb(steady, s, 0.0, N0)
+    assert 65.0 - q_slot[0] + GROWTH >= STORAGE  # given up: at the cap
+    assert q_steady[0] == pytest.approx(0.3, abs=1e-7) and steady.sum() == pytest.approx(B, rel=1e-12)
+    assert steady[0] / 1e6 * math.log2(1 + 3 / (steady[0] / 1e6)) == pytest.approx(1.2, abs=1e-6)
+    assert _reward(slot, s, 0.0, at_cap) == pytest.approx(1.5 * 0.125 * math.log2(1 + 10003 / 0.5) * 1e4 / 10003 - 1,
+                                                          abs=1e-6)
+    assert _reward(steady, s, 0.0, at_cap) == pytest.approx(1.180, abs=1e-3)
+    with pytest.raises(ValueError, match="save_decision"):
+        reward_aware_split(s, 0.0, at_cap, B, N0, save_decision="always")
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(n=st.integers(2, 4), data=st.data(), interference=_interference, margin=st.sampled_from([0.0, 0.1, 0.5]))
+def test_the_steady_decision_is_a_split_and_the_slot_one_where_no_node_is_at_risk(n, data, interference, margin):
+    # invariants: finite, non-negative, sums to B; with every node below D_max - d_inc it is the
+    # slot decision's split exactly (nothing to decide)
+    s = np.array(data.draw(st.lists(_signal, min_size=n, max_size=n)))
+    d = np.array(data.draw(st.lists(_data, min_size=n, max_size=n)))
+    b = reward_aware_split(s, interference, d, B, N0, save_margin_mb=margin, save_decision="steady")
+    assert np.all(np.isfinite(b)) and np.all(b >= 0.0)
+    assert b.sum() == pytest.approx(B, rel=1e-9)
+    safe = np.minimum(d, STORAGE - GROWTH - 0.01)
+    np.testing.assert_array_equal(
+        reward_aware_split(s, interference, safe, B, N0, save_margin_mb=margin, save_decision="steady"),
+        reward_aware_split(s, interference, safe, B, N0, save_margin_mb=margin))

@@ -134,13 +134,18 @@ def test_the_lower_label_saves_with_the_configured_margin(tmp_path, monkeypatch)
 
     asked = []
 
-    def recording_split(sim, save_margin_mb=0.0):
-        asked.append(save_margin_mb)
-        return reward_split(sim, save_margin_mb)
+    def recording_split(sim, save_margin_mb=0.0, save_decision="slot"):
+        asked.append((save_margin_mb, save_decision))
+        return reward_split(sim, save_margin_mb, save_decision)
 
     monkeypatch.setattr(train_module, "reward_split", recording_split)
     tiny_default_trainer(tmp_path, "tbh-ddpg", "1", 1, ["agent.lower_expert_margin_mb=0.25"], eval_every=0)
-    assert len(asked) > 100 and set(asked) == {0.25}  # about 88 periods x 4 slots, every one labelled
+    assert len(asked) > 100 and set(asked) == {(0.25, "slot")}  # about 88 periods x 4 slots, every one labelled
+    asked.clear()  # agent.lower_expert_save reaches them too
+    tiny_default_trainer(tmp_path / "steady", "tbh-ddpg", "1", 1, ["agent.lower_expert_save=steady"], eval_every=0)
+    assert len(asked) > 100 and set(asked) == {(0.1, "steady")}  # the default preset's margin
+    with pytest.raises(ConfigError, match="agent.lower_expert_save: must be one of slot, steady"):
+        load_config(None, ["agent.lower_expert_save=always"])
 
 
 def test_expert_buffer_round_trips_and_refuses_a_plain_state():

@@ -58,6 +58,8 @@ UPPER_EXPERTS = ("oracle", "climb", "reach", "field", "field+greedy")
 # the field rule's way home once the return is due (hdrl_planner.oracle.ClimbPolicy): the first shortest
 # move in N/E/S/W order, or the shortest move with the largest field gain
 FIELD_RETURNS = ("first", "best")
+# how the lower label chooses the nodes it saves at the storage cap (iot_field.reward_split.SAVE_DECISIONS)
+LOWER_EXPERT_SAVES = ("slot", "steady")
 LOWER_INPUTS = ("maps", "maps+nodes", "nodes", "nodes+risk")
 LOWER_ACTORS = ("mlp", "per_node")  # learning/networks.py
 UPPER_ACTORS = ("mlp", "per_option", "per_option_land")  # learning/networks.py
@@ -131,6 +133,9 @@ class AgentConfig:
     # the lower level's training label (the reward-aware split) saves a node at the storage cap to this
     # far below D_max instead of by a hair (iot_field.reward_split; 0: the exact r_lo-optimal split)
     lower_expert_margin_mb: float = 0.0
+    # ... and chooses the nodes to save by this slot's reward ("slot"), or as if each at-risk node
+    # held its level once saved, D_max - margin ("steady"; iot_field.reward_split.reward_aware_split)
+    lower_expert_save: str = "slot"
     expert_flies_upper: bool = False  # diagnostics: the upper expert flies every episode (trains the lower level alone)
     upper: LevelConfig = dc_field(default_factory=LevelConfig)
     lower: LevelConfig = dc_field(default_factory=_lower_default)
@@ -450,6 +455,9 @@ def semantic_problems(cfg: Config) -> list[str]:
         out.append(f"agent.upper_expert: must be one of {', '.join(UPPER_EXPERTS)}, got {short(cfg.agent.upper_expert)}")
     if cfg.agent.field_return not in FIELD_RETURNS:
         out.append(f"agent.field_return: must be one of {', '.join(FIELD_RETURNS)}, got {short(cfg.agent.field_return)}")
+    if cfg.agent.lower_expert_save not in LOWER_EXPERT_SAVES:
+        out.append(f"agent.lower_expert_save: must be one of {', '.join(LOWER_EXPERT_SAVES)}, "
+                   f"got {short(cfg.agent.lower_expert_save)}")
     if cfg.agent.lower_inputs not in LOWER_INPUTS:
         out.append(f"agent.lower_inputs: must be one of {', '.join(LOWER_INPUTS)}, got {short(cfg.agent.lower_inputs)}")
     if cfg.agent.upper_critic_input not in UPPER_CRITIC_INPUTS:

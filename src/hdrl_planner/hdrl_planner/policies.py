@@ -95,11 +95,12 @@ def best_split(sim) -> np.ndarray:
                          cfg.channel.noise_psd_w_per_hz, ch.noise_factor, cfg.slot_s)
 
 
-def reward_split(sim, save_margin_mb: float = 0.0) -> np.ndarray:
+def reward_split(sim, save_margin_mb: float = 0.0, save_decision: str = "slot") -> np.ndarray:
     """The per-slot reward-aware split: the optimal split, except that it pays for keeping a node
     below D_max when the -1 per node at the storage cap (eq. 12) outweighs the data given up.
-    ``save_margin_mb``: a saved node ends that much below the cap (a training label's margin,
-    ``iot_field.reward_split.reward_aware_split``)."""
+    ``save_margin_mb``: a saved node ends that much below the cap, and ``save_decision`` how the
+    saved nodes are chosen (a training label's margin and choice, ``agent.lower_expert_margin_mb``,
+    ``agent.lower_expert_save``; ``iot_field.reward_split.reward_aware_split``)."""
     from iot_field.reward_split import reward_aware_split
 
     ch = sim.slot_channel
@@ -109,7 +110,8 @@ def reward_split(sim, save_margin_mb: float = 0.0) -> np.ndarray:
                               growth_mb=cfg.field.growth_mb, storage_mb=cfg.field.storage_mb,
                               threshold_mb=cfg.field.threshold_mb,
                               collection_factor=cfg.reward.collection_factor,
-                              loss_penalty=cfg.reward.loss_penalty, save_margin_mb=save_margin_mb)
+                              loss_penalty=cfg.reward.loss_penalty, save_margin_mb=save_margin_mb,
+                              save_decision=save_decision)
 
 
 def tdma_split(sim) -> np.ndarray:

@@ -57,6 +57,8 @@ from .field import collected_mb
 # A saved node delivers need_i plus this much (Mb): strictly below the cap after growth, robustly
 # against the last rounding of the split; it costs ~1e-9 Mb / q' of band (a fraction of a Hz).
 _NEED_MARGIN_MB = 1e-9
+#: How a label chooses the nodes it saves (:func:`reward_aware_split`, ``save_decision``).
+SAVE_DECISIONS = ("slot", "steady")
 _ENUMERATE_MAX = 4  # up to this many savable at-risk nodes every subset is tried (2^4 = 16 sets)
 
 
@@ -80,7 +82,8 @@ def slot_reward(bandwidth_hz, signal_w, interference_w, remaining_mb, noise_psd_
 def reward_aware_split(signal_w, interference_w, remaining_mb, total_bandwidth_hz, noise_psd_w_per_hz,
                        noise_factor: float = 1.0, slot_s: float = 0.25, *, growth_mb: float = 0.2,
                        storage_mb: float = 65.0, collection_factor: float = 1.5, loss_penalty: float = -1.0,
-                       threshold_mb: float = 0.001, save_margin_mb: float = 0.0) -> np.ndarray:
+                       threshold_mb: float = 0.001, save_margin_mb: float = 0.0,
+                       save_decision: str = "slot") -> np.ndarray:
     """Bandwidth split in Hz (non-negative, sums to B) that maximises the slot's r_lo (eq. 12).
 
     Exactly ``optimal_split(...)`` when no node is at risk (D_i + growth_mb < storage_mb for all i).
@@ -90,7 +93,18 @@ def reward_aware_split(signal_w, interference_w, remaining_mb, total_bandwidth_h
     exact split holds at the cap must deliver d_inc in every slot.  A learned split that delivers a
     share (1 - e) of its label's need_i + m moves the node's distance to the cap, u = D_max - D_i,
     to u' = e u + (1 - e) m - e d_inc, which settles at u* = m - e d_inc / (1 - e): below zero for
-    m = 0 (the node sits at D_max and pays -1 every slot), about m for a margin m >> e d_inc."""
+    m = 0 (the node sits at D_max and pays -1 every slot), about m for a margin m >> e d_inc.
+
+    ``save_decision``: ``"slot"`` (the default) chooses the nodes to save by this slot's r_lo.
+    ``"steady"`` (a training label, ``agent.lower_expert_save``) chooses them as if each at-risk node
+    held min(D_i, D_max - m), its level once saved, where keeping it below the cap costs d_inc per
+    slot. It then reserves each chosen node's actual need, as "slot" does, and keeps that choice even
+    where this slot's r_lo is lower. Deciding by the slot, a node at D_max costs 0.1 Mb more to save
+    than one 0.1 Mb below it (d_inc = 0.2, m = 0.1), and the label flips between giving it up at the
+    cap and saving it just below; a learned split then falls between the two (generator layout
+    558005)."""
+    if save_decision not in SAVE_DECISIONS:
+        raise ValueError(f"save_decision must be one of {SAVE_DECISIONS}, got {save_decision!r}")
     base = optimal_split(signal_w, interference_w, remaining_mb, total_bandwidth_hz, noise_psd_w_per_hz,
                          noise_factor, slot_s)  # also validates the inputs
     s = np.asarray(signal_w, dtype=float).reshape(-1)
@@ -134,7 +148,21 @@ def reward_aware_split(signal_w, interference_w, remaining_mb, total_bandwidth_h
     band = reserve[savable][order]
     r_min = np.zeros(s.size)
     r_min[nodes] = band
-    if nodes.size <= _ENUMERATE_MAX:
+    if save_decision == "steady":  # the set the slot decision saves from the steady levels
+        steady_mb = d.copy()
+        steady_mb[at_risk] = np.minimum(d[at_risk], storage_mb - save_margin_mb)
+        decided = reward_aware_split(signal_w, interference_w, steady_mb, total_bandwidth_hz, noise_psd_w_per_hz,
+                                     noise_factor, slot_s, growth_mb=growth_mb, storage_mb=storage_mb,
+                                     collection_factor=collection_factor, loss_penalty=loss_penalty,
+                                     threshold_mb=threshold_mb, save_margin_mb=save_margin_mb)
+        got = collected_mb(slot_data_mb(decided, s, interference, noise_psd_w_per_hz, noise_factor, slot_s),
+                           steady_mb, threshold_mb)
+        kept = (steady_mb - got) + growth_mb < storage_mb
+        chosen = tuple(k for k, i in enumerate(nodes) if kept[i])
+        if not chosen:
+            return base
+        sets = iter([chosen])
+    elif nodes.size <= _ENUMERATE_MAX:
         sets = itertools.chain.from_iterable(itertools.combinations(range(nodes.size), k)
                                              for k in range(1, nodes.size + 1))
     else:
@@ -178,8 +206,8 @@ def reward_aware_split(signal_w, interference_w, remaining_mb, total_bandwidth_h
                 break
         if b is None:
             continue
-        # step 3: the real r_lo
+        # step 3: the real r_lo ("steady": the one set, whatever its r_lo)
         r = reward(b)
-        if r > best_reward:
+        if r > best_reward or save_decision == "steady":
             best, best_reward = b, r
     return best

@@ -265,7 +265,8 @@ class Trainer:
                     s_lo = self.inputs.lower(sim, slot)
                 ratios, a_lo = agent.act_lower(s_lo, slot, explore, sim=sim)
                 # the reward-aware split of the state before this slot's step
-                lo_label = expert_label(sim, lambda: (reward_split(sim, self.config.agent.lower_expert_margin_mb)
+                lo_label = expert_label(sim, lambda: (reward_split(sim, self.config.agent.lower_expert_margin_mb,
+                                                                   self.config.agent.lower_expert_save)
                                                       / sim.bandwidth_hz).astype(np.float32),
                                         (label_lower and a_lo is not None) or label_splits_up,
                                         now=drive and a_lo is not None)
