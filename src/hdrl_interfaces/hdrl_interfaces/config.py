@@ -58,7 +58,7 @@ UPPER_EXPERTS = ("oracle", "climb", "reach", "field", "field+greedy")
 # the field rule's way home once the return is due (hdrl_planner.oracle.ClimbPolicy): the first shortest
 # move in N/E/S/W order, or the shortest move with the largest field gain
 FIELD_RETURNS = ("first", "best")
-# how the lower label chooses the nodes it saves at the storage cap (iot_field.reward_split.SAVE_DECISIONS)
+# how the lower label chooses the nodes it saves at the storage cap (iot_field.reward_split.reward_aware_split)
 LOWER_EXPERT_SAVES = ("slot", "steady")
 LOWER_INPUTS = ("maps", "maps+nodes", "nodes", "nodes+risk")
 LOWER_ACTORS = ("mlp", "per_node")  # learning/networks.py

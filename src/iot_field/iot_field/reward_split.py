@@ -51,14 +51,17 @@ import math
 
 import numpy as np
 
+from hdrl_interfaces.config import LOWER_EXPERT_SAVES
+
 from .bandwidth import _TINY, _caps, optimal_split, slot_data_mb
 from .field import collected_mb
 
 # A saved node delivers need_i plus this much (Mb): strictly below the cap after growth, robustly
 # against the last rounding of the split; it costs ~1e-9 Mb / q' of band (a fraction of a Hz).
 _NEED_MARGIN_MB = 1e-9
-#: How a label chooses the nodes it saves (:func:`reward_aware_split`, ``save_decision``).
-SAVE_DECISIONS = ("slot", "steady")
+#: How a label chooses the nodes it saves (:func:`reward_aware_split`, ``save_decision``): the
+#: choices of ``agent.lower_expert_save``, defined once with the config.
+SAVE_DECISIONS = LOWER_EXPERT_SAVES
 _ENUMERATE_MAX = 4  # up to this many savable at-risk nodes every subset is tried (2^4 = 16 sets)
 
 

@@ -89,11 +89,6 @@ class Learner:
             raise ValueError(f"{type(self).__name__}.act: non-finite observation")
         return np.ascontiguousarray(arr.reshape(-1, self.config.obs_dim)), single
 
-    def _obs_tensor(self, obs: np.ndarray) -> tuple[torch.Tensor, bool]:
-        """``obs`` as a float32 [N, obs_dim] tensor, and whether it was a single observation."""
-        arr, single = self._obs_array(obs)
-        return torch.from_numpy(arr).to(self.device), single
-
     def _batch(self, batch: Batch) -> tuple[torch.Tensor, ...]:
         dev = self.device
         return tuple(batch[k].to(dev, dtype=torch.float32)

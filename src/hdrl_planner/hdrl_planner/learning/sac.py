@@ -170,14 +170,12 @@ class SACLearner(Learner):
         out = self._act_forward(x)  # the actor's function in numpy (networks.numpy_forward)
         if self.discrete:
             logits = out.astype(np.float64)
-        else:
-            mean, log_std = (t.astype(np.float64) for t in out)
-        if self.discrete:
             if explore:  # Gumbel-max: argmax(logits + Gumbel noise) ~ Categorical(softmax(logits))
                 logits = logits + self.rng.gumbel(size=logits.shape)
             action = np.zeros(logits.shape, dtype=np.float32)
             np.put_along_axis(action, logits.argmax(-1)[:, None], 1.0, axis=-1)
         else:
+            mean, log_std = (t.astype(np.float64) for t in out)
             u = mean + np.exp(log_std) * self.rng.standard_normal(mean.shape) if explore else mean
             action = (self.config.action_scale * np.tanh(u)).astype(np.float32)
         return action[0] if single else action
