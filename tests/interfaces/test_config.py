@@ -142,6 +142,7 @@ def test_bad_values_in_file(write_yaml, section, key, value, word):
     ("agent.field_step_weight=-1", "agent.field_step_weight", "must not be negative"),
     ("agent.field_move_cost=0.001", "agent.field_move_cost", "(0.001, 1000]"),
     ("agent.field_return=last", "agent.field_return", "must be one of first, best, got 'last'"),
+    ("agent.field_stay_check=tdma", "agent.field_stay_check", "must be one of full_band, band_split, got 'tdma'"),
 ])
 def test_semantic_refusals(override, field, word):
     # (an override's problems name the --set text as their source, the field and the problem)

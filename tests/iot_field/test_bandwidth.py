@@ -11,7 +11,7 @@ import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from iot_field.bandwidth import optimal_split, slot_data_mb
+from iot_field.bandwidth import band_to_send_hz, optimal_split, slot_data_mb
 
 B = 5e5  # Hz
 SN = 1e-17  # W/Hz
@@ -405,3 +405,40 @@ def test_check_split_fast_path_keeps_the_messages(split, message):
         MissionSim.check_split(_Sim(), split)
     ok = np.array([1e5, 2e5, 2e5])
     assert MissionSim.check_split(_Sim(), ok).tobytes() == ok.tobytes()
+
+
+def test_band_to_send_by_hand():
+    # s = 15 N0 B = 7.5e-11 W, no jammer: with the whole band SNR = 15 and q = KAPPA B log2(16) = 0.5 Mb;
+    # with half of it SNR = 30 and q = KAPPA (B / 2) log2(31) = 0.0625 x 4.9541963 = 0.3096373 Mb.  So
+    # sending 0.3096373 Mb takes half the band, 0.5 Mb all of it, 0.6 Mb more than there is (inf), 0 Mb none.
+    s = np.full(4, 15 * SN * B)
+    d = np.array([0.0625 * math.log2(31.0), 0.5, 0.6, 0.0])
+    band = band_to_send_hz(s, 0.0, d, B, SN, 1.0, TAU)
+    assert band[0] == pytest.approx(B / 2, rel=1e-9)
+    assert band[1] == pytest.approx(B, rel=1e-9) and band[1] <= B
+    assert band[2] == math.inf and band[3] == 0.0
+    # the smallest such band: it sends the data (the simulator's own q), a hair less does not
+    q = slot_data_mb(band[:2], s[:2], 0.0, SN, 1.0, TAU)
+    assert np.all(q >= d[:2])
+    assert np.all(slot_data_mb(band[:2] * (1 - 1e-9), s[:2], 0.0, SN, 1.0, TAU) < d[:2])
+    with pytest.raises(ValueError, match="differ in length"):
+        band_to_send_hz(s, 0.0, d[:2], B, SN, 1.0, TAU)
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(st.floats(1e-14, 1e-8), min_size=1, max_size=7), st.floats(0.0, 1e-10),
+       st.one_of(st.just(0.0), st.floats(1e-6, 1.5)))
+def test_band_to_send_is_the_smallest_band_that_sends_the_data(s, interference, share):
+    # data = q_i(share x B) for share <= 1 takes exactly that band; beyond the whole band, inf (shares
+    # from 1e-6 of the band: below that the data is a denormal number, not a backlog)
+    s = np.asarray(s)
+    b = min(share, 1.0) * B
+    d = slot_data_mb(np.full(s.size, b), s, interference, SN, 1.0, TAU) * (1.0 if share <= 1.0 else 1.0 + share)
+    band = band_to_send_hz(s, interference, d, B, SN, 1.0, TAU)
+    some = d > 0
+    assert np.all(band[~some] == 0.0)
+    if share <= 1.0:
+        np.testing.assert_allclose(band[some], b, rtol=1e-6)
+        assert np.all(slot_data_mb(band[some], s[some], interference, SN, 1.0, TAU) >= d[some])
+    else:
+        assert np.all(band[some] == math.inf)

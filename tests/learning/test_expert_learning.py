@@ -540,6 +540,60 @@ def test_drains_everything_by_hand():
     assert not drains_everything(sim, knowing([2.0, 1.0]))
 
 
+def test_drains_everything_with_a_band_split_by_hand():
+    # The fake sim of the test above: T = 68 slots, each node gets 13.6 Mb more.  Two equal nodes, no
+    # jammer, B = 5e5 Hz, N0 = 1e-17 W/Hz, slot 0.25 s, s = 15 N0 B = 7.5e-11 W: with the whole band
+    # SNR = 15, q = 0.25e-6 x 5e5 x log2(16) = 0.5 Mb per slot; with half of it SNR = 30 and
+    # q = 0.25e-6 x 2.5e5 x log2(31) = 0.30964 Mb per slot (less band, less noise).
+    # D = 6.8 Mb each: (6.8 + 13.6) / 68 = 0.3 Mb per slot per node.  In turn with the whole band that
+    # takes 0.3 / 0.5 + 0.3 / 0.5 = 1.2 > 1 of the slots ("full_band" refuses); each with a fixed
+    # share it takes less than half the band each (0.3 < 0.30964; "band_split" passes).
+    # D = 7.48 Mb: 0.31 Mb per slot > 0.30964, more than half the band each: both refuse.
+    from types import SimpleNamespace
+
+    from hdrl_planner.oracle import drains_everything
+
+    world = SimpleNamespace(size=2, moves_to_landing=np.array([[2, 2], [2, 2]]))
+    cfg = SimpleNamespace(reward=SimpleNamespace(return_threshold=10.0), field=SimpleNamespace(growth_mb=0.2),
+                          slot_s=0.25)
+    sim = SimpleNamespace(cell=(1, 0), world=world, config=cfg, energy=30.0, uav=SimpleNamespace(move_cost=1.5),
+                          slots_per_period=4, field=SimpleNamespace(remaining_mb=np.array([6.8, 6.8])))
+    table = np.zeros((4, 2))
+    table[1] = 0.5
+    knowledge = SimpleNamespace(update=lambda sim: table, signal_w=np.full((4, 2), 7.5e-11), interference_w=np.zeros(4),
+                                channel=SimpleNamespace(params=SimpleNamespace(bandwidth_hz=5e5, noise_psd_w_per_hz=1e-17)))
+    assert not drains_everything(sim, knowledge, "full_band")
+    assert drains_everything(sim, knowledge, "band_split")
+    sim.field.remaining_mb = np.array([7.48, 7.48])
+    assert not drains_everything(sim, knowledge, "band_split")
+    assert not drains_everything(sim, knowledge, "full_band")
+    with pytest.raises(ValueError, match="unknown stay check"):
+        drains_everything(sim, knowledge, "tdma")
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 10_000), cell=st.integers(0, 255), energy=st.floats(15.0, 90.0),
+       scale=st.floats(0.01, 5.0))
+def test_the_band_split_stay_check_passes_whatever_the_full_band_check_passes(seed, cell, energy, scale):
+    # A share lambda of the band sends at least lambda q_i, so if sum_i r_i / q_i <= 1 the shares
+    # r_i / q_i of B already suffice and the smallest shares sum to <= B: band_split passes.
+    from hdrl_planner.layouts import generator_layouts
+    from hdrl_planner.mission import MissionSim
+    from hdrl_planner.oracle import ExpectedChannel, drains_everything
+
+    cfg = load_config()
+    sim = MissionSim(generator_layouts(559017, 1, cfg)[0][1], cfg)
+    sim.reset(seed)
+    flyable = np.nonzero(~sim.world.no_fly.reshape(-1))[0]
+    c = int(flyable[cell % flyable.size])
+    sim.uav.cell = (c % sim.world.size, c // sim.world.size)
+    sim.uav.energy = energy
+    sim.field.remaining_mb = np.asarray(sim.field.remaining_mb, dtype=float) * scale
+    knowledge = ExpectedChannel()
+    if drains_everything(sim, knowledge, "full_band"):
+        assert drains_everything(sim, knowledge, "band_split")
+
+
 def test_the_field_rule_stays_where_everything_drains():
     # Generator layout 559017 (link capacity exceeds data growth: the oracle hovers at node 1 all
     # mission and reaches the ceiling).  At (5, 11) after the reset, hovering there drains every node
@@ -941,14 +995,17 @@ def test_best_of_experts_picks_the_better_episode_and_flies_it():
 
 
 def test_field_settings_come_from_the_config_and_an_actors_file_with_defaults_for_missing_keys():
-    # the default preset sets all six (config/presets/default.yaml); an actors file keeps them, and
-    # a file from before field_move_cost / field_step_cap existed flies with their defaults 0.01 / 0
+    # the default preset sets all seven (config/presets/default.yaml); an actors file keeps them, and
+    # a file from before field_move_cost / field_step_cap / field_stay_check existed flies with their
+    # defaults 0.01 / 0 / full_band
     import dataclasses
 
     f = FieldSettings.of(load_config(None, preset_overrides("default")).agent)
-    assert f == FieldSettings((4.0, 8.0), True, 0.3, True, 0.02, 0.25)
+    assert f == FieldSettings(potential_horizons_slots=(4.0, 8.0), potential_normalised=True, field_step_weight=0.3,
+                              field_stay=True, field_stay_check="full_band", field_move_cost=0.02, field_step_cap=0.25)
     assert f.to_actors()["potential_horizons_slots"] == [4.0, 8.0]
     assert FieldSettings.from_actors(f.to_actors()) == f
-    older = {k: v for k, v in f.to_actors().items() if k not in ("field_move_cost", "field_step_cap")}
-    assert FieldSettings.from_actors(older) == dataclasses.replace(f, field_move_cost=0.01, field_step_cap=0.0)
+    older = {k: v for k, v in f.to_actors().items() if k not in ("field_move_cost", "field_step_cap", "field_stay_check")}
+    assert FieldSettings.from_actors(older) == dataclasses.replace(f, field_move_cost=0.01, field_step_cap=0.0,
+                                                                   field_stay_check="full_band")
     assert FieldSettings.from_actors({}) == FieldSettings.of(load_config(None).agent)

@@ -60,6 +60,9 @@ UPPER_EXPERTS = ("oracle", "climb", "reach", "field", "field+greedy")
 FIELD_RETURNS = ("first", "best")
 # how the lower label chooses the nodes it saves at the storage cap (iot_field.reward_split.reward_aware_split)
 LOWER_EXPERT_SAVES = ("slot", "steady")
+# how the field rule's stay test (hdrl_planner.oracle.drains_everything) shares the band among the nodes:
+# each node in turn with the whole band, or each node its own fixed share of it
+FIELD_STAY_CHECKS = ("full_band", "band_split")
 LOWER_INPUTS = ("maps", "maps+nodes", "nodes", "nodes+risk")
 LOWER_ACTORS = ("mlp", "per_node")  # learning/networks.py
 UPPER_ACTORS = ("mlp", "per_option", "per_option_land")  # learning/networks.py
@@ -130,6 +133,7 @@ class AgentConfig:
     # the field rule hovers where the mean channel empties every node before the mission ends
     # (hdrl_planner.oracle.drains_everything), and the field terms' climb flag says so
     field_stay: bool = False
+    field_stay_check: str = "full_band"  # how that test shares the band (FIELD_STAY_CHECKS)
     # the lower level's training label (the reward-aware split) saves a node at the storage cap to this
     # far below D_max instead of by a hair (iot_field.reward_split; 0: the exact r_lo-optimal split)
     lower_expert_margin_mb: float = 0.0
@@ -455,6 +459,9 @@ def semantic_problems(cfg: Config) -> list[str]:
         out.append(f"agent.upper_expert: must be one of {', '.join(UPPER_EXPERTS)}, got {short(cfg.agent.upper_expert)}")
     if cfg.agent.field_return not in FIELD_RETURNS:
         out.append(f"agent.field_return: must be one of {', '.join(FIELD_RETURNS)}, got {short(cfg.agent.field_return)}")
+    if cfg.agent.field_stay_check not in FIELD_STAY_CHECKS:
+        out.append(f"agent.field_stay_check: must be one of {', '.join(FIELD_STAY_CHECKS)}, "
+                   f"got {short(cfg.agent.field_stay_check)}")
     if cfg.agent.lower_expert_save not in LOWER_EXPERT_SAVES:
         out.append(f"agent.lower_expert_save: must be one of {', '.join(LOWER_EXPERT_SAVES)}, "
                    f"got {short(cfg.agent.lower_expert_save)}")

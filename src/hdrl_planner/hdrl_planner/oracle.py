@@ -38,7 +38,7 @@ from typing import Callable
 
 import numpy as np
 
-from iot_field.bandwidth import expected_capacity_mb
+from iot_field.bandwidth import band_to_send_hz, expected_capacity_mb, mean_link_w
 from iot_field.channel import ChannelModel
 from uav_sim.flight import MOVES, Option
 from hdrl_interfaces.config import AgentConfig
@@ -164,6 +164,7 @@ class ExpectedChannel:
             self._memo.clear()
             self.channel.set_jammers(power, beam)
             self.capacity_mb = expected_capacity_mb(self.channel, sim.config.slot_s)
+            self.signal_w, self.interference_w = mean_link_w(self.channel)
         return self.capacity_mb
 
     def remembered(self, sim, what: str, key: tuple, compute: Callable[[], np.ndarray]) -> np.ndarray:
@@ -300,32 +301,48 @@ def field_potential(sim, knowledge: ExpectedChannel, move_cost: float, cells: np
     return value.max(axis=1)
 
 
-def drains_everything(sim, knowledge: ExpectedChannel) -> bool:
+def drains_everything(sim, knowledge: ExpectedChannel, check: str = "full_band") -> bool:
     """Whether hovering at the UAV's cell until the way home is due empties every node under the mean
     channel of the episode's jammer draw (a sufficient fluid condition; ``agent.field_stay``).
 
     From cell c, k moves from L at c per move, the UAV can hover about H = E - k c - E_tsd more
     periods (1 per hover) before its way home touches E_tsd, i.e. T = H M slots.  By then node i has
-    D_i + d_inc T Mb to send.  With the whole band it sends q_i(c) Mb per slot
-    (:meth:`ExpectedChannel.update`), and with a share lambda of the band at least lambda q_i (less
-    band, less noise), so giving node i the band for (D_i + d_inc T) / q_i slots empties it.  All
-    nodes fit when
+    D_i + d_inc T Mb to send, r_i = (D_i + d_inc T) / T Mb per slot.  ``check``
+    (``agent.field_stay_check``) is how the band is shared over those T slots:
 
-        sum_i (D_i + d_inc T) / q_i(c) <= T.
+    * ``full_band``: each node in turn with the whole band B, q_i(c) Mb per slot
+      (:meth:`ExpectedChannel.update`), for r_i T / q_i slots.  All nodes fit when
+          sum_i (D_i + d_inc T) / q_i(c) <= T.
+    * ``band_split``: each node its own fixed share b_i of the band in every slot, the smallest with
+      q_i(b_i) >= r_i (eqs. 4, 5; :func:`iot_field.bandwidth.band_to_send_hz`).  All nodes fit when
+          sum_i b_i <= B.
+      A share lambda of the band sends at least lambda q_i (less band, less noise), so whatever
+      ``full_band`` passes this passes too, and more: on generator layout 561003 the full-band test
+      fails at the cell where the oracle hovers 45 periods and empties every node (203 against 172
+      slots), and the field rule toured on and scored below greedy (1180.3 against 1185.3; with
+      ``band_split`` 1188.6; 5 episodes each).
 
     Where link capacity exceeds data growth, several cells pass and any of them collects all there
     is: moving on only spends energy (on generator layout 559017 the field rule wandered 50 moves and
     scored 94% of the oracle, which hovers at one node all mission).  False when T <= 0 or some node
     is out of reach (q_i = 0)."""
     x, y = sim.cell
-    q = knowledge.update(sim)[y * sim.world.size + x]
+    cell = y * sim.world.size + x
+    q = knowledge.update(sim)[cell]
     cfg = sim.config
     home = float(sim.world.moves_to_landing[y, x])
     slots = (sim.energy - home * sim.uav.move_cost - cfg.reward.return_threshold) * sim.slots_per_period
     if slots <= 0.0 or np.any(q <= 0.0):
         return False
-    need = (np.asarray(sim.field.remaining_mb, dtype=float) + cfg.field.growth_mb * slots) / q
-    return float(need.sum()) <= slots
+    backlog_mb = np.asarray(sim.field.remaining_mb, dtype=float) + cfg.field.growth_mb * slots
+    if check == "full_band":
+        return float((backlog_mb / q).sum()) <= slots
+    if check != "band_split":
+        raise ValueError(f"unknown stay check {check!r}")
+    params = knowledge.channel.params
+    band = band_to_send_hz(knowledge.signal_w[cell], knowledge.interference_w[cell], backlog_mb / slots,
+                           params.bandwidth_hz, params.noise_psd_w_per_hz, 1.0, cfg.slot_s)
+    return float(band.sum()) <= params.bandwidth_hz
 
 
 def field_gains(sim, knowledge: ExpectedChannel, move_cost: float, step_weight: float = 0.0,
@@ -382,7 +399,7 @@ class ClimbPolicy:
     ``agent.field_step_weight`` and ``agent.field_step_cap`` (its gains),
     ``agent.field_return`` (``first`` steps home along the first shortest move in N/E/S/W order,
     ``best`` along the shortest move with the largest field gain) and ``agent.field_stay`` (hover,
-    before the return is due, wherever :func:`drains_everything`) of the sim's config.
+    before the return is due, wherever :func:`drains_everything` under ``agent.field_stay_check``) of the sim's config.
 
     ``radius_moves=1, move_cost=0`` (``--policy climb``): move to the neighbour with the highest
     potential.  It stops on a local maximum: on hand-written layout C it hovers 53 periods next to a
@@ -428,7 +445,7 @@ class ClimbPolicy:
                 if world.moves_to_landing[ny, nx] == home - 1:
                     closer[j] = gains[j]
             return list(MOVES)[int(np.argmax(closer))].value
-        if self.field and agent.field_stay and drains_everything(sim, self.knowledge):
+        if self.field and agent.field_stay and drains_everything(sim, self.knowledge, agent.field_stay_check):
             return int(Option.HOVER)
         gains = (self._field_gains(sim) if self.field
                  else reach_gains(sim, self.knowledge, self.radius_moves, self.move_cost))

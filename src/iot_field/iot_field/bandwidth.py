@@ -68,18 +68,49 @@ def slot_data_mb(bandwidth_hz, signal_w, interference_w, noise_psd_w_per_hz, noi
     return rate_bps(signal_w, bandwidth_hz, interference_w, noise_psd_w_per_hz, noise_factor) * slot_s / 1e6
 
 
+def mean_link_w(channel) -> tuple[np.ndarray, np.ndarray]:
+    """The mean channel's received signal s_i(c) = P_i h_i ``[cells, I]`` and jammer interference I(c)
+    ``[cells]``, in W, at every UAV cell c (eqs. 1-3 without shadowing, the channel model's current
+    jammer draw).  ``channel`` is a :class:`iot_field.channel.ChannelModel`."""
+    from .channel import gain_from_loss_db
+
+    p = channel.params
+    signal = p.node_tx_power_w * gain_from_loss_db(channel.mean_loss_db[:, :channel.num_nodes])
+    return signal, np.asarray(channel.mean_interference_w(), dtype=float)
+
+
 def expected_capacity_mb(channel, slot_s: float) -> np.ndarray:
     """q_i(c): the Mb node i could deliver in one slot with the whole band B at UAV cell c under the
     mean channel (eqs. 1-5 without shadowing, the channel model's current jammer draw), ``[cells, I]``.
     ``channel`` is a :class:`iot_field.channel.ChannelModel`."""
-    from .channel import gain_from_loss_db
+    signal, interference = mean_link_w(channel)
+    return slot_data_mb(np.full_like(signal, channel.params.bandwidth_hz), signal, interference[:, None],
+                        channel.params.noise_psd_w_per_hz, 1.0, slot_s)
 
-    p = channel.params
-    n = channel.num_nodes
-    signal = p.node_tx_power_w * gain_from_loss_db(channel.mean_loss_db[:, :n])
-    interference = channel.mean_interference_w()[:, None]
-    return slot_data_mb(np.full_like(signal, p.bandwidth_hz), signal, interference, p.noise_psd_w_per_hz, 1.0,
-                        slot_s)
+
+def band_to_send_hz(signal_w, interference_w, data_mb, total_bandwidth_hz, noise_psd_w_per_hz,
+                    noise_factor: float = 1.0, slot_s: float = 0.25) -> np.ndarray:
+    """Per node, the smallest band b_i (Hz) with q_i(b_i) >= data_mb_i in one slot (eqs. 4, 5): the cap
+    of the optimal split, exact to the simulator's own arithmetic; inf where even the whole band
+    B = ``total_bandwidth_hz`` sends less, 0 where there is nothing to send.  (q_i is increasing in
+    b, see the module docstring, so the smallest such band is unique.)"""
+    s = np.asarray(signal_w, dtype=float).reshape(-1)
+    d = np.asarray(data_mb, dtype=float).reshape(-1)
+    if d.shape != s.shape:
+        raise ValueError(f"signal_w and data_mb differ in length ({s.size} and {d.size})")
+    total = float(total_bandwidth_hz)
+    interference = float(interference_w)
+    n0 = float(noise_factor) * float(noise_psd_w_per_hz)
+    kappa = slot_s / (1e6 * _LN2)
+    band = np.zeros(s.size)
+    some = d > 0.0
+    if not some.any():
+        return band
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore", under="ignore"):
+        full = slot_data_mb(total, s[some], interference, noise_psd_w_per_hz, noise_factor, slot_s)
+        caps = _caps(s[some], d[some], interference, n0, kappa, total, noise_psd_w_per_hz, noise_factor, slot_s)
+    band[some] = np.where(full >= d[some], caps, np.inf)
+    return band
 
 
 def optimal_split(signal_w, interference_w, remaining_mb, total_bandwidth_hz, noise_psd_w_per_hz,

@@ -140,7 +140,7 @@ class _MapTables:
 
 @dataclasses.dataclass(frozen=True)
 class FieldSettings:
-    """How the planner inputs compute the collection potential and the field rule's terms: the six
+    """How the planner inputs compute the collection potential and the field rule's terms: the seven
     ``agent.`` keys of the same names (defaults: :class:`AgentConfig`'s).  A model is trained with
     them and flies with them whatever the sim's config says, so its actors file stores them
     (:meth:`to_actors`, :meth:`from_actors`)."""
@@ -149,13 +149,14 @@ class FieldSettings:
     potential_normalised: bool = AgentConfig.potential_normalised
     field_step_weight: float = AgentConfig.field_step_weight
     field_stay: bool = AgentConfig.field_stay
+    field_stay_check: str = AgentConfig.field_stay_check
     field_move_cost: float = AgentConfig.field_move_cost
     field_step_cap: float = AgentConfig.field_step_cap
 
     def __post_init__(self) -> None:  # one type per field, whatever the source (YAML, actors file)
         object.__setattr__(self, "potential_horizons_slots", tuple(float(t) for t in self.potential_horizons_slots))
         for name, kind in (("potential_normalised", bool), ("field_step_weight", float), ("field_stay", bool),
-                           ("field_move_cost", float), ("field_step_cap", float)):
+                           ("field_stay_check", str), ("field_move_cost", float), ("field_step_cap", float)):
             object.__setattr__(self, name, kind(getattr(self, name)))
 
     @classmethod
@@ -180,7 +181,7 @@ class PlannerFeatures:
 
     def __init__(self, field: FieldSettings = FieldSettings()) -> None:
         """``field``: the collection potential's horizons and normalisation and the field terms' step
-        weight, stay flag, move cost and step cap of the trained model, not the sim's."""
+        weight, stay flag and check, move cost and step cap of the trained model, not the sim's."""
         from ..oracle import ExpectedChannel
 
         self._key = None
@@ -280,7 +281,7 @@ class PlannerFeatures:
         and hover otherwise."""
         self._tables_for(sim)
         f = self.field
-        hold = f.field_stay and drains_everything(sim, self.knowledge)
+        hold = f.field_stay and drains_everything(sim, self.knowledge, f.field_stay_check)
         gains = field_gains(sim, self.knowledge, f.field_move_cost, f.field_step_weight, f.field_step_cap)
         return self._rule_terms(planner, gains, hold)
 
