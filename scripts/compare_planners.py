@@ -2,14 +2,15 @@
 """Learned planners against greedy, oracle and the ceiling, on the paper's layouts and unseen ones.
 
     python scripts/compare_planners.py --model NAME=PATH [--model ...] [--episodes 5] [--seed 424242]
-        [--layouts 4] [--out docs/results/planner_comparison.json] [--md docs/PLANNERS.md]
+        [--layouts 4] [--out docs/results/planner_comparison.json] [--md docs/PLANNERS.md] [--only-models]
 
 Layouts: scenarios 1-3 and the unseen set of ``hdrl_planner.layouts.unseen_layouts``: ``--layouts``
 generator layouts of seed 555000 + k, the hand-written layouts in ``tests/data/layouts`` and the
 generator layouts in ``docs/results/layouts`` (written by ``hdrl layouts --seed 777 --count 8`` and
 ``--seed 2026 --count 1``).  Every policy sees the same episode seeds (``hdrl eval`` seeds).  Writes the
 raw numbers as JSON and a markdown table; the markdown is regenerated from the JSON alone with
-``--from-json``.
+``--from-json``.  ``--only-models`` evaluates only the ``--model`` planners and keeps the other
+columns of ``--out`` (a new shipped model: the references are slow, the oracle most).
 """
 
 from __future__ import annotations
@@ -38,6 +39,13 @@ def run(args) -> dict:
 
     cfg = load_config()
     policies = {name: (lambda n=name: make_policy(n)) for name in ("greedy", "climb", "reach", "field", "oracle")}
+    previous = None
+    if args.only_models:  # the other columns (same episodes, seed and layouts) come from --out
+        previous = json.loads(Path(args.out).read_text())
+        if (previous["episodes"], previous["seed"]) != (args.episodes, args.seed):
+            raise SystemExit(f"{args.out}: recorded with {previous['episodes']} episodes and seed {previous['seed']}; "
+                             f"--only-models needs the same --episodes and --seed")
+        policies = {}
     for spec in args.model:
         name, path = spec.split("=", 1)
         policies[name] = (lambda p=path: LearnedPolicy.load(p))
@@ -45,6 +53,10 @@ def run(args) -> dict:
     t0 = time.monotonic()
     for label, sc in layouts(args.layouts, cfg):
         row = {}
+        if previous is not None:
+            if label not in previous["layouts"]:
+                raise SystemExit(f"{args.out}: no row for layout {label!r}; run without --only-models")
+            row = dict(previous["layouts"][label])
         for name, make in policies.items():
             r = evaluate_policy(make(), sc, cfg, args.episodes, args.seed)
             row[name] = {"reward_mean": r["reward"]["mean"], "reward_std": r["reward"]["std"],
@@ -92,6 +104,8 @@ def main() -> int:
     p.add_argument("--out", default=str(ROOT / "docs" / "results" / "planner_comparison.json"))
     p.add_argument("--md", default=str(ROOT / "docs" / "PLANNERS.md"))
     p.add_argument("--from-json", action="store_true", help="only regenerate the markdown from --out")
+    p.add_argument("--only-models", action="store_true",
+                   help="evaluate only the --model planners; the other columns are kept from --out")
     args = p.parse_args()
     if args.from_json:
         result = json.loads(Path(args.out).read_text())

@@ -258,6 +258,9 @@ GROUPS = (
     ("--field-variants", "default with the field-rule variants (horizons 4 and 8, step weight 0.3, best way home)",
      "default-preset runs with agent.potential_horizons_slots=[4,8], agent.field_step_weight=0.3, "
      "agent.field_return=best"),
+    ("--before-steady", "default before the steady save and the band-split stay test (slot save, full-band test)",
+     "runs of the default preset of 2026-12-23 evening, before agent.lower_expert_save steady and "
+     "agent.field_stay_check band_split (the shipped model until 2026-12-24)"),
     ("--before-normalised", "default before the normalised potential (raw potential, move cost 0.01, unclipped step term)",
      "runs of the default preset of 2026-12-23 before agent.potential_normalised, agent.field_move_cost 0.02 "
      "and agent.field_step_cap 0.25 (the shipped model until the evening of 2026-12-23)"),

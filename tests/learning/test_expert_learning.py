@@ -140,10 +140,10 @@ def test_the_lower_label_saves_with_the_configured_margin(tmp_path, monkeypatch)
 
     monkeypatch.setattr(train_module, "reward_split", recording_split)
     tiny_default_trainer(tmp_path, "tbh-ddpg", "1", 1, ["agent.lower_expert_margin_mb=0.25"], eval_every=0)
-    assert len(asked) > 100 and set(asked) == {(0.25, "slot")}  # about 88 periods x 4 slots, every one labelled
-    asked.clear()  # agent.lower_expert_save reaches them too
-    tiny_default_trainer(tmp_path / "steady", "tbh-ddpg", "1", 1, ["agent.lower_expert_save=steady"], eval_every=0)
-    assert len(asked) > 100 and set(asked) == {(0.1, "steady")}  # the default preset's margin
+    assert len(asked) > 100 and set(asked) == {(0.25, "steady")}  # about 88 periods x 4 slots, every one labelled
+    asked.clear()  # agent.lower_expert_save reaches them too (the default preset's: steady)
+    tiny_default_trainer(tmp_path / "slot", "tbh-ddpg", "1", 1, ["agent.lower_expert_save=slot"], eval_every=0)
+    assert len(asked) > 100 and set(asked) == {(0.1, "slot")}  # the default preset's margin
     with pytest.raises(ConfigError, match="agent.lower_expert_save: must be one of slot, steady"):
         load_config(None, ["agent.lower_expert_save=always"])
 
@@ -171,6 +171,7 @@ def test_presets():
     assert (cfg.agent.potential_horizons_slots, cfg.agent.field_step_weight, cfg.agent.field_return,
             cfg.agent.lower_expert_margin_mb) == ((4.0, 8.0), 0.3, "best", 0.1)
     assert (cfg.agent.potential_normalised, cfg.agent.field_move_cost, cfg.agent.field_step_cap) == (True, 0.02, 0.25)
+    assert (cfg.agent.field_stay_check, cfg.agent.lower_expert_save) == ("band_split", "steady")
     paper = load_config()
     assert (paper.agent.upper.learning_starts, paper.agent.lower.tau, paper.agent.upper.exploration_noise) == (
         30000, 1e-5, 3.0)  # Table 4 / Algorithm 1 untouched
@@ -178,6 +179,7 @@ def test_presets():
             paper.agent.lower_expert_margin_mb) == ((16.0,), 0.0, "first", 0.0)
     assert (paper.agent.upper_actor, paper.agent.upper_critic_input, paper.agent.field_stay) == ("mlp", "scores", False)
     assert (paper.agent.potential_normalised, paper.agent.field_move_cost, paper.agent.field_step_cap) == (False, 0.01, 0.0)
+    assert (paper.agent.field_stay_check, paper.agent.lower_expert_save) == ("full_band", "slot")
     with pytest.raises(ConfigError, match="unknown preset"):
         preset_overrides("fast")
     with pytest.raises(ConfigError, match="upper_inputs"):
@@ -1002,7 +1004,7 @@ def test_field_settings_come_from_the_config_and_an_actors_file_with_defaults_fo
 
     f = FieldSettings.of(load_config(None, preset_overrides("default")).agent)
     assert f == FieldSettings(potential_horizons_slots=(4.0, 8.0), potential_normalised=True, field_step_weight=0.3,
-                              field_stay=True, field_stay_check="full_band", field_move_cost=0.02, field_step_cap=0.25)
+                              field_stay=True, field_stay_check="band_split", field_move_cost=0.02, field_step_cap=0.25)
     assert f.to_actors()["potential_horizons_slots"] == [4.0, 8.0]
     assert FieldSettings.from_actors(f.to_actors()) == f
     older = {k: v for k, v in f.to_actors().items() if k not in ("field_move_cost", "field_step_cap", "field_stay_check")}

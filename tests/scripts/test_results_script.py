@@ -86,3 +86,38 @@ def test_layout_sweep_of_greedy_ties_its_own_reference(tmp_path, capsys):
     assert row["layout"] == "generator 555000" and row["reward"] == row["greedy"]
     assert "below greedy" not in row["misses"] and data["counts"]["at_least_greedy"] == 1
     assert mod.main(["--policy", "nope"]) == 2 and "unknown policy 'nope'" in capsys.readouterr().err
+
+
+def test_planner_comparison_only_models_keeps_the_other_columns(tmp_path, monkeypatch):
+    # --only-models flies the --model planners alone and keeps every other column of --out: a fake
+    # greedy row survives as it was, the model's column is what evaluate_policy gives on the same
+    # seeds, and a file recorded with other episodes is refused with its name.
+    import sys
+
+    import pytest
+
+    from hdrl_planner.config import load_config
+    from hdrl_planner.learning.agents import LearnedPolicy
+    from hdrl_planner.learning.evaluate import evaluate_policy
+    from hdrl_planner.learning.learned import default_model_path
+    from hdrl_planner.scenario import load_scenario
+
+    mod = _script("compare_planners")
+    cfg = load_config()
+    sc = load_scenario("3", cfg)
+    monkeypatch.setattr(mod, "layouts", lambda count, cfg: [("scenario 3", sc)])
+    fake = {"reward_mean": 1.0, "reward_std": 0.0, "per_episode": [1.0], "landed_rate": 1.0, "collisions_mean": 0.0,
+            "ceiling": 1082.1}
+    out, md = tmp_path / "cmp.json", tmp_path / "cmp.md"
+    out.write_text(json.dumps({"episodes": 1, "seed": 7, "layouts": {"scenario 3": {"greedy": fake}}}))
+    argv = ["compare_planners.py", "--only-models", "--model", f"M={default_model_path()}", "--episodes", "1",
+            "--seed", "7", "--out", str(out), "--md", str(md)]
+    monkeypatch.setattr(sys, "argv", argv)
+    assert mod.main() == 0
+    row = json.loads(out.read_text())["layouts"]["scenario 3"]
+    assert list(row) == ["greedy", "M"] and row["greedy"] == fake
+    want = evaluate_policy(LearnedPolicy.load(default_model_path()), sc, cfg, 1, 7)
+    assert row["M"]["per_episode"] == want["per_episode_reward"]
+    monkeypatch.setattr(sys, "argv", argv[:-6] + ["--episodes", "2", "--seed", "7", "--out", str(out), "--md", str(md)])
+    with pytest.raises(SystemExit, match="cmp.json: recorded with 1 episodes and seed 7"):
+        mod.main()

@@ -19,6 +19,8 @@ agent:
   lower_expert_margin_mb: 0.1     # the lower label saves a node at the cap to 0.1 Mb below D_max
                                   # (these four, 2026-12-22: at least greedy on all 36 unseen layouts, 3 seeds; README)
   field_stay: true                # the field rule hovers where hovering until the return empties every node (README)
+  field_stay_check: band_split    # ... each node with its own share of the band (paper: n/a; full_band: in turn, README)
+  lower_expert_save: steady       # the lower label picks the nodes it saves as if each held D_max - margin (README)
   potential_normalised: true      # the potential divided by its maximum over the cells (band-limited layouts, README)
   field_move_cost: 0.02           # the field rule's charge per move, in normalised potential (paper: n/a; 0.01 raw)
   field_step_cap: 0.25            # the step term clipped to +-0.25 move costs: it orders tied moves only (README)
