@@ -442,3 +442,18 @@ def test_band_to_send_is_the_smallest_band_that_sends_the_data(s, interference, 
         assert np.all(slot_data_mb(band[some], s[some], interference, SN, 1.0, TAU) >= d[some])
     else:
         assert np.all(band[some] == math.inf)
+
+
+def test_full_band_capacity_by_hand():
+    from hdrl_interfaces.params import ChannelParams
+    from iot_field.bandwidth import full_band_capacity_mb
+
+    params = ChannelParams(bandwidth_hz=B, noise_psd_w_per_hz=SN)
+    # two cells, two nodes.  Noise over the whole band: N0 B = 1e-17 * 5e5 = 5e-12 W.
+    # cell 0, no jammer: s = 7.5e-11 gives SINR 7.5e-11 / 5e-12 = 15, so B log2(16) = 2e6 bit/s,
+    #   0.5 Mb in a 0.25 s slot; s = 1.5e-11 gives SINR 3, B log2(4) = 1e6 bit/s, 0.25 Mb.
+    # cell 1, jammer 5e-12 W: the noise and interference double to 1e-11 W, so s = 1.5e-10 gives
+    #   SINR 15 (0.5 Mb) and s = 7.5e-11 gives SINR 7.5, 5e5 * log2(8.5) * 0.25 / 1e6 Mb.
+    signal = np.array([[7.5e-11, 1.5e-11], [1.5e-10, 7.5e-11]])
+    q = full_band_capacity_mb(signal, np.array([0.0, 5e-12]), params, TAU)
+    np.testing.assert_allclose(q, [[0.5, 0.25], [0.5, 5e5 * math.log2(8.5) * TAU / 1e6]], rtol=1e-12)

@@ -549,6 +549,37 @@ def test_estimate_from_rates():
     assert est["experiments"]["fig7"]["cpu_hours"] == pytest.approx(8 * 0.7 / 3600)
 
 
+def test_estimate_says_what_is_left(tmp_path):
+    from hdrl_planner.reproduce.compute import estimate
+    from hdrl_planner.reproduce.plan import preset_sha256, results_dir
+
+    exps = load_experiments(only=["fig6", "fig7"])
+    plan = make_plan(exps, "quick")
+    rates = {"by_key": {(p, a, 128): {"train_s_per_episode": 1.0, "eval_s_per_episode": 0.5}
+                        for p in ("paper", "default") for a in ("tbh-ddpg", "tbjn-ddpg", "tbh-sac", "tdma-ddpg")},
+             "reference_s_per_episode": {"greedy": 0.1, "oracle": 0.1}}
+    done_id = plan.by_experiment["fig6"][0]
+    done = plan.trials[done_id]
+    out = results_dir(tmp_path, "fig6", done_id)
+    out.mkdir(parents=True)
+    (out / "eval.json").write_text(json.dumps({"preset_sha256": preset_sha256(done.spec.training_preset)}))
+    est = estimate(plan, rates, tmp_path)
+    # fig6: the 7 other trials, trained (4 x 160 episodes less the done one's, at 1 s) and evaluated
+    # (5 episodes x (0.5 + 2 x 0.1) s each)
+    assert est["experiments"]["fig6"]["left"] == 7
+    assert est["experiments"]["fig6"]["left_cpu_hours"] == pytest.approx((4 * 160 - done.spec.episodes + 7 * 5 * 0.7) / 3600)
+    # fig7 evaluates the same 8 trainings: all 8 are left for it, but their training is fig6's
+    # (the done one is trained already): 8 x 1 episode x 0.7 s
+    assert est["experiments"]["fig7"]["left"] == 8
+    assert est["experiments"]["fig7"]["left_cpu_hours"] == pytest.approx(8 * 0.7 / 3600)
+    assert est["total"]["left"] == 8  # distinct trials with something left
+    assert est["total"]["left_cpu_hours"] == pytest.approx(
+        est["experiments"]["fig6"]["left_cpu_hours"] + est["experiments"]["fig7"]["left_cpu_hours"])
+    # a stale result (another version of the preset) is left too
+    (out / "eval.json").write_text(json.dumps({"preset_sha256": "0" * 64}))
+    assert estimate(plan, rates, tmp_path)["experiments"]["fig6"]["left"] == 8
+
+
 def test_the_committed_rates_cover_every_planned_trial():
     from hdrl_planner.reproduce.compute import RATES_PATH, load_rates, rate_key
 

@@ -38,7 +38,7 @@ from typing import Callable
 
 import numpy as np
 
-from iot_field.bandwidth import band_to_send_hz, expected_capacity_mb, mean_link_w
+from iot_field.bandwidth import band_to_send_hz, full_band_capacity_mb, mean_link_w
 from iot_field.channel import ChannelModel
 from uav_sim.flight import MOVES, Option
 from hdrl_interfaces.config import AgentConfig
@@ -163,8 +163,9 @@ class ExpectedChannel:
             self._draw_key = draw
             self._memo.clear()
             self.channel.set_jammers(power, beam)
-            self.capacity_mb = expected_capacity_mb(self.channel, sim.config.slot_s)
             self.signal_w, self.interference_w = mean_link_w(self.channel)
+            self.capacity_mb = full_band_capacity_mb(self.signal_w, self.interference_w, self.channel.params,
+                                                     sim.config.slot_s)
         return self.capacity_mb
 
     def remembered(self, sim, what: str, key: tuple, compute: Callable[[], np.ndarray]) -> np.ndarray:

@@ -79,13 +79,14 @@ def mean_link_w(channel) -> tuple[np.ndarray, np.ndarray]:
     return signal, np.asarray(channel.mean_interference_w(), dtype=float)
 
 
-def expected_capacity_mb(channel, slot_s: float) -> np.ndarray:
-    """q_i(c): the Mb node i could deliver in one slot with the whole band B at UAV cell c under the
-    mean channel (eqs. 1-5 without shadowing, the channel model's current jammer draw), ``[cells, I]``.
-    ``channel`` is a :class:`iot_field.channel.ChannelModel`."""
-    signal, interference = mean_link_w(channel)
-    return slot_data_mb(np.full_like(signal, channel.params.bandwidth_hz), signal, interference[:, None],
-                        channel.params.noise_psd_w_per_hz, 1.0, slot_s)
+def full_band_capacity_mb(signal_w, interference_w, params, slot_s: float) -> np.ndarray:
+    """q_i(c): the Mb node i could deliver in one slot with the whole band B at UAV cell c, ``[cells, I]``
+    (eqs. 4, 5), from the link of :func:`mean_link_w` (``signal_w`` ``[cells, I]``, ``interference_w``
+    ``[cells]``): the mean channel's capacity map.  ``params``: the
+    :class:`hdrl_interfaces.params.ChannelParams` (B, N0)."""
+    signal = np.asarray(signal_w, dtype=float)
+    return slot_data_mb(np.full_like(signal, params.bandwidth_hz), signal,
+                        np.asarray(interference_w, dtype=float)[:, None], params.noise_psd_w_per_hz, 1.0, slot_s)
 
 
 def band_to_send_hz(signal_w, interference_w, data_mb, total_bandwidth_hz, noise_psd_w_per_hz,

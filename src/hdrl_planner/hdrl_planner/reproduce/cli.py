@@ -59,17 +59,21 @@ def cmd_reproduce(args) -> int:
             return 0
         from .compute import estimate, load_rates
 
-        est = estimate(plan, load_rates())
+        est = estimate(plan, load_rates(), root)
         if args.json:
             print(json.dumps(est))
         else:
+            def hours(h):
+                return "?" if h is None else f"{h:.1f}"
+
             for name, e in est["experiments"].items():
-                hours = "?" if e["cpu_hours"] is None else f"{e['cpu_hours']:.1f}"
                 print(f"{name:<8} {e['planned']:>4} trials ({e['new']:>3} new, {e['shared']:>3} shared), "
-                      f"{e['episodes']:>8,} training episodes, {hours:>7} CPU h")
+                      f"{e['episodes']:>8,} training episodes, {hours(e['cpu_hours']):>7} CPU h; "
+                      f"left: {e['left']:>3} trials, {hours(e['left_cpu_hours']):>6} CPU h")
             tot = est["total"]
-            hours = "?" if tot["cpu_hours"] is None else f"{tot['cpu_hours']:.1f}"
-            print(f"{'all':<8} {tot['trials']:>4} trials, {tot['episodes']:>8,} training episodes, {hours:>7} CPU h")
+            print(f"{'all':<8} {tot['trials']:>4} trials, {tot['episodes']:>8,} training episodes, "
+                  f"{hours(tot['cpu_hours']):>7} CPU h; left: {tot['left']:>3} trials, "
+                  f"{hours(tot['left_cpu_hours']):>6} CPU h")
         return 0
     if args.calibrate:
         from .compute import calibrate
@@ -136,7 +140,7 @@ def register(sub) -> None:
                                          "or run the missing trials on Ray Tune (--run)")
     p.add_argument("--run", action="store_true", help="train and evaluate the trials not done yet (Ray Tune)")
     p.add_argument("--status", action="store_true", help="trials planned and done per experiment")
-    p.add_argument("--estimate", action="store_true", help="training episodes and CPU hours per experiment")
+    p.add_argument("--estimate", action="store_true", help="training episodes and CPU hours per experiment, and what is left to run")
     p.add_argument("--calibrate", action="store_true", help="measure the training rates of this machine (rates.yaml)")
     p.add_argument("--json", action="store_true", help="with --status or --estimate: one JSON object")
     p.add_argument("--preset", default="auto", choices=("auto", "quick", "full"),

@@ -121,11 +121,24 @@ def trial_seconds(spec: TrainSpec, evals: list[tuple[int, int, int]], rates: dic
     return s
 
 
-def estimate(plan: Plan, rates: dict | None) -> dict:
+def estimate(plan: Plan, rates: dict | None, root: Path | None = None) -> dict:
     """Per experiment: trials planned, trials it trains first ("new"), training episodes of those,
-    CPU hours (None without rates), in report order; and the totals."""
+    CPU hours (None without rates), in report order; and the totals.
+
+    Given ``root`` (a repository with committed results), each row also says what is left:
+    ``left`` trials not done for this experiment and ``left_cpu_hours``, their evaluation plus the
+    training of those done for no experiment yet (charged, like "new", to the first experiment in
+    report order that still needs them).  A trial interrupted mid-way counts whole: an upper bound."""
+    from .plan import plan_done
+
     seen: set[str] = set()
+    charged_left: set[str] = set()
+    left_any: set[str] = set()
     out: dict = {"experiments": {}, "total": {"trials": len(plan.trials), "episodes": 0, "cpu_hours": 0.0}}
+    if root is not None:
+        out["total"].update(left=0, left_cpu_hours=0.0 if rates else None)
+        trained = {tid for tid, trial in plan.trials.items()
+                   if any(plan_done(plan, root, u.experiment, tid) for u in trial.uses)}
     missing_rates = False
     for exp in plan.experiments:
         ids = plan.by_experiment[exp.experiment]
@@ -134,21 +147,30 @@ def estimate(plan: Plan, rates: dict | None) -> dict:
         new = [t for t in ids if t not in seen]
         seen.update(ids)
         episodes = sum(plan.trials[t].spec.episodes for t in new)
-        secs = 0.0
+        secs = left_secs = 0.0
+        left = [t for t in ids if not plan_done(plan, root, exp.experiment, t)] if root is not None else []
         for tid in ids:
             trial = plan.trials[tid]
-            uses_eval = [n_eval]
-            if tid in new:
-                s = trial_seconds(trial.spec, [], rates) if rates else None
-                if s is None:
-                    missing_rates = True
-                else:
-                    secs += s
+            train_s = eval_s = 0.0
             if rates:
-                s = trial_seconds(TrainSpec(**{**trial.spec.__dict__, "episodes": 0}), uses_eval, rates)
-                secs += s or 0.0
+                train_s = trial_seconds(trial.spec, [], rates)
+                missing_rates |= train_s is None
+                train_s = train_s or 0.0
+                eval_s = trial_seconds(TrainSpec(**{**trial.spec.__dict__, "episodes": 0}), [n_eval], rates) or 0.0
+            secs += eval_s + (train_s if tid in new else 0.0)
+            if tid in left:
+                left_secs += eval_s
+                if tid not in trained and tid not in charged_left:
+                    charged_left.add(tid)
+                    left_secs += train_s
         row = {"planned": len(ids), "new": len(new), "shared": len(ids) - len(new), "episodes": episodes,
                "cpu_hours": None if not rates else secs / 3600.0}
+        if root is not None:
+            row.update(left=len(left), left_cpu_hours=None if not rates else left_secs / 3600.0)
+            left_any.update(left)
+            out["total"]["left"] = len(left_any)
+            if rates:
+                out["total"]["left_cpu_hours"] += left_secs / 3600.0
         out["experiments"][exp.experiment] = row
         out["total"]["episodes"] += episodes
         out["total"]["cpu_hours"] += row["cpu_hours"] or 0.0

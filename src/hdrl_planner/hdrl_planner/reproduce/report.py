@@ -974,7 +974,7 @@ def _paper_idle_episodes() -> int:
     return math.ceil(cfg.agent.upper.learning_starts / periods)
 
 
-def compute_lines(plans: dict[str, Plan]) -> list[str]:
+def compute_lines(plans: dict[str, Plan], root: Path) -> list[str]:
     from .compute import estimate, load_rates
 
     rates = load_rates()
@@ -986,26 +986,35 @@ def compute_lines(plans: dict[str, Plan]) -> list[str]:
               "`hdrl_planner/reproduce/rates.yaml`): training plus evaluation, CPU hours (one core each). A trial "
               "shared by several experiments is charged to the first (\"new\"). Upper bounds for the paper preset, "
               f"whose first {_paper_idle_episodes()} or more episodes do not update the upper level (rates assume "
-              "every episode updates both levels).", "",
-              "| experiment | " + " | ".join(f"{p}: trials (new) | {p}: episodes | {p}: CPU h" for p in plans) + " |",
-              "|---|" + "---|---|---|" * len(plans)]
+              "every episode updates both levels). Left: the full preset's trials not done yet for the experiment "
+              "and their CPU hours (the training of a trial no experiment has done yet is charged to the first).", "",
+              "| experiment | " + " | ".join(f"{p}: trials (new) | {p}: episodes | {p}: CPU h" for p in plans)
+              + " | full: left (CPU h) |",
+              "|---|" + "---|---|---|" * len(plans) + "---|"]
     ests = {p: estimate(pl, rates) for p, pl in plans.items()}
+    left = estimate(plans["full"], rates, root)
     names = list(next(iter(plans.values())).by_experiment)
     for name in names:
         cells = []
         for p in plans:
             e = ests[p]["experiments"][name]
             cells.append(f"{e['planned']} ({e['new']}) | {e['episodes']:,} | {_fmt(e['cpu_hours'])}")
+        e = left["experiments"][name]
+        cells.append(f"{e['left']} ({_fmt(e['left_cpu_hours'])})")
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     cells = []
     for p in plans:
         tot = ests[p]["total"]
         cells.append(f"{tot['trials']} | {tot['episodes']:,} | {_fmt(tot['cpu_hours'])}")
+    tot = left["total"]
+    cells.append(f"{tot['left']} ({_fmt(tot['left_cpu_hours'])})")
     lines.append("| **all** | " + " | ".join(cells) + " |")
     cores = os.cpu_count() or 1
     lines += ["", "On this machine (" + f"{cores} cores, {cores} trials at a time): "
               + ", ".join(f"`{p}` about {_fmt(ests[p]['total']['cpu_hours'] / cores)} h" for p in plans
-                          if ests[p]['total']['cpu_hours'] is not None) + " of wall-clock time."]
+                          if ests[p]['total']['cpu_hours'] is not None) + " of wall-clock time"
+              + (f"; what is left of `full`, about {_fmt(tot['left_cpu_hours'] / cores)} h."
+                 if tot["left_cpu_hours"] is not None else ".")]
     if any(ests[p]["incomplete_rates"] for p in plans):
         lines.append("Some trial classes have no measured rate and are left out of the hours.")
     return lines + [""]
@@ -1033,7 +1042,7 @@ def build(root: Path, experiments: list[Experiment], want: str = "auto") -> tupl
             cells.append((f"{d} of {n}" if d or k else f"not run yet (0 of {n} trials)") + (f" (+{k} stale)" if k else ""))
         lines.append(f"| [{exp.experiment}](#{_anchor(exp)}) | {exp.paper_item} | {' | '.join(cells)} |")
     lines.append("")
-    lines += compute_lines(plans)
+    lines += compute_lines(plans, root)
     for exp in experiments:
         lines += experiment_section(root, exp, plans, want)
     figures = sorted((Path(root) / RESULTS_SUBDIR).glob("*/*.png"))
