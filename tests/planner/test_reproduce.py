@@ -672,6 +672,37 @@ def test_an_interrupted_sweep_says_so_and_exits_1(tmp_path, monkeypatch, capsys)
     assert "reproduce --run: 1 of 1 trial(s) finished, 0 failed, " in capsys.readouterr().err
 
 
+def test_a_run_can_take_part_of_the_plan(tmp_path, monkeypatch, capsys):
+    # --training-presets / --algorithms / --seeds select trials of the plan (two processes can split
+    # a sweep by seeds); the selected trials keep their ids, so their results are the plan's
+    from hdrl_planner.cli import main as hdrl_main
+    from hdrl_planner.reproduce import sweep
+
+    seen = []
+    monkeypatch.setattr(sweep, "run_serial", lambda work, root, runs: seen.extend(w["trial_id"] for w in work) or 0)
+    base = ["reproduce", "--run", "--serial", "--root", str(tmp_path), "--only", "fig6", "--no-report"]
+    hdrl_main(base + ["--training-presets", "default", "--algorithms", "tbh-sac,tdma-ddpg", "--seeds", "1,3"])
+    assert seen == ["default-tbh-sac-s1-seed1-e1500", "default-tbh-sac-s1-seed3-e1500",
+                    "default-tdma-ddpg-s1-seed1-e1500", "default-tdma-ddpg-s1-seed3-e1500"]
+    # the estimate takes the same subset: 2 paper-preset TBH-DDPG trials of fig6's 40
+    rc, out = _main(["reproduce", "--estimate", "--json", "--root", str(tmp_path), "--only", "fig6",
+                     "--training-presets", "paper", "--algorithms", "tbh-ddpg", "--seeds", "0,4"])
+    assert rc == 0 and json.loads(out)["experiments"]["fig6"]["planned"] == 2
+    capsys.readouterr()
+    # mistakes are named, and nothing runs
+    seen.clear()
+    for extra, message in (
+            (["--algorithms", "tbh-dqn"], "--algorithms: tbh-dqn (choose from tbh-ddpg, tbjn-ddpg, tbh-sac, tdma-ddpg)"),
+            (["--training-presets", "paper,fast"], "--training-presets: fast (choose from paper, default)"),
+            (["--seeds", "1,x"], "--seeds: expected seeds like 0 or 1,2 (integers >= 0), got '1,x'"),
+            (["--seeds", "9"], "no planned trial matches")):
+        assert hdrl_main(base + extra) == 2
+        assert message in capsys.readouterr().err
+    assert seen == []
+    assert hdrl_main(["reproduce", "--status", "--root", str(tmp_path), "--seeds", "1"]) == 2
+    assert "go with --run or --estimate" in capsys.readouterr().err
+
+
 def test_a_shared_training_keeps_its_actors_and_a_fresh_clone_evaluates_it_without_retraining(tmp_path):
     # fig6 and fig7 share the seed-0 training.  A sweep of fig6 alone (--only fig6) keeps the actors,
     # since the packaged experiments share the trial; in a fresh clone (runs/ empty) fig7 is then

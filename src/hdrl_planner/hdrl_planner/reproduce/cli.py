@@ -4,6 +4,7 @@
     hdrl reproduce --status [--json] [--preset full|quick]               # trials planned and done per experiment
     hdrl reproduce --run [--preset full|quick] [--only ...] [--address HOST:6379] [--max-concurrent N]
     hdrl reproduce --estimate [--preset ...]                             # compute per experiment (rates.yaml)
+    hdrl reproduce --run --training-presets default --algorithms tbh-sac --seeds 1,2   # part of the plan
     hdrl reproduce --calibrate                                           # measure the training rates here
 
 Paths are relative to ``--root`` (default: the current directory, the repository root):
@@ -28,6 +29,38 @@ def _only(text: str | None) -> list[str] | None:
     return [t.strip() for t in text.split(",") if t.strip()]
 
 
+def _items(text: str | None, flag: str, allowed: tuple[str, ...]) -> tuple[str, ...]:
+    if text is None:
+        return ()
+    items = tuple(x.strip() for x in text.split(",") if x.strip())
+    bad = [x for x in items if x not in allowed]
+    if bad or not items:
+        raise UsageError(f"reproduce: {flag}: {', '.join(bad) if bad else 'nothing given'} "
+                         f"(choose from {', '.join(allowed)})")
+    return items
+
+
+def _trial_filter(args):
+    """The --training-presets / --algorithms / --seeds subset (:class:`.plan.TrialFilter`)."""
+    from ..learning.algos import ALGOS
+    from .plan import TrialFilter
+    from .spec import TRAINING_PRESETS
+
+    seeds = ()
+    if args.seeds is not None:
+        try:
+            seeds = tuple(int(x) for x in args.seeds.split(",") if x.strip())
+        except ValueError:
+            seeds = ()
+        if not seeds or any(x < 0 for x in seeds):
+            raise UsageError(f"reproduce: --seeds: expected seeds like 0 or 1,2 (integers >= 0), got {args.seeds!r}")
+    keep = TrialFilter(_items(args.training_presets, "--training-presets", TRAINING_PRESETS),
+                       _items(args.algorithms, "--algorithms", tuple(ALGOS)), seeds)
+    if keep and not (args.run or args.estimate):
+        raise UsageError("reproduce: --training-presets, --algorithms and --seeds go with --run or --estimate")
+    return keep
+
+
 def _experiments(args):
     from .spec import load_experiments
 
@@ -41,8 +74,9 @@ def cmd_reproduce(args) -> int:
         raise UsageError(f"reproduce: give at most one of --run, --status, --estimate, --calibrate (got {', '.join(modes)})")
     if args.json and not args.status and not args.estimate:
         raise UsageError("reproduce: --json goes with --status or --estimate")
+    keep = _trial_filter(args)
     exps = _experiments(args)
-    from .plan import make_plan, missing_work, shared_trials, status
+    from .plan import make_plan, missing_work, restrict, shared_trials, status
     from .spec import load_experiments
 
     if args.status or args.estimate:
@@ -59,7 +93,7 @@ def cmd_reproduce(args) -> int:
             return 0
         from .compute import estimate, load_rates
 
-        est = estimate(plan, load_rates(), root)
+        est = estimate(restrict(plan, keep), load_rates(), root)
         if args.json:
             print(json.dumps(est))
         else:
@@ -83,7 +117,10 @@ def cmd_reproduce(args) -> int:
         return 0
     if args.run:
         preset = "full" if args.preset == "auto" else args.preset
-        plan = make_plan(exps, preset)
+        plan = restrict(make_plan(exps, preset), keep)
+        if not plan.trials:
+            raise UsageError("reproduce --run: no planned trial matches --training-presets, --algorithms and --seeds "
+                             "(see hdrl reproduce --estimate without them)")
         # sharing is counted over every experiment, not only those of --only: of the set in use and of
         # the packaged one (a custom --experiments-dir may hold copies of a few packaged experiments)
         shared = set()
@@ -147,6 +184,13 @@ def register(sub) -> None:
                    help="reproduction preset: quick (1 seed, few episodes) or full (the paper's counts); "
                         "--run and --status default to full, the report to auto (full where a trial is done)")
     p.add_argument("--only", default=None, metavar="EXP[,EXP]", help="experiments, e.g. fig6,table5 (default all)")
+    p.add_argument("--training-presets", default=None, metavar="P[,P]",
+                   help="with --run or --estimate: only the trials of these training presets (paper, default)")
+    p.add_argument("--algorithms", default=None, metavar="A[,A]",
+                   help="with --run or --estimate: only the trials of these algorithms, e.g. tbh-ddpg,tbh-sac")
+    p.add_argument("--seeds", default=None, metavar="K[,K]",
+                   help="with --run or --estimate: only the trials of these seeds, e.g. 1,2 (two processes can "
+                        "split a sweep by seeds)")
     p.add_argument("--address", default=None, metavar="HOST:PORT",
                    help="join this Ray cluster (ray start --head on one machine); default: a local Ray on this machine")
     p.add_argument("--max-concurrent", type=count(1), default=None,

@@ -164,6 +164,33 @@ def make_plan(experiments: list[Experiment], reproduction_preset: str = "full") 
     return Plan(reproduction_preset, experiments, trials, by_exp)
 
 
+@dataclass(frozen=True)
+class TrialFilter:
+    """A subset of a plan's trials by their training spec (``hdrl reproduce --training-presets
+    --algorithms --seeds``; empty: any): a machine with a small budget runs part of the plan first,
+    and two processes can share a plan by seeds.  It selects trials, never changes them, so a trial
+    it selects has the id and results it has without it."""
+
+    training_presets: tuple[str, ...] = ()
+    algorithms: tuple[str, ...] = ()
+    seeds: tuple[int, ...] = ()
+
+    def __bool__(self) -> bool:
+        return bool(self.training_presets or self.algorithms or self.seeds)
+
+    def admits(self, spec: TrainSpec) -> bool:
+        return ((not self.training_presets or spec.training_preset in self.training_presets)
+                and (not self.algorithms or spec.algo in self.algorithms)
+                and (not self.seeds or spec.seed in self.seeds))
+
+
+def restrict(plan: Plan, keep: TrialFilter) -> Plan:
+    """``plan`` with only the trials ``keep`` admits (the experiments stay, some perhaps empty)."""
+    trials = {tid: t for tid, t in plan.trials.items() if keep.admits(t.spec)}
+    by_exp = {name: [t for t in ids if t in trials] for name, ids in plan.by_experiment.items()}
+    return Plan(plan.reproduction_preset, plan.experiments, trials, by_exp)
+
+
 # ---- done or not ---------------------------------------------------------------------------------
 def results_dir(root: Path, experiment: str, trial_id: str | None = None) -> Path:
     base = Path(root) / RESULTS_SUBDIR / experiment
