@@ -672,6 +672,37 @@ def test_an_interrupted_sweep_says_so_and_exits_1(tmp_path, monkeypatch, capsys)
     assert "reproduce --run: 1 of 1 trial(s) finished, 0 failed, " in capsys.readouterr().err
 
 
+def test_a_trial_another_process_runs_is_skipped_not_trained_twice(tmp_path, capsys):
+    import subprocess
+    import sys
+
+    from hdrl_planner.reproduce import sweep
+
+    plan = make_plan(load_experiments(tiny_experiments(tmp_path, names=("fig6",))), "quick")
+    work = missing_work(plan, tmp_path)
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    lock = runs / f"{work[0]['trial_id']}.lock"
+    # a second process holds the trial's lock (flock) until we close its stdin
+    holder = subprocess.Popen(
+        [sys.executable, "-c", "import fcntl, sys; f = open(sys.argv[1], 'a+'); fcntl.flock(f, fcntl.LOCK_EX); "
+         "print('held', flush=True); sys.stdin.read()", str(lock)],
+        stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        with pytest.raises(trial.TrialBusy, match="another process is running it"):
+            trial.run_trial(work[0], tmp_path, runs, report=None)
+        # the serial sweep skips it: not a failure, not done, nothing trained
+        assert sweep.run_serial(work, tmp_path, runs, report=None) == 0
+        assert "another process is running it" in capsys.readouterr().err
+        assert missing_work(plan, tmp_path) == work and not (runs / work[0]["trial_id"]).exists()
+    finally:
+        holder.communicate("", timeout=30)
+    # the lock goes with its process: the next run trains the trial
+    assert trial.run_trial(work[0], tmp_path, runs, report=None)["training"] == "trained"
+    assert missing_work(plan, tmp_path) == []
+
+
 def test_a_run_can_take_part_of_the_plan(tmp_path, monkeypatch, capsys):
     # --training-presets / --algorithms / --seeds select trials of the plan (two processes can split
     # a sweep by seeds); the selected trials keep their ids, so their results are the plan's

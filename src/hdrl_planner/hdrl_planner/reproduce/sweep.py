@@ -25,7 +25,7 @@ import sys
 import time
 from pathlib import Path
 
-from .trial import FileSink, print_progress, run_trial
+from .trial import FileSink, TrialBusy, print_progress, run_trial
 
 METRIC_COLUMNS = {"phase": "phase", "episode": "episode", "episodes": "of", "reward": "reward",
                   "avg100": "avg100", "ep_per_min": "ep/min", "eta_min": "ETA min"}
@@ -39,6 +39,8 @@ def run_serial(work: list[dict], root: Path, runs_root: Path, report=print_progr
               file=sys.stderr, flush=True)
         try:
             run_trial(item, root, runs_root, FileSink(root), report)
+        except TrialBusy as exc:  # not a failure: it stays not done here, and the other process does it
+            print(f"trial {exc}", file=sys.stderr, flush=True)
         except Exception as exc:  # noqa: BLE001 - one failed trial does not stop the sweep
             failures += 1
             print(f"trial {item['trial_id']} failed: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
@@ -75,7 +77,13 @@ def _tune_trial(config: dict, works: dict, root: str, runs_root: str, sink) -> N
     def report(metrics: dict) -> None:
         tune.report({k: v for k, v in metrics.items() if k != "trial_id"})
 
-    out = run_trial(works[config["trial_id"]], root, runs_root, sink, report)
+    try:
+        out = run_trial(works[config["trial_id"]], root, runs_root, sink, report)
+    except TrialBusy as exc:
+        print(f"trial {exc}", file=sys.stderr, flush=True)
+        tune.report({"phase": "busy", "episode": 0, "episodes": 0, "reward": float("nan"), "avg100": float("nan"),
+                     "ep_per_min": 0.0, "eta_min": 0.0, "written": 0})
+        return
     tune.report({"phase": "done", "episode": 0, "episodes": 0, "reward": float("nan"), "avg100": float("nan"),
                  "ep_per_min": 0.0, "eta_min": 0.0, "written": len(out["written"])})
 

@@ -20,11 +20,19 @@ it runs the same in a Ray Tune worker, in the serial fallback and in the tests:
 4. A shared training that runs/ does not hold (a fresh clone, another machine) but whose actors and
    curve an earlier sweep committed is not trained again: :func:`restore_committed` makes its run
    directory from them, and the trial only evaluates.
+
+A trial holds an exclusive lock, ``runs/reproduce/<trial_id>.lock`` (``flock``), while it runs: a
+second ``hdrl reproduce --run`` on the same runs directory (another terminal, an overlapping
+``--only`` or ``--seeds``) skips it with :class:`TrialBusy` instead of training it twice.  The
+lock goes with the process (a killed trial leaves no stale lock); on shared storage it holds as
+far as that storage's ``flock`` does.
 """
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import fcntl
 import io
 import json
 import math
@@ -45,6 +53,26 @@ METRIC_COLUMNS = ("episode", "reward", "collected_mb", "lost_mb", "collisions", 
 TRACE_BLOCK = 12  # bandwidth shares averaged over every 12 slots (Fig. 7)
 REPORT_EVERY_S = 5.0
 CHECKPOINT_EVERY = 50  # episodes between checkpoints (an interrupted trial loses at most these)
+
+
+class TrialBusy(RuntimeError):
+    """Another process holds the trial's lock (it is training or evaluating it now)."""
+
+
+@contextlib.contextmanager
+def trial_lock(runs_root: str | Path, trial_id: str):
+    """Hold ``<runs_root>/<trial_id>.lock`` exclusively, or raise :class:`TrialBusy` at once."""
+    path = Path(runs_root) / f"{trial_id}.lock"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "a+") as fh:
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise TrialBusy(f"{trial_id}: another process is running it ({path}); skipped") from None
+        try:
+            yield path
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
 
 
 class FileSink:
@@ -307,7 +335,13 @@ def trimmed_metrics(run: Path) -> bytes:
 
 def run_trial(work: dict, root: str | Path, runs_root: str | Path, sink=None,
               report: Callable[[dict], None] | None = print_progress) -> dict:
-    """Train and evaluate one work item (see the module docstring); returns a summary dict."""
+    """Train and evaluate one work item (see the module docstring) under its :func:`trial_lock`;
+    returns a summary dict.  Raises :class:`TrialBusy` when another process holds the lock."""
+    with trial_lock(runs_root, work["trial_id"]):
+        return _run_trial(work, root, runs_root, sink, report)
+
+
+def _run_trial(work: dict, root: str | Path, runs_root: str | Path, sink, report) -> dict:
     import torch
 
     torch.set_num_threads(1)
