@@ -83,13 +83,14 @@ def cmd_reproduce(args) -> int:
         preset = "full" if args.preset == "auto" else args.preset
         plan = make_plan(exps, preset)
         if args.status:
-            st = status(plan, root)
+            st = status(plan, root, _runs_root(root, args))
             if args.json:
                 print(json.dumps(st))
             else:
                 for name, c in st["experiments"].items():
                     stale = f", {c['stale']} stale (an earlier preset version: --run retrains them)" if c["stale"] else ""
-                    print(f"{name:<8} {c['done']:>4} of {c['planned']:>4} trials done ({preset}){stale}")
+                    running = f", {c['running']} running now" if c["running"] else ""
+                    print(f"{name:<8} {c['done']:>4} of {c['planned']:>4} trials done ({preset}){running}{stale}")
             return 0
         from .compute import estimate, load_rates
 
@@ -127,7 +128,7 @@ def cmd_reproduce(args) -> int:
         for every in [_experiments_all(args)] + ([load_experiments(None)] if args.experiments_dir else []):
             shared |= shared_trials(make_plan(every, preset))
         work = missing_work(plan, root, shared=shared)
-        runs = Path(args.runs_dir).resolve() if args.runs_dir else root / "runs" / "reproduce"
+        runs = _runs_root(root, args)
         st = status(plan, root)["experiments"]
         done = ", ".join(f"{k} {v['done']}/{v['planned']}" for k, v in st.items())
         print(f"reproduce --run --preset {preset}: {len(work)} trial(s) to run of {len(plan.trials)} planned "
@@ -156,6 +157,12 @@ def cmd_reproduce(args) -> int:
         return 1 if failed or stopped > 0 else 0
     _report(root, exps, args)
     return 0
+
+
+def _runs_root(root: Path, args) -> Path:
+    from .plan import RUNS_SUBDIR
+
+    return Path(args.runs_dir).resolve() if args.runs_dir else root / RUNS_SUBDIR
 
 
 def _report(root: Path, exps, args) -> None:

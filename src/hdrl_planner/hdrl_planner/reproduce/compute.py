@@ -15,6 +15,7 @@ not update the upper level (``learning_starts`` 30000 transitions) and cost abou
 
 from __future__ import annotations
 
+import functools
 import os
 import statistics
 import sys
@@ -33,9 +34,17 @@ REFERENCE_POLICIES_COST = ("greedy", "oracle")
 
 
 def hidden_of(spec: TrainSpec) -> int:
-    from hdrl_interfaces.config import load_config
+    """The trial's hidden size: its preset's, or its ``--set agent.hidden_size`` override."""
+    return _hidden(spec.training_preset, spec.overrides)
 
-    return int(load_config(None, spec.config_overrides()).agent.hidden_size)
+
+@functools.lru_cache(maxsize=None)
+def _hidden(training_preset: str, overrides: tuple[str, ...]) -> int:
+    # the config loaded once per preset and overrides: the report asks for every trial
+    from hdrl_interfaces.config import load_config
+    from ..learning.presets import preset_overrides
+
+    return int(load_config(None, preset_overrides(training_preset) + list(overrides)).agent.hidden_size)
 
 
 def rate_key(spec: TrainSpec) -> tuple[str, str, int]:
@@ -135,6 +144,7 @@ def estimate(plan: Plan, rates: dict | None, root: Path | None = None) -> dict:
     charged_left: set[str] = set()
     left_any: set[str] = set()
     out: dict = {"experiments": {}, "total": {"trials": len(plan.trials), "episodes": 0, "cpu_hours": 0.0}}
+    trained: set[str] = set()
     if root is not None:
         out["total"].update(left=0, left_cpu_hours=0.0 if rates else None)
         trained = {tid for tid, trial in plan.trials.items()
@@ -148,19 +158,21 @@ def estimate(plan: Plan, rates: dict | None, root: Path | None = None) -> dict:
         seen.update(ids)
         episodes = sum(plan.trials[t].spec.episodes for t in new)
         secs = left_secs = 0.0
-        left = [t for t in ids if not plan_done(plan, root, exp.experiment, t)] if root is not None else []
+        left = {t for t in ids if not plan_done(plan, root, exp.experiment, t)} if root is not None else set()
         for tid in ids:
             trial = plan.trials[tid]
             train_s = eval_s = 0.0
+            charge_left = tid in left and tid not in trained and tid not in charged_left
             if rates:
-                train_s = trial_seconds(trial.spec, [], rates)
-                missing_rates |= train_s is None
-                train_s = train_s or 0.0
+                if tid in new or charge_left:
+                    train_s = trial_seconds(trial.spec, [], rates)
+                    missing_rates |= train_s is None
+                    train_s = train_s or 0.0
                 eval_s = trial_seconds(TrainSpec(**{**trial.spec.__dict__, "episodes": 0}), [n_eval], rates) or 0.0
             secs += eval_s + (train_s if tid in new else 0.0)
             if tid in left:
                 left_secs += eval_s
-                if tid not in trained and tid not in charged_left:
+                if charge_left:
                     charged_left.add(tid)
                     left_secs += train_s
         row = {"planned": len(ids), "new": len(new), "shared": len(ids) - len(new), "episodes": episodes,

@@ -265,13 +265,19 @@ def done_counts(root: Path, plan: Plan, experiment: str) -> tuple[int, int, int]
     return done, present - done, len(ids)
 
 
-def status(plan: Plan, root: Path) -> dict:
-    """``{"experiments": {exp: {"planned": P, "done": D, "stale": S}}}`` (the ``--status --json``
-    object); a stale result does not count as done."""
+def status(plan: Plan, root: Path, runs_root: Path | None = None) -> dict:
+    """``{"experiments": {exp: {"planned": P, "done": D, "stale": S, "running": R}}}`` (the
+    ``--status --json`` object); a stale result does not count as done, and running counts the
+    trials not done whose lock (:mod:`.lock`) some process holds in ``runs_root`` (default
+    ``ROOT/runs/reproduce``)."""
+    from .lock import is_running
+
+    runs_root = Path(root) / RUNS_SUBDIR if runs_root is None else Path(runs_root)
     out = {}
-    for name in plan.by_experiment:
+    for name, ids in plan.by_experiment.items():
         done, stale, planned = done_counts(root, plan, name)
-        out[name] = {"planned": planned, "done": done, "stale": stale}
+        running = sum(1 for t in ids if not plan_done(plan, root, name, t) and is_running(runs_root, t))
+        out[name] = {"planned": planned, "done": done, "stale": stale, "running": running}
     return {"experiments": out}
 
 

@@ -25,7 +25,8 @@ import sys
 import time
 from pathlib import Path
 
-from .trial import FileSink, TrialBusy, print_progress, run_trial
+from .lock import TrialBusy
+from .trial import FileSink, print_progress, run_trial
 
 METRIC_COLUMNS = {"phase": "phase", "episode": "episode", "episodes": "of", "reward": "reward",
                   "avg100": "avg100", "ep_per_min": "ep/min", "eta_min": "ETA min"}

@@ -21,18 +21,13 @@ it runs the same in a Ray Tune worker, in the serial fallback and in the tests:
    curve an earlier sweep committed is not trained again: :func:`restore_committed` makes its run
    directory from them, and the trial only evaluates.
 
-A trial holds an exclusive lock, ``runs/reproduce/<trial_id>.lock`` (``flock``), while it runs: a
-second ``hdrl reproduce --run`` on the same runs directory (another terminal, an overlapping
-``--only`` or ``--seeds``) skips it with :class:`TrialBusy` instead of training it twice.  The
-lock goes with the process (a killed trial leaves no stale lock); on shared storage it holds as
-far as that storage's ``flock`` does.
+A trial holds its lock (:mod:`.lock`) while it runs: a second ``hdrl reproduce --run`` on the same
+runs directory skips it with :class:`~.lock.TrialBusy` instead of training it twice.
 """
 
 from __future__ import annotations
 
-import contextlib
 import csv
-import fcntl
 import io
 import json
 import math
@@ -45,6 +40,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from .lock import trial_lock
 from .plan import RESULTS_SUBDIR, TrainSpec, preset_sha256, preset_sha256_in, read_eval_json, recorded_preset_sha256
 
 ACTORS_LIMIT = 2**20  # actors.pt committed only up to 1 MB
@@ -53,26 +49,6 @@ METRIC_COLUMNS = ("episode", "reward", "collected_mb", "lost_mb", "collisions", 
 TRACE_BLOCK = 12  # bandwidth shares averaged over every 12 slots (Fig. 7)
 REPORT_EVERY_S = 5.0
 CHECKPOINT_EVERY = 50  # episodes between checkpoints (an interrupted trial loses at most these)
-
-
-class TrialBusy(RuntimeError):
-    """Another process holds the trial's lock (it is training or evaluating it now)."""
-
-
-@contextlib.contextmanager
-def trial_lock(runs_root: str | Path, trial_id: str):
-    """Hold ``<runs_root>/<trial_id>.lock`` exclusively, or raise :class:`TrialBusy` at once."""
-    path = Path(runs_root) / f"{trial_id}.lock"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "a+") as fh:
-        try:
-            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            raise TrialBusy(f"{trial_id}: another process is running it ({path}); skipped") from None
-        try:
-            yield path
-        finally:
-            fcntl.flock(fh, fcntl.LOCK_UN)
 
 
 class FileSink:

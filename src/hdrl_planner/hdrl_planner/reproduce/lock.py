@@ -1,0 +1,52 @@
+"""One lock per trial: ``runs/reproduce/<trial_id>.lock``, held with ``flock`` while the trial runs.
+
+A second ``hdrl reproduce --run`` on the same runs directory (another terminal, an overlapping
+``--only`` or ``--seeds``) finds the lock held and skips the trial (:class:`TrialBusy`) instead of
+training it twice, and ``--status`` counts the trials whose lock is held as running.  The lock goes
+with the process that holds it (a killed trial leaves no stale lock, only the empty file); on
+shared storage it holds as far as that storage's ``flock`` does.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import fcntl
+from pathlib import Path
+
+
+class TrialBusy(RuntimeError):
+    """Another process holds the trial's lock (it is training or evaluating it now)."""
+
+
+def lock_path(runs_root: str | Path, trial_id: str) -> Path:
+    return Path(runs_root) / f"{trial_id}.lock"
+
+
+@contextlib.contextmanager
+def trial_lock(runs_root: str | Path, trial_id: str):
+    """Hold the trial's lock exclusively, or raise :class:`TrialBusy` at once."""
+    path = lock_path(runs_root, trial_id)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "a+") as fh:
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise TrialBusy(f"{trial_id}: another process is running it ({path}); skipped") from None
+        try:
+            yield path
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
+
+
+def is_running(runs_root: str | Path, trial_id: str) -> bool:
+    """Some process holds the trial's lock now (a probe: takes and drops it when it is free)."""
+    path = lock_path(runs_root, trial_id)
+    if not path.is_file():
+        return False
+    with open(path, "a+") as fh:
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            return True
+        fcntl.flock(fh, fcntl.LOCK_UN)
+        return False
