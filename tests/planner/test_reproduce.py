@@ -575,6 +575,11 @@ def test_estimate_says_what_is_left(tmp_path):
     assert est["total"]["left"] == 8  # distinct trials with something left
     assert est["total"]["left_cpu_hours"] == pytest.approx(
         est["experiments"]["fig6"]["left_cpu_hours"] + est["experiments"]["fig7"]["left_cpu_hours"])
+    # a plan of fig7 alone (--only fig7) still knows that fig6 trained the done one: it charges the
+    # other 7 trainings and the 8 evaluations
+    est7 = estimate(make_plan(load_experiments(only=["fig7"]), "quick"), rates, tmp_path)
+    assert est7["experiments"]["fig7"]["left_cpu_hours"] == pytest.approx(
+        (4 * 160 - done.spec.episodes + 8 * 0.7) / 3600)
     # a stale result (another version of the preset) is left too
     (out / "eval.json").write_text(json.dumps({"preset_sha256": "0" * 64}))
     assert estimate(plan, rates, tmp_path)["experiments"]["fig6"]["left"] == 8

@@ -136,9 +136,9 @@ def estimate(plan: Plan, rates: dict | None, root: Path | None = None) -> dict:
 
     Given ``root`` (a repository with committed results), each row also says what is left:
     ``left`` trials not done for this experiment and ``left_cpu_hours``, their evaluation plus the
-    training of those done for no experiment yet (charged, like "new", to the first experiment in
-    report order that still needs them).  A trial interrupted mid-way counts whole: an upper bound."""
-    from .plan import plan_done
+    training of those no experiment has a result of yet, in ``plan`` or not (:func:`.plan.trained_before`;
+    charged, like "new", to the first experiment in report order that still needs them).  A trial interrupted mid-way counts whole: an upper bound."""
+    from .plan import plan_done, trained_before
 
     seen: set[str] = set()
     charged_left: set[str] = set()
@@ -147,8 +147,7 @@ def estimate(plan: Plan, rates: dict | None, root: Path | None = None) -> dict:
     trained: set[str] = set()
     if root is not None:
         out["total"].update(left=0, left_cpu_hours=0.0 if rates else None)
-        trained = {tid for tid, trial in plan.trials.items()
-                   if any(plan_done(plan, root, u.experiment, tid) for u in trial.uses)}
+        trained = {tid for tid, trial in plan.trials.items() if trained_before(root, tid, trial.spec.training_preset)}
     missing_rates = False
     for exp in plan.experiments:
         ids = plan.by_experiment[exp.experiment]

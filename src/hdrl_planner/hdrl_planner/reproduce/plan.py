@@ -257,6 +257,14 @@ def plan_done(plan: Plan, root: Path, experiment: str, trial_id: str) -> bool:
     return is_done(root, experiment, trial_id, plan.trials[trial_id].spec.training_preset)
 
 
+def trained_before(root: Path, trial_id: str, training_preset: str) -> bool:
+    """Some experiment, of any plan, has a result of the trial that is not :func:`is_stale`: its
+    training is done, and what another experiment still needs of it is only the evaluation."""
+    base = Path(root) / RESULTS_SUBDIR
+    return any(is_done(root, d.name, trial_id, training_preset)
+               for d in (base.iterdir() if base.is_dir() else ()) if d.is_dir())
+
+
 def done_counts(root: Path, plan: Plan, experiment: str) -> tuple[int, int, int]:
     """(done, stale, planned) results of ``experiment`` in ``plan`` (:func:`plan_done`)."""
     ids = plan.by_experiment[experiment]
