@@ -362,6 +362,14 @@ def test_an_interrupted_trial_resumes_from_its_checkpoint(tmp_path, monkeypatch)
     out = trial.run_trial(work, tmp_path, tmp_path / "runs", report=lambda m: seen.append(m))
     assert out["training"] == "resumed"
     assert [m["episode"] for m in seen if m["phase"] == "train"] == [3, 4]  # episodes 1-2 were not redone
+    # the evaluation shows progress too, counted over its every episode: 1 setting x 1 episode x
+    # (the learned planner + the references)
+    refs = list(exps[0].evaluate.references)
+    assert refs == ["greedy", "oracle"]
+    evals = [m for m in seen if m["phase"].startswith("eval")]
+    assert [(m["phase"], m["episode"], m["episodes"]) for m in evals] == [
+        ("eval fig6 learned", 1, 3), ("eval fig6 greedy", 2, 3), ("eval fig6 oracle", 3, 3)]
+    assert evals[-1]["eta_min"] == 0.0
     resumed = [float(r["reward"]) for r in csv.DictReader(open(tmp_path / "runs" / work["trial_id"] / "metrics.csv"))]
     # the same trial uninterrupted gives the same curve
     other = tmp_path / "other"

@@ -34,7 +34,10 @@ def summarise(summaries: list[dict]) -> dict:
     return out
 
 
-def evaluate_policy(policy, scenario, config: Config, episodes: int, seed: int = 0, backend: str = "direct") -> dict:
+def evaluate_policy(policy, scenario, config: Config, episodes: int, seed: int = 0, backend: str = "direct",
+                    on_episode=None) -> dict:
+    """``episodes`` noise-free episodes of ``policy`` on the evaluation seeds of ``seed``, summarised;
+    ``on_episode(k, summary)``, if given, after each (progress)."""
     from ..envs import make_sim
 
     sim = make_sim(scenario, config, backend)
@@ -43,6 +46,8 @@ def evaluate_policy(policy, scenario, config: Config, episodes: int, seed: int =
         for k in range(episodes):
             s = run_episode(sim, policy, EVAL_SEED_BASE + seed * 10_007 + k)
             summaries.append(with_ceiling(s, reward_ceiling(sim.scenario, config, sim.start_cell).reward))
+            if on_episode is not None:
+                on_episode(k, summaries[-1])
     finally:
         close = getattr(sim, "close", None)
         if close:

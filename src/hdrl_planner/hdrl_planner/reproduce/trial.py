@@ -268,6 +268,22 @@ def evaluate(spec: TrainSpec, actors: Path, ev: dict, report: Callable[[dict], N
 
     out: dict[str, Any] = {"settings": []}
     n = int(ev["episodes"])
+    # progress over every evaluation episode of this experiment: settings x (learned + references)
+    total = len(ev["settings"]) * n * (1 + len(ev["references"]))
+    t0, count, last = time.monotonic(), [0], [time.monotonic()]
+
+    def progress(name: str):
+        def on_episode(_k: int, summary: dict) -> None:
+            count[0] += 1
+            now = time.monotonic()
+            if report is not None and (count[0] == total or now - last[0] >= REPORT_EVERY_S):
+                last[0] = now
+                rate = count[0] / max(now - t0, 1e-9) * 60.0
+                report({"trial_id": trial_id, "phase": f"eval {ev['experiment']} {name}", "episode": count[0],
+                        "episodes": total, "reward": float(summary["reward"]), "avg100": float("nan"),
+                        "ep_per_min": rate, "eta_min": (total - count[0]) / max(rate, 1e-9)})
+        return on_episode
+
     for k, setting in enumerate(ev["settings"]):
         cfg = load_config(None, spec.config_overrides() + list(setting["overrides"]))
         scenario = load_scenario(spec.scenario_ref(), cfg)
@@ -276,17 +292,13 @@ def evaluate(spec: TrainSpec, actors: Path, ev: dict, report: Callable[[dict], N
         row: dict[str, Any] = {"label": setting["label"], "overrides": list(setting["overrides"]),
                                "x": setting.get("x"), "group": setting.get("group", "")}
         if n > 0:
-            row["learned"] = evaluate_policy(policy, scenario, cfg, n, ev["seed"])
+            row["learned"] = evaluate_policy(policy, scenario, cfg, n, ev["seed"], on_episode=progress("learned"))
             for name in ev["references"]:
-                row[name] = evaluate_policy(make_policy(name), scenario, cfg, n, ev["seed"])
+                row[name] = evaluate_policy(make_policy(name), scenario, cfg, n, ev["seed"], on_episode=progress(name))
             row["ceiling"] = row["learned"].get("ceiling")
         if ev.get("trace") and k == 0:
             out["trace"] = trace_episode(policy, scenario, cfg, EVAL_SEED_BASE + ev["seed"] * 10_007)
         out["settings"].append(row)
-        if report is not None:
-            report({"trial_id": trial_id, "phase": "eval", "episode": k + 1, "episodes": len(ev["settings"]),
-                    "reward": float(row["learned"]["reward"]["mean"]) if n > 0 else float("nan"),
-                    "avg100": float("nan"), "ep_per_min": 0.0, "eta_min": 0.0})
     return out
 
 
