@@ -201,7 +201,9 @@ def test_children_die_with_a_killed_supervisor(tmp_path, ros_env_vars):
     try:
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait(timeout=5)
-        assert_all_gone(pids.values(), timeout=10)
+        # a hang guard, not a speed check: the child shuts rclpy down on its SIGTERM, which took over
+        # 10 s once with two training processes and the suite sharing the 2 cores
+        assert_all_gone(pids.values(), timeout=30)
     finally:
         for pid in pids.values():
             if pid_alive(pid):
