@@ -733,6 +733,15 @@ def test_a_run_can_take_part_of_the_plan(tmp_path, monkeypatch, capsys):
     hdrl_main(base + ["--training-presets", "default", "--algorithms", "tbh-sac,tdma-ddpg", "--seeds", "1,3"])
     assert seen == ["default-tbh-sac-s1-seed1-e1500", "default-tbh-sac-s1-seed3-e1500",
                     "default-tdma-ddpg-s1-seed1-e1500", "default-tdma-ddpg-s1-seed3-e1500"]
+    # it says what it will cost: the estimate's hours left for the same subset
+    from hdrl_planner.reproduce.compute import estimate, load_rates
+    from hdrl_planner.reproduce.plan import TrialFilter, restrict
+
+    sub = restrict(make_plan(load_experiments(only=["fig6"]), "full"),
+                   TrialFilter(("default",), ("tbh-sac", "tdma-ddpg"), (1, 3)))
+    hours = estimate(sub, load_rates(), tmp_path)["total"]["left_cpu_hours"]
+    assert (f"4 trial(s) to run of 4 planned (fig6 0/4), about {hours:.1f} CPU h by reproduce/rates.yaml"
+            in capsys.readouterr().err)
     # the estimate takes the same subset: 2 paper-preset TBH-DDPG trials of fig6's 40
     rc, out = _main(["reproduce", "--estimate", "--json", "--root", str(tmp_path), "--only", "fig6",
                      "--training-presets", "paper", "--algorithms", "tbh-ddpg", "--seeds", "0,4"])

@@ -131,8 +131,12 @@ def cmd_reproduce(args) -> int:
         runs = _runs_root(root, args)
         st = status(plan, root)["experiments"]
         done = ", ".join(f"{k} {v['done']}/{v['planned']}" for k, v in st.items())
+        from .compute import estimate, load_rates
+
+        left_h = estimate(plan, load_rates(), root)["total"].get("left_cpu_hours")
+        cost = f", about {left_h:.1f} CPU h by reproduce/rates.yaml (an upper bound)" if left_h else ""
         print(f"reproduce --run --preset {preset}: {len(work)} trial(s) to run of {len(plan.trials)} planned "
-              f"({done}); runs in {runs}", file=sys.stderr, flush=True)
+              f"({done}){cost}; runs in {runs}", file=sys.stderr, flush=True)
         t0 = time.monotonic()
         if args.serial:
             from .sweep import run_serial
