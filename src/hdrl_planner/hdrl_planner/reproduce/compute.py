@@ -136,8 +136,9 @@ def estimate(plan: Plan, rates: dict | None, root: Path | None = None) -> dict:
 
     Given ``root`` (a repository with committed results), each row also says what is left:
     ``left`` trials not done for this experiment and ``left_cpu_hours``, their evaluation plus the
-    training of those no experiment has a result of yet, in ``plan`` or not (:func:`.plan.trained_before`;
-    charged, like "new", to the first experiment in report order that still needs them).  A trial interrupted mid-way counts whole: an upper bound."""
+    training of those no experiment has a result of yet, in ``plan`` or not
+    (:func:`.plan.trained_before`; charged, like "new", to the first experiment in report order
+    that still needs them).  A trial interrupted mid-way counts whole: an upper bound."""
     from .plan import plan_done, trained_before
 
     seen: set[str] = set()
