@@ -69,6 +69,9 @@ def calibrate(plans: list[Plan], episodes: int = CALIBRATION_EPISODES, path: Pat
     from ..learning.train import TrainArgs, Trainer, read_metrics
     from ..policies import make_policy
 
+    import torch
+
+    torch.set_num_threads(1)  # as every trial runs (trial.run_trial): the rates are per core
     load_before = os.getloadavg()[0]
     classes: dict[tuple, TrainSpec] = {}
     for plan in plans:
