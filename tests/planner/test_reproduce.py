@@ -721,6 +721,33 @@ def test_a_trial_another_process_runs_is_skipped_not_trained_twice(tmp_path, cap
     assert missing_work(plan, tmp_path) == []
 
 
+def test_a_lock_held_for_a_moment_is_waited_for(tmp_path):
+    # an --status probe takes a free lock for an instant: a trial starting then waits for it
+    # (up to PROBE_GRACE_S) instead of skipping itself as busy
+    import fcntl
+    import threading
+
+    from hdrl_planner.reproduce.lock import PROBE_GRACE_S, TrialBusy, lock_path, trial_lock
+
+    assert PROBE_GRACE_S >= 0.3
+    path = lock_path(tmp_path, "t")
+    path.touch()
+    probe = open(path, "a+")  # another open file description: flock locks conflict within a process too
+    fcntl.flock(probe, fcntl.LOCK_EX)
+    threading.Timer(0.1, probe.close).start()  # closing drops the lock
+    with trial_lock(tmp_path, "t") as held:
+        assert held == path
+    # held for longer than the grace: busy
+    other = open(path, "a+")
+    fcntl.flock(other, fcntl.LOCK_EX)
+    try:
+        with pytest.raises(TrialBusy):
+            with trial_lock(tmp_path, "t"):
+                pass
+    finally:
+        other.close()
+
+
 def test_a_run_can_take_part_of_the_plan(tmp_path, monkeypatch, capsys):
     # --training-presets / --algorithms / --seeds select trials of the plan (two processes can split
     # a sweep by seeds); the selected trials keep their ids, so their results are the plan's

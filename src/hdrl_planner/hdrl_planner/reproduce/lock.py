@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import fcntl
+import time
 from pathlib import Path
 
 
@@ -22,16 +23,24 @@ def lock_path(runs_root: str | Path, trial_id: str) -> Path:
     return Path(runs_root) / f"{trial_id}.lock"
 
 
+PROBE_GRACE_S = 0.5  # a held lock is retried this long: an --status probe holds it for microseconds
+
+
 @contextlib.contextmanager
 def trial_lock(runs_root: str | Path, trial_id: str):
-    """Hold the trial's lock exclusively, or raise :class:`TrialBusy` at once."""
+    """Hold the trial's lock exclusively, or raise :class:`TrialBusy` (after ``PROBE_GRACE_S``)."""
     path = lock_path(runs_root, trial_id)
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(path, "a+") as fh:
-        try:
-            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            raise TrialBusy(f"{trial_id}: another process is running it ({path}); skipped") from None
+        deadline = time.monotonic() + PROBE_GRACE_S
+        while True:
+            try:
+                fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                break
+            except BlockingIOError:
+                if time.monotonic() >= deadline:
+                    raise TrialBusy(f"{trial_id}: another process is running it ({path}); skipped") from None
+                time.sleep(0.05)
         try:
             yield path
         finally:
@@ -39,7 +48,8 @@ def trial_lock(runs_root: str | Path, trial_id: str):
 
 
 def is_running(runs_root: str | Path, trial_id: str) -> bool:
-    """Some process holds the trial's lock now (a probe: takes and drops it when it is free)."""
+    """Some process holds the trial's lock now.  A probe: it takes and drops the lock when it is free,
+    and a trial starting in that instant waits for it (``PROBE_GRACE_S``) instead of skipping."""
     path = lock_path(runs_root, trial_id)
     if not path.is_file():
         return False
