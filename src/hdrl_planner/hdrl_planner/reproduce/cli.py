@@ -32,7 +32,7 @@ def _only(text: str | None) -> list[str] | None:
 def _items(text: str | None, flag: str, allowed: tuple[str, ...]) -> tuple[str, ...]:
     if text is None:
         return ()
-    items = tuple(x.strip() for x in text.split(",") if x.strip())
+    items = tuple(_only(text) or ())
     bad = [x for x in items if x not in allowed]
     if bad or not items:
         raise UsageError(f"reproduce: {flag}: {', '.join(bad) if bad else 'nothing given'} "
@@ -49,7 +49,7 @@ def _trial_filter(args):
     seeds = ()
     if args.seeds is not None:
         try:
-            seeds = tuple(int(x) for x in args.seeds.split(",") if x.strip())
+            seeds = tuple(int(x) for x in _only(args.seeds) or ())
         except ValueError:
             seeds = ()
         if not seeds or any(x < 0 for x in seeds):
