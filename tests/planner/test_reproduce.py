@@ -342,6 +342,48 @@ def test_a_corrupt_committed_eval_json_stops_every_reader_with_its_name(tmp_path
         assert not (tmp_path / "fresh").exists()
 
 
+def test_trials_of_one_serial_run_share_their_reference_results(tmp_path, monkeypatch):
+    # TBH-DDPG and TBJN-DDPG of one preset train and evaluate on the same scenario, configuration
+    # and seeds, so the second trial's greedy and oracle results are the first's, not evaluated again
+    from hdrl_interfaces.config import load_config
+    from hdrl_interfaces.scenario import load_scenario
+    from hdrl_planner.learning.evaluate import evaluate_policy
+    from hdrl_planner.policies import make_policy
+    from hdrl_planner.reproduce import sweep
+
+    monkeypatch.setattr(trial, "REPORT_EVERY_S", 0.0)
+    exps = load_experiments(tiny_experiments(tmp_path, names=("fig6",), eval_episodes=2,
+                                             algorithms=("tbh-ddpg", "tbjn-ddpg")))
+    work = missing_work(make_plan(exps, "quick"), tmp_path)
+    assert [w["train"]["algo"] for w in work] == ["tbh-ddpg", "tbjn-ddpg"]
+    seen: list[dict] = []
+    assert sweep.run_serial(work, tmp_path, tmp_path / "runs", report=seen.append) == 0
+    evals = [(m["trial_id"], m["phase"], m["episode"]) for m in seen if m["phase"].startswith("eval")]
+    first, second = (w["trial_id"] for w in work)
+    # 1 setting x 2 episodes x (learned + greedy + oracle) = 6 episodes a trial, each reported
+    assert evals == [(first, "eval fig6 learned", 1), (first, "eval fig6 learned", 2),
+                     (first, "eval fig6 greedy", 3), (first, "eval fig6 greedy", 4),
+                     (first, "eval fig6 oracle", 5), (first, "eval fig6 oracle", 6),
+                     (second, "eval fig6 learned", 1), (second, "eval fig6 learned", 2),
+                     (second, "eval fig6 greedy (as an earlier trial)", 4),
+                     (second, "eval fig6 oracle (as an earlier trial)", 6)]
+    docs = [planmod.read_eval_json(tmp_path / planmod.RESULTS_SUBDIR / "fig6" / tid / "eval.json") for tid in (first, second)]
+    spec = TrainSpec(**{**work[0]["train"], "overrides": tuple(work[0]["train"]["overrides"])})
+    cfg = load_config(None, spec.config_overrides())
+    for name in ("greedy", "oracle"):
+        # the shared result is the one a fresh evaluation gives (JSON-rounded as the file is)
+        fresh = json.loads(trial.dumps(evaluate_policy(make_policy(name), load_scenario("1", cfg), cfg, 2,
+                                                       docs[0]["eval_seed"])))
+        assert docs[0]["settings"][0][name] == docs[1]["settings"][0][name] == fresh
+    # another configuration (a narrower band) is another result
+    refs = trial.ReferenceResults()
+    progress = trial._EvalProgress(4, None, "t", "fig6")
+    narrow = load_config(None, spec.config_overrides() + ["channel.bandwidth_hz=350000"])
+    a = refs.evaluate("greedy", load_scenario("1", cfg), cfg, 2, 0, progress)
+    b = refs.evaluate("greedy", load_scenario("1", narrow), narrow, 2, 0, progress)
+    assert len(refs) == 2 and a["collected_mb"] != b["collected_mb"]
+
+
 def test_an_interrupted_trial_resumes_from_its_checkpoint(tmp_path, monkeypatch):
     monkeypatch.setattr(trial, "CHECKPOINT_EVERY", 1)
     monkeypatch.setattr(trial, "REPORT_EVERY_S", 0.0)

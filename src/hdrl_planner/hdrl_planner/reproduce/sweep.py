@@ -26,20 +26,22 @@ import time
 from pathlib import Path
 
 from .lock import TrialBusy
-from .trial import FileSink, print_progress, run_trial
+from .trial import FileSink, ReferenceResults, print_progress, run_trial
 
 METRIC_COLUMNS = {"phase": "phase", "episode": "episode", "episodes": "of", "reward": "reward",
                   "avg100": "avg100", "ep_per_min": "ep/min", "eta_min": "ETA min"}
 
 
 def run_serial(work: list[dict], root: Path, runs_root: Path, report=print_progress) -> int:
-    """Every work item in order, in this process (no Ray).  Returns the number of failures."""
+    """Every work item in order, in this process (no Ray), the trials sharing their reference
+    results (:class:`~.trial.ReferenceResults`).  Returns the number of failures."""
     failures = 0
+    references = ReferenceResults()
     for k, item in enumerate(work, 1):
         print(f"trial {k}/{len(work)}: {item['trial_id']} ({', '.join(e['experiment'] for e in item['evals'])})",
               file=sys.stderr, flush=True)
         try:
-            run_trial(item, root, runs_root, FileSink(root), report)
+            run_trial(item, root, runs_root, FileSink(root), report, references)
         except TrialBusy as exc:  # not a failure: it stays not done here, and the other process does it
             print(f"trial {exc}", file=sys.stderr, flush=True)
         except Exception as exc:  # noqa: BLE001 - one failed trial does not stop the sweep

@@ -11,7 +11,8 @@ it runs the same in a Ray Tune worker, in the serial fallback and in the tests:
 2. Evaluation, per experiment: every setting of its ``evaluate`` section (``--set`` overrides on
    top of the training config), ``episodes`` noise-free episodes of the learned planner and of
    each reference policy (greedy, oracle) on the same seeds, with the reward ceiling; optionally
-   one traced episode (trajectory, cumulative data per node, bandwidth shares per 12 slots).
+   one traced episode (trajectory, cumulative data per node, bandwidth shares per 12 slots).  The
+   trials of one serial run share the reference results of equal settings (:class:`ReferenceResults`).
 3. Results, per experiment, through ``sink.write(relative path, bytes)`` (a Ray actor on the
    driver's machine when the trial runs on a cluster): ``metrics.csv`` (the training curve,
    trimmed to the columns the report reads), ``eval.json`` (written last: it marks the trial done)
@@ -27,6 +28,7 @@ runs directory skips it with :class:`~.lock.TrialBusy` instead of training it tw
 
 from __future__ import annotations
 
+import copy
 import csv
 import io
 import json
@@ -257,32 +259,80 @@ def trace_episode(policy, scenario, cfg, seed: int) -> dict:
     })
 
 
+class _EvalProgress:
+    """Progress over every evaluation episode of one experiment's evaluation (``total``), reported
+    at most every REPORT_EVERY_S seconds and at the end."""
+
+    def __init__(self, total: int, report: Callable[[dict], None] | None, trial_id: str, experiment: str):
+        self.total, self.report, self.trial_id, self.experiment = total, report, trial_id, experiment
+        self.count, self.t0 = 0, time.monotonic()
+        self.last = self.t0
+
+    def of(self, policy: str) -> Callable[[int, dict], None]:
+        """The ``on_episode`` callback of :func:`evaluate_policy` for ``policy``."""
+        return lambda _k, summary: self.advance(policy, 1, float(summary["reward"]))
+
+    def advance(self, policy: str, episodes: int, reward: float) -> None:
+        self.count += episodes
+        now = time.monotonic()
+        if self.report is not None and (self.count == self.total or now - self.last >= REPORT_EVERY_S):
+            self.last = now
+            rate = self.count / max(now - self.t0, 1e-9) * 60.0
+            self.report({"trial_id": self.trial_id, "phase": f"eval {self.experiment} {policy}",
+                         "episode": self.count, "episodes": self.total, "reward": reward, "avg100": float("nan"),
+                         "ep_per_min": rate, "eta_min": (self.total - self.count) / max(rate, 1e-9)})
+
+
+class ReferenceResults:
+    """The reference results (greedy, oracle) already evaluated, by everything that decides them:
+    the policy, the scenario, the whole configuration, the episodes and the evaluation seed.
+
+    One object serves the trials that one ``--serial`` run evaluates one after another: the four
+    algorithms of a Fig. 9 scenario or a Fig. 11 node count train on the same configuration, so
+    their references are the same episodes (Fig. 9's 500 oracle episodes cost about 5 CPU min
+    each time).  In memory only (a result never outlives the code that computed it)."""
+
+    def __init__(self) -> None:
+        self._results: dict[tuple, dict] = {}
+
+    def __len__(self) -> int:
+        return len(self._results)
+
+    def evaluate(self, name: str, scenario, cfg, episodes: int, seed: int, progress: _EvalProgress) -> dict:
+        """:func:`evaluate_policy` of the reference policy ``name``, or a copy of its earlier result."""
+        from hdrl_interfaces.config import config_to_dict
+        from hdrl_interfaces.scenario import scenario_to_dict
+
+        from ..learning.evaluate import evaluate_policy
+        from ..policies import make_policy
+
+        decides = json.dumps({"scenario": scenario_to_dict(scenario), "d_cell_m": scenario.world.d_cell_m,
+                              "config": config_to_dict(cfg)}, sort_keys=True)
+        key = (name, decides, int(episodes), int(seed))
+        if key in self._results:
+            progress.advance(f"{name} (as an earlier trial)", episodes, float("nan"))
+        else:
+            self._results[key] = evaluate_policy(make_policy(name), scenario, cfg, episodes, seed,
+                                                 on_episode=progress.of(name))
+        return copy.deepcopy(self._results[key])
+
+
 def evaluate(spec: TrainSpec, actors: Path, ev: dict, report: Callable[[dict], None] | None,
-             trial_id: str) -> dict:
+             trial_id: str, references: ReferenceResults | None = None) -> dict:
+    """One experiment's evaluation of the trial (the module docstring, 2); ``references`` shares the
+    reference results with the other trials of the caller (a new one: none shared)."""
     from hdrl_interfaces.config import load_config
     from hdrl_interfaces.scenario import load_scenario
 
     from ..learning.agents import LearnedPolicy
     from ..learning.evaluate import EVAL_SEED_BASE, evaluate_policy
-    from ..policies import make_policy
 
+    references = references if references is not None else ReferenceResults()
     out: dict[str, Any] = {"settings": []}
     n = int(ev["episodes"])
     # progress over every evaluation episode of this experiment: settings x (learned + references)
-    total = len(ev["settings"]) * n * (1 + len(ev["references"]))
-    t0, count, last = time.monotonic(), [0], [time.monotonic()]
-
-    def progress(name: str):
-        def on_episode(_k: int, summary: dict) -> None:
-            count[0] += 1
-            now = time.monotonic()
-            if report is not None and (count[0] == total or now - last[0] >= REPORT_EVERY_S):
-                last[0] = now
-                rate = count[0] / max(now - t0, 1e-9) * 60.0
-                report({"trial_id": trial_id, "phase": f"eval {ev['experiment']} {name}", "episode": count[0],
-                        "episodes": total, "reward": float(summary["reward"]), "avg100": float("nan"),
-                        "ep_per_min": rate, "eta_min": (total - count[0]) / max(rate, 1e-9)})
-        return on_episode
+    progress = _EvalProgress(len(ev["settings"]) * n * (1 + len(ev["references"])), report, trial_id,
+                             ev["experiment"])
 
     for k, setting in enumerate(ev["settings"]):
         cfg = load_config(None, spec.config_overrides() + list(setting["overrides"]))
@@ -292,9 +342,9 @@ def evaluate(spec: TrainSpec, actors: Path, ev: dict, report: Callable[[dict], N
         row: dict[str, Any] = {"label": setting["label"], "overrides": list(setting["overrides"]),
                                "x": setting.get("x"), "group": setting.get("group", "")}
         if n > 0:
-            row["learned"] = evaluate_policy(policy, scenario, cfg, n, ev["seed"], on_episode=progress("learned"))
+            row["learned"] = evaluate_policy(policy, scenario, cfg, n, ev["seed"], on_episode=progress.of("learned"))
             for name in ev["references"]:
-                row[name] = evaluate_policy(make_policy(name), scenario, cfg, n, ev["seed"], on_episode=progress(name))
+                row[name] = references.evaluate(name, scenario, cfg, n, ev["seed"], progress)
             row["ceiling"] = row["learned"].get("ceiling")
         if ev.get("trace") and k == 0:
             out["trace"] = trace_episode(policy, scenario, cfg, EVAL_SEED_BASE + ev["seed"] * 10_007)
@@ -322,14 +372,17 @@ def trimmed_metrics(run: Path) -> bytes:
 
 
 def run_trial(work: dict, root: str | Path, runs_root: str | Path, sink=None,
-              report: Callable[[dict], None] | None = print_progress) -> dict:
+              report: Callable[[dict], None] | None = print_progress,
+              references: ReferenceResults | None = None) -> dict:
     """Train and evaluate one work item (see the module docstring) under its :func:`trial_lock`;
-    returns a summary dict.  Raises :class:`TrialBusy` when another process holds the lock."""
+    returns a summary dict.  Raises :class:`TrialBusy` when another process holds the lock.
+    ``references``: reference results shared with the caller's other trials (:class:`ReferenceResults`)."""
     with trial_lock(runs_root, work["trial_id"]):
-        return _run_trial(work, root, runs_root, sink, report)
+        return _run_trial(work, root, runs_root, sink, report, references)
 
 
-def _run_trial(work: dict, root: str | Path, runs_root: str | Path, sink, report) -> dict:
+def _run_trial(work: dict, root: str | Path, runs_root: str | Path, sink, report,
+               references: ReferenceResults | None) -> dict:
     import torch
 
     torch.set_num_threads(1)
@@ -346,7 +399,7 @@ def _run_trial(work: dict, root: str | Path, runs_root: str | Path, sink, report
     written = []
     for ev in work["evals"]:
         t0 = time.monotonic()
-        result = evaluate(spec, actors, ev, report, tid)
+        result = evaluate(spec, actors, ev, report, tid, references)
         rel = RESULTS_SUBDIR / ev["experiment"] / tid
         if ev.get("metrics", True):
             written.append(_write(sink, rel / "metrics.csv", trimmed_metrics(run)))
