@@ -375,6 +375,14 @@ def test_trials_of_one_serial_run_share_their_reference_results(tmp_path, monkey
         fresh = json.loads(trial.dumps(evaluate_policy(make_policy(name), load_scenario("1", cfg), cfg, 2,
                                                        docs[0]["eval_seed"])))
         assert docs[0]["settings"][0][name] == docs[1]["settings"][0][name] == fresh
+    # one trial evaluated for two experiments (Table 5 and 6 of one model) shares them without a
+    # caller's ReferenceResults too (the Ray path): here a copy of fig6's evaluation as "fig6b"
+    item = {**work[0], "evals": [work[0]["evals"][0], {**work[0]["evals"][0], "experiment": "fig6b"}]}
+    seen.clear()
+    trial.run_trial(item, tmp_path / "again", tmp_path / "runs", report=seen.append)  # trained: evaluation only
+    assert [m["phase"] for m in seen if m["phase"].startswith("eval fig6b")] == [
+        "eval fig6b learned", "eval fig6b learned", "eval fig6b greedy (as an earlier trial)",
+        "eval fig6b oracle (as an earlier trial)"]
     # another configuration (a narrower band) is another result
     refs = trial.ReferenceResults()
     progress = trial._EvalProgress(4, None, "t", "fig6")

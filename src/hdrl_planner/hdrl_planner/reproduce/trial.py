@@ -376,7 +376,8 @@ def run_trial(work: dict, root: str | Path, runs_root: str | Path, sink=None,
               references: ReferenceResults | None = None) -> dict:
     """Train and evaluate one work item (see the module docstring) under its :func:`trial_lock`;
     returns a summary dict.  Raises :class:`TrialBusy` when another process holds the lock.
-    ``references``: reference results shared with the caller's other trials (:class:`ReferenceResults`)."""
+    ``references``: reference results shared with the caller's other trials (:class:`ReferenceResults`;
+    without, the trial's own experiments still share theirs, e.g. Table 5's and Table 6's of one model)."""
     with trial_lock(runs_root, work["trial_id"]):
         return _run_trial(work, root, runs_root, sink, report, references)
 
@@ -397,6 +398,7 @@ def _run_trial(work: dict, root: str | Path, runs_root: str | Path, sink, report
         info = train(spec, run, report, tid)
     actors = run / "actors.pt"
     written = []
+    references = references if references is not None else ReferenceResults()  # shared by its experiments
     for ev in work["evals"]:
         t0 = time.monotonic()
         result = evaluate(spec, actors, ev, report, tid, references)
