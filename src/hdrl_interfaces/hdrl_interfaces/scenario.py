@@ -239,8 +239,13 @@ def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:
     return out
 
 
-def fingerprint(scenario: Scenario, config: Config) -> int:
-    """A 48-bit hash of the scenario and config (exact in float64): client and nodes must agree."""
-    text = json.dumps({"scenario": scenario_to_dict(scenario), "config": config_to_dict(config),
+def canonical_json(scenario: Scenario, config: Config) -> str:
+    """The scenario and config as one canonical JSON text (exact in float64): equal texts, equal
+    missions."""
+    return json.dumps({"scenario": scenario_to_dict(scenario), "config": config_to_dict(config),
                        "d_cell_m": scenario.world.d_cell_m}, sort_keys=True)
-    return int(hashlib.sha256(text.encode()).hexdigest()[:12], 16)
+
+
+def fingerprint(scenario: Scenario, config: Config) -> int:
+    """A 48-bit hash of :func:`canonical_json`: client and nodes must agree."""
+    return int(hashlib.sha256(canonical_json(scenario, config).encode()).hexdigest()[:12], 16)

@@ -285,7 +285,8 @@ class _EvalProgress:
 
 class ReferenceResults:
     """The reference results (greedy, oracle) already evaluated, by everything that decides them:
-    the policy, the scenario, the whole configuration, the episodes and the evaluation seed.
+    the policy, the scenario and the whole configuration (``canonical_json``), the episodes and the
+    evaluation seed.
 
     One object serves the trials that one ``--serial`` run evaluates one after another: the four
     algorithms of a Fig. 9 scenario or a Fig. 11 node count train on the same configuration, so
@@ -300,15 +301,12 @@ class ReferenceResults:
 
     def evaluate(self, name: str, scenario, cfg, episodes: int, seed: int, progress: _EvalProgress) -> dict:
         """:func:`evaluate_policy` of the reference policy ``name``, or a copy of its earlier result."""
-        from hdrl_interfaces.config import config_to_dict
-        from hdrl_interfaces.scenario import scenario_to_dict
+        from hdrl_interfaces.scenario import canonical_json
 
         from ..learning.evaluate import evaluate_policy
         from ..policies import make_policy
 
-        decides = json.dumps({"scenario": scenario_to_dict(scenario), "d_cell_m": scenario.world.d_cell_m,
-                              "config": config_to_dict(cfg)}, sort_keys=True)
-        key = (name, decides, int(episodes), int(seed))
+        key = (name, canonical_json(scenario, cfg), int(episodes), int(seed))
         if key in self._results:
             progress.advance(f"{name} (as an earlier trial)", episodes, float("nan"))
         else:
