@@ -316,16 +316,15 @@ class ReferenceResults:
 
 
 def evaluate(spec: TrainSpec, actors: Path, ev: dict, report: Callable[[dict], None] | None,
-             trial_id: str, references: ReferenceResults | None = None) -> dict:
-    """One experiment's evaluation of the trial (the module docstring, 2); ``references`` shares the
-    reference results with the other trials of the caller (a new one: none shared)."""
+             trial_id: str, references: ReferenceResults) -> dict:
+    """One experiment's evaluation of the trial (the module docstring, 2); the reference results
+    come through ``references`` (shared with whatever else it serves)."""
     from hdrl_interfaces.config import load_config
     from hdrl_interfaces.scenario import load_scenario
 
     from ..learning.agents import LearnedPolicy
     from ..learning.evaluate import EVAL_SEED_BASE, evaluate_policy
 
-    references = references if references is not None else ReferenceResults()
     out: dict[str, Any] = {"settings": []}
     n = int(ev["episodes"])
     # progress over every evaluation episode of this experiment: settings x (learned + references)
