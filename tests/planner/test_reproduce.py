@@ -578,6 +578,72 @@ def test_claim_checks():
     assert report._fmt(41.0, 0) == "41" and report._fmt(41.2, 0) == "41.2"
 
 
+def _noisy_row(algo, x, value, se, metric="lost_mb"):
+    r = _row(algo, x, value, metric)
+    r.noise = lambda name, v=se: v if name == metric else None  # type: ignore[method-assign]
+    return r
+
+
+def test_claim_comparisons_inside_two_standard_errors_are_within_the_noise():
+    from hdrl_planner.reproduce.spec import Claim
+
+    less = Claim(text="t", check="order", metric="lost_mb", algorithm="tbh-ddpg", other="tdma-ddpg", direction="less")
+    # band = 2 * hypot(1, 1) = 2.83: a difference of 2 is inside it, 4 beyond it, either way
+    for ours, verdict in ((7.0, "within the noise"), (5.0, "holds"), (13.0, "does not hold"), (11.0, "within the noise")):
+        rows = [_noisy_row("tbh-ddpg", None, ours, 1.0), _noisy_row("tdma-ddpg", None, 9.0, 1.0)]
+        got, evidence = report.check_claim(less, rows, "paper")
+        assert got == verdict, (ours, got)
+        assert ("within the noise (± 2.8)" in evidence) == (verdict == "within the noise")
+    # one comparison beyond the noise the wrong way outweighs one inside it
+    rows = [_noisy_row("tbh-ddpg", 0.1, 7.0, 1.0), _noisy_row("tdma-ddpg", 0.1, 9.0, 1.0),
+            _noisy_row("tbh-ddpg", 0.2, 13.0, 1.0), _noisy_row("tdma-ddpg", 0.2, 9.0, 1.0)]
+    for r in rows:
+        r.variant = f"x{r.x}"
+    assert report.check_claim(less, rows, "paper")[0] == "does not hold"
+    # no estimate on one side: the values decide as they are (7 < 9)
+    rows = [_noisy_row("tbh-ddpg", None, 7.0, 1.0), _row("tdma-ddpg", None, 9.0)]
+    assert report.check_claim(less, rows, "paper")[0] == "holds"
+
+    up = Claim(text="t", check="monotone", metric="lost_mb", algorithm="tdma-ddpg", direction="increasing")
+    # SE 0.1 everywhere, so every band is 2 * hypot(0.1, 0.1) = 0.283
+    for ys, verdict in (((1.0, 0.9, 3.0), "holds"),               # the dip of 0.1 is noise; the ends differ by 2
+                        ((1.0, 0.5, 3.0), "does not hold"),       # a dip of 0.5 is not
+                        ((1.0, 1.1, 1.2), "within the noise")):   # the ends differ by 0.2 < 0.283
+        rows = [_noisy_row("tdma-ddpg", x, y, 0.1) for x, y in zip((1, 2, 3), ys)]
+        assert report.check_claim(up, rows, "paper")[0] == verdict, ys
+
+    low = Claim(text="t", check="lowest", metric="lost_mb", algorithm="tbh-ddpg")
+    # ours 5 against 5.5 (inside 0.283 * 10 = 2.83) and against 20 (beyond): the group is within the noise
+    rows = [_noisy_row("tbh-ddpg", None, 5.0, 1.0), _noisy_row("tdma-ddpg", None, 5.5, 1.0),
+            _noisy_row("tbh-sac", None, 20.0, 1.0)]
+    assert report.check_claim(low, rows, "paper")[0] == "within the noise"
+    rows[1] = _noisy_row("tdma-ddpg", None, 9.0, 1.0)
+    assert report.check_claim(low, rows, "paper")[0] == "holds"
+
+
+def test_row_noise_is_the_standard_error_over_seeds_else_over_episodes():
+    def result(collected_std, episodes, rewards=None, collected_mean=100.0):
+        stats = {"mean": collected_mean, "std": collected_std, "median": collected_mean, "min": 0.0, "max": 0.0}
+        ev = {"settings": [{"learned": {"episodes": episodes, "collected_mb": stats, "reward": stats, "landed_rate": 1.0}}]}
+        return report.TrialResult("t", None, "base", ev, rewards=None if rewards is None else np.array(rewards))
+
+    row = report.Row("paper", "tbh-ddpg", "1", "base", 0, None, "")
+    # one trial, 10 evaluation episodes, population std 3: the sample std is 3 * sqrt(10/9), so the
+    # standard error 3 * sqrt(10/9) / sqrt(10) = 3 / sqrt(9) = 1
+    row.results = [result(3.0, 10)]
+    assert row.noise("collected_mb") == pytest.approx(1.0)
+    assert row.noise("median_reward") == pytest.approx(np.sqrt(np.pi / 2))  # a median's: sqrt(pi/2) times
+    assert row.noise("landed_rate") is None and row.noise("converged_episode") is None
+    # the last 100 training episodes alternate 0 and 2: sample std sqrt(100 / 99), SE that / 10
+    row.results = [result(3.0, 10, rewards=[5.0] * 50 + [0.0, 2.0] * 50)]
+    assert row.noise("final_reward") == pytest.approx(np.sqrt(100 / 99) / 10)
+    # two seeds, collected 100 and 104: sample std 2 * sqrt(2), SE that / sqrt(2) = 2 (the episodes ignored)
+    row.results = [result(3.0, 10, collected_mean=100.0), result(3.0, 10, collected_mean=104.0)]
+    assert row.noise("collected_mb") == pytest.approx(2.0)
+    row.results = []
+    assert row.noise("collected_mb") is None
+
+
 def test_the_convergence_rule_is_the_one_of_make_results():
     s = importlib.util.spec_from_file_location("make_results", ROOT / "scripts" / "make_results.py")
     mr = importlib.util.module_from_spec(s)

@@ -31,6 +31,8 @@ from .spec import Claim, Experiment
 
 WINDOW = 100  # moving-average window (episodes), as scripts/make_results.py
 TOLERANCE = 0.05  # convergence: the moving average stays within 5 % of its final value
+NOISE_Z = 2.0  # a claim's comparison counts when its difference exceeds this many standard errors (~95 %)
+MEDIAN_SE = math.sqrt(math.pi / 2)  # standard error of a median over that of a mean (normal samples)
 ALGO_NAMES = {"tbh-ddpg": "TBH-DDPG", "tbjn-ddpg": "TBJN-DDPG", "tbh-sac": "TBH-SAC", "tdma-ddpg": "TDMA-DDPG"}
 COLOURS = {"tbh-ddpg": "tab:red", "tbjn-ddpg": "tab:blue", "tbh-sac": "tab:green", "tdma-ddpg": "tab:orange",
            "greedy": "0.35", "oracle": "k"}
@@ -169,6 +171,32 @@ def trial_metric(res: TrialResult, metric: str, k: int = 0) -> float | None:
     return setting_metric(res, k, metric)
 
 
+#: evaluation metric -> its per-episode statistics in eval.json ("learned")
+_EPISODE_STATS = {"eval_reward": "reward", "median_reward": "reward", "collected_mb": "collected_mb",
+                  "lost_mb": "lost_mb", "collisions": "collisions"}
+
+
+def trial_noise(res: TrialResult, metric: str, k: int = 0) -> float | None:
+    """The standard error of one trial's ``metric``, from the episodes behind it: a training metric
+    over its last 100 training episodes, an evaluation metric over its evaluation episodes (eval.json
+    keeps their population std).  A median's is :data:`MEDIAN_SE` times a mean's.  None where the
+    metric has no episodes behind it (the convergence episode, the landed rate) or fewer than two."""
+    median = metric in ("median_reward", "train_median_reward")
+    if metric in ("final_reward", "train_median_reward"):
+        r = res.train_rewards_last100
+        if len(r) < 2:
+            return None
+        se = float(np.std(r, ddof=1)) / math.sqrt(len(r))
+    elif metric in _EPISODE_STATS:
+        lr = res.setting(k).get("learned")
+        if lr is None or int(lr.get("episodes", 0)) < 2:
+            return None
+        se = float(lr[_EPISODE_STATS[metric]]["std"]) / math.sqrt(int(lr["episodes"]) - 1)
+    else:
+        return None
+    return se * MEDIAN_SE if median else se
+
+
 @dataclass
 class Row:
     """One point of an experiment: training preset, algorithm, scenario, variant and setting,
@@ -190,6 +218,14 @@ class Row:
         """The spread over the seeds (None for one seed)."""
         vals = [v for v in (trial_metric(r, name, self.setting) for r in self.results) if v is not None]
         return _std(vals) if len(vals) > 1 else None
+
+    def noise(self, name: str) -> float | None:
+        """The standard error of :meth:`metric`: over the seeds where two or more are done, else over
+        the one trial's episodes (:func:`trial_noise`); None where neither exists."""
+        vals = [v for v in (trial_metric(r, name, self.setting) for r in self.results) if v is not None]
+        if len(vals) > 1:
+            return float(np.std(vals, ddof=1)) / math.sqrt(len(vals))
+        return trial_noise(self.results[0], name, self.setting) if len(self.results) == 1 else None
 
     def reference(self, policy: str, key: str = "reward", stat: str = "mean") -> float | None:
         vals = []
@@ -228,8 +264,35 @@ def _fmt(v: float | None, digits: int = 1) -> str:
     return f"{v:.{digits}f}"
 
 
+VERDICTS = {"yes": "holds", "no": "does not hold", "noise": "within the noise"}
+
+
+def judge(advantage: float, band: float | None, ties_hold: bool = False) -> str:
+    """One comparison of a claim: ``advantage`` is how far our value lies on the claim's side (a
+    greater-than claim: a - b), ``band`` :data:`NOISE_Z` standard errors of it (None: no estimate).
+    "yes" beyond the band on the claim's side, "no" beyond it on the other, "noise" inside it.
+    Without an estimate, or with none needed (zero), the values decide as they are: a tie is "no",
+    unless ``ties_hold`` (a lowest or highest value shared, a flat step of a monotone series)."""
+    if not band:
+        return "yes" if advantage > 0 or (ties_hold and advantage == 0) else "no"
+    return "yes" if advantage > band else "no" if advantage < -band else "noise"
+
+
+def _band(*rows_metric: tuple[Row, str]) -> float | None:
+    """:data:`NOISE_Z` standard errors of a difference of the rows' metrics (None: one has no estimate)."""
+    se = [r.noise(m) for r, m in rows_metric]
+    return None if any(v is None for v in se) else NOISE_Z * math.hypot(*se)
+
+
+def _verdict(outcomes: list[str]) -> str:
+    """A claim's verdict from its comparisons: any contradicted beyond the noise, then any inside it."""
+    return VERDICTS["no" if "no" in outcomes else "noise" if "noise" in outcomes else "yes"]
+
+
 def check_claim(claim: Claim, rows: list[Row], preset: str, labels: dict | None = None) -> tuple[str, str]:
-    """(verdict, evidence): verdict one of holds, does not hold, no data.  ``labels``: variant tag -> label."""
+    """(verdict, evidence): verdict one of holds, does not hold, within the noise, no data.  The
+    comparisons of the order, lowest/highest and monotone checks go through :func:`judge`, with the
+    rows' standard errors (:meth:`Row.noise`).  ``labels``: variant tag -> label."""
     labels = labels or {}
     rows = [r for r in rows if r.training_preset == preset]
     metric = claim.metric
@@ -274,53 +337,67 @@ def check_claim(claim: Claim, rows: list[Row], preset: str, labels: dict | None 
                 if b:
                     pairs.append((a, b[0], ALGO_NAMES.get(claim.algorithm, claim.algorithm),
                                   ALGO_NAMES.get(claim.other, claim.other)))
-        evidence, verdicts = [], []
+        evidence, outcomes = [], []
         for a, b, na, nb in pairs:
             va, vb = a.metric(metric), b.metric(metric)
-            if va is None or vb is None:
-                evidence.append(f"{na} {_fmt(va, digits)} vs {nb} {_fmt(vb, digits)}{_xlabel(a)}")
-                continue
-            verdicts.append(va > vb if claim.direction == "greater" else va < vb)
-            evidence.append(f"{na} {_fmt(va, digits)} vs {nb} {_fmt(vb, digits)}{_xlabel(a)}")
-        if not verdicts:
+            text = f"{na} {_fmt(va, digits)} vs {nb} {_fmt(vb, digits)}{_xlabel(a)}"
+            if va is not None and vb is not None:
+                band = _band((a, metric), (b, metric))
+                outcomes.append(judge(va - vb if claim.direction == "greater" else vb - va, band))
+                text += _noise_note(outcomes[-1], band, digits)
+            evidence.append(text)
+        if not outcomes:
             return "no data", "; ".join(evidence)
-        return ("holds" if all(verdicts) else "does not hold"), "; ".join(evidence)
+        return _verdict(outcomes), "; ".join(evidence)
     if claim.check in ("lowest", "highest"):
-        verdicts, evidence = [], []
+        outcomes, evidence = [], []
         keys = sorted({(r.scenario, r.variant, r.setting) for r in rows}, key=str)
         for key in keys:
-            group = [r for r in rows if (r.scenario, r.variant, r.setting) == key]
-            vals = {r.algo: r.metric(metric) for r in group}
+            group = {r.algo: r for r in rows if (r.scenario, r.variant, r.setting) == key}
+            vals = {a: r.metric(metric) for a, r in group.items()}
             vals = {a: v for a, v in vals.items() if v is not None}
             if claim.algorithm not in vals or len(vals) < 2:
                 continue
-            best = min(vals.values()) if claim.check == "lowest" else max(vals.values())
-            verdicts.append(vals[claim.algorithm] == best)
+            mine, sign = group[claim.algorithm], (-1.0 if claim.check == "lowest" else 1.0)
+            # ours against every other algorithm of the group; the group's outcome is the worst of them
+            each = [judge(sign * (vals[claim.algorithm] - v), _band((mine, metric), (group[a], metric)), ties_hold=True)
+                    for a, v in vals.items() if a != claim.algorithm]
+            outcomes.append("no" if "no" in each else "noise" if "noise" in each else "yes")
             evidence.append(", ".join(f"{ALGO_NAMES.get(a, a)} {_fmt(v, digits)}" for a, v in vals.items())
-                            + _xlabel(group[0]))
-        if not verdicts:
+                            + _xlabel(next(iter(group.values()))) + _noise_note(outcomes[-1], None, digits))
+        if not outcomes:
             return "no data", ""
-        return ("holds" if all(verdicts) else "does not hold"), "; ".join(evidence)
+        return _verdict(outcomes), "; ".join(evidence)
     if claim.check == "monotone":
         algos = [claim.algorithm] if claim.algorithm else sorted({r.algo for r in rows})
-        verdicts, evidence = [], []
+        outcomes, evidence = [], []
+        sign = 1.0 if claim.direction == "increasing" else -1.0
         for algo in algos:
             for scenario in sorted({r.scenario for r in rows}):
                 sel = [r for r in rows if r.algo == algo and r.scenario == scenario and r.x is not None
                        and (not claim.group or r.group in (claim.group, ""))]
-                pts = sorted((r.x, r.metric(metric)) for r in sel if r.metric(metric) is not None)
+                pts = sorted(((r.x, r.metric(metric), r) for r in sel if r.metric(metric) is not None),
+                             key=lambda p: p[:2])
                 if len(pts) < 2:
                     continue
-                ys = [p[1] for p in pts]
-                d = np.diff(ys)
-                ok = bool(np.all(d >= 0) and ys[-1] > ys[0]) if claim.direction == "increasing" else \
-                    bool(np.all(d <= 0) and ys[-1] < ys[0])
-                verdicts.append(ok)
-                evidence.append(f"{ALGO_NAMES.get(algo, algo)}: " + ", ".join(f"{x:g}: {_fmt(y, digits)}" for x, y in pts))
-        if not verdicts:
+                # no step may go the other way beyond the noise, and the ends must differ beyond it
+                steps = [judge(sign * (b[1] - a[1]), _band((a[2], metric), (b[2], metric)), ties_hold=True)
+                         for a, b in zip(pts, pts[1:])]
+                ends = judge(sign * (pts[-1][1] - pts[0][1]), _band((pts[0][2], metric), (pts[-1][2], metric)))
+                outcomes.append("no" if "no" in steps + [ends] else "noise" if ends == "noise" else "yes")
+                evidence.append(f"{ALGO_NAMES.get(algo, algo)}: " + ", ".join(f"{x:g}: {_fmt(y, digits)}" for x, y, _ in pts)
+                                + _noise_note(outcomes[-1], None, digits))
+        if not outcomes:
             return "no data", ""
-        return ("holds" if all(verdicts) else "does not hold"), "; ".join(evidence)
+        return _verdict(outcomes), "; ".join(evidence)
     return "no data", ""  # pragma: no cover - the spec validates the check names
+
+
+def _noise_note(outcome: str, band: float | None, digits: int) -> str:
+    """The evidence's mark of a comparison inside the noise (with the band, where one difference)."""
+    if outcome != "noise":
+        return ""
+    return f", within the noise (± {_fmt(band, max(digits, 1))})" if band is not None else ", within the noise"
 
 
 def _xlabel(r: Row) -> str:
@@ -945,7 +1022,12 @@ def _episodes_text(exp: Experiment, p: str) -> str:
 def _paper_lines(exp: Experiment, rows: list[Row], preset_list: list[str]) -> list[str]:
     lines = []
     if exp.paper.claims:
-        lines += ["The paper's statements against ours:", ""]
+        lines += ["The paper's statements against ours. A comparison counts where the difference exceeds "
+                  f"{NOISE_Z:g} standard errors (about 95 %): the spread over the seeds where two or more are done, "
+                  "else over the one trial's episodes (its last 100 training episodes, or its evaluation "
+                  "episodes); inside that band it is **within the noise**. Values with no such estimate (a "
+                  "convergence episode of one seed, a landed rate) and checks against a fixed value are compared "
+                  "as they are.", ""]
         if preset_list:
             lines += ["| the paper says | " + " | ".join(preset_list) + " |", "|---|" + "---|" * len(preset_list)]
             for c in exp.paper.claims:
