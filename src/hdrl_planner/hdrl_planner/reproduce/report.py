@@ -1022,12 +1022,7 @@ def _episodes_text(exp: Experiment, p: str) -> str:
 def _paper_lines(exp: Experiment, rows: list[Row], preset_list: list[str]) -> list[str]:
     lines = []
     if exp.paper.claims:
-        lines += ["The paper's statements against ours. A comparison counts where the difference exceeds "
-                  f"{NOISE_Z:g} standard errors (about 95 %): the spread over the seeds where two or more are done, "
-                  "else over the one trial's episodes (its last 100 training episodes, or its evaluation "
-                  "episodes); inside that band it is **within the noise**. Values with no such estimate (a "
-                  "convergence episode of one seed, a landed rate) and checks against a fixed value are compared "
-                  "as they are.", ""]
+        lines += ["The paper's statements against ours (verdicts as stated at the top of this page):", ""]
         if preset_list:
             lines += ["| the paper says | " + " | ".join(preset_list) + " |", "|---|" + "---|" * len(preset_list)]
             for c in exp.paper.claims:
@@ -1115,7 +1110,11 @@ def build(root: Path, experiments: list[Experiment], want: str = "auto") -> tupl
              f"(README, Learning: presets). Convergence: the first episode after which the {WINDOW}-episode moving "
              f"average of the training reward stays within {TOLERANCE:.0%} of its final value (scripts/make_results.py; "
              "over the learner's own episodes: the default preset's expert-flown first episodes are counted but not "
-             "judged).", "",
+             "judged). The paper's statements are checked against ours: **holds**, **does not hold**, or **within "
+             f"the noise** where the difference is less than {NOISE_Z:g} standard errors (about 95 %), from the "
+             "spread over the seeds where two or more are done, else over the one trial's episodes (its last "
+             f"{WINDOW} training episodes, or its evaluation episodes). Values with no such estimate (a convergence "
+             "episode of one seed, a landed rate) and checks against a fixed value are compared as they are.", "",
              "## Status", "", "| experiment | paper item | quick | full |", "|---|---|---|---|"]
     for exp in experiments:
         cells = []
