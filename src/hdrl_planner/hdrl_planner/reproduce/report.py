@@ -278,15 +278,15 @@ def judge(advantage: float, band: float | None, ties_hold: bool = False) -> str:
     return "yes" if advantage > band else "no" if advantage < -band else "noise"
 
 
-def _band(*rows_metric: tuple[Row, str]) -> float | None:
-    """:data:`NOISE_Z` standard errors of a difference of the rows' metrics (None: one has no estimate)."""
-    se = [r.noise(m) for r, m in rows_metric]
-    return None if any(v is None for v in se) else NOISE_Z * math.hypot(*se)
+def _band(a: Row, b: Row, metric: str) -> float | None:
+    """:data:`NOISE_Z` standard errors of the difference of two rows' metric (None: one has no estimate)."""
+    sa, sb = a.noise(metric), b.noise(metric)
+    return None if sa is None or sb is None else NOISE_Z * math.hypot(sa, sb)
 
 
-def _verdict(outcomes: list[str]) -> str:
-    """A claim's verdict from its comparisons: any contradicted beyond the noise, then any inside it."""
-    return VERDICTS["no" if "no" in outcomes else "noise" if "noise" in outcomes else "yes"]
+def _worst(outcomes: list[str]) -> str:
+    """The outcome of several comparisons: any contradicted beyond the noise, then any inside it."""
+    return "no" if "no" in outcomes else "noise" if "noise" in outcomes else "yes"
 
 
 def check_claim(claim: Claim, rows: list[Row], preset: str, labels: dict | None = None) -> tuple[str, str]:
@@ -342,13 +342,13 @@ def check_claim(claim: Claim, rows: list[Row], preset: str, labels: dict | None 
             va, vb = a.metric(metric), b.metric(metric)
             text = f"{na} {_fmt(va, digits)} vs {nb} {_fmt(vb, digits)}{_xlabel(a)}"
             if va is not None and vb is not None:
-                band = _band((a, metric), (b, metric))
+                band = _band(a, b, metric)
                 outcomes.append(judge(va - vb if claim.direction == "greater" else vb - va, band))
                 text += _noise_note(outcomes[-1], band, digits)
             evidence.append(text)
         if not outcomes:
             return "no data", "; ".join(evidence)
-        return _verdict(outcomes), "; ".join(evidence)
+        return VERDICTS[_worst(outcomes)], "; ".join(evidence)
     if claim.check in ("lowest", "highest"):
         outcomes, evidence = [], []
         keys = sorted({(r.scenario, r.variant, r.setting) for r in rows}, key=str)
@@ -360,14 +360,14 @@ def check_claim(claim: Claim, rows: list[Row], preset: str, labels: dict | None 
                 continue
             mine, sign = group[claim.algorithm], (-1.0 if claim.check == "lowest" else 1.0)
             # ours against every other algorithm of the group; the group's outcome is the worst of them
-            each = [judge(sign * (vals[claim.algorithm] - v), _band((mine, metric), (group[a], metric)), ties_hold=True)
+            each = [judge(sign * (vals[claim.algorithm] - v), _band(mine, group[a], metric), ties_hold=True)
                     for a, v in vals.items() if a != claim.algorithm]
-            outcomes.append("no" if "no" in each else "noise" if "noise" in each else "yes")
+            outcomes.append(_worst(each))
             evidence.append(", ".join(f"{ALGO_NAMES.get(a, a)} {_fmt(v, digits)}" for a, v in vals.items())
                             + _xlabel(next(iter(group.values()))) + _noise_note(outcomes[-1], None, digits))
         if not outcomes:
             return "no data", ""
-        return _verdict(outcomes), "; ".join(evidence)
+        return VERDICTS[_worst(outcomes)], "; ".join(evidence)
     if claim.check == "monotone":
         algos = [claim.algorithm] if claim.algorithm else sorted({r.algo for r in rows})
         outcomes, evidence = [], []
@@ -381,15 +381,15 @@ def check_claim(claim: Claim, rows: list[Row], preset: str, labels: dict | None 
                 if len(pts) < 2:
                     continue
                 # no step may go the other way beyond the noise, and the ends must differ beyond it
-                steps = [judge(sign * (b[1] - a[1]), _band((a[2], metric), (b[2], metric)), ties_hold=True)
+                steps = [judge(sign * (b[1] - a[1]), _band(a[2], b[2], metric), ties_hold=True)
                          for a, b in zip(pts, pts[1:])]
-                ends = judge(sign * (pts[-1][1] - pts[0][1]), _band((pts[0][2], metric), (pts[-1][2], metric)))
-                outcomes.append("no" if "no" in steps + [ends] else "noise" if ends == "noise" else "yes")
+                ends = judge(sign * (pts[-1][1] - pts[0][1]), _band(pts[0][2], pts[-1][2], metric))
+                outcomes.append("no" if "no" in steps else ends)
                 evidence.append(f"{ALGO_NAMES.get(algo, algo)}: " + ", ".join(f"{x:g}: {_fmt(y, digits)}" for x, y, _ in pts)
                                 + _noise_note(outcomes[-1], None, digits))
         if not outcomes:
             return "no data", ""
-        return _verdict(outcomes), "; ".join(evidence)
+        return VERDICTS[_worst(outcomes)], "; ".join(evidence)
     return "no data", ""  # pragma: no cover - the spec validates the check names
 
 
