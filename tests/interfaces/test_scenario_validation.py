@@ -219,7 +219,18 @@ def test_unreadable_and_invalid_yaml(tmp_path, write_yaml):
     with pytest.raises(ConfigError) as exc:
         load_scenario(missing)
     assert_problem(exc.value.problems, "nope.yaml", "cannot read")
+    # a file that is not there lists the built-in names too
+    assert exc.value.problems == [f"{missing}: cannot read: No such file or directory (a scenario is a YAML file "
+                                  "or a built-in one: 1, 2, 3, or scenario-1, scenario-2, scenario-3)"]
     bad = write_yaml("map: [unclosed\n", "broken.yaml")
     with pytest.raises(ConfigError) as exc:
         load_scenario(bad)
     assert_problem(exc.value.problems, "broken.yaml", "not valid YAML")
+
+
+def test_built_in_scenarios_load_by_their_names_too():
+    # the name every summary prints ("scenario-2") loads the same file as its key ("2")
+    for key in ("1", "2", "3"):
+        by_key, by_name = load_scenario(key), load_scenario(f"scenario-{key}")
+        assert by_name.name == by_key.name == f"scenario-{key}"
+        assert by_name.source == by_key.source and by_name.node_cells == by_key.node_cells

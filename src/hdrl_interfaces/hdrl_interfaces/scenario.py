@@ -36,6 +36,8 @@ MAX_NODES = 32
 MAX_JAMMERS = 32
 MAX_TEXT = 200  # name, description
 BUILTIN = {"1": "scenario_1.yaml", "2": "scenario_2.yaml", "3": "scenario_3.yaml"}
+#: the built-in scenarios by their names (the YAML ``name`` every summary and eval.json prints)
+BUILTIN_NAMES = {"scenario-1": "1", "scenario-2": "2", "scenario-3": "3"}
 
 
 @dataclass(frozen=True)
@@ -62,8 +64,9 @@ def builtin_path(key: str) -> Path:
 
 
 def resolve_scenario_path(ref: str | int | Path) -> Path:
-    """'1'/'2'/'3' name the built-in scenarios; anything else is a file path."""
-    key = str(ref)
+    """'1'/'2'/'3' (or their names 'scenario-1' ...) name the built-in scenarios; anything else is a
+    file path."""
+    key = BUILTIN_NAMES.get(str(ref), str(ref))
     return builtin_path(key) if key in BUILTIN else Path(key)
 
 
@@ -220,8 +223,17 @@ def scenario_from_dict(data: Any, source: str, config: Config | None = None) -> 
 
 
 def load_scenario(ref: str | int | Path, config: Config | None = None) -> Scenario:
+    """The scenario ``ref`` names (:func:`resolve_scenario_path`), validated; ConfigError otherwise
+    (a file that is not there also lists the built-in names: a mistyped one is the likelier mistake)."""
     path = resolve_scenario_path(ref)
-    return scenario_from_dict(read_yaml(path), str(path), config)
+    try:
+        data = read_yaml(path)
+    except ConfigError as exc:
+        if path.exists():
+            raise
+        raise ConfigError([f"{exc.problems[0]} (a scenario is a YAML file or a built-in one: "
+                           f"{', '.join(BUILTIN)}, or {', '.join(BUILTIN_NAMES)})", *exc.problems[1:]]) from None
+    return scenario_from_dict(data, str(path), config)
 
 
 # ---- what a node must agree on ---------------------------------------------------------------------
