@@ -603,6 +603,9 @@ def test_claim_comparisons_inside_two_standard_errors_are_within_the_noise():
     # no estimate on one side: the values decide as they are (7 < 9)
     rows = [_noisy_row("tbh-ddpg", None, 7.0, 1.0), _row("tdma-ddpg", None, 9.0)]
     assert report.check_claim(less, rows, "paper")[0] == "holds"
+    # equal values with no noise (both collect every Mb there is): "less" is false, and the evidence says why
+    rows = [_noisy_row("tbh-ddpg", None, 9.0, 0.0), _noisy_row("tdma-ddpg", None, 9.0, 0.0)]
+    assert report.check_claim(less, rows, "paper") == ("does not hold", "TBH-DDPG 9.0 vs TDMA-DDPG 9.0, equal")
 
     up = Claim(text="t", check="monotone", metric="lost_mb", algorithm="tdma-ddpg", direction="increasing")
     # SE 0.1 everywhere, so every band is 2 * hypot(0.1, 0.1) = 0.283

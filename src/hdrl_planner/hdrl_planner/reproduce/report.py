@@ -344,7 +344,7 @@ def check_claim(claim: Claim, rows: list[Row], preset: str, labels: dict | None 
             if va is not None and vb is not None:
                 band = _band(a, b, metric)
                 outcomes.append(judge(va - vb if claim.direction == "greater" else vb - va, band))
-                text += _noise_note(outcomes[-1], band, digits)
+                text += ", equal" if va == vb and not band else _noise_note(outcomes[-1], band, digits)
             evidence.append(text)
         if not outcomes:
             return "no data", "; ".join(evidence)
