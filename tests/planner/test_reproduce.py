@@ -624,6 +624,15 @@ def test_claim_comparisons_inside_two_standard_errors_are_within_the_noise():
     assert report.check_claim(low, rows, "paper")[0] == "holds"
 
 
+def test_actors_sizes_print_as_a_range_of_whole_bytes():
+    def res(n):
+        return report.TrialResult("t", None, "base", {"actors_bytes": n})
+
+    # Table 5's paper TBH-DDPG seeds saved 564961, 564961, 564961, 565025 and 565089 bytes: not a mean of 564999.4
+    assert report._bytes_range([res(564961)] * 3 + [res(565025), res(565089)]) == "564961-565089"
+    assert report._bytes_range([res(1000)]) == "1000" and report._bytes_range([res(None)]) == "-"
+
+
 def test_row_noise_is_the_standard_error_over_seeds_else_over_episodes():
     def result(collected_std, episodes, rewards=None, collected_mean=100.0):
         stats = {"mean": collected_mean, "std": collected_std, "median": collected_mean, "min": 0.0, "max": 0.0}

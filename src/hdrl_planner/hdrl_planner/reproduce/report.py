@@ -687,6 +687,12 @@ def _ms(mean: float | None, std: float | None, digits: int = 1) -> str:
     return f"{mean:.{digits}f}" + (f" ± {std:.{digits}f}" if std is not None else "")
 
 
+def _bytes_range(results: list[TrialResult]) -> str:
+    """The actors.pt sizes of the seeds, as a range: their files differ by a few bytes of metadata."""
+    sizes = sorted({int(res.eval["actors_bytes"]) for res in results if res.eval.get("actors_bytes")})
+    return "-" if not sizes else str(sizes[0]) if len(sizes) == 1 else f"{sizes[0]}-{sizes[-1]}"
+
+
 def _range(values: list[int | None]) -> str:
     v = [int(x) for x in values if x is not None]
     n_none = sum(1 for x in values if x is None)
@@ -819,13 +825,13 @@ def table_hidden(exp: Experiment, rows: list[Row], results: list[TrialResult]) -
                 pv = next((p for p in exp.paper.values if p.algorithm == algo and p.variant == v.tag), None)
                 convs = [res.converged_episode for res in row.results]
                 dims = row.results[0].eval.get("dims") or {}
-                size = _mean(res.eval.get("actors_bytes") for res in row.results)
+                size = _bytes_range(row.results)
                 g, o, c = _refs_text(row)
                 lines.append(f"| {preset} | {ALGO_NAMES[algo]} | {v.label} | {len(row.results)} | "
                              f"{_ms(row.metric('final_reward'), row.metric_std('final_reward'))} | "
                              f"{_fmt(pv.reward, 2) if pv else '-'} | {_fmt(row.metric('eval_reward'))} | {_range(convs)} | "
                              f"{'-'.join(map(str, pv.converged)) if pv and pv.converged else '-'} | "
-                             f"{_vs_range(convs, pv.converged if pv else ())} | {_fmt(size, 0)} | "
+                             f"{_vs_range(convs, pv.converged if pv else ())} | {size} | "
                              f"{dims.get('upper_in', '-')} / {dims.get('lower_in', '-')} | {g} | {o} | {c} |")
     return lines
 
