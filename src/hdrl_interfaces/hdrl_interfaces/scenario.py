@@ -37,7 +37,7 @@ MAX_JAMMERS = 32
 MAX_TEXT = 200  # name, description
 BUILTIN = {"1": "scenario_1.yaml", "2": "scenario_2.yaml", "3": "scenario_3.yaml"}
 #: the built-in scenarios by their names (the YAML ``name`` every summary and eval.json prints)
-BUILTIN_NAMES = {"scenario-1": "1", "scenario-2": "2", "scenario-3": "3"}
+BUILTIN_NAMES = {f"scenario-{key}": key for key in BUILTIN}
 
 
 @dataclass(frozen=True)

@@ -214,15 +214,19 @@ class Row:
     def metric(self, name: str) -> float | None:
         return _mean(trial_metric(r, name, self.setting) for r in self.results)
 
+    def values(self, name: str) -> list[float]:
+        """The seeds' values of the metric (those that have one)."""
+        return [v for v in (trial_metric(r, name, self.setting) for r in self.results) if v is not None]
+
     def metric_std(self, name: str) -> float | None:
         """The spread over the seeds (None for one seed)."""
-        vals = [v for v in (trial_metric(r, name, self.setting) for r in self.results) if v is not None]
+        vals = self.values(name)
         return _std(vals) if len(vals) > 1 else None
 
     def noise(self, name: str) -> float | None:
         """The standard error of :meth:`metric`: over the seeds where two or more are done, else over
         the one trial's episodes (:func:`trial_noise`); None where neither exists."""
-        vals = [v for v in (trial_metric(r, name, self.setting) for r in self.results) if v is not None]
+        vals = self.values(name)
         if len(vals) > 1:
             return float(np.std(vals, ddof=1)) / math.sqrt(len(vals))
         return trial_noise(self.results[0], name, self.setting) if len(self.results) == 1 else None
@@ -689,8 +693,7 @@ def _ms(mean: float | None, std: float | None, digits: int = 1) -> str:
 
 def _bytes_range(results: list[TrialResult]) -> str:
     """The actors.pt sizes of the seeds, as a range: their files differ by a few bytes of metadata."""
-    sizes = sorted({int(res.eval["actors_bytes"]) for res in results if res.eval.get("actors_bytes")})
-    return "-" if not sizes else str(sizes[0]) if len(sizes) == 1 else f"{sizes[0]}-{sizes[-1]}"
+    return _range([res.eval["actors_bytes"] for res in results if res.eval.get("actors_bytes")])
 
 
 def _range(values: list[int | None]) -> str:
