@@ -6,6 +6,7 @@ import csv
 import importlib.util
 import io
 import json
+import re
 import shutil
 from contextlib import redirect_stdout
 from pathlib import Path
@@ -473,6 +474,59 @@ def _fake_results(root: Path, exps, names, start_reward: float, final_reward: fl
                 (d / "metrics.csv").write_text("\n".join(lines) + "\n")
 
 
+_VERDICT = re.compile(r"\*\*(holds|does not hold|within the noise|no data)\*\*")
+
+
+def _summary_counts(summary: str) -> dict[str, list[list[str]]]:
+    """experiment -> per preset column, the summary's counts expanded to a sorted verdict list."""
+    from hdrl_planner.reproduce.summary import VERDICT_ORDER
+
+    plural = {"hold": "holds", "do not hold": "does not hold"}
+    out = {}
+    for line in summary.splitlines():
+        m = re.match(r"\| \[(\w+)\]\(#[^)]*\) \| [^|]+ \| (.*) \|$", line)
+        if not m:
+            continue
+        cols = []
+        for cell in m.group(2).split(" | "):
+            got = []
+            for part in ([] if cell == "-" else cell.split(", ")):
+                n, word = part.split(" ", 1)
+                got += [plural.get(word, word)] * int(n)
+            assert all(v in VERDICT_ORDER for v in got), cell
+            cols.append(sorted(got))
+        out[m.group(1)] = cols
+    return out
+
+
+def _section_verdicts(md: str, exps, name: str) -> list[list[str]]:
+    """Per preset column, the sorted verdicts of the experiment's claims table (no table: no data)."""
+    exp = next(e for e in exps if e.experiment == name)
+    title = f"## {exp.paper_item}: {exp.title}"
+    section = md.split(title)[1].split("\n## ")[0]
+    table = section.split("The paper's statements against ours")[-1]
+    header = next((line for line in table.splitlines() if line.startswith("| the paper says |")), None)
+    if header is None:  # not run yet: the claims are listed, without verdicts
+        return [["no data"] * len(exp.paper.claims) for _ in exp.train.training_presets]
+    presets = [c.strip() for c in header.strip("|").split("|")[1:]]
+    cols = {p: [] for p in presets}
+    for line in table.splitlines():
+        if line.startswith("| ") and not line.startswith("| the paper says") and "**" in line:
+            cells = line.strip().strip("|").split(" | ")[1:]
+            for p, cell in zip(presets, cells):
+                cols[p].append(_VERDICT.search(cell).group(1))
+    return [sorted(cols.get(p, ["no data"] * len(exp.paper.claims))) for p in exp.train.training_presets]
+
+
+def test_verdict_counts_read_as_words():
+    from hdrl_planner.reproduce.summary import verdict_counts
+
+    assert verdict_counts(["no data", "holds", "does not hold", "holds"]) == "2 hold, 1 does not hold, 1 no data"
+    assert verdict_counts(["within the noise"]) == "1 within the noise"
+    assert verdict_counts(["does not hold", "does not hold"]) == "2 do not hold"
+    assert verdict_counts([]) == "-"
+
+
 def test_the_report_regenerates_from_a_fixture_result_set(tmp_path):
     exps_dir = tmp_path / "experiments"
     for name in NAMES:
@@ -499,6 +553,18 @@ def test_the_report_regenerates_from_a_fixture_result_set(tmp_path):
     assert (f"**holds** (TBH-DDPG {final(1000):.1f}, TBJN-DDPG {final(950):.1f}, TBH-SAC {final(980):.1f}, "
             f"TDMA-DDPG {final(600):.1f})") in md  # TDMA-DDPG lowest
     assert "(TDMA-DDPG: 0.1: 1.0, 0.2: 2.0, 0.3: 3.0, 0.4: 1.0, 0.5: 2.0)" in md  # fig8: not monotone
+    # the summary counts exactly the verdicts the sections' claim tables give, per training preset
+    summary = md.split("## Summary")[1].split("## Compute")[0]
+    for name, counts in _summary_counts(summary).items():
+        assert counts == _section_verdicts(md, exps, name), name
+    assert "| [fig9](#fig-9-mean-collisions-over-500-tests-per-scenario-and-algorithm) | Fig. 9 | 4 no data | 4 no data |" in summary
+    # the reasons quote the rows: TBH-DDPG's fake evaluation reward is 1000.0 (final_reward + 0) and its
+    # oracle 1080.0, below the paper's (edited) 1234.56; TBJN-DDPG's 950.0 is above the paper's 846.57
+    assert ("TBH-DDPG 1000.0 (100% landed), TBJN-DDPG 950.0 (100% landed), TBH-SAC 980.0 (100% landed) and "
+            "TDMA-DDPG 600.0 (100% landed); the paper reports 1234.56 for TBH-DDPG, and the oracle reaches 1080.0") in summary
+    assert "converges at episode" not in summary  # the fake curves converge late, not at the experts' end
+    # fig8's fake TDMA-DDPG loses (1.0, 2.0, 3.0)[k % 3] Mb at setting k: 2.0 at d_inc = 0.2 (k = 1)
+    assert "TDMA-DDPG (600.0) loses 2.0 Mb per episode to the storage cap at the trained growth d_inc = 0.2 Mb" in summary
     names = {f.name for f in figures}
     assert {"fig6.png", "fig7-paper.png", "fig7-default.png", "fig8.png", "fig12.png"} <= names
     assert "fig9.png" not in names

@@ -28,6 +28,7 @@ import numpy as np
 from .plan import (Plan, RESULTS_SUBDIR, TrainSpec, done_counts, is_done, is_stale, make_plan, read_eval_json,
                    results_dir)
 from .spec import Claim, Experiment
+from .summary import Findings, paper_idle_episodes, summary_lines
 
 WINDOW = 100  # moving-average window (episodes), as scripts/make_results.py
 TOLERANCE = 0.05  # convergence: the moving average stays within 5 % of its final value
@@ -933,7 +934,9 @@ def _node_bound(exp: Experiment, plan: Plan):
     return bound
 
 
-def experiment_section(root: Path, exp: Experiment, plans: dict[str, Plan], want: str) -> list[str]:
+def experiment_section(root: Path, exp: Experiment, plans: dict[str, Plan], want: str,
+                       findings: Findings | None = None) -> list[str]:
+    """The experiment's section of REPRODUCTION.md; its claims' verdicts and its rows go to ``findings``."""
     preset = choose_preset(root, plans, exp, want)
     plan = plans[preset]
     shown = shown_presets(root, plans, exp, want)
@@ -966,14 +969,14 @@ def experiment_section(root: Path, exp: Experiment, plans: dict[str, Plan], want
     if not results:
         lines += [f"**Not run yet ({done} of {len(ids)} trials).** `hdrl reproduce --run --preset {preset} "
                   f"--only {exp.experiment}` runs them.", ""]
-        lines += _paper_lines(exp, [], preset_list=[])
+        lines += _paper_lines(exp, [], preset_list=[], findings=findings)
         return lines
     if done < len(ids):
         of = f"`{preset}`" if len(set(shown.values())) == 1 else "the presets shown"
         lines += [f"Partial: {done} of {len(ids)} trials of {of} have results; the numbers below are over those.", ""]
     if "quick" in shown.values():
         rp = exp.preset("quick")
-        idle = _paper_idle_episodes()
+        idle = paper_idle_episodes()
         short = [p for p in exp.train.training_presets if p == "paper" and shown[p] == "quick" and rp.episodes_for(p) < idle]
         quick_of = [tp for tp, r in shown.items() if r == "quick"]
         lines += [("A first look (`quick`" if len(quick_of) == len(shown) else
@@ -1017,7 +1020,14 @@ def experiment_section(root: Path, exp: Experiment, plans: dict[str, Plan], want
         if f is not None:
             lines += [f"![{exp.paper_item}]({f.relative_to(Path(root) / 'docs').as_posix()})", ""]
     lines += table + [""]
-    lines += _paper_lines(exp, rows, preset_list=_presets(results, exp))
+    presets_shown = _presets(results, exp)
+    lines += _paper_lines(exp, rows, preset_list=presets_shown, findings=findings)
+    if findings is not None:
+        findings.rows[exp.experiment] = rows
+        for p in exp.train.training_presets:  # a preset with no result yet: its claims have no data
+            if p not in presets_shown:
+                for _ in exp.paper.claims:
+                    findings.add_verdict(exp.experiment, p, "no data")
     return lines
 
 
@@ -1028,7 +1038,8 @@ def _episodes_text(exp: Experiment, p: str) -> str:
     return str(rp.episodes)
 
 
-def _paper_lines(exp: Experiment, rows: list[Row], preset_list: list[str]) -> list[str]:
+def _paper_lines(exp: Experiment, rows: list[Row], preset_list: list[str],
+                 findings: Findings | None = None) -> list[str]:
     lines = []
     if exp.paper.claims:
         lines += ["The paper's statements against ours (verdicts as stated at the top of this page):", ""]
@@ -1038,26 +1049,19 @@ def _paper_lines(exp: Experiment, rows: list[Row], preset_list: list[str]) -> li
                 cells = []
                 for p in preset_list:
                     verdict, ev = check_claim(c, rows, p, {v.tag: v.label or v.tag for v in exp.train.variants})
+                    if findings is not None:
+                        findings.add_verdict(exp.experiment, p, verdict)
                     cells.append(f"**{verdict}**" + (f" ({ev})" if ev else ""))
                 lines.append(f"| {c.text} | " + " | ".join(cells) + " |")
         else:
             lines += [f"* {c.text}" for c in exp.paper.claims]
+            for p in exp.train.training_presets if findings is not None else ():
+                for _ in exp.paper.claims:
+                    findings.add_verdict(exp.experiment, p, "no data")
         lines.append("")
     if exp.paper.notes:
         lines += [exp.paper.notes.strip(), ""]
     return lines
-
-
-def _paper_idle_episodes() -> int:
-    """Episodes before the paper preset's upper level first updates: its learning_starts transitions at
-    one per flight period, and at most the episode-length bound of periods per episode."""
-    from hdrl_interfaces.config import episode_bound, load_config
-
-    from ..learning.presets import preset_overrides
-
-    cfg = load_config(None, preset_overrides("paper"))
-    periods, _slots = episode_bound(cfg)
-    return math.ceil(cfg.agent.upper.learning_starts / periods)
 
 
 def compute_lines(plans: dict[str, Plan], root: Path) -> list[str]:
@@ -1071,7 +1075,7 @@ def compute_lines(plans: dict[str, Plan], root: Path) -> list[str]:
               f"({rates['measured']}, {rates['cpu_count']} cores, one trial at a time; "
               "`hdrl_planner/reproduce/rates.yaml`): training plus evaluation, CPU hours (one core each). A trial "
               "shared by several experiments is charged to the first (\"new\"). Upper bounds for the paper preset, "
-              f"whose first {_paper_idle_episodes()} or more episodes do not update the upper level (rates assume "
+              f"whose first {paper_idle_episodes()} or more episodes do not update the upper level (rates assume "
               "every episode updates both levels). Left: the full preset's trials not done yet for the experiment "
               "and their CPU hours (the training of a trial no experiment has done yet is charged to the first).", "",
               "| experiment | " + " | ".join(f"{p}: trials (new) | {p}: episodes | {p}: CPU h" for p in plans)
@@ -1132,9 +1136,11 @@ def build(root: Path, experiments: list[Experiment], want: str = "auto") -> tupl
             cells.append((f"{d} of {n}" if d or k else f"not run yet (0 of {n} trials)") + (f" (+{k} stale)" if k else ""))
         lines.append(f"| [{exp.experiment}](#{_anchor(exp)}) | {exp.paper_item} | {' | '.join(cells)} |")
     lines.append("")
+    findings = Findings()
+    sections = [line for exp in experiments for line in experiment_section(root, exp, plans, want, findings)]
+    lines += summary_lines(experiments, findings, {e.experiment: _anchor(e) for e in experiments}, ALGO_NAMES)
     lines += compute_lines(plans, root)
-    for exp in experiments:
-        lines += experiment_section(root, exp, plans, want)
+    lines += sections
     figures = sorted((Path(root) / RESULTS_SUBDIR).glob("*/*.png"))
     return "\n".join(lines).rstrip() + "\n", figures
 
