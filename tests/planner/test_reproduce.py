@@ -608,6 +608,45 @@ def test_the_report_regenerates_from_a_fixture_result_set(tmp_path):
     assert "fig12.png" not in {f.name for f in figures}
 
 
+def test_the_cost_ratio_claims_are_the_paper_s_ratios_worked_by_hand():
+    t5 = load_experiment(EXPERIMENTS_DIR / "table5.yaml")
+    flops, size = (c for c in t5.paper.claims if c.check == "cost_ratio")
+    # Actor multiply-accumulates per flight period at the paper's input sizes (1740 upper, 1744 lower):
+    # TBH-DDPG h128: upper 1740*128 + 128*128 + 128*6 = 239,872, lower (4 slots) 4 * (1744*128 + 128*128
+    # + 128*7) = 4 * 240,512 = 962,048, total 1,201,920; TBJN-DDPG h1024: 1740*1024 + 1024*1024 + 1024*34
+    # = 2,865,152 (6 + 4 * 7 outputs).  1 - 1,201,920 / 2,865,152 = 58.05 %, the paper's statement.
+    assert 1 - 1_201_920 / 2_865_152 == pytest.approx(0.5805, abs=5e-5)
+    verdict, evidence = report.check_cost_ratio(flops, t5)
+    assert verdict == "holds"
+    assert evidence == ("TBH-DDPG (128) 1,201,920 vs TBJN-DDPG (1024) 2,865,152: 58.05% less, 2.38 times smaller; "
+                        "the paper's values: 58.05% less, 2.38 times smaller")
+    # checkpoint bytes (16 per parameter: network, target and two Adam moments, float32) against the
+    # paper's saved sizes 15,506,968 and 91,856,566 (ratio 5.92)
+    verdict, evidence = report.check_cost_ratio(size, t5)
+    assert verdict == "holds" and "the paper's values: 83.12% less, 5.92 times smaller" in evidence
+    # a paper column that disagreed with ours beyond the tolerance would not hold
+    import dataclasses
+
+    doubled = dataclasses.replace(t5, paper=dataclasses.replace(t5.paper, values=tuple(
+        dataclasses.replace(v, actor_flops=2 * v.actor_flops) if v.variant == "h1024" else v for v in t5.paper.values)))
+    assert report.check_cost_ratio(flops, doubled)[0] == "does not hold"
+
+
+@pytest.mark.parametrize("claim, message", [
+    ({"metric": "final_reward"}, "cost_ratio needs one of actor_flops, checkpoint_bytes"),
+    ({"other_variant": "h99"}, "cost_ratio needs algorithm and other"),
+])
+def test_a_bad_cost_ratio_claim_is_refused(tmp_path, claim, message):
+    data = _yaml("table5")
+    data["paper"]["claims"].append({"text": "x", "check": "cost_ratio", "metric": "actor_flops",
+                                    "algorithm": "tbh-ddpg", "variant": "h128", "other": "tbjn-ddpg",
+                                    "other_variant": "h1024", **claim})
+    path = _write(tmp_path, "table5", data)
+    with pytest.raises(ConfigError) as exc:
+        load_experiment(path)
+    assert any(message in p for p in exc.value.problems), exc.value.problems
+
+
 def test_the_packaged_report_command_runs_without_results(tmp_path):
     rc, out = _main(["reproduce", "--root", str(tmp_path)])
     assert rc == 0 and "wrote" in out

@@ -17,6 +17,7 @@ on its own settings and seeds) and the reward ceiling (``hdrl_planner.bounds.rew
 from __future__ import annotations
 
 import csv
+import functools
 import math
 import os
 from dataclasses import dataclass, field
@@ -27,7 +28,7 @@ import numpy as np
 
 from .plan import (Plan, RESULTS_SUBDIR, TrainSpec, done_counts, is_done, is_stale, make_plan, read_eval_json,
                    results_dir)
-from .spec import Claim, Experiment
+from .spec import COST_RATIO_TOLERANCE, Claim, Experiment
 from .summary import Findings, paper_idle_episodes, summary_lines
 
 WINDOW = 100  # moving-average window (episodes), as scripts/make_results.py
@@ -792,14 +793,40 @@ def table_trajectories(exp: Experiment, results: list[TrialResult], rows: list[R
     return lines
 
 
+@functools.lru_cache(maxsize=None)
+def paper_cost(algo: str, hidden: int) -> dict:
+    """:func:`hdrl_planner.learning.cost.cost_table`'s row of ``algo`` at ``hidden`` at the paper's input
+    sizes, checkpoint bytes included (cached: the networks are built to be counted)."""
+    from ..learning.cost import cost_table
+
+    return cost_table(paper_dims=True, hidden_sizes=(hidden,), algorithms=(algo,), measure_saved=False,
+                      measure_checkpoint=True)[0]
+
+
+def check_cost_ratio(claim: Claim, exp: Experiment) -> tuple[str, str]:
+    """(verdict, evidence) of a ``cost_ratio`` claim: our cost ``metric`` of ``other`` at
+    ``other_variant`` over that of ``algorithm`` at ``variant``, against the same ratio of the paper's
+    own values (its saved-size or FLOP column); "holds" within :data:`COST_RATIO_TOLERANCE`."""
+    column = {"actor_flops": "actor_flops", "checkpoint_bytes": "saved_size"}[claim.metric]
+    ours, paper, text = [], [], []
+    for algo, tag in ((claim.algorithm, claim.variant), (claim.other, claim.other_variant)):
+        v = exp.variant(tag)
+        ours.append(paper_cost(algo, int(v.x))[claim.metric])
+        paper.append(getattr(next(p for p in exp.paper.values if p.algorithm == algo and p.variant == tag), column))
+        text.append(f"{ALGO_NAMES.get(algo, algo)} ({v.label or tag}) {ours[-1]:,}")
+    mine, theirs = ours[1] / ours[0], paper[1] / paper[0]
+    ok = abs(mine / theirs - 1) <= COST_RATIO_TOLERANCE
+    unit = " bytes" if claim.metric == "checkpoint_bytes" else ""
+    return (VERDICTS["yes" if ok else "no"],
+            f"{text[0]} vs {text[1]}{unit}: {1 - 1 / mine:.2%} less, {mine:.2f} times smaller; the paper's values: "
+            f"{1 - 1 / theirs:.2%} less, {theirs:.2f} times smaller")
+
+
 def table_hidden(exp: Experiment, rows: list[Row], results: list[TrialResult]) -> list[str]:
-    from ..learning.cost import PAPER_DIMS, cost_table
+    from ..learning.cost import PAPER_DIMS
 
     algos = list(exp.train.algorithms)
     sizes = sorted({int(v.x) for v in exp.train.variants if v.x is not None}, reverse=True)
-    paper_cost = {(r["algo"], r["hidden"]): r for r in cost_table(paper_dims=True, hidden_sizes=tuple(sizes),
-                                                                  algorithms=tuple(algos), measure_saved=False,
-                                                                  measure_checkpoint=True)}
     lines = [f"Cost columns at the paper's input sizes ({PAPER_DIMS['upper']} upper / {PAPER_DIMS['lower']} lower features; "
              "`hdrl_planner.learning.cost`): checkpoint bytes of the online and target networks and Adam "
              "moments (the paper's \"saved network size (bit)\", see the notes) and actor multiply-accumulates "
@@ -808,7 +835,7 @@ def table_hidden(exp: Experiment, rows: list[Row], results: list[TrialResult]) -
              "paper FLOPs | equal |", "|---|---|---|---|---|---|---|---|"]
     for algo in algos:
         for h in sizes:
-            c = paper_cost[(algo, h)]
+            c = paper_cost(algo, h)
             pv = next((v for v in exp.paper.values if v.algorithm == algo and v.variant and exp.variant(v.variant).x == h), None)
             ratio = f"{c['checkpoint_bytes'] / pv.saved_size:.3f}" if pv and pv.saved_size else "-"
             eq = "yes" if pv and pv.actor_flops == c["actor_flops"] else ("no" if pv and pv.actor_flops else "-")
@@ -1048,7 +1075,8 @@ def _paper_lines(exp: Experiment, rows: list[Row], preset_list: list[str],
             for c in exp.paper.claims:
                 cells = []
                 for p in preset_list:
-                    verdict, ev = check_claim(c, rows, p, {v.tag: v.label or v.tag for v in exp.train.variants})
+                    verdict, ev = (check_cost_ratio(c, exp) if c.check == "cost_ratio" else
+                                   check_claim(c, rows, p, {v.tag: v.label or v.tag for v in exp.train.variants}))
                     if findings is not None:
                         findings.add_verdict(exp.experiment, p, verdict)
                     cells.append(f"**{verdict}**" + (f" ({ev})" if ev else ""))

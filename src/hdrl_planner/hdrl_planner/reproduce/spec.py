@@ -57,7 +57,11 @@ EXPERIMENTS_DIR = PACKAGE_DIR / "reproduce" / "experiments"
 REPRODUCTION_PRESETS = ("quick", "full")
 TRAINING_PRESETS = ("paper", "default")
 KINDS = ("curves", "trajectories", "loss_vs_growth", "collisions", "nodes", "hidden", "ablation", "robustness")
-CHECKS = ("order", "lowest", "highest", "monotone", "at_most", "below", "landed")
+CHECKS = ("order", "lowest", "highest", "monotone", "at_most", "below", "landed", "cost_ratio")
+#: The cost_ratio check's metrics: columns of hdrl_planner.learning.cost at the paper's input sizes.
+COST_METRICS = ("actor_flops", "checkpoint_bytes")
+#: cost_ratio holds when our ratio is within this share of the one of the paper's own values.
+COST_RATIO_TOLERANCE = 0.05
 METRICS = ("final_reward", "converged_episode", "eval_reward", "collected_mb", "lost_mb", "collisions",
            "landed_rate", "median_reward", "train_median_reward")
 SCENARIO_KEYS = ("1", "2", "3")
@@ -160,7 +164,10 @@ class Claim:
     ``monotone``: the metric of ``algorithm`` (every algorithm when empty) moves in ``direction``
     (increasing/decreasing) along the axis x, within ``group`` when given;
     ``at_most`` / ``below``: the metric of ``algorithm`` (every one when empty) is <= / < ``value``;
-    ``landed``: every traced episode of ``algorithm`` landed without collisions."""
+    ``landed``: every traced episode of ``algorithm`` landed without collisions;
+    ``cost_ratio``: the cost ``metric`` (:data:`COST_METRICS`) of ``other`` at ``other_variant`` over
+    that of ``algorithm`` at ``variant`` is the ratio of the paper's own values of that column
+    (within :data:`COST_RATIO_TOLERANCE`); no training needed, the same for both training presets."""
 
     text: str = ""
     check: str = ""
@@ -408,7 +415,19 @@ def semantic_problems(exp: Experiment, stem: str) -> list[str]:
         where = f"paper.claims[{i}]"
         if c.check not in CHECKS:
             out.append(f"{where}.check: must be one of {', '.join(CHECKS)}, got {short(c.check)}")
-        if c.check != "landed" and c.metric not in METRICS:
+        if c.check == "cost_ratio":
+            if c.metric not in COST_METRICS:
+                out.append(f"{where}.metric: cost_ratio needs one of {', '.join(COST_METRICS)}, got {short(c.metric)}")
+            if c.other not in t.algorithms or c.variant not in tags or c.other_variant not in tags:
+                out.append(f"{where}: cost_ratio needs algorithm and other (algorithms of train.algorithms) and "
+                           "variant and other_variant (tags of train.variants)")
+            for algo, tag in ((c.algorithm, c.variant), (c.other, c.other_variant)):
+                column = {"actor_flops": "actor_flops", "checkpoint_bytes": "saved_size"}.get(c.metric)
+                pv = next((v for v in exp.paper.values if v.algorithm == algo and v.variant == tag), None)
+                if column and c.other in t.algorithms and (pv is None or getattr(pv, column) is None):
+                    out.append(f"{where}: cost_ratio needs the paper's {column} of {short(algo)} at {short(tag)} "
+                               "in paper.values")
+        elif c.check != "landed" and c.metric not in METRICS:
             out.append(f"{where}.metric: must be one of {', '.join(METRICS)}, got {short(c.metric)}")
         if c.algorithm and c.algorithm not in t.algorithms:
             out.append(f"{where}.algorithm: {short(c.algorithm)} is not one of train.algorithms")

@@ -38,6 +38,8 @@ paper:
   claims:
     - {text: "TBH-DDPG converges faster than TBJN-DDPG at every hidden size (1100-1600 against 1900-2400 episodes)", check: order, metric: converged_episode, algorithm: tbh-ddpg, other: tbjn-ddpg, direction: less}
     - {text: "TBH-DDPG reaches a higher average reward than TBJN-DDPG at every hidden size", check: order, metric: final_reward, algorithm: tbh-ddpg, other: tbjn-ddpg, direction: greater}
+    - {text: "TBH-DDPG with 128 hidden units needs 58.05% fewer actor FLOPs than TBJN-DDPG with 1024 (the sizes of similar rewards)", check: cost_ratio, metric: actor_flops, algorithm: tbh-ddpg, variant: h128, other: tbjn-ddpg, other_variant: h1024}
+    - {text: "TBH-DDPG with 128 hidden units saves a network about 6 times smaller than TBJN-DDPG with 1024", check: cost_ratio, metric: checkpoint_bytes, algorithm: tbh-ddpg, variant: h128, other: tbjn-ddpg, other_variant: h1024}
   notes: >-
     The paper's "saved network size (bit)" matches the byte size of a full DDPG training checkpoint
     (networks, targets and Adam moments: 16 bytes per parameter) at its input sizes, not bits
