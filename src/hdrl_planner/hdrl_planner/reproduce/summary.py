@@ -139,12 +139,12 @@ def paper_preset_reason(experiments: list[Experiment], findings: Findings, names
     if spreads and seeds > 1:
         text += (f" The seeds spread widely (final MA100 std up to {_f(max(spreads))} over {seeds} seeds), which puts "
                  "many of the paper's comparisons on this preset within the noise.")
-    text += (f" What holds it back is what the default preset changes, each change measured and each a config key "
-             f"(README, Learning: presets): the upper level does not update before its buffer holds "
+    text += (f" The default preset changes these settings of Table 4 and Algorithm 1, among others, each change "
+             f"measured and each a config key (README, Learning: presets): the upper level does not update before its buffer holds "
              f"{up.learning_starts} transitions ({paper_idle_episodes()} or more episodes); the option scores "
              f"explore with N(0, {up.exploration_noise:g}^2) noise and the band scores with N(0, {lo.exploration_noise:g}^2); "
              f"the upper critic reads the {'raw option scores' if cfg.agent.upper_critic_input == 'scores' else 'softmaxed scores'}, "
-             "whose common level the actor loss drives without bound (README, \"Softmax upper critic\"); the lower "
+             "whose common level the actor loss can drive without bound (README, \"Softmax upper critic\"); the lower "
              f"target network moves with tau = {lo.tau:g}. The paper gives neither its spread over seeds nor how "
              "often its UAV landed, so whether its numbers are typical seeds cannot be told.")
     return [text]
