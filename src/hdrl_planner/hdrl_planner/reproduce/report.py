@@ -449,6 +449,11 @@ def _finish(fig, panels, exp: Experiment, out: Path) -> Path:
     return _save(fig, out / f"{exp.experiment}.png")
 
 
+def _nan(v: float | None) -> float:
+    """A value for matplotlib: None (no value, or one seed's spread) as NaN, which draws nothing."""
+    return np.nan if v is None else v
+
+
 def _ref_lines(ax, rows: list[Row], key: str = "reward", ceiling: bool = True, horizontal: bool = True) -> None:
     for name, style in (("greedy", "--"), ("oracle", ":")):
         v = _mean(r.reference(name, key) for r in rows)
@@ -551,8 +556,8 @@ def fig_xy(exp: Experiment, rows: list[Row], metric: str, ylabel: str, out: Path
                           and r.metric(metric) is not None), key=lambda p: p[0])
             if pts:
                 xs, ys, es = zip(*pts)
-                es = [np.nan if e is None else e for e in es]
-                ax.errorbar(xs, ys, yerr=es, marker="o", capsize=3, color=COLOURS.get(algo), label=ALGO_NAMES[algo])
+                ax.errorbar(xs, ys, yerr=[_nan(e) for e in es], marker="o", capsize=3, color=COLOURS.get(algo),
+                            label=ALGO_NAMES[algo])
         for name, style in (("greedy", "--"), ("oracle", ":")):
             by_x: dict[float, list] = {}
             for r in mine:
@@ -597,16 +602,21 @@ def fig_hidden(exp: Experiment, rows: list[Row], out: Path) -> Path | None:
     fig, panels = made
     for ax, preset in panels:
         for algo in exp.train.algorithms:
-            pts = sorted((r.x, r.metric("final_reward")) for r in rows if r.training_preset == preset
-                         and r.algo == algo and r.metric("final_reward") is not None)
+            pts = sorted((r.x, r.metric("final_reward"), _nan(r.metric_std("final_reward"))) for r in rows
+                         if r.training_preset == preset and r.algo == algo and r.metric("final_reward") is not None)
             if pts:
-                ax.plot(*zip(*pts), marker="o", color=COLOURS.get(algo), label=f"{ALGO_NAMES[algo]} (ours)")
+                xs, ys, es = zip(*pts)
+                ax.errorbar(xs, ys, yerr=es, marker="o", capsize=3, color=COLOURS.get(algo),
+                            label=f"{ALGO_NAMES[algo]} (ours, ± std over seeds)")
             paper = sorted((exp.variant(v.variant).x, v.reward) for v in exp.paper.values
                            if v.algorithm == algo and v.reward is not None and v.variant)
             if paper:
                 ax.plot(*zip(*paper), marker="*", ls=":", color=COLOURS.get(algo), label=f"{ALGO_NAMES[algo]} (paper)")
         _ref_lines(ax, [r for r in rows if r.training_preset == preset])
         ax.set_xscale("log", base=2)
+        sizes = sorted({v.x for v in exp.train.variants if v.x is not None})
+        ax.set_xticks(sizes, [f"{x:g}" for x in sizes])  # 128 ... 1024, not 2^7 ... 2^10
+        ax.minorticks_off()
         ax.set_xlabel("hidden layer size")
         ax.set_ylabel("final 100-episode average training reward")
     return _finish(fig, panels, exp, out)
@@ -618,13 +628,15 @@ def fig_ablation(exp: Experiment, rows: list[Row], out: Path) -> Path | None:
     fig, panels = made
     tags = [v.tag for v in exp.train.variants]
     for ax, preset in panels:
-        ours = []
+        ours, spread = [], []
         for t in tags:
             r = [row for row in rows if row.training_preset == preset and row.variant == t]
-            ours.append(r[0].metric("final_reward") if r and r[0].metric("final_reward") is not None else np.nan)
+            ours.append(_nan(r[0].metric("final_reward") if r else None))
+            spread.append(_nan(r[0].metric_std("final_reward") if r else None))
         paper = {v.variant: v.reward for v in exp.paper.values if v.reward is not None}
         x = np.arange(len(tags))
-        ax.bar(x - 0.2, ours, width=0.4, color="tab:red", label="ours (final 100-episode average)")
+        ax.bar(x - 0.2, ours, width=0.4, yerr=spread, capsize=3, color="tab:red",
+               label="ours (final 100-episode average, ± std over seeds)")
         ax.bar(x + 0.2, [paper.get(t, np.nan) for t in tags], width=0.4, color="0.6", label="paper")
         _ref_lines(ax, [r for r in rows if r.training_preset == preset])
         ax.set_xticks(x)
