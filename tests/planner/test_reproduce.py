@@ -826,6 +826,32 @@ def test_estimate_says_what_is_left(tmp_path):
     assert estimate(plan, rates, tmp_path)["experiments"]["fig6"]["left"] == 8
 
 
+def test_observed_rates_are_each_done_trial_s_own_time_per_episode_counted_once(tmp_path):
+    from hdrl_planner.reproduce.compute import observed_rates
+    from hdrl_planner.reproduce.plan import preset_sha256, results_dir
+
+    exps = load_experiments(only=["fig6", "fig8"])
+    plan = make_plan(exps, "quick")
+
+    def trial_of(algo):
+        return next(t for t in plan.by_experiment["fig6"] if plan.trials[t].spec.training_preset == "default"
+                    and plan.trials[t].spec.algo == algo)
+
+    walls = {trial_of("tbh-ddpg"): 30.0, trial_of("tbjn-ddpg"): 12.0}
+    for tid, wall in walls.items():
+        for experiment in ("fig6", "fig8"):  # fig8 evaluates fig6's trainings: the same trial, once
+            d = results_dir(tmp_path, experiment, tid)
+            d.mkdir(parents=True)
+            (d / "eval.json").write_text(json.dumps({"preset_sha256": preset_sha256("default"), "training_wall_s": wall}))
+    stale = results_dir(tmp_path, "fig6", trial_of("tbh-sac"))  # another preset version: not counted
+    stale.mkdir(parents=True)
+    (stale / "eval.json").write_text(json.dumps({"preset_sha256": "0" * 64, "training_wall_s": 99.0}))
+    episodes = plan.trials[trial_of("tbh-ddpg")].spec.episodes
+    assert episodes == 60  # the quick default preset
+    # 30 s over 60 episodes, 12 s over 60
+    assert observed_rates(plan, tmp_path) == {("default", "tbh-ddpg", 128): [0.5], ("default", "tbjn-ddpg", 128): [0.2]}
+
+
 def test_the_committed_rates_cover_every_planned_trial():
     from hdrl_planner.reproduce.compute import RATES_PATH, load_rates, rate_key
 

@@ -133,6 +133,29 @@ def trial_seconds(spec: TrainSpec, evals: list[tuple[int, int, int]], rates: dic
     return s
 
 
+def observed_rates(plan: Plan, root: Path) -> dict[tuple[str, str, int], list[float]]:
+    """Per rate class (:func:`rate_key`), the seconds per training episode the plan's done trials took
+    themselves: their ``eval.json`` ``training_wall_s`` (the sum of the per-episode wall times of
+    ``metrics.csv``, so a resumed trial counts every episode once) over their episodes, one value per
+    trial (a trial shared by several experiments counted once).  These ran as the sweeps run, two
+    trials at a time on the two cores, other work and pauses included: a check on the calibration,
+    not a replacement for it."""
+    from .plan import plan_done, read_eval_json, results_dir
+
+    out: dict[tuple[str, str, int], list[float]] = {}
+    seen: set[str] = set()
+    for exp in plan.experiments:
+        for tid in plan.by_experiment[exp.experiment]:
+            spec = plan.trials[tid].spec
+            if tid in seen or spec.episodes <= 0 or not plan_done(plan, root, exp.experiment, tid):
+                continue
+            wall = read_eval_json(results_dir(root, exp.experiment, tid) / "eval.json").get("training_wall_s")
+            if wall:
+                seen.add(tid)
+                out.setdefault(rate_key(spec), []).append(float(wall) / spec.episodes)
+    return out
+
+
 def estimate(plan: Plan, rates: dict | None, root: Path | None = None) -> dict:
     """Per experiment: trials planned, trials it trains first ("new"), training episodes of those,
     CPU hours (None without rates), in report order; and the totals.

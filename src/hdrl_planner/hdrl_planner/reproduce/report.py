@@ -1147,6 +1147,28 @@ def compute_lines(plans: dict[str, Plan], root: Path) -> list[str]:
                  if tot["left_cpu_hours"] is not None else ".")]
     if any(ests[p]["incomplete_rates"] for p in plans):
         lines.append("Some trial classes have no measured rate and are left out of the hours.")
+    return lines + [""] + rate_check_lines(plans["full"], root, rates)
+
+
+def rate_check_lines(plan: Plan, root: Path, rates: dict) -> list[str]:
+    """The calibrated rate of each class beside the one its done `full` trials took themselves."""
+    from .compute import observed_rates
+
+    seen = observed_rates(plan, root)
+    if not seen:
+        return []
+    lines = ["The calibration against the trials themselves: seconds per training episode of each class, "
+             "calibrated and as the done `full` trials took it (their own training time over their episodes, "
+             "median over the trials; two trials at a time, with whatever else ran beside them, so the "
+             "machine's day-to-day speed shows in the spread).", "",
+             "| training preset | algorithm | hidden | calibrated | trials done | median | range | median / calibrated |",
+             "|---|---|---|---|---|---|---|---|"]
+    for key in sorted(seen, key=lambda k: (k[0] != "paper", k[1], k[2])):
+        vals = seen[key]
+        cal = rates["by_key"].get(key, {}).get("train_s_per_episode")
+        med = float(np.median(vals))
+        lines.append(f"| {key[0]} | {ALGO_NAMES.get(key[1], key[1])} | {key[2]} | {_fmt(cal, 2)} | {len(vals)} | "
+                     f"{med:.2f} | {min(vals):.2f}-{max(vals):.2f} | {_fmt(med / cal if cal else None, 2)} |")
     return lines + [""]
 
 
