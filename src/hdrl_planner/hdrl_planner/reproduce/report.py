@@ -28,7 +28,7 @@ import numpy as np
 
 from .plan import (Plan, RESULTS_SUBDIR, TrainSpec, done_counts, is_done, is_stale, make_plan, read_eval_json,
                    results_dir)
-from .spec import COST_RATIO_TOLERANCE, Claim, Experiment
+from .spec import COST_PAPER_COLUMN, COST_RATIO_TOLERANCE, Claim, Experiment
 from .summary import Findings, paper_idle_episodes, summary_lines
 
 WINDOW = 100  # moving-average window (episodes), as scripts/make_results.py
@@ -819,7 +819,7 @@ def check_cost_ratio(claim: Claim, exp: Experiment) -> tuple[str, str]:
     """(verdict, evidence) of a ``cost_ratio`` claim: our cost ``metric`` of ``other`` at
     ``other_variant`` over that of ``algorithm`` at ``variant``, against the same ratio of the paper's
     own values (its saved-size or FLOP column); "holds" within :data:`COST_RATIO_TOLERANCE`."""
-    column = {"actor_flops": "actor_flops", "checkpoint_bytes": "saved_size"}[claim.metric]
+    column = COST_PAPER_COLUMN[claim.metric]
     ours, paper, text = [], [], []
     for algo, tag in ((claim.algorithm, claim.variant), (claim.other, claim.other_variant)):
         v = exp.variant(tag)
@@ -1059,14 +1059,9 @@ def experiment_section(root: Path, exp: Experiment, plans: dict[str, Plan], want
         if f is not None:
             lines += [f"![{exp.paper_item}]({f.relative_to(Path(root) / 'docs').as_posix()})", ""]
     lines += table + [""]
-    presets_shown = _presets(results, exp)
-    lines += _paper_lines(exp, rows, preset_list=presets_shown, findings=findings)
+    lines += _paper_lines(exp, rows, preset_list=_presets(results, exp), findings=findings)
     if findings is not None:
         findings.rows[exp.experiment] = rows
-        for p in exp.train.training_presets:  # a preset with no result yet: its claims have no data
-            if p not in presets_shown:
-                for _ in exp.paper.claims:
-                    findings.add_verdict(exp.experiment, p, "no data")
     return lines
 
 
@@ -1095,10 +1090,11 @@ def _paper_lines(exp: Experiment, rows: list[Row], preset_list: list[str],
                 lines.append(f"| {c.text} | " + " | ".join(cells) + " |")
         else:
             lines += [f"* {c.text}" for c in exp.paper.claims]
-            for p in exp.train.training_presets if findings is not None else ():
+        lines.append("")
+        for p in exp.train.training_presets if findings is not None else ():
+            if p not in preset_list:  # no result of this preset yet: its claims have no data
                 for _ in exp.paper.claims:
                     findings.add_verdict(exp.experiment, p, "no data")
-        lines.append("")
     if exp.paper.notes:
         lines += [exp.paper.notes.strip(), ""]
     return lines

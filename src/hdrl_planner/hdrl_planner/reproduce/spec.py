@@ -58,8 +58,10 @@ REPRODUCTION_PRESETS = ("quick", "full")
 TRAINING_PRESETS = ("paper", "default")
 KINDS = ("curves", "trajectories", "loss_vs_growth", "collisions", "nodes", "hidden", "ablation", "robustness")
 CHECKS = ("order", "lowest", "highest", "monotone", "at_most", "below", "landed", "cost_ratio")
-#: The cost_ratio check's metrics: columns of hdrl_planner.learning.cost at the paper's input sizes.
-COST_METRICS = ("actor_flops", "checkpoint_bytes")
+#: The cost_ratio check's metrics (columns of hdrl_planner.learning.cost at the paper's input sizes),
+#: each with the paper.values field that holds the paper's value of it.
+COST_PAPER_COLUMN = {"actor_flops": "actor_flops", "checkpoint_bytes": "saved_size"}
+COST_METRICS = tuple(COST_PAPER_COLUMN)
 #: cost_ratio holds when our ratio is within this share of the one of the paper's own values.
 COST_RATIO_TOLERANCE = 0.05
 METRICS = ("final_reward", "converged_episode", "eval_reward", "collected_mb", "lost_mb", "collisions",
@@ -422,7 +424,7 @@ def semantic_problems(exp: Experiment, stem: str) -> list[str]:
                 out.append(f"{where}: cost_ratio needs algorithm and other (algorithms of train.algorithms) and "
                            "variant and other_variant (tags of train.variants)")
             for algo, tag in ((c.algorithm, c.variant), (c.other, c.other_variant)):
-                column = {"actor_flops": "actor_flops", "checkpoint_bytes": "saved_size"}.get(c.metric)
+                column = COST_PAPER_COLUMN.get(c.metric)
                 pv = next((v for v in exp.paper.values if v.algorithm == algo and v.variant == tag), None)
                 if column and c.other in t.algorithms and (pv is None or getattr(pv, column) is None):
                     out.append(f"{where}: cost_ratio needs the paper's {column} of {short(algo)} at {short(tag)} "
