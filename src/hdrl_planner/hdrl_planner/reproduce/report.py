@@ -440,11 +440,15 @@ def _panels(exp: Experiment, rows: list[Row], height: float):
     return fig, list(zip(axes[0], presets))
 
 
-def _finish(fig, panels, exp: Experiment, out: Path) -> Path:
-    """Title and legend on every panel, then the experiment's PNG."""
+def _finish(fig, panels, exp: Experiment, out: Path, legend_below: bool = False) -> Path:
+    """Title and legend on every panel (``legend_below``: under the axes, for bars that fill them),
+    then the experiment's PNG."""
     for ax, preset in panels:
         ax.set_title(PRESET_NAMES[preset], fontsize=9)
-        ax.legend(fontsize=7)
+        if legend_below:
+            ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.32), ncol=3)
+        else:
+            ax.legend(fontsize=7)
     fig.tight_layout()
     return _save(fig, out / f"{exp.experiment}.png")
 
@@ -623,7 +627,7 @@ def fig_hidden(exp: Experiment, rows: list[Row], out: Path) -> Path | None:
 
 
 def fig_ablation(exp: Experiment, rows: list[Row], out: Path) -> Path | None:
-    if (made := _panels(exp, rows, 4.2)) is None:
+    if (made := _panels(exp, rows, 5.0)) is None:
         return None
     fig, panels = made
     tags = [v.tag for v in exp.train.variants]
@@ -642,7 +646,7 @@ def fig_ablation(exp: Experiment, rows: list[Row], out: Path) -> Path | None:
         ax.set_xticks(x)
         ax.set_xticklabels([exp.variant(t).label for t in tags], rotation=30, ha="right", fontsize=7)
         ax.set_ylabel("average reward")
-    return _finish(fig, panels, exp, out)
+    return _finish(fig, panels, exp, out, legend_below=True)
 
 
 def fig_robustness(exp: Experiment, rows: list[Row], out: Path) -> Path | None:
