@@ -261,6 +261,64 @@ def test_a_done_trial_is_not_rerun_and_a_shared_one_only_evaluates(tmp_path):
     assert (runs / work[0]["trial_id"] / "actors.pt").stat().st_mtime_ns == mtime
 
 
+def test_an_experiment_on_a_user_s_scenario_file_trains_evaluates_and_reports(tmp_path):
+    # a user's experiment: Fig. 9's collisions on their own layout, in a folder beside the experiment
+    # files (every *.yaml of the experiments folder itself is an experiment)
+    import hashlib
+
+    from hdrl_interfaces.config import load_config
+    from hdrl_interfaces.scenario import load_scenario
+    from hdrl_planner.bounds import reward_ceiling
+    from hdrl_planner.learning.presets import preset_overrides
+
+    d = tiny_experiments(tmp_path, names=("fig9",), eval_episodes=1)
+    layout = d / "layouts" / "my_field.yaml"
+    layout.parent.mkdir()
+    shutil.copy(ROOT / "tests" / "data" / "layouts" / "hand_a.yaml", layout)
+    data = yaml.safe_load((d / "fig9.yaml").read_text())
+    data["train"]["scenarios"] = ["layouts/my_field.yaml"]
+    _write(d, "fig9", data)
+    exps = load_experiments(d)
+    assert exps[0].train.scenarios == (str(layout.resolve()),)  # resolved against the experiment file
+    plan = make_plan(exps, "quick")
+    # the id names the file by its stem and its content's hash: the same on every machine
+    tag = "my_field." + hashlib.sha256(layout.read_bytes()).hexdigest()[:6]
+    assert list(plan.trials) == [f"default-tbh-ddpg-s{tag}-seed0-e2"]
+    work = missing_work(plan, tmp_path)
+    assert trial.run_trial(work[0], tmp_path, tmp_path / "runs", report=None)["training"] == "trained"
+    doc = json.loads((planmod.results_dir(tmp_path, "fig9", work[0]["trial_id"]) / "eval.json").read_text())
+    sc = load_scenario(str(layout))
+    assert doc["settings"][0]["learned"]["scenario"] == sc.name == "hand-a"  # flown on the user's layout
+    ceiling = reward_ceiling(sc, load_config(None, preset_overrides("default")), sc.start_cell).reward
+    assert doc["settings"][0]["ceiling"] == pytest.approx(ceiling)
+    md = report.write_report(tmp_path, exps)[0].read_text()
+    assert "| default | TBH-DDPG | my_field | as trained | 1 |" in md  # named by its stem
+    assert "on scenario my_field;" in md
+    # a changed file is another scenario: a new trial, the old result is not reused
+    layout.write_text(layout.read_text().replace("data_mb: 10}", "data_mb: 11}", 1))
+    planmod.scenario_tag.cache_clear()
+    changed = list(make_plan(load_experiments(d), "quick").trials)
+    assert len(changed) == 1 and changed != list(plan.trials) and changed[0].startswith("default-tbh-ddpg-smy_field.")
+
+
+@pytest.mark.parametrize("scenario, message", [
+    ("layouts/missing.yaml", "no such scenario file"),
+    ("four", "must be one of 1, 2, 3 or a scenario file (.yaml), got 'four'"),
+    ("layouts/bad.yaml", "bad.yaml: map: "),
+])
+def test_a_bad_scenario_in_an_experiment_is_refused_naming_both_files(tmp_path, scenario, message):
+    d = tiny_experiments(tmp_path, names=("fig9",))
+    (d / "layouts").mkdir()
+    (d / "layouts" / "bad.yaml").write_text(yaml.safe_dump({"name": "bad", "map": ["." * 16] * 3,
+                                                            "iot_nodes": [], "jammers": []}))
+    data = yaml.safe_load((d / "fig9.yaml").read_text())
+    data["train"]["scenarios"] = [scenario]
+    path = _write(d, "fig9", data)
+    with pytest.raises(ConfigError) as exc:
+        load_experiment(path)
+    assert any(p.startswith(f"{path}: train.scenarios[0]: ") and message in p for p in exc.value.problems), exc.value.problems
+
+
 def _one_trained_fig6_trial(tmp_path):
     """A tiny quick fig6 plan with its one trial trained: (plan, runs dir, trial id, today's default
     preset hash, the trial's fig6 results dir)."""

@@ -6,7 +6,9 @@ scenario, node count, ``--set`` overrides, seed, episodes).  Its id is readable 
     <training preset>-<algo>-s<scenario>[n<nodes>][-<override slugs>]-seed<k>-e<episodes>[-<hash>]
 
 (``paper-tbh-ddpg-s1-seed0-e2500``; with overrides a 6-hex hash of the whole spec follows, so two
-specs never share an id).  Experiments whose trials have the same spec share them: the training
+specs never share an id).  A scenario file of the user's is named by its stem and the first 6 hex
+of its content's SHA-256 (``default-tbh-ddpg-smy_field.3fa2c1-seed0-e1500``): the same on every
+machine, and new trials when the file changes.  Experiments whose trials have the same spec share them: the training
 runs once, in ``runs/reproduce/<trial_id>/``, and each experiment evaluates it for itself.
 
 An experiment's planned trials are ``training presets x algorithms x scenarios x variants x
@@ -31,7 +33,7 @@ from pathlib import Path
 from hdrl_interfaces.config import parse_override
 
 from .. import PACKAGE_DIR
-from .spec import Experiment
+from .spec import SCENARIO_KEYS, Experiment
 
 RESULTS_SUBDIR = Path("docs") / "results" / "reproduce"
 RUNS_SUBDIR = Path("runs") / "reproduce"
@@ -43,7 +45,7 @@ NODE_SET_SEED = 11  # the seed of the generated node sets (layouts.node_count_sc
 class TrainSpec:
     training_preset: str
     algo: str
-    scenario: str  # "1", "2", "3"
+    scenario: str  # "1", "2", "3", or the absolute path of a scenario file (spec.scenario_path)
     nodes: int  # 0: the scenario's own nodes; else the generated node set of this size
     overrides: tuple[str, ...]
     seed: int
@@ -51,11 +53,15 @@ class TrainSpec:
     backend: str = "direct"
 
     def canonical(self) -> str:
-        return json.dumps(dataclasses.asdict(self), sort_keys=True, separators=(",", ":"))
+        """The spec as JSON, with a scenario file as its :func:`scenario_tag` (not its path, which
+        differs between machines)."""
+        return json.dumps({**dataclasses.asdict(self), "scenario": scenario_tag(self.scenario)},
+                          sort_keys=True, separators=(",", ":"))
 
     @property
     def trial_id(self) -> str:
-        parts = [self.training_preset, self.algo, f"s{self.scenario}" + (f"n{self.nodes}" if self.nodes else "")]
+        parts = [self.training_preset, self.algo,
+                 f"s{scenario_tag(self.scenario)}" + (f"n{self.nodes}" if self.nodes else "")]
         parts += [_slug(o) for o in self.overrides]
         parts += [f"seed{self.seed}", f"e{self.episodes}"]
         if self.backend != "direct":
@@ -73,6 +79,21 @@ class TrainSpec:
         from ..learning.presets import preset_overrides
 
         return preset_overrides(self.training_preset) + list(self.overrides)
+
+
+@functools.lru_cache(maxsize=None)
+def scenario_tag(scenario: str) -> str:
+    """A built-in key as it is; a scenario file as ``<stem>.<6 hex of its content's SHA-256>``."""
+    if scenario in SCENARIO_KEYS:
+        return scenario
+    path = Path(scenario)
+    stem = re.sub(r"[^A-Za-z0-9]+", "_", path.stem).strip("_")[:24] or "scenario"
+    return f"{stem}.{hashlib.sha256(path.read_bytes()).hexdigest()[:6]}"
+
+
+def scenario_name(scenario: str) -> str:
+    """How tables and figures name a scenario: the built-in key, or a file's stem."""
+    return scenario if scenario in SCENARIO_KEYS else Path(scenario).stem
 
 
 def _slug(text: str) -> str:

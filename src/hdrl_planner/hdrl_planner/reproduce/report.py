@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from .plan import (Plan, RESULTS_SUBDIR, TrainSpec, done_counts, is_done, is_stale, make_plan, read_eval_json,
-                   results_dir)
+                   results_dir, scenario_name)
 from .spec import COST_PAPER_COLUMN, COST_RATIO_TOLERANCE, Claim, Experiment
 from .summary import Findings, paper_idle_episodes, summary_lines
 
@@ -314,7 +314,7 @@ def check_claim(claim: Claim, rows: list[Row], preset: str, labels: dict | None 
         if not trs:
             return "no data", ""
         ok = [res.eval["trace"]["landed"] and res.eval["trace"]["collisions"] == 0 for res in trs]
-        ev = ", ".join(f"{ALGO_NAMES.get(res.spec.algo, res.spec.algo)} s{res.spec.scenario}: {'landed' if res.eval['trace']['landed'] else 'did not land'}, "
+        ev = ", ".join(f"{ALGO_NAMES.get(res.spec.algo, res.spec.algo)} {_s(res.spec.scenario)}: {'landed' if res.eval['trace']['landed'] else 'did not land'}, "
                        f"{res.eval['trace']['collisions']} collisions" for res in trs)
         return ("holds" if all(ok) else "does not hold"), ev
     if claim.check in ("at_most", "below"):
@@ -324,7 +324,7 @@ def check_claim(claim: Claim, rows: list[Row], preset: str, labels: dict | None 
         if not vals:
             return "no data", ""
         ok = all((v <= claim.value) if claim.check == "at_most" else (v < claim.value) for _, v in vals)
-        ev = ", ".join(f"s{r.scenario}{_xlabel(r)}: {_fmt(v, digits)}" for r, v in vals)
+        ev = ", ".join(f"{_s(r.scenario)}{_xlabel(r)}: {_fmt(v, digits)}" for r, v in vals)
         return ("holds" if ok else "does not hold"), ev
     if claim.check == "order":
         pairs = []
@@ -404,6 +404,12 @@ def _noise_note(outcome: str, band: float | None, digits: int) -> str:
     if outcome != "noise":
         return ""
     return f", within the noise (± {_fmt(band, max(digits, 1))})" if band is not None else ", within the noise"
+
+
+def _s(scenario: str) -> str:
+    """A scenario in a claim's evidence: ``s1`` for a built-in one, a file's stem."""
+    name = scenario_name(scenario)
+    return f"s{name}" if name == scenario else name
 
 
 def _xlabel(r: Row) -> str:
@@ -519,7 +525,8 @@ def fig_trajectories(exp: Experiment, results: list[TrialResult], out: Path) -> 
             tr = res.eval["trace"]
             sc = load_scenario(res.spec.scenario_ref())
             draw_map(row_axes[0], sc.world, sc.node_cells, sc.jammer_cells, np.asarray(tr["cells"]))
-            row_axes[0].set_title(f"{ALGO_NAMES[res.spec.algo]}, scenario {res.spec.scenario}: trajectory", fontsize=9)
+            row_axes[0].set_title(f"{ALGO_NAMES[res.spec.algo]}, scenario {scenario_name(res.spec.scenario)}: trajectory",
+                                  fontsize=9)
             cum = np.asarray(tr["cumulative_collected_mb"])
             if cum.size:
                 for i in range(cum.shape[1]):
@@ -595,7 +602,7 @@ def fig_collisions(exp: Experiment, rows: list[Row], out: Path) -> Path | None:
                 ys.append(r[0].metric("collisions") if r and r[0].metric("collisions") is not None else np.nan)
             ax.bar(np.arange(len(scenarios)) + k * width, ys, width=width, color=COLOURS.get(algo), label=ALGO_NAMES[algo])
         ax.set_xticks(np.arange(len(scenarios)) + width * (len(exp.train.algorithms) - 1) / 2)
-        ax.set_xticklabels([f"scenario {s}" for s in scenarios])
+        ax.set_xticklabels([f"scenario {scenario_name(s)}" for s in scenarios])
         ax.set_ylabel("mean collisions per test episode")
     return _finish(fig, panels, exp, out)
 
@@ -786,7 +793,7 @@ def table_settings(exp: Experiment, rows: list[Row], metric: str, label: str, re
             for row in mine:
                 label_txt = exp.evaluate.settings[row.setting].label if len(exp.evaluate.settings) > 1 else (
                     exp.variant(row.variant).label or exp.evaluate.settings[row.setting].label)
-                lines.append(f"| {preset} | {ALGO_NAMES[algo]} | {row.scenario} | {label_txt} | {len(row.results)} | "
+                lines.append(f"| {preset} | {ALGO_NAMES[algo]} | {scenario_name(row.scenario)} | {label_txt} | {len(row.results)} | "
                              f"{_ms(row.metric(metric), row.metric_std(metric), 2)} | {_fmt(row.metric('eval_reward'))} | "
                              f"{_pct(row.metric('landed_rate'))} | {_fmt(row.reference('greedy', ref_key), 2)} | "
                              f"{_fmt(row.reference('oracle', ref_key), 2)} |")
@@ -803,7 +810,7 @@ def table_trajectories(exp: Experiment, results: list[TrialResult], rows: list[R
             continue
         row = next((r for r in rows if res in r.results), None)
         g, o, c = _refs_text(row)
-        lines.append(f"| {res.spec.training_preset} | {ALGO_NAMES[res.spec.algo]} | {res.spec.scenario} | "
+        lines.append(f"| {res.spec.training_preset} | {ALGO_NAMES[res.spec.algo]} | {scenario_name(res.spec.scenario)} | "
                      f"{tr['reward']:.1f} | {tr['collected_mb']:.1f} | {'yes' if tr['landed'] else 'no'} | "
                      f"{tr['collisions']} | {_fmt(row.metric('eval_reward') if row else None)} | {g} | {o} | {c} |")
     return lines
@@ -858,7 +865,7 @@ def table_hidden(exp: Experiment, rows: list[Row], results: list[TrialResult]) -
             lines.append(f"| {ALGO_NAMES[algo]} | {h} | {c['checkpoint_bytes']:,} | "
                          f"{f'{pv.saved_size:,}' if pv and pv.saved_size else '-'} | {ratio} | {c['actor_flops']:,} | "
                          f"{f'{pv.actor_flops:,}' if pv and pv.actor_flops else '-'} | {eq} |")
-    lines += ["", "Training results (scenario 1):", "",
+    lines += ["", f"Training results (scenario {', '.join(scenario_name(s) for s in exp.train.scenarios)}):", "",
               f"| training preset | algorithm | hidden | seeds | final MA{WINDOW} (ours) | paper reward | noise-free eval | "
               "converged at (ours) | paper range | vs paper | actors.pt bytes | input sizes (ours) | greedy | oracle | ceiling |",
               "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -990,7 +997,7 @@ def experiment_section(root: Path, exp: Experiment, plans: dict[str, Plan], want
     lines = [f"## {exp.paper_item}: {exp.title}", "", exp.description.strip(), ""]
     t = exp.train
     lines.append(f"Runs: {', '.join(ALGO_NAMES.get(a, a) for a in t.algorithms)} on scenario"
-                 f"{'s' if len(t.scenarios) > 1 else ''} {', '.join(t.scenarios)}; training presets "
+                 f"{'s' if len(t.scenarios) > 1 else ''} {', '.join(scenario_name(s) for s in t.scenarios)}; training presets "
                  f"{', '.join(t.training_presets)}"
                  + (f"; variants {', '.join(v.label or v.tag for v in t.variants)}" if len(t.variants) > 1 else "")
                  + (f"; `--set {' '.join(t.overrides)}`" if t.overrides else "") + ". "
@@ -1176,7 +1183,7 @@ def build(root: Path, experiments: list[Experiment], want: str = "auto") -> tupl
     plans = {p: make_plan(experiments, p) for p in ("quick", "full")}
     lines = ["# Section 4 of the paper, reproduced", "",
              "Generated by `hdrl reproduce` (`make reproduce`) from the results committed under "
-             "`docs/results/reproduce/` and the experiment files `src/hdrl_planner/hdrl_planner/reproduce/experiments/*.yaml` "
+             f"`docs/results/reproduce/` and the experiment files {_experiments_text(experiments)} "
              "(the paper's values come from those files); do not edit by hand. `hdrl reproduce --run --preset quick` "
              "(a first look) or `--preset full` (the paper's counts) runs the missing trials on Ray Tune.", "",
              "References beside every reward: **greedy** and **oracle** (README, References), evaluated by each trial "
@@ -1205,6 +1212,16 @@ def build(root: Path, experiments: list[Experiment], want: str = "auto") -> tupl
     lines += sections
     figures = sorted((Path(root) / RESULTS_SUBDIR).glob("*/*.png"))
     return "\n".join(lines).rstrip() + "\n", figures
+
+
+def _experiments_text(experiments: list[Experiment]) -> str:
+    """Where the experiment files are: the packaged ones by their path in the repository, else the folder."""
+    from .spec import EXPERIMENTS_DIR
+
+    dirs = {Path(e.source).parent.resolve() for e in experiments if e.source}
+    if not dirs or dirs == {EXPERIMENTS_DIR.resolve()}:
+        return "`src/hdrl_planner/hdrl_planner/reproduce/experiments/*.yaml`"
+    return ", ".join(f"`{d}/*.yaml`" for d in sorted(dirs))
 
 
 def _anchor(exp: Experiment) -> str:

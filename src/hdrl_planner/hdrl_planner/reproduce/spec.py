@@ -17,7 +17,8 @@ Layout of a file (``experiments/fig6.yaml`` is a complete example)::
     description: ...
     train:
       algorithms: [tbh-ddpg, ...]
-      scenarios: ["1"]            # 1, 2, 3; a variant's ``nodes`` replaces it by a generated node set
+      scenarios: ["1"]            # 1, 2, 3 or a scenario file (relative to this file); a variant's
+                                  # ``nodes`` replaces a built-in one by a generated node set
       training_presets: [paper, default]
       backend: direct
       overrides: []               # --set KEY=VALUE for every trial
@@ -54,6 +55,7 @@ from hdrl_interfaces.inputs import ConfigError, check_known_keys, key_text, read
 from .. import PACKAGE_DIR
 
 EXPERIMENTS_DIR = PACKAGE_DIR / "reproduce" / "experiments"
+SCENARIO_SUFFIXES = (".yaml", ".yml")
 REPRODUCTION_PRESETS = ("quick", "full")
 TRAINING_PRESETS = ("paper", "default")
 KINDS = ("curves", "trajectories", "loss_vs_growth", "collisions", "nodes", "hidden", "ablation", "robustness")
@@ -352,7 +354,7 @@ def _check_overrides(items: tuple[str, ...], where: str, problems: list[str]) ->
             problems.append(f"{where}[{i}]: {exc.problems[0]}")
 
 
-def semantic_problems(exp: Experiment, stem: str) -> list[str]:
+def semantic_problems(exp: Experiment, stem: str, source: str | Path = "") -> list[str]:
     from ..learning.algos import ALGOS
 
     out: list[str] = []
@@ -365,8 +367,19 @@ def semantic_problems(exp: Experiment, stem: str) -> list[str]:
         if a not in ALGOS:
             out.append(f"train.algorithms[{i}]: unknown algorithm {short(a)} (choose from {', '.join(ALGOS)})")
     for i, s in enumerate(t.scenarios):
-        if s not in SCENARIO_KEYS:
-            out.append(f"train.scenarios[{i}]: must be one of {', '.join(SCENARIO_KEYS)}, got {short(s)}")
+        if s in SCENARIO_KEYS:
+            continue
+        if not s.endswith(SCENARIO_SUFFIXES):
+            out.append(f"train.scenarios[{i}]: must be one of {', '.join(SCENARIO_KEYS)} or a scenario file "
+                       f"(.yaml), got {short(s)}")
+            continue
+        problem = scenario_file_problem(scenario_path(s, source))
+        if problem:
+            out.append(f"train.scenarios[{i}]: {problem}")
+        for k, v in enumerate(t.variants):
+            if v.nodes:
+                out.append(f"train.variants[{k}].nodes: node sets are generated for the built-in scenarios only, "
+                           f"not for the file {short(s)}")
     for i, p in enumerate(t.training_presets):
         if p not in TRAINING_PRESETS:
             out.append(f"train.training_presets[{i}]: must be one of {', '.join(TRAINING_PRESETS)}, got {short(p)}")
@@ -453,14 +466,46 @@ def semantic_problems(exp: Experiment, stem: str) -> list[str]:
     return out
 
 
+def scenario_path(ref: str, source: str | Path) -> Path:
+    """A scenario file named in an experiment file, resolved against that file's folder."""
+    path = Path(ref).expanduser()
+    return path if path.is_absolute() else (Path(source).parent / path)
+
+
+def scenario_file_problem(path: Path) -> str:
+    """Why the scenario file cannot be trained on ('' when it can): missing, or invalid (its own
+    problems, each naming the file and the field)."""
+    from hdrl_interfaces.scenario import load_scenario
+
+    if not path.is_file():
+        return f"{path}: no such scenario file"
+    try:
+        load_scenario(str(path))
+    except ConfigError as exc:
+        return "; ".join(exc.problems)
+    return ""
+
+
+def _resolve_scenarios(exp: Experiment, source: str) -> Experiment:
+    """The experiment with its scenario files (train.scenarios, every only.scenarios) as absolute
+    paths, so that trials train on them from any working folder (built-in keys stay as they are)."""
+    def resolve(items: tuple[str, ...]) -> tuple[str, ...]:
+        return tuple(s if s in SCENARIO_KEYS else str(scenario_path(s, source).resolve()) for s in items)
+
+    reproduction = {name: dataclasses.replace(rp, only=dataclasses.replace(rp.only, scenarios=resolve(rp.only.scenarios)))
+                    for name, rp in exp.reproduction.items()}
+    return dataclasses.replace(exp, train=dataclasses.replace(exp.train, scenarios=resolve(exp.train.scenarios)),
+                               reproduction=reproduction)
+
+
 def experiment_from_dict(data: Any, source: str) -> Experiment:
     problems: list[str] = []
     exp = _build_dataclass(Experiment, data, "", problems)
     if not problems and exp is not None:
-        problems += semantic_problems(exp, Path(source).stem)
+        problems += semantic_problems(exp, Path(source).stem, source)
     if problems:
         raise ConfigError([f"{source}: {p}" for p in problems])
-    return dataclasses.replace(exp, source=str(source))
+    return dataclasses.replace(_resolve_scenarios(exp, source), source=str(source))
 
 
 def load_experiment(path: str | Path) -> Experiment:

@@ -14,6 +14,8 @@ import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
+from .plan import scenario_name
+
 if TYPE_CHECKING:  # the report's types, for the signatures only (the report imports this module)
     from .report import Row
     from .spec import Experiment
@@ -175,8 +177,8 @@ def default_band_reason(experiments: list[Experiment], findings: Findings, names
         return []
     reward = {a: r.metric("eval_reward") for a, r in rows.items() if r.metric("eval_reward") is not None}
     reach = [a for a, v in reward.items() if v >= (1 - NEAR_ORACLE) * oracle]
-    text = (f"* **Under the default configuration the band does not bind on scenario 1: energy and timing decide the "
-            f"reward.** The oracle reaches {_f(oracle)} against the ceiling {_f(ceiling)} (the reward of collecting "
+    text = (f"* **Under the default configuration the band does not bind on scenario {scenario_name(any_row.scenario)}: "
+            f"energy and timing decide the reward.** The oracle reaches {_f(oracle)} against the ceiling {_f(ceiling)} (the reward of collecting "
             "everything that grows while flying the shortest way to the landing zone, hovering there and landing; "
             f"`hdrl_planner.bounds`) and greedy {_f(greedy)}")
     if reach:
@@ -214,13 +216,15 @@ def model_reason(experiments: list[Experiment], findings: Findings) -> list[str]
     rows = _curve_rows(experiments, findings, "default")[1] or _curve_rows(experiments, findings, "paper")[1]
     if not rows:
         return []
-    ceiling = next(iter(rows.values())).ceiling()
+    any_row = next(iter(rows.values()))
+    ceiling = any_row.ceiling()
     best = max((v.reward for e in experiments for v in e.paper.values if v.reward is not None), default=None)
     text = ("* **Our simulator is the paper's model with MODEL.md's resolutions, so our rewards are on the paper's scale "
             "but not its numbers.** The paper's maps are figures only, so the three layouts are MODEL.md's, as are the "
             "points its text leaves open (README, Model choices)")
     if ceiling is not None and best is not None:
-        text += (f"; the attainable reward on scenario 1 is {_f(ceiling)} (the ceiling), against the paper's "
+        text += (f"; the attainable reward on scenario {scenario_name(any_row.scenario)} is {_f(ceiling)} (the ceiling), "
+                 "against the paper's "
                  f"best reported reward, {_f(best, 2)}")
     # the input sizes of the map features (the paper preset's inputs; the default preset has its own)
     paper_rows = _curve_rows(experiments, findings, "paper")[1]
