@@ -401,6 +401,16 @@ def test_a_corrupt_committed_eval_json_stops_every_reader_with_its_name(tmp_path
         assert not (tmp_path / "fresh").exists()
 
 
+def test_a_progress_line_leaves_out_the_values_that_do_not_apply(capsys):
+    base = {"trial_id": "t", "phase": "eval fig6 oracle", "episode": 3, "episodes": 6, "reward": 1082.1,
+            "ep_per_min": 60.0, "eta_min": 0.05}
+    trial.print_progress({**base, "avg100": float("nan")})
+    trial.print_progress({**base, "phase": "train", "avg100": 1000.0})
+    err = capsys.readouterr().err.splitlines()
+    assert err == ["[t] eval fig6 oracle episode 3/6  reward   1082.10    60.0 ep/min  ETA 0.1 min",
+                   "[t] train episode 3/6  reward   1082.10  avg100   1000.00    60.0 ep/min  ETA 0.1 min"]
+
+
 def test_trials_of_one_serial_run_share_their_reference_results(tmp_path, monkeypatch):
     # TBH-DDPG and TBJN-DDPG of one preset train and evaluate on the same scenario, configuration
     # and seeds, so the second trial's greedy and oracle results are the first's, not evaluated again
@@ -424,9 +434,12 @@ def test_trials_of_one_serial_run_share_their_reference_results(tmp_path, monkey
                      (first, "eval fig6 greedy", 3), (first, "eval fig6 greedy", 4),
                      (first, "eval fig6 oracle", 5), (first, "eval fig6 oracle", 6),
                      (second, "eval fig6 learned", 1), (second, "eval fig6 learned", 2),
-                     (second, "eval fig6 greedy (as an earlier trial)", 4),
-                     (second, "eval fig6 oracle (as an earlier trial)", 6)]
+                     (second, "eval fig6 greedy (shared with an earlier trial)", 4),
+                     (second, "eval fig6 oracle (shared with an earlier trial)", 6)]
     docs = [planmod.read_eval_json(tmp_path / planmod.RESULTS_SUBDIR / "fig6" / tid / "eval.json") for tid in (first, second)]
+    # a shared reference's progress line shows the shared result's mean reward, not NaN
+    shared = next(m for m in seen if m["phase"] == "eval fig6 oracle (shared with an earlier trial)")
+    assert shared["reward"] == pytest.approx(docs[0]["settings"][0]["oracle"]["reward"]["mean"], abs=1e-3)
     spec = TrainSpec(**{**work[0]["train"], "overrides": tuple(work[0]["train"]["overrides"])})
     cfg = load_config(None, spec.config_overrides())
     for name in ("greedy", "oracle"):
@@ -440,8 +453,8 @@ def test_trials_of_one_serial_run_share_their_reference_results(tmp_path, monkey
     seen.clear()
     trial.run_trial(item, tmp_path / "again", tmp_path / "runs", report=seen.append)  # trained: evaluation only
     assert [m["phase"] for m in seen if m["phase"].startswith("eval fig6b")] == [
-        "eval fig6b learned", "eval fig6b learned", "eval fig6b greedy (as an earlier trial)",
-        "eval fig6b oracle (as an earlier trial)"]
+        "eval fig6b learned", "eval fig6b learned", "eval fig6b greedy (shared with an earlier trial)",
+        "eval fig6b oracle (shared with an earlier trial)"]
     # another configuration (a narrower band) is another result
     refs = trial.ReferenceResults()
     progress = trial._EvalProgress(4, None, "t", "fig6")

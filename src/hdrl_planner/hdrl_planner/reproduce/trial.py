@@ -69,9 +69,14 @@ class FileSink:
 
 
 def print_progress(metrics: dict) -> None:
-    """The serial path's progress line (Ray Tune shows the same metrics in its table)."""
-    print(f"[{metrics['trial_id']}] {metrics['phase']:<5} episode {metrics['episode']}/{metrics['episodes']}  "
-          f"reward {metrics['reward']:9.2f}  avg100 {metrics['avg100']:9.2f}  {metrics['ep_per_min']:6.1f} ep/min  "
+    """The serial path's progress line (Ray Tune shows the same metrics in its table).  A value that
+    does not apply (NaN: the evaluation has no 100-episode average) is left out."""
+    def value(name: str) -> str:
+        v = float(metrics[name])
+        return "" if math.isnan(v) else f"  {name} {v:9.2f}"
+
+    print(f"[{metrics['trial_id']}] {metrics['phase']:<5} episode {metrics['episode']}/{metrics['episodes']}"
+          f"{value('reward')}{value('avg100')}  {metrics['ep_per_min']:6.1f} ep/min  "
           f"ETA {metrics['eta_min']:.1f} min", file=sys.stderr, flush=True)
 
 
@@ -308,7 +313,8 @@ class ReferenceResults:
 
         key = (name, canonical_json(scenario, cfg), int(episodes), int(seed))
         if key in self._results:
-            progress.advance(f"{name} (as an earlier trial)", episodes, float("nan"))
+            progress.advance(f"{name} (shared with an earlier trial)", episodes,
+                             float(self._results[key]["reward"]["mean"]))
         else:
             self._results[key] = evaluate_policy(make_policy(name), scenario, cfg, episodes, seed,
                                                  on_episode=progress.of(name))
