@@ -22,7 +22,7 @@ if TYPE_CHECKING:  # the report's types, for the signatures only (the report imp
 
 #: The verdicts of :func:`hdrl_planner.reproduce.report.check_claim`, in the order they are counted.
 VERDICT_ORDER = ("holds", "does not hold", "within the noise", "no data")
-#: An algorithm within this share of the oracle's reward "reaches" it (the summary's wording only).
+#: Within this share of a reference "reaches" it (an algorithm the oracle, the oracle the ceiling).
 NEAR_ORACLE = 0.01
 
 
@@ -173,8 +173,8 @@ def default_band_reason(experiments: list[Experiment], findings: Findings, names
         return []
     any_row = next(iter(rows.values()))
     oracle, ceiling, greedy = any_row.reference("oracle"), any_row.ceiling(), any_row.reference("greedy")
-    if oracle is None or ceiling is None:
-        return []
+    if oracle is None or ceiling is None or oracle < (1 - NEAR_ORACLE) * ceiling:
+        return []  # the oracle short of the ceiling: something else than energy and timing binds
     reward = {a: r.metric("eval_reward") for a, r in rows.items() if r.metric("eval_reward") is not None}
     reach = [a for a, v in reward.items() if v >= (1 - NEAR_ORACLE) * oracle]
     text = (f"* **Under the default configuration the band does not bind on scenario {scenario_name(any_row.scenario)}: "
