@@ -595,12 +595,17 @@ def fig_collisions(exp: Experiment, rows: list[Row], out: Path) -> Path | None:
     scenarios = list(exp.train.scenarios)
     width = 0.8 / max(len(exp.train.algorithms), 1)
     for ax, preset in panels:
+        top = 0.0
         for k, algo in enumerate(exp.train.algorithms):
             ys = []
             for s in scenarios:
                 r = [row for row in rows if row.training_preset == preset and row.algo == algo and row.scenario == s]
                 ys.append(r[0].metric("collisions") if r and r[0].metric("collisions") is not None else np.nan)
-            ax.bar(np.arange(len(scenarios)) + k * width, ys, width=width, color=COLOURS.get(algo), label=ALGO_NAMES[algo])
+            bars = ax.bar(np.arange(len(scenarios)) + k * width, ys, width=width, color=COLOURS.get(algo),
+                          label=ALGO_NAMES[algo])
+            ax.bar_label(bars, labels=["" if np.isnan(y) else f"{y:.2g}" for y in ys], fontsize=6)  # 0 shows too
+            top = max([top] + [y for y in ys if not np.isnan(y)])
+        ax.set_ylim(0, max(1.0, 1.15 * top))  # at least the paper's "fewer than 1 collision" in view
         ax.set_xticks(np.arange(len(scenarios)) + width * (len(exp.train.algorithms) - 1) / 2)
         ax.set_xticklabels([f"scenario {scenario_name(s)}" for s in scenarios])
         ax.set_ylabel("mean collisions per test episode")
