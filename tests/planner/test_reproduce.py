@@ -733,6 +733,20 @@ def _row(algo, x, value, metric="lost_mb", variant="base", group=""):
     return r
 
 
+def test_the_collision_figure_draws_zero_and_missing_bars(tmp_path):
+    fig9 = load_experiment(EXPERIMENTS_DIR / "fig9.yaml")
+    rows = []
+    for k, algo in enumerate(fig9.train.algorithms):
+        for s in fig9.train.scenarios:
+            if (algo, s) == ("tbh-sac", "3"):
+                continue  # a trial not done yet: no bar
+            r = report.Row("paper", algo, s, "base", 0, None, "")
+            r.metric = lambda name, v=float(k if s == "2" else 0): v if name == "collisions" else None  # type: ignore[method-assign]
+            rows.append(r)
+    path = report.fig_collisions(fig9, rows, tmp_path)
+    assert path == tmp_path / "fig9.png" and path.stat().st_size > 1000
+
+
 def test_claim_checks():
     from hdrl_planner.reproduce.spec import Claim
 
