@@ -141,14 +141,23 @@ def paper_preset_reason(experiments: list[Experiment], findings: Findings, names
     if spreads and seeds > 1:
         text += (f" The seeds spread widely (final MA100 std up to {_f(max(spreads))} over {seeds} seeds), which puts "
                  "many of the paper's comparisons on this preset within the noise.")
-    text += (f" The default preset changes these settings of Table 4 and Algorithm 1, among others, each change "
-             f"measured and each a config key (README, Learning: presets): the upper level does not update before its buffer holds "
-             f"{up.learning_starts} transitions ({paper_idle_episodes()} or more episodes); the option scores "
-             f"explore with N(0, {up.exploration_noise:g}^2) noise and the band scores with N(0, {lo.exploration_noise:g}^2); "
-             f"the upper critic reads the {'raw option scores' if cfg.agent.upper_critic_input == 'scores' else 'softmaxed scores'}, "
-             "whose common level the actor loss can drive without bound (README, \"Softmax upper critic\"); the lower "
-             f"target network moves with tau = {lo.tau:g}. The paper gives neither its spread over seeds nor how "
-             "often its UAV landed, so whether its numbers are typical seeds cannot be told.")
+    ours = preset_config("default").agent
+    settings = []  # (the paper preset's setting in words, whether the default preset changes it)
+    settings.append((f"the upper level does not update before its buffer holds {up.learning_starts} transitions "
+                     f"({paper_idle_episodes()} or more episodes)", ours.upper.learning_starts != up.learning_starts))
+    settings.append((f"the option scores explore with N(0, {up.exploration_noise:g}^2) noise and the band scores with "
+                     f"N(0, {lo.exploration_noise:g}^2)", (ours.upper.exploration_noise, ours.lower.exploration_noise)
+                     != (up.exploration_noise, lo.exploration_noise)))
+    if cfg.agent.upper_critic_input == "scores":
+        settings.append(("the upper critic reads the raw option scores, whose common level the actor loss can drive "
+                         "without bound (README, \"Softmax upper critic\")", ours.upper_critic_input != "scores"))
+    settings.append((f"the lower target network moves with tau = {lo.tau:g}", ours.lower.tau != lo.tau))
+    changed = [words for words, differs in settings if differs]
+    if changed:
+        text += (" The default preset changes these settings of Table 4 and Algorithm 1, among others, each change "
+                 "measured and each a config key (README, Learning: presets): " + "; ".join(changed) + ".")
+    text += (" The paper gives neither its spread over seeds nor how often its UAV landed, so whether its numbers "
+             "are typical seeds cannot be told.")
     return [text]
 
 
