@@ -634,6 +634,12 @@ def test_the_report_regenerates_from_a_fixture_result_set(tmp_path):
     assert ("TBH-DDPG 1000.0 (100% landed), TBJN-DDPG 950.0 (100% landed), TBH-SAC 980.0 (100% landed) and "
             "TDMA-DDPG 600.0 (100% landed); the paper reports 1234.56 for TBH-DDPG, and the oracle reaches 1080.0") in summary
     assert "converges at episode" not in summary  # the fake curves converge late, not at the experts' end
+    # the paper preset's settings the default preset changes, read from both presets (Table 4:
+    # learning_starts 30000 transitions, one per flight period, at most ceil(90 / 1) = 90 periods an
+    # episode: ceil(30000 / 90) = 334 episodes; noise 3 and 1; lower tau 1e-5)
+    assert ("the upper level does not update before its buffer holds 30000 transitions (334 or more episodes); "
+            "the option scores explore with N(0, 3^2) noise and the band scores with N(0, 1^2); the upper critic "
+            "reads the raw option scores") in summary and "the lower target network moves with tau = 1e-05." in summary
     # fig8's fake TDMA-DDPG loses (1.0, 2.0, 3.0)[k % 3] Mb at setting k: 2.0 at d_inc = 0.2 (k = 1)
     assert "TDMA-DDPG (600.0) loses 2.0 Mb per episode to the storage cap at the trained growth d_inc = 0.2 Mb" in summary
     names = {f.name for f in figures}
