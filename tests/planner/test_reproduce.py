@@ -211,23 +211,36 @@ def _main(argv) -> tuple[int, str]:
     return rc, buf.getvalue()
 
 
+def _totals(counts: dict) -> dict:
+    """A status entry without its per-training-preset breakdown."""
+    return {k: v for k, v in counts.items() if k != "by_training_preset"}
+
+
 def test_status_json_shape(tmp_path):
     rc, out = _main(["reproduce", "--status", "--json", "--root", str(tmp_path)])
     assert rc == 0
     doc = json.loads(out)
     assert list(doc) == ["experiments"] and list(doc["experiments"]) == NAMES
-    assert all(set(v) == {"planned", "done", "stale", "running"} for v in doc["experiments"].values())
-    assert doc["experiments"]["fig6"] == {"planned": 40, "done": 0, "stale": 0, "running": 0}  # full by default
+    assert all(set(v) == {"planned", "done", "stale", "running", "by_training_preset"} for v in doc["experiments"].values())
+    # full by default: 4 algorithms x 5 seeds per training preset
+    assert doc["experiments"]["fig6"] == {"planned": 40, "done": 0, "stale": 0, "running": 0, "by_training_preset": {
+        "paper": {"planned": 20, "done": 0}, "default": {"planned": 20, "done": 0}}}
     # a committed result counts as done
     tid = make_plan(load_experiments(only=["fig6"]), "full").by_experiment["fig6"][0]
     d = planmod.results_dir(tmp_path, "fig6", tid)
     d.mkdir(parents=True)
     (d / "eval.json").write_text("{}")
     rc, out = _main(["reproduce", "--status", "--json", "--root", str(tmp_path), "--only", "fig6,fig7"])
-    assert json.loads(out) == {"experiments": {"fig6": {"planned": 40, "done": 1, "stale": 0, "running": 0},
-                                               "fig7": {"planned": 8, "done": 0, "stale": 0, "running": 0}}}
+    assert tid.startswith("paper-")  # the plan lists the paper preset first
+    assert json.loads(out) == {"experiments": {
+        "fig6": {"planned": 40, "done": 1, "stale": 0, "running": 0,
+                 "by_training_preset": {"paper": {"planned": 20, "done": 1}, "default": {"planned": 20, "done": 0}}},
+        "fig7": {"planned": 8, "done": 0, "stale": 0, "running": 0,
+                 "by_training_preset": {"paper": {"planned": 4, "done": 0}, "default": {"planned": 4, "done": 0}}}}}
+    rc, out = _main(["reproduce", "--status", "--root", str(tmp_path), "--only", "fig6"])
+    assert out.splitlines() == ["fig6        1 of   40 trials done (full: paper 1 of 20, default 0 of 20)"]
     rc, out = _main(["reproduce", "--status", "--json", "--preset", "quick", "--root", str(tmp_path)])
-    assert json.loads(out)["experiments"]["fig12"] == {"planned": 6, "done": 0, "stale": 0, "running": 0}
+    assert _totals(json.loads(out)["experiments"]["fig12"]) == {"planned": 6, "done": 0, "stale": 0, "running": 0}
 
 
 def test_a_done_trial_is_not_rerun_and_a_shared_one_only_evaluates(tmp_path):
@@ -239,8 +252,8 @@ def test_a_done_trial_is_not_rerun_and_a_shared_one_only_evaluates(tmp_path):
     runs = tmp_path / "runs"
     out = trial.run_trial(work[0], tmp_path, runs, report=None)
     assert out["training"] == "trained"
-    assert status(plan, tmp_path) == {"experiments": {"fig6": {"planned": 1, "done": 1, "stale": 0, "running": 0},
-                                                      "fig7": {"planned": 1, "done": 1, "stale": 0, "running": 0}}}
+    assert {k: _totals(v) for k, v in status(plan, tmp_path)["experiments"].items()} == {
+        "fig6": {"planned": 1, "done": 1, "stale": 0, "running": 0}, "fig7": {"planned": 1, "done": 1, "stale": 0, "running": 0}}
     assert missing_work(plan, tmp_path) == []  # nothing left: a second --run does nothing
     fig7 = planmod.results_dir(tmp_path, "fig7", "default-tbh-ddpg-s1-seed0-e2")
     assert (fig7 / "actors.pt").is_file() and not (fig7 / "metrics.csv").exists()  # fig7 keeps actors, no curve
@@ -340,7 +353,7 @@ def test_a_result_of_an_earlier_preset_version_is_stale_and_trained_again(tmp_pa
     doc = json.loads((res / "eval.json").read_text())
     (res / "eval.json").write_text(json.dumps(dict(doc, preset_sha256="0" * 64)))
     (runs / tid / trial.PRESET_FILE).write_text("0" * 64 + "\n")
-    assert status(plan, tmp_path)["experiments"]["fig6"] == {"planned": 1, "done": 0, "stale": 1, "running": 0}
+    assert _totals(status(plan, tmp_path)["experiments"]["fig6"]) == {"planned": 1, "done": 0, "stale": 1, "running": 0}
     again = missing_work(plan, tmp_path)
     assert [w["trial_id"] for w in again] == [tid]
     # the committed actors of the old version are not restored for it (they are for the old hash)
@@ -351,7 +364,7 @@ def test_a_result_of_an_earlier_preset_version_is_stale_and_trained_again(tmp_pa
     assert out["training"] == "trained"  # not "finished before": the old run was set aside
     assert (runs / f"{tid}.stale-00000000" / "actors.pt").is_file()
     assert json.loads((res / "eval.json").read_text())["preset_sha256"] == current
-    assert status(plan, tmp_path)["experiments"]["fig6"] == {"planned": 1, "done": 1, "stale": 0, "running": 0}
+    assert _totals(status(plan, tmp_path)["experiments"]["fig6"]) == {"planned": 1, "done": 1, "stale": 0, "running": 0}
 
 
 def test_a_run_restored_from_a_stale_result_is_trained_again(tmp_path):
@@ -977,7 +990,7 @@ def test_ray_tune_runs_one_trial_end_to_end(tmp_path):
     assert len(work) == 1
     failed = run_ray(work, tmp_path, tmp_path / "runs" / "reproduce", max_concurrent=1)
     assert failed == 0
-    assert status(plan, tmp_path)["experiments"]["fig6"] == {"planned": 1, "done": 1, "stale": 0, "running": 0}
+    assert _totals(status(plan, tmp_path)["experiments"]["fig6"]) == {"planned": 1, "done": 1, "stale": 0, "running": 0}
     doc = json.loads((planmod.results_dir(tmp_path, "fig6", work[0]["trial_id"]) / "eval.json").read_text())
     assert doc["trial_id"] == "default-tbh-ddpg-s1-seed0-e2" and doc["settings"][0]["learned"]["episodes"] == 1
     # which version of the default preset trained it: the hash of the preset file's bytes
@@ -1061,8 +1074,8 @@ def test_a_trial_another_process_runs_is_skipped_not_trained_twice(tmp_path, cap
         assert "another process is running it" in capsys.readouterr().err
         assert missing_work(plan, tmp_path) == work and not (runs / work[0]["trial_id"]).exists()
         # and --status counts it as running
-        assert status(plan, tmp_path, runs)["experiments"]["fig6"] == {"planned": 1, "done": 0, "stale": 0,
-                                                                       "running": 1}
+        assert _totals(status(plan, tmp_path, runs)["experiments"]["fig6"]) == {"planned": 1, "done": 0, "stale": 0,
+                                                                                "running": 1}
     finally:
         holder.communicate("", timeout=30)
     # the lock goes with its process: not running any more, and the next run trains the trial

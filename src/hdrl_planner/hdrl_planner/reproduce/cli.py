@@ -90,7 +90,8 @@ def cmd_reproduce(args) -> int:
                 for name, c in st["experiments"].items():
                     stale = f", {c['stale']} stale (an earlier preset version: --run retrains them)" if c["stale"] else ""
                     running = f", {c['running']} running now" if c["running"] else ""
-                    print(f"{name:<8} {c['done']:>4} of {c['planned']:>4} trials done ({preset}){running}{stale}")
+                    parts = ", ".join(f"{p} {b['done']} of {b['planned']}" for p, b in c["by_training_preset"].items())
+                    print(f"{name:<8} {c['done']:>4} of {c['planned']:>4} trials done ({preset}: {parts}){running}{stale}")
             return 0
         from .compute import estimate, load_rates
 

@@ -295,10 +295,10 @@ def done_counts(root: Path, plan: Plan, experiment: str) -> tuple[int, int, int]
 
 
 def status(plan: Plan, root: Path, runs_root: Path | None = None) -> dict:
-    """``{"experiments": {exp: {"planned": P, "done": D, "stale": S, "running": R}}}`` (the
-    ``--status --json`` object); a stale result does not count as done, and running counts the
-    trials not done whose lock (:mod:`.lock`) some process holds in ``runs_root`` (default
-    ``ROOT/runs/reproduce``)."""
+    """``{"experiments": {exp: {"planned": P, "done": D, "stale": S, "running": R, "by_training_preset":
+    {preset: {"planned": .., "done": ..}}}}}`` (the ``--status --json`` object); a stale result does
+    not count as done, and running counts the trials not done whose lock (:mod:`.lock`) some process
+    holds in ``runs_root`` (default ``ROOT/runs/reproduce``)."""
     from .lock import is_running
 
     runs_root = Path(root) / RUNS_SUBDIR if runs_root is None else Path(runs_root)
@@ -306,7 +306,13 @@ def status(plan: Plan, root: Path, runs_root: Path | None = None) -> dict:
     for name, ids in plan.by_experiment.items():
         done, stale, planned = done_counts(root, plan, name)
         running = sum(1 for t in ids if not plan_done(plan, root, name, t) and is_running(runs_root, t))
-        out[name] = {"planned": planned, "done": done, "stale": stale, "running": running}
+        by_preset: dict[str, dict[str, int]] = {}
+        for t in ids:
+            c = by_preset.setdefault(plan.trials[t].spec.training_preset, {"planned": 0, "done": 0})
+            c["planned"] += 1
+            c["done"] += plan_done(plan, root, name, t)
+        out[name] = {"planned": planned, "done": done, "stale": stale, "running": running,
+                     "by_training_preset": by_preset}
     return {"experiments": out}
 
 
