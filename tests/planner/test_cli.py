@@ -112,6 +112,26 @@ def test_validate_bad_config(capsys, write_yaml):
     assert any(str(path) in ln and "uav.typo" in ln and "unknown key" in ln for ln in out.splitlines())
 
 
+def test_validate_an_experiment_file(capsys, tmp_path):
+    import yaml
+
+    from hdrl_planner.reproduce.spec import EXPERIMENTS_DIR
+
+    data = yaml.safe_load((EXPERIMENTS_DIR / "fig9.yaml").read_text())
+    good = tmp_path / "fig9.yaml"
+    good.write_text(yaml.safe_dump(data))
+    code, out, _ = run_main(capsys, "validate", str(good))
+    assert code == 0 and out.strip() == "ok"
+    # checked as an experiment, not as a config: its own problems, each naming the file and the field
+    data["train"]["scenarios"] = ["layouts/missing.yaml"]
+    data["train"]["typo"] = 1
+    good.write_text(yaml.safe_dump(data))
+    code, out, _ = run_main(capsys, "validate", str(good))
+    assert code == 1
+    assert f"{good}: train.typo: unknown key" in out
+    assert out.count(str(good)) == len(out.splitlines())  # every line names the file
+
+
 def test_bad_set_value_exits_2_without_traceback():
     r = hdrl("episode", "--policy", "hover", "--set", "uav.energy_max=-5")
     assert r.returncode == 2

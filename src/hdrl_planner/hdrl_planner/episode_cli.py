@@ -48,6 +48,10 @@ def cmd_validate(args) -> int:
         if isinstance(data, dict) and "map" in data:
             cfg = load_config(args.config) if args.config else Config()
             scenario_from_dict(data, str(path), cfg)
+        elif isinstance(data, dict) and "experiment" in data:  # an experiment file of hdrl reproduce
+            from .reproduce.spec import experiment_from_dict
+
+            experiment_from_dict(data, str(path))
         else:
             from hdrl_interfaces.config import config_from_dict
 
@@ -86,7 +90,7 @@ def register(sub) -> None:
     p.add_argument("--json", action="store_true", help="print exactly one JSON object")
     p.set_defaults(func=cmd_episode)
 
-    p = sub.add_parser("validate", help="check a scenario or config YAML file")
+    p = sub.add_parser("validate", help="check a scenario, config or experiment (hdrl reproduce) YAML file")
     p.add_argument("file")
     p.add_argument("--config", default=None, help="config to validate a scenario against (energy, D_max)")
     p.set_defaults(func=cmd_validate)
