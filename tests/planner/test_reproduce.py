@@ -314,6 +314,25 @@ def test_an_experiment_on_a_user_s_scenario_file_trains_evaluates_and_reports(tm
     assert len(changed) == 1 and changed != list(plan.trials) and changed[0].startswith("default-tbh-ddpg-smy_field.")
 
 
+def test_a_scenario_file_is_checked_under_the_experiment_s_own_configuration(tmp_path):
+    # a node holding 70 Mb exceeds the default D_max of 65 Mb: refused, unless the experiment's
+    # train.overrides raise D_max (then every trial trains with that configuration)
+    d = tiny_experiments(tmp_path, names=("fig9",))
+    layout = yaml.safe_load((ROOT / "tests" / "data" / "layouts" / "hand_a.yaml").read_text())
+    layout["iot_nodes"][0]["data_mb"] = 70
+    (d / "layouts").mkdir()
+    (d / "layouts" / "big.yaml").write_text(yaml.safe_dump(layout))
+    data = yaml.safe_load((d / "fig9.yaml").read_text())
+    data["train"]["scenarios"] = ["layouts/big.yaml"]
+    path = _write(d, "fig9", data)
+    with pytest.raises(ConfigError) as exc:
+        load_experiment(path)
+    assert any("big.yaml: iot_nodes[0].data_mb" in p and "65" in p for p in exc.value.problems), exc.value.problems
+    data["train"]["overrides"] = ["field.storage_mb=80"]
+    path = _write(d, "fig9", data)
+    assert load_experiment(path).train.overrides == ("field.storage_mb=80",)
+
+
 @pytest.mark.parametrize("scenario, message", [
     ("layouts/missing.yaml", "no such scenario file"),
     ("four", "must be one of 1, 2, 3 or a scenario file (.yaml), got 'four'"),

@@ -373,7 +373,7 @@ def semantic_problems(exp: Experiment, stem: str, source: str | Path = "") -> li
             out.append(f"train.scenarios[{i}]: must be one of {', '.join(SCENARIO_KEYS)} or a scenario file "
                        f"(.yaml), got {short(s)}")
             continue
-        problem = scenario_file_problem(scenario_path(s, source))
+        problem = scenario_file_problem(scenario_path(s, source), t.training_presets, t.overrides)
         if problem:
             out.append(f"train.scenarios[{i}]: {problem}")
         for k, v in enumerate(t.variants):
@@ -472,17 +472,26 @@ def scenario_path(ref: str, source: str | Path) -> Path:
     return path if path.is_absolute() else (Path(source).parent / path)
 
 
-def scenario_file_problem(path: Path) -> str:
-    """Why the scenario file cannot be trained on ('' when it can): missing, or invalid (its own
-    problems, each naming the file and the field)."""
+def scenario_file_problem(path: Path, training_presets: tuple[str, ...] = (), overrides: tuple[str, ...] = ()) -> str:
+    """Why the scenario file cannot be trained on ('' when it can): missing, or invalid under the
+    configuration of a training preset with the experiment's ``train.overrides`` (its own problems,
+    each naming the file and the field; a bad override is reported as such, not here)."""
+    from hdrl_interfaces.config import load_config
     from hdrl_interfaces.scenario import load_scenario
+
+    from ..learning.presets import preset_overrides
 
     if not path.is_file():
         return f"{path}: no such scenario file"
-    try:
-        load_scenario(str(path))
-    except ConfigError as exc:
-        return "; ".join(exc.problems)
+    for preset in [p for p in training_presets if p in TRAINING_PRESETS] or [None]:
+        try:
+            cfg = load_config(None, (preset_overrides(preset) if preset else []) + list(overrides))
+        except ConfigError:
+            continue  # the overrides' own problem (train.overrides)
+        try:
+            load_scenario(str(path), cfg)
+        except ConfigError as exc:
+            return "; ".join(exc.problems)
     return ""
 
 
