@@ -1007,8 +1007,11 @@ def test_ray_tune_runs_one_trial_end_to_end(tmp_path):
     plan = make_plan(exps, "quick")
     work = missing_work(plan, tmp_path)
     assert len(work) == 1
-    failed = run_ray(work, tmp_path, tmp_path / "runs" / "reproduce", max_concurrent=1)
+    _git_repo(tmp_path)
+    failed = run_ray(work, tmp_path, tmp_path / "runs" / "reproduce", max_concurrent=1, commit=True)
     assert failed == 0
+    # --commit: the driver committed the trial's results when Tune reported it complete
+    assert _git(tmp_path, "log", "--format=%s") == ["reproduce: default-tbh-ddpg-s1-seed0-e2 (fig6)"]
     assert _totals(status(plan, tmp_path)["experiments"]["fig6"]) == {"planned": 1, "done": 1, "stale": 0, "running": 0}
     doc = json.loads((planmod.results_dir(tmp_path, "fig6", work[0]["trial_id"]) / "eval.json").read_text())
     assert doc["trial_id"] == "default-tbh-ddpg-s1-seed0-e2" and doc["settings"][0]["learned"]["episodes"] == 1
@@ -1044,6 +1047,56 @@ def test_every_algorithm_trains_with_both_presets(tmp_path):
             rows = read_metrics(run)
             assert len(rows) == 2 and (run / "actors.pt").is_file()
             assert rows[-1]["upper_updates"] > 0  # the networks updated (learning_starts 100)
+
+
+def _git(root: Path, *args: str) -> list[str]:
+    import subprocess
+
+    return subprocess.run(["git", "-C", str(root), *args], capture_output=True, text=True,
+                          check=True).stdout.splitlines()
+
+
+def _git_repo(root: Path) -> None:
+    _git(root, "init", "-q")
+    _git(root, "config", "user.name", "sweep test")
+    _git(root, "config", "user.email", "sweep@test.invalid")
+
+
+def test_commit_puts_each_finished_trial_in_its_own_commit_and_nothing_else(tmp_path):
+    d = tiny_experiments(tmp_path, names=("fig6", "fig7"), algorithms=("tbh-ddpg", "tbjn-ddpg"))
+    _git_repo(tmp_path)
+    (tmp_path / "notes.txt").write_text("mine")  # the user's own work: untracked ...
+    (tmp_path / "staged.txt").write_text("staged")
+    _git(tmp_path, "add", "staged.txt")  # ... and staged: neither goes into the sweep's commits
+    rc, _ = _main(["reproduce", "--run", "--serial", "--commit", "--no-report", "--preset", "quick",
+                   "--experiments-dir", str(d), "--root", str(tmp_path)])
+    assert rc == 0
+    # two trials (TBH-DDPG, TBJN-DDPG of the default preset), each serving fig6 and fig7: one commit each
+    assert _git(tmp_path, "log", "--format=%s") == ["reproduce: default-tbjn-ddpg-s1-seed0-e2 (fig6, fig7)",
+                                                   "reproduce: default-tbh-ddpg-s1-seed0-e2 (fig6, fig7)"]
+    files = _git(tmp_path, "show", "--name-only", "--format=", "HEAD")
+    assert files and all(f.startswith("docs/results/reproduce/fig6/default-tbjn-ddpg-s1-seed0-e2/")
+                         or f.startswith("docs/results/reproduce/fig7/default-tbjn-ddpg-s1-seed0-e2/") for f in files)
+    assert {"docs/results/reproduce/fig6/default-tbjn-ddpg-s1-seed0-e2/eval.json",
+            "docs/results/reproduce/fig7/default-tbjn-ddpg-s1-seed0-e2/actors.pt"} <= set(files)
+    assert _git(tmp_path, "status", "--porcelain") == ["A  staged.txt", "?? experiments/", "?? notes.txt", "?? runs/"]
+
+
+def test_commit_is_refused_where_it_cannot_commit(tmp_path, capsys):
+    from hdrl_planner.cli import main
+    from hdrl_planner.reproduce.commit import repository_problem
+
+    d = tiny_experiments(tmp_path, names=("fig6",))
+    assert main(["reproduce", "--run", "--serial", "--commit", "--preset", "quick", "--experiments-dir", str(d),
+                 "--root", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert f"reproduce --commit: {tmp_path} is not in a git work tree" in err and "Traceback" not in err
+    assert not (tmp_path / "runs").exists()  # refused before anything ran
+    assert main(["reproduce", "--status", "--commit", "--root", str(tmp_path)]) == 2
+    assert "--commit goes with --run" in capsys.readouterr().err
+    _git(tmp_path, "init", "-q")
+    problem = repository_problem(tmp_path)
+    assert problem is None or "git has no user." in problem  # a machine without an identity says so
 
 
 def test_an_interrupted_sweep_says_so_and_exits_1(tmp_path, monkeypatch, capsys):

@@ -74,6 +74,8 @@ def cmd_reproduce(args) -> int:
         raise UsageError(f"reproduce: give at most one of --run, --status, --estimate, --calibrate (got {', '.join(modes)})")
     if args.json and not args.status and not args.estimate:
         raise UsageError("reproduce: --json goes with --status or --estimate")
+    if args.commit and not args.run:
+        raise UsageError("reproduce: --commit goes with --run")
     keep = _trial_filter(args)
     exps = _experiments(args)
     from .plan import make_plan, missing_work, restrict, shared_trials, status
@@ -118,6 +120,11 @@ def cmd_reproduce(args) -> int:
         print(f"wrote {path}")
         return 0
     if args.run:
+        if args.commit:
+            from .commit import repository_problem
+
+            if (problem := repository_problem(root)) is not None:
+                raise UsageError(f"reproduce {problem}")
         preset = "full" if args.preset == "auto" else args.preset
         plan = restrict(make_plan(exps, preset), keep)
         if not plan.trials:
@@ -142,12 +149,12 @@ def cmd_reproduce(args) -> int:
         if args.serial:
             from .sweep import run_serial
 
-            failed = run_serial(work, root, runs)
+            failed = run_serial(work, root, runs, commit=args.commit)
         else:
             from .sweep import run_ray
 
             failed = run_ray(work, root, runs, address=args.address, max_concurrent=args.max_concurrent,
-                             name=f"reproduce-{preset}")
+                             name=f"reproduce-{preset}", commit=args.commit)
         # counted from the results on disk: an interrupted sweep (Ctrl-C) leaves trials not done
         # (only this run's trials: results removed meanwhile by hand are not this run's)
         ran = {w["trial_id"] for w in work}
@@ -212,6 +219,9 @@ def register(sub) -> None:
     p.add_argument("--runs-dir", default=None, help="training runs (default ROOT/runs/reproduce)")
     p.add_argument("--experiments-dir", default=None, help="experiment YAML files (default: the packaged ones)")
     p.add_argument("--no-report", action="store_true", help="with --run: do not regenerate REPRODUCTION.md after")
+    p.add_argument("--commit", action="store_true",
+                   help="with --run: commit each finished trial's results to git (one commit per trial, its "
+                        "result folders only)")
     p.add_argument("--calibrate-episodes", type=count(3), default=8, help=argparse_suppress())
     p.set_defaults(func=cmd_reproduce)
 

@@ -32,9 +32,12 @@ METRIC_COLUMNS = {"phase": "phase", "episode": "episode", "episodes": "of", "rew
                   "avg100": "avg100", "ep_per_min": "ep/min", "eta_min": "ETA min"}
 
 
-def run_serial(work: list[dict], root: Path, runs_root: Path, report=print_progress) -> int:
+def run_serial(work: list[dict], root: Path, runs_root: Path, report=print_progress, commit: bool = False) -> int:
     """Every work item in order, in this process (no Ray), the trials sharing their reference
-    results (:class:`~.trial.ReferenceResults`).  Returns the number of failures."""
+    results (:class:`~.trial.ReferenceResults`); with ``commit``, each finished trial's results are
+    committed (:mod:`.commit`).  Returns the number of failures."""
+    from .commit import commit_trial
+
     failures = 0
     references = ReferenceResults()
     for k, item in enumerate(work, 1):
@@ -42,6 +45,8 @@ def run_serial(work: list[dict], root: Path, runs_root: Path, report=print_progr
               file=sys.stderr, flush=True)
         try:
             run_trial(item, root, runs_root, FileSink(root), report, references)
+            if commit:
+                commit_trial(Path(root), item)
         except TrialBusy as exc:  # not a failure: it stays not done here, and the other process does it
             print(f"trial {exc}", file=sys.stderr, flush=True)
         except Exception as exc:  # noqa: BLE001 - one failed trial does not stop the sweep
@@ -91,9 +96,24 @@ def _tune_trial(config: dict, works: dict, root: str, runs_root: str, sink) -> N
                  "ep_per_min": 0.0, "eta_min": 0.0, "written": len(out["written"])})
 
 
+def _commit_callback(works: dict, root: Path):
+    """A Tune callback that commits each trial's results when it completes (on the driver, where
+    the results are written)."""
+    from ray import tune
+
+    from .commit import commit_trial
+
+    class CommitResults(tune.Callback):
+        def on_trial_complete(self, iteration, trials, trial, **info):
+            commit_trial(root, works[trial.config["trial_id"]])
+
+    return CommitResults()
+
+
 def run_ray(work: list[dict], root: Path, runs_root: Path, address: str | None = None,
-            max_concurrent: int | None = None, name: str = "reproduce") -> int:
-    """Every work item as one Ray Tune trial (1 CPU each).  Returns the number of failed trials."""
+            max_concurrent: int | None = None, name: str = "reproduce", commit: bool = False) -> int:
+    """Every work item as one Ray Tune trial (1 CPU each); with ``commit``, each finished trial's
+    results are committed (:mod:`.commit`).  Returns the number of failed trials."""
     if not work:
         return 0
     init_ray(address)
@@ -122,7 +142,8 @@ def run_ray(work: list[dict], root: Path, runs_root: Path, address: str | None =
                                         trial_dirname_creator=lambda t: t.config["trial_id"]),
             run_config=tune.RunConfig(name=f"{name}-{time.strftime('%Y%m%d-%H%M%S')}", storage_path=str(storage),
                                       failure_config=tune.FailureConfig(max_failures=0),
-                                      progress_reporter=reporter, verbose=1))
+                                      progress_reporter=reporter, verbose=1,
+                                      callbacks=[_commit_callback(works, Path(root).resolve())] if commit else None))
         results = tuner.fit()
         failed = [r for r in results if r.error is not None]
         for r in failed:
