@@ -1012,6 +1012,8 @@ def test_ray_tune_runs_one_trial_end_to_end(tmp_path):
     assert failed == 0
     # --commit: the driver committed the trial's results when Tune reported it complete
     assert _git(tmp_path, "log", "--format=%s") == ["reproduce: default-tbh-ddpg-s1-seed0-e2 (fig6)"]
+    assert "docs/results/reproduce/fig6/default-tbh-ddpg-s1-seed0-e2/eval.json" in _git(
+        tmp_path, "show", "--name-only", "--format=", "HEAD")  # written (through the sink) before the commit
     assert _totals(status(plan, tmp_path)["experiments"]["fig6"]) == {"planned": 1, "done": 1, "stale": 0, "running": 0}
     doc = json.loads((planmod.results_dir(tmp_path, "fig6", work[0]["trial_id"]) / "eval.json").read_text())
     assert doc["trial_id"] == "default-tbh-ddpg-s1-seed0-e2" and doc["settings"][0]["learned"]["episodes"] == 1
