@@ -1107,7 +1107,7 @@ def test_an_interrupted_sweep_says_so_and_exits_1(tmp_path, monkeypatch, capsys)
     from hdrl_planner.cli import main as hdrl_main
     from hdrl_planner.reproduce import sweep
 
-    def stopped_after_one(work, root, runs):  # the first trial ends, then Ctrl-C
+    def stopped_after_one(work, root, runs, commit=False):  # the first trial ends, then Ctrl-C
         trial.run_trial(work[0], root, runs, report=None)
         return 0
 
@@ -1192,7 +1192,7 @@ def test_a_run_can_take_part_of_the_plan(tmp_path, monkeypatch, capsys):
     from hdrl_planner.reproduce import sweep
 
     seen = []
-    monkeypatch.setattr(sweep, "run_serial", lambda work, root, runs: seen.extend(w["trial_id"] for w in work) or 0)
+    monkeypatch.setattr(sweep, "run_serial", lambda work, root, runs, commit=False: seen.extend(w["trial_id"] for w in work) or 0)
     base = ["reproduce", "--run", "--serial", "--root", str(tmp_path), "--only", "fig6", "--no-report"]
     hdrl_main(base + ["--training-presets", "default", "--algorithms", "tbh-sac,tdma-ddpg", "--seeds", "1,3"])
     assert seen == ["default-tbh-sac-s1-seed1-e1500", "default-tbh-sac-s1-seed3-e1500",
