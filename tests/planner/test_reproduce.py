@@ -1082,6 +1082,16 @@ def test_commit_puts_each_finished_trial_in_its_own_commit_and_nothing_else(tmp_
     assert {"docs/results/reproduce/fig6/default-tbjn-ddpg-s1-seed0-e2/eval.json",
             "docs/results/reproduce/fig7/default-tbjn-ddpg-s1-seed0-e2/actors.pt"} <= set(files)
     assert _git(tmp_path, "status", "--porcelain") == ["A  staged.txt", "?? experiments/", "?? notes.txt", "?? runs/"]
+    # with the report (no --no-report): nothing left to train, the regenerated page and its figures
+    # are committed, again nothing else
+    rc, _ = _main(["reproduce", "--run", "--serial", "--commit", "--preset", "quick", "--experiments-dir", str(d),
+                   "--root", str(tmp_path)])
+    assert rc == 0
+    assert _git(tmp_path, "log", "-1", "--format=%s") == ["reproduce: REPRODUCTION.md regenerated"]
+    files = _git(tmp_path, "show", "--name-only", "--format=", "HEAD")
+    assert "docs/REPRODUCTION.md" in files and "docs/results/reproduce/fig6/fig6.png" in files
+    assert all(f == "docs/REPRODUCTION.md" or f.endswith(".png") for f in files)
+    assert _git(tmp_path, "status", "--porcelain") == ["A  staged.txt", "?? experiments/", "?? notes.txt", "?? runs/"]
 
 
 def test_commit_is_refused_where_it_cannot_commit(tmp_path, capsys):

@@ -166,6 +166,10 @@ def cmd_reproduce(args) -> int:
               + f", {(time.monotonic() - t0) / 60:.1f} min", file=sys.stderr, flush=True)
         if not args.no_report:
             _report(root, exps, args)
+            if args.commit:
+                from .commit import commit_report
+
+                commit_report(root)
         return 1 if failed or stopped > 0 else 0
     _report(root, exps, args)
     return 0

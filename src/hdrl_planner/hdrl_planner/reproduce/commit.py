@@ -17,7 +17,11 @@ import sys
 import time
 from pathlib import Path
 
-from .plan import results_dir
+from .plan import RESULTS_SUBDIR, results_dir
+
+#: What ``hdrl reproduce`` (the report) writes, relative to the root: the page and its figures.
+REPORT_PATH = Path("docs") / "REPRODUCTION.md"
+FIGURES_GLOB = f"{RESULTS_SUBDIR.as_posix()}/*/*.png"
 
 #: How long a commit waits, in all, for another process's git index lock (seconds).
 LOCK_WAIT_S = 30.0
@@ -51,18 +55,30 @@ def commit_trial(root: Path, item: dict) -> str | None:
              if results_dir(root, e, tid).is_dir()]
     if not paths:
         return None
-    message = f"reproduce: {tid} ({', '.join(experiments)})"
+    return commit_paths(root, paths, f"reproduce: {tid} ({', '.join(experiments)})", tid)
+
+
+def commit_report(root: Path) -> str | None:
+    """Commit the regenerated REPRODUCTION.md and the figures (new, changed and removed ones), after a
+    ``--run --commit`` that wrote the report."""
+    return commit_paths(root, [str(REPORT_PATH), f":(glob){FIGURES_GLOB}"],
+                        "reproduce: REPRODUCTION.md regenerated", "REPRODUCTION.md")
+
+
+def commit_paths(root: Path, paths: list[str], message: str, what: str) -> str | None:
+    """``git add -A`` and commit exactly ``paths`` (git pathspecs, relative to ``root``); the new
+    commit's hash, or None (nothing to commit, or a failure, printed)."""
     try:
-        return _commit(root, paths, message, tid)
+        return _commit(root, paths, message, what)
     except (OSError, subprocess.SubprocessError) as exc:  # a git that hangs or vanished: the sweep goes on
-        print(f"--commit: could not commit {tid}: {exc}", file=sys.stderr, flush=True)
+        print(f"--commit: could not commit {what}: {exc}", file=sys.stderr, flush=True)
         return None
 
 
 def _commit(root: Path, paths: list[str], message: str, tid: str) -> str | None:
     deadline = time.monotonic() + LOCK_WAIT_S
     while True:
-        add = _git(root, "add", "--", *paths)
+        add = _git(root, "add", "-A", "--", *paths)
         out = add if add.returncode != 0 else _git(root, "commit", "-q", "-m", message, "--", *paths)
         if out.returncode == 0:
             return _git(root, "rev-parse", "HEAD").stdout.strip()
