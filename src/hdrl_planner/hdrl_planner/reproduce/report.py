@@ -28,6 +28,8 @@ import numpy as np
 
 from .plan import (Plan, RESULTS_SUBDIR, TrainSpec, done_counts, is_done, is_stale, make_plan, read_eval_json,
                    results_dir, scenario_name)
+from .fmt import fmt as _fmt
+from .fmt import pct as _pct
 from .spec import COST_PAPER_COLUMN, COST_RATIO_TOLERANCE, Claim, Experiment
 from .summary import Findings, paper_idle_episodes, summary_lines
 
@@ -262,14 +264,6 @@ def rows_of(exp: Experiment, results: list[TrialResult]) -> list[Row]:
 
 
 # ---- claims -------------------------------------------------------------------------------------------------
-def _fmt(v: float | None, digits: int = 1) -> str:
-    if v is None or (isinstance(v, float) and math.isnan(v)):
-        return "-"
-    if digits == 0:  # episodes: whole numbers as such, a mean over seeds with its decimal (41 vs 41.2)
-        return f"{v:.0f}" if float(v).is_integer() else f"{v:.1f}"
-    return f"{v:.{digits}f}"
-
-
 VERDICTS = {"yes": "holds", "no": "does not hold", "noise": "within the noise"}
 
 
@@ -781,10 +775,6 @@ def table_curves(exp: Experiment, rows: list[Row]) -> list[str]:
                 f"{_fmt(pv.reward, 2) if pv and pv.reward is not None else (pv.text if pv else '-')} | "
                 f"{'-'.join(map(str, pv.converged)) if pv and pv.converged else '-'} |")
     return lines
-
-
-def _pct(v: float | None) -> str:
-    return "-" if v is None else f"{100 * v:.0f}%"
 
 
 def table_settings(exp: Experiment, rows: list[Row], metric: str, label: str, ref_key: str) -> list[str]:

@@ -14,6 +14,7 @@ import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
+from .fmt import fmt, pct
 from .plan import scenario_name
 
 if TYPE_CHECKING:  # the report's types, for the signatures only (the report imports this module)
@@ -71,14 +72,6 @@ def preset_config(name: str):
     return load_config(None, preset_overrides(name))
 
 
-def _f(v: float | None, digits: int = 1) -> str:
-    return "-" if v is None else f"{v:.{digits}f}"
-
-
-def _pct(v: float | None) -> str:
-    return "-" if v is None else f"{100 * v:.0f}%"
-
-
 def _join(items: list[str]) -> str:
     return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
 
@@ -126,20 +119,20 @@ def paper_preset_reason(experiments: list[Experiment], findings: Findings, names
         return []
     cfg = preset_config("paper")
     up, lo, rw = cfg.agent.upper, cfg.agent.lower, cfg.reward
-    evals = _join([f"{names[a]} {_f(r.metric('eval_reward'))} ({_pct(r.metric('landed_rate'))} landed)"
+    evals = _join([f"{names[a]} {fmt(r.metric('eval_reward'))} ({pct(r.metric('landed_rate'))} landed)"
                    for a, r in rows.items()])
-    papers = _join([f"{_f(_paper_reward(exp, a), 2)} for {names[a]}" for a in short])
+    papers = _join([f"{fmt(_paper_reward(exp, a), 2)} for {names[a]}" for a in short])
     oracle = next(iter(rows.values())).reference("oracle")
     spreads = [r.metric_std("final_reward") for r in rows.values() if r.metric_std("final_reward") is not None]
     seeds = max(len(r.results) for r in rows.values())
     text = (f"* **The paper preset (Table 4 and Algorithm 1 as written) falls short of the paper's rewards.** "
             f"Noise-free evaluation of the {exp.paper_item} models, mean over the seeds: {evals}; the paper "
-            f"reports {papers}, and the oracle reaches {_f(oracle)}. A UAV that does not land flies until the "
+            f"reports {papers}, and the oracle reaches {fmt(oracle)}. A UAV that does not land flies until the "
             f"battery is empty: it pays the return penalty r_return while E <= E_tsd and the crash penalty "
             f"r_nland = {rw.crash_factor_distance:g} d_re {'-' if rw.crash_factor_constant < 0 else '+'} "
             f"{abs(rw.crash_factor_constant):g} at the end (MODEL.md 7).")
     if spreads and seeds > 1:
-        text += (f" The seeds spread widely (final MA100 std up to {_f(max(spreads))} over {seeds} seeds), which puts "
+        text += (f" The seeds spread widely (final MA100 std up to {fmt(max(spreads))} over {seeds} seeds), which puts "
                  "many of the paper's comparisons on this preset within the noise.")
     ours = preset_config("default").agent
     settings = []  # (the paper preset's setting in words, whether the default preset changes it)
@@ -187,18 +180,18 @@ def default_band_reason(experiments: list[Experiment], findings: Findings, names
     reward = {a: r.metric("eval_reward") for a, r in rows.items() if r.metric("eval_reward") is not None}
     reach = [a for a, v in reward.items() if v >= (1 - NEAR_ORACLE) * oracle]
     text = (f"* **Under the default configuration the band does not bind on scenario {scenario_name(any_row.scenario)}: "
-            f"energy and timing decide the reward.** The oracle reaches {_f(oracle)} against the ceiling {_f(ceiling)} (the reward of collecting "
+            f"energy and timing decide the reward.** The oracle reaches {fmt(oracle)} against the ceiling {fmt(ceiling)} (the reward of collecting "
             "everything that grows while flying the shortest way to the landing zone, hovering there and landing; "
-            f"`hdrl_planner.bounds`) and greedy {_f(greedy)}")
+            f"`hdrl_planner.bounds`) and greedy {fmt(greedy)}")
     if reach:
-        text += (f"; with the default preset {_join([f'{names[a]} {_f(reward[a])}' for a in reach])} "
+        text += (f"; with the default preset {_join([f'{names[a]} {fmt(reward[a])}' for a in reach])} "
                  f"{'comes' if len(reach) == 1 else 'come'} within {NEAR_ORACLE:.0%} of the oracle")
     cfg = preset_config("default")
     growth = cfg.field.growth_mb
     lost = _lost_at(experiments, findings, "default", growth)
     below = [a for a in reward if a not in reach and a in lost]
     if below:
-        text += (f", while {_join([f'{names[a]} ({_f(reward[a])}) loses {_f(lost[a])} Mb' for a in below])} "
+        text += (f", while {_join([f'{names[a]} ({fmt(reward[a])}) loses {fmt(lost[a])} Mb' for a in below])} "
                  f"per episode to the storage cap at the trained growth d_inc = {growth:g} Mb (Fig. 8), and r_lo "
                  f"counts {cfg.reward.loss_penalty:g} for every node at the cap in every slot (MODEL.md 7)")
     text += (". So the algorithms that split the band well differ little here; the band binds where the paper's "
@@ -232,9 +225,9 @@ def model_reason(experiments: list[Experiment], findings: Findings) -> list[str]
             "but not its numbers.** The paper's maps are figures only, so the three layouts are MODEL.md's, as are the "
             "points its text leaves open (README, Model choices)")
     if ceiling is not None and best is not None:
-        text += (f"; the attainable reward on scenario {scenario_name(any_row.scenario)} is {_f(ceiling)} (the ceiling), "
+        text += (f"; the attainable reward on scenario {scenario_name(any_row.scenario)} is {fmt(ceiling)} (the ceiling), "
                  "against the paper's "
-                 f"best reported reward, {_f(best, 2)}")
+                 f"best reported reward, {fmt(best, 2)}")
     # the input sizes of the map features (the paper preset's inputs; the default preset has its own)
     paper_rows = _curve_rows(experiments, findings, "paper")[1]
     dims = next(iter(paper_rows.values())).results[0].eval.get("dims") or {} if paper_rows else {}
