@@ -15,7 +15,6 @@ not update the upper level (``learning_starts`` 30000 transitions) and cost abou
 
 from __future__ import annotations
 
-import functools
 import os
 import statistics
 import sys
@@ -26,7 +25,7 @@ from pathlib import Path
 import yaml
 
 from .. import PACKAGE_DIR
-from .plan import Plan, TrainSpec
+from .plan import Plan, TrainSpec, preset_config
 
 RATES_PATH = PACKAGE_DIR / "reproduce" / "rates.yaml"
 CALIBRATION_EPISODES = 8
@@ -35,16 +34,7 @@ REFERENCE_POLICIES_COST = ("greedy", "oracle")
 
 def hidden_of(spec: TrainSpec) -> int:
     """The trial's hidden size: its preset's, or its ``--set agent.hidden_size`` override."""
-    return _hidden(spec.training_preset, spec.overrides)
-
-
-@functools.lru_cache(maxsize=None)
-def _hidden(training_preset: str, overrides: tuple[str, ...]) -> int:
-    # the config loaded once per preset and overrides: the report asks for every trial
-    from hdrl_interfaces.config import load_config
-    from ..learning.presets import preset_overrides
-
-    return int(load_config(None, preset_overrides(training_preset) + list(overrides)).agent.hidden_size)
+    return int(preset_config(spec.training_preset, tuple(spec.overrides)).agent.hidden_size)
 
 
 def rate_key(spec: TrainSpec) -> tuple[str, str, int]:

@@ -82,6 +82,17 @@ class TrainSpec:
 
 
 @functools.lru_cache(maxsize=None)
+def preset_config(training_preset: str, overrides: tuple[str, ...] = ()):
+    """The validated config of a training preset with ``--set`` overrides, loaded once per process
+    (the report and the estimate ask for it per trial and per section; configs are frozen)."""
+    from hdrl_interfaces.config import load_config
+
+    from ..learning.presets import preset_overrides
+
+    return load_config(None, preset_overrides(training_preset) + list(overrides))
+
+
+@functools.lru_cache(maxsize=None)
 def scenario_tag(scenario: str) -> str:
     """A built-in key as it is; a scenario file as ``<stem>.<6 hex of its content's SHA-256>``."""
     if scenario in SCENARIO_KEYS:

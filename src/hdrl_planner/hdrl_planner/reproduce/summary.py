@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from .fmt import fmt, pct
-from .plan import scenario_name
+from .plan import preset_config, scenario_name
 
 if TYPE_CHECKING:  # the report's types, for the signatures only (the report imports this module)
     from .report import Row
@@ -61,15 +61,6 @@ def paper_idle_episodes() -> int:
 
     periods, _slots = episode_bound(cfg)
     return math.ceil(cfg.agent.upper.learning_starts / periods)
-
-
-def preset_config(name: str):
-    """The validated config of a training preset (the default config plus the preset's overrides)."""
-    from hdrl_interfaces.config import load_config
-
-    from ..learning.presets import preset_overrides
-
-    return load_config(None, preset_overrides(name))
 
 
 def _join(items: list[str]) -> str:
