@@ -727,6 +727,9 @@ def test_the_cost_ratio_claims_are_the_paper_s_ratios_worked_by_hand():
     assert 1 - 1_201_920 / 2_865_152 == pytest.approx(0.5805, abs=5e-5)
     verdict, evidence = report.check_cost_ratio(flops, t5)
     assert verdict == "holds"
+    # the one claim dispatcher routes it there, with no rows needed (and without the experiment: no data)
+    assert report.check_claim(flops, [], "paper", exp=t5) == (verdict, evidence)
+    assert report.check_claim(flops, [], "paper") == ("no data", "")
     assert evidence == ("TBH-DDPG (128) 1,201,920 vs TBJN-DDPG (1024) 2,865,152: 58.05% less, 2.38 times smaller; "
                         "the paper's values: 58.05% less, 2.38 times smaller")
     # checkpoint bytes (16 per parameter: network, target and two Adam moments, float32) against the

@@ -289,10 +289,14 @@ def _worst(outcomes: list[str]) -> str:
     return "no" if "no" in outcomes else "noise" if "noise" in outcomes else "yes"
 
 
-def check_claim(claim: Claim, rows: list[Row], preset: str, labels: dict | None = None) -> tuple[str, str]:
+def check_claim(claim: Claim, rows: list[Row], preset: str, labels: dict | None = None,
+                exp: Experiment | None = None) -> tuple[str, str]:
     """(verdict, evidence): verdict one of holds, does not hold, within the noise, no data.  The
     comparisons of the order, lowest/highest and monotone checks go through :func:`judge`, with the
-    rows' standard errors (:meth:`Row.noise`).  ``labels``: variant tag -> label."""
+    rows' standard errors (:meth:`Row.noise`).  ``labels``: variant tag -> label.  A ``cost_ratio``
+    claim needs no rows but the claim's experiment ``exp`` (:func:`check_cost_ratio`)."""
+    if claim.check == "cost_ratio":
+        return check_cost_ratio(claim, exp) if exp is not None else ("no data", "")
     labels = labels or {}
     rows = [r for r in rows if r.training_preset == preset]
     metric = claim.metric
@@ -1085,11 +1089,11 @@ def _paper_lines(exp: Experiment, rows: list[Row], preset_list: list[str],
         lines += ["The paper's statements against ours (verdicts as stated at the top of this page):", ""]
         if preset_list:
             lines += ["| the paper says | " + " | ".join(preset_list) + " |", "|---|" + "---|" * len(preset_list)]
+            labels = {v.tag: v.label or v.tag for v in exp.train.variants}
             for c in exp.paper.claims:
                 cells = []
                 for p in preset_list:
-                    verdict, ev = (check_cost_ratio(c, exp) if c.check == "cost_ratio" else
-                                   check_claim(c, rows, p, {v.tag: v.label or v.tag for v in exp.train.variants}))
+                    verdict, ev = check_claim(c, rows, p, labels, exp)
                     if findings is not None:
                         findings.add_verdict(exp.experiment, p, verdict)
                     cells.append(f"**{verdict}**" + (f" ({ev})" if ev else ""))
