@@ -297,12 +297,18 @@ def trained_before(root: Path, trial_id: str, training_preset: str) -> bool:
                for d in (base.iterdir() if base.is_dir() else ()) if d.is_dir())
 
 
+def done_ids(root: Path, plan: Plan, experiment: str) -> tuple[set[str], int]:
+    """(the trials of ``experiment`` in ``plan`` that are done (:func:`plan_done`), how many more
+    have a stale result)."""
+    ids = plan.by_experiment[experiment]
+    done = {t for t in ids if plan_done(plan, root, experiment, t)}
+    return done, sum(is_done(root, experiment, t) for t in ids if t not in done)
+
+
 def done_counts(root: Path, plan: Plan, experiment: str) -> tuple[int, int, int]:
     """(done, stale, planned) results of ``experiment`` in ``plan`` (:func:`plan_done`)."""
-    ids = plan.by_experiment[experiment]
-    done = sum(plan_done(plan, root, experiment, t) for t in ids)
-    present = sum(is_done(root, experiment, t) for t in ids)
-    return done, present - done, len(ids)
+    done, stale = done_ids(root, plan, experiment)
+    return len(done), stale, len(plan.by_experiment[experiment])
 
 
 def status(plan: Plan, root: Path, runs_root: Path | None = None) -> dict:
@@ -315,14 +321,14 @@ def status(plan: Plan, root: Path, runs_root: Path | None = None) -> dict:
     runs_root = Path(root) / RUNS_SUBDIR if runs_root is None else Path(runs_root)
     out = {}
     for name, ids in plan.by_experiment.items():
-        done, stale, planned = done_counts(root, plan, name)
-        running = sum(1 for t in ids if not plan_done(plan, root, name, t) and is_running(runs_root, t))
+        done, stale = done_ids(root, plan, name)  # each trial's results read once
+        running = sum(1 for t in ids if t not in done and is_running(runs_root, t))
         by_preset: dict[str, dict[str, int]] = {}
         for t in ids:
             c = by_preset.setdefault(plan.trials[t].spec.training_preset, {"planned": 0, "done": 0})
             c["planned"] += 1
-            c["done"] += plan_done(plan, root, name, t)
-        out[name] = {"planned": planned, "done": done, "stale": stale, "running": running,
+            c["done"] += t in done
+        out[name] = {"planned": len(ids), "done": len(done), "stale": stale, "running": running,
                      "by_training_preset": by_preset}
     return {"experiments": out}
 
