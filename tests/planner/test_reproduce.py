@@ -555,13 +555,16 @@ def _fake_eval(spec: TrainSpec, exp, experiment: str, variant: str, reward: floa
     return doc
 
 
-def _fake_results(root: Path, exps, names, start_reward: float, final_reward: float) -> None:
-    plan = make_plan(exps, "quick")
+def _fake_results(root: Path, exps, names, start_reward: float, final_reward: float,
+                  preset: str = "quick", training_presets: tuple[str, ...] = ("paper", "default")) -> None:
+    plan = make_plan(exps, preset)
     for exp in exps:
         if exp.experiment not in names:
             continue
         for tid in plan.by_experiment[exp.experiment]:
             t = plan.trials[tid]
+            if t.spec.training_preset not in training_presets:
+                continue
             variant = next(u.variant for u in t.uses if u.experiment == exp.experiment)
             bonus = {"tbh-ddpg": 0.0, "tbjn-ddpg": -50.0, "tbh-sac": -20.0, "tdma-ddpg": -400.0}[t.spec.algo]
             d = planmod.results_dir(root, exp.experiment, tid)
@@ -582,7 +585,7 @@ _VERDICT = re.compile(r"\*\*(holds|does not hold|within the noise|no data)\*\*")
 
 def _summary_counts(summary: str) -> dict[str, list[list[str]]]:
     """experiment -> per preset column, the summary's counts expanded to a sorted verdict list."""
-    from hdrl_planner.reproduce.summary import VERDICT_ORDER
+    from hdrl_planner.reproduce.summary import FIRST_LOOK, VERDICT_ORDER
 
     plural = {"hold": "holds", "do not hold": "does not hold"}
     out = {}
@@ -592,6 +595,7 @@ def _summary_counts(summary: str) -> dict[str, list[list[str]]]:
             continue
         cols = []
         for cell in m.group(2).split(" | "):
+            cell = cell.removesuffix(f" {FIRST_LOOK}")
             got = []
             for part in ([] if cell == "-" else cell.split(", ")):
                 n, word = part.split(" ", 1)
@@ -619,6 +623,36 @@ def _section_verdicts(md: str, exps, name: str) -> list[list[str]]:
             for p, cell in zip(presets, cells):
                 cols[p].append(_VERDICT.search(cell).group(1))
     return [sorted(cols.get(p, ["no data"] * len(exp.paper.claims))) for p in exp.train.training_presets]
+
+
+def test_the_summary_counts_a_first_look_apart_from_the_full_results(tmp_path):
+    """Fig. 12 with full results of the default preset only: the paper preset's column is judged on
+    its quick trials, marked so, and left out of the totals; the default column counts as it is."""
+    exps_dir = tmp_path / "experiments"
+    for name in NAMES:
+        data = _yaml(name)
+        data["reproduction"]["quick"]["episodes"] = 150
+        data["reproduction"]["full"]["episodes"] = 160  # not the quick trials (the trial id holds the episodes)
+        _write(exps_dir, name, data)
+    exps = load_experiments(exps_dir)
+    _fake_results(tmp_path, exps, {"fig12"}, start_reward=-500.0, final_reward=1000.0)
+    _fake_results(tmp_path, exps, {"fig12"}, start_reward=-500.0, final_reward=1000.0,
+                  preset="full", training_presets=("default",))
+    md = report.write_report(tmp_path, exps)[0].read_text()
+    summary = md.split("## Summary")[1].split("## Compute")[0]
+    row = next(line for line in summary.splitlines() if line.startswith("| [fig12]"))
+    paper_cell, default_cell = row.strip().strip("|").split(" | ")[2:]
+    assert paper_cell.endswith(" (a first look: `quick`)") and "first look" not in default_cell
+    for name, counts in _summary_counts(summary).items():
+        assert counts == _section_verdicts(md, exps, name), name
+    # the totals: every other experiment has no result (fig6 4 + fig7 2 + fig8 2 + fig9 4 + fig10 1 +
+    # fig11 3 + table5 4 + table6 6 = 26 claims with no data); fig12's 4 claims are the paper
+    # column's first look and the default column's own verdicts
+    totals = next(line for line in summary.splitlines() if line.startswith("| **all**"))
+    paper_total, default_total = [c.strip() for c in totals.strip().strip("|").split("|")][2:]
+    assert paper_total == "**26 no data; 4 more on a first look (`quick`)**"
+    assert default_total.endswith(" 26 no data**") and "first look" not in default_total
+    assert "A cell marked (a first look: `quick`)" in summary
 
 
 def test_verdict_counts_read_as_words():
@@ -661,6 +695,11 @@ def test_the_report_regenerates_from_a_fixture_result_set(tmp_path):
     for name, counts in _summary_counts(summary).items():
         assert counts == _section_verdicts(md, exps, name), name
     assert "| [fig9](#fig-9-mean-collisions-over-500-tests-per-scenario-and-algorithm) | Fig. 9 | 4 no data | 4 no data |" in summary
+    # every result here is a quick one in a report that shows full where it can: each judged cell is
+    # marked, and the totals count its verdicts apart (fig6 4 + fig7 2 + fig8 2 + fig12 4 = 12 per preset)
+    assert "| Fig. 7 | 2 hold (a first look: `quick`) | 2 hold (a first look: `quick`) |" in summary
+    assert summary.count("12 more on a first look (`quick`)**") == 2
+    assert "and why (the paper and default preset's numbers from a first look, `quick`):" in summary
     # the reasons quote the rows: TBH-DDPG's fake evaluation reward is 1000.0 (final_reward + 0) and its
     # oracle 1080.0, below the paper's (edited) 1234.56; TBJN-DDPG's 950.0 is above the paper's 846.57
     assert ("TBH-DDPG 1000.0 (100% landed), TBJN-DDPG 950.0 (100% landed), TBH-SAC 980.0 (100% landed) and "

@@ -1036,6 +1036,9 @@ def experiment_section(root: Path, exp: Experiment, plans: dict[str, Plan], want
                      f"updates after {idle} or more (Algorithm 1's learning_starts), so its policies are still "
                      "the untrained ones" if short else "")
                   + ". The `full` preset has the paper's counts.", ""]
+    if findings is not None and want not in plans:  # full where it can: a quick result is a first look
+        findings.first_look |= {(exp.experiment, r.spec.training_preset) for r in results
+                                if shown[r.spec.training_preset] == "quick"}
     rows = rows_of(exp, results)
     out = Path(root) / RESULTS_SUBDIR / exp.experiment
     figs: list[Path] = []

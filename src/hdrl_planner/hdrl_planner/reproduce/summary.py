@@ -23,6 +23,8 @@ if TYPE_CHECKING:  # the report's types, for the signatures only (the report imp
 
 #: The verdicts of :func:`hdrl_planner.reproduce.report.check_claim`, in the order they are counted.
 VERDICT_ORDER = ("holds", "does not hold", "within the noise", "no data")
+#: How the summary marks the verdicts judged on ``quick`` results (:attr:`Findings.first_look`).
+FIRST_LOOK = "(a first look: `quick`)"
 #: Within this share of a reference "reaches" it (an algorithm the oracle, the oracle the ceiling).
 NEAR_ORACLE = 0.01
 
@@ -32,10 +34,14 @@ class Findings:
     """What the experiment sections found, collected while they are written.
 
     ``verdicts``: (experiment, training preset) -> the verdict of each of its claims;
-    ``rows``: experiment -> its rows (the numbers of its tables)."""
+    ``rows``: experiment -> its rows (the numbers of its tables);
+    ``first_look``: the (experiment, training preset) pairs judged on ``quick`` results because that
+    training preset has no ``full`` result yet, in a report that shows ``full`` where it can: one seed
+    and few episodes, counted apart from the rest."""
 
     verdicts: dict[tuple[str, str], list[str]] = field(default_factory=dict)
     rows: dict[str, list[Row]] = field(default_factory=dict)
+    first_look: set[tuple[str, str]] = field(default_factory=set)
 
     def add_verdict(self, experiment: str, training_preset: str, verdict: str) -> None:
         self.verdicts.setdefault((experiment, training_preset), []).append(verdict)
@@ -73,16 +79,32 @@ def verdict_table(experiments: list[Experiment], findings: Findings, anchors: di
              "| experiment | paper item | " + " | ".join(f"{p} preset" for p in presets) + " |",
              "|---|---|" + "---|" * len(presets)]
     totals: dict[str, list[str]] = {p: [] for p in presets}
+    first_look: dict[str, int] = {p: 0 for p in presets}  # verdicts judged on a first look, per column
     for exp in experiments:
         if not exp.paper.claims:
             continue
         cells = []
         for p in presets:
             got = findings.verdicts.get((exp.experiment, p), [])
-            totals[p] += got
-            cells.append(verdict_counts(got))
+            if (exp.experiment, p) in findings.first_look:
+                first_look[p] += len(got)
+                cells.append(f"{verdict_counts(got)} {FIRST_LOOK}")
+            else:
+                totals[p] += got
+                cells.append(verdict_counts(got))
         lines.append(f"| [{exp.experiment}](#{anchors[exp.experiment]}) | {exp.paper_item} | " + " | ".join(cells) + " |")
-    lines.append("| **all** | | " + " | ".join(f"**{verdict_counts(totals[p])}**" for p in presets) + " |")
+
+    def total(p: str) -> str:
+        text = verdict_counts(totals[p])
+        if first_look[p]:
+            text = ("" if text == "-" else text + "; ") + f"{first_look[p]} more on a first look (`quick`)"
+        return f"**{text}**"
+
+    lines.append("| **all** | | " + " | ".join(total(p) for p in presets) + " |")
+    if any(first_look.values()):
+        lines += ["", f"A cell marked {FIRST_LOOK}: that training preset has no `full` result of the experiment "
+                  "yet, so its statements are judged on the `quick` trials (one seed, few episodes), which say "
+                  "little; the totals count them apart."]
     return lines + [""]
 
 
@@ -240,5 +262,9 @@ def summary_lines(experiments: list[Experiment], findings: Findings, anchors: di
                + default_band_reason(experiments, findings, names)
                + model_reason(experiments, findings))
     if reasons:
-        lines += ["Where our numbers differ from the paper's, and why:", ""] + reasons + [""]
+        curves = next((e.experiment for e in experiments if e.kind == "curves"), None)
+        quick = [p for p in ("paper", "default") if (curves, p) in findings.first_look]
+        lines += ["Where our numbers differ from the paper's, and why"
+                  + (f" (the {' and '.join(quick)} preset's numbers from a first look, `quick`)" if quick else "")
+                  + ":", ""] + reasons + [""]
     return lines
