@@ -157,8 +157,8 @@ def write_markdown(runs: list[dict], evals: dict, episodes: int) -> str:
              "## Training curves (scenario 1)", "", "![training curves](results/training_curves.png)", "",
              f"Convergence rule: the first episode after which the {WINDOW}-episode moving average of the "
              f"reward stays within {TOLERANCE:.0%} of its final value (the moving average at the last "
-             "episode). 'not converged' means the last value itself moved more than that in the final "
-             "stretch.", "",
+             f"episode). 'not converged' means the average has not stayed inside that band for the last {WINDOW} "
+             "episodes (half the run where that is shorter).", "",
              "| run | algorithm | seed | episodes | final MA reward | best MA reward | converged at | landing rate (last 100) | wall time | paper |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     for r in runs:

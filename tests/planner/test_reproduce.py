@@ -705,6 +705,11 @@ def test_the_report_regenerates_from_a_fixture_result_set(tmp_path):
     assert ("TBH-DDPG 1000.0 (100% landed), TBJN-DDPG 950.0 (100% landed), TBH-SAC 980.0 (100% landed) and "
             "TDMA-DDPG 600.0 (100% landed); the paper reports 1234.56 for TBH-DDPG, and the oracle reaches 1080.0") in summary
     assert "converges at episode" not in summary  # the fake curves converge late, not at the experts' end
+    # a linear fake curve never settles: its 100-episode average grows by (R + 500) / 149 ~ 10 a
+    # episode up to the end, out of a 5 % band of about +-25 within 3 episodes; the quick runs have
+    # 150 episodes, so the rule asks for their last min(100, 150 // 2) = 75 inside
+    assert ("4 of its 4 Fig. 6 runs have not converged by their last episode (150): their 100-episode average "
+            "was still outside 5% of its final value within their last 75 episodes") in summary
     # the paper preset's settings the default preset changes, read from both presets (Table 4:
     # learning_starts 30000 transitions, one per flight period, at most ceil(90 / 1) = 90 periods an
     # episode: ceil(30000 / 90) = 334 episodes; noise 3 and 1; lower tau 1e-5)
@@ -924,6 +929,48 @@ def test_row_noise_is_the_standard_error_over_seeds_else_over_episodes():
     assert row.noise("collected_mb") == pytest.approx(2.0)
     row.results = []
     assert row.noise("collected_mb") is None
+
+
+def test_an_average_still_moving_in_the_last_window_has_not_converged():
+    # window 2, 5 %: [0, 0, 100, 100, 100, 100] averages to [0, 0, 50, 100, 100, 100]; the band around
+    # the final 100 is 95..105, last left at episode 3, so it converged at episode 4 and stayed 3
+    # episodes, at least the 2 that min(window 2, half of 6) asks
+    assert report.convergence_episode(np.array([0.0, 0, 100, 100, 100, 100]), window=2) == 4
+    # [0, 0, 0, 0, 100, 100] averages to [0, 0, 0, 0, 50, 100]: inside only at the last episode
+    # (1 < 2): still moving, not converged (the old rule said episode 6)
+    assert report.convergence_episode(np.array([0.0, 0, 0, 0, 100, 100]), window=2) is None
+    # a 10-episode quick run with window 100 needs half the run, 5 episodes; a long one a window
+    assert report.settled_episodes(10) == 5 and report.settled_episodes(2500) == 100
+
+
+def test_a_run_not_converged_counts_at_its_last_episode_in_a_convergence_claim():
+    """Leaving a not-converged seed out would compare only the seeds that did converge."""
+    from hdrl_planner.reproduce.spec import Claim
+
+    def res(rewards):
+        return report.TrialResult("t", None, "base", {"settings": [{}]}, rewards=np.array(rewards, dtype=float))
+
+    # window 100 over 300 episodes. 100 x 0 then 200 x 1000: the average at episode k in 101..200 is
+    # 10 (k - 100), inside 950..1050 from k = 195, and stays there 106 >= 100 episodes: converged at 195.
+    early = res([0.0] * 100 + [1000.0] * 200)
+    # 250 x 0 then 50 x 1000: the average ends at 500 and enters 475..525 at k = 298 (480): 3 episodes,
+    # not converged; 200 x 0 then 100 x 1000 enters 950.. at k = 295: 6 episodes, not converged.
+    late, later = res([0.0] * 250 + [1000.0] * 50), res([0.0] * 200 + [1000.0] * 100)
+    assert early.converged_episode == 195 and late.converged_episode is None and later.converged_episode is None
+    assert report.trial_metric(late, "converged_episode") == 300.0  # censored at its last episode
+    a = report.Row("paper", "tbh-ddpg", "1", "base", 0, None, "", results=[early, late])
+    b = report.Row("paper", "tbjn-ddpg", "1", "base", 0, None, "", results=[later, later])
+    assert report._range([r.converged_episode for r in a.results]) == "195 (1 not converged)"
+    # TBH-DDPG's mean is (195 + 300) / 2 = 247.5 (a mean over seeds keeps its decimal); TBJN-DDPG's 300
+    claim = Claim(text="t", check="order", metric="converged_episode", algorithm="tbh-ddpg", other="tbjn-ddpg",
+                  direction="less")
+    verdict, evidence = report.check_claim(claim, [a, b], "paper")
+    # the seeds' spread: TBH-DDPG's SE is std(195, 300) / sqrt(2) = 52.5, TBJN-DDPG's 0, so the
+    # difference 52.5 is inside 2 standard errors (105.0)
+    assert verdict == "within the noise"
+    assert evidence == ("TBH-DDPG 247.5 vs TBJN-DDPG 300, within the noise (± 105.0), not converged (counted at "
+                        "their last episode): TBH-DDPG 1 of 2 seeds, TBJN-DDPG 2 of 2")
+    assert report._vs_range(a.results, (100, 200)) == "later"  # 247.5 after the paper's 100-200
 
 
 def test_the_convergence_rule_is_the_one_of_make_results():

@@ -54,16 +54,25 @@ def moving_average(x: np.ndarray, window: int = WINDOW) -> np.ndarray:
 
 
 def convergence_episode(rewards: np.ndarray, window: int = WINDOW, tol: float = TOLERANCE) -> int | None:
-    """The first episode (1-based) after which the moving average stays within tol of its final value."""
-    if len(rewards) == 0:
+    """The first episode (1-based) after which the moving average stays within tol of its final value;
+    None (not converged) where it has not stayed there for :func:`settled_episodes` episodes by the
+    end of the run: an average that last left the band in the final window is still moving, and the
+    last episode it left it is not a convergence episode."""
+    n = len(rewards)
+    if n == 0:
         return None
     ma = moving_average(rewards, window)
     final = ma[-1]
     inside = np.abs(ma - final) <= tol * max(abs(final), 1e-9)
-    if not inside[-1]:
-        return None
     outside = np.nonzero(~inside)[0]
-    return int(outside[-1] + 2) if outside.size else 1
+    first = int(outside[-1] + 2) if outside.size else 1
+    return first if n - first + 1 >= settled_episodes(n, window) else None
+
+
+def settled_episodes(n: int, window: int = WINDOW) -> int:
+    """How many final episodes of an ``n``-episode run the average must stay in the band to count as
+    converged: one window, or half the run where that is shorter (a ``quick`` run)."""
+    return max(1, min(window, n // 2))
 
 
 # ---- loading -------------------------------------------------------------------------------------------
@@ -167,8 +176,12 @@ def trial_metric(res: TrialResult, metric: str, k: int = 0) -> float | None:
     if metric == "final_reward":
         return res.final_reward
     if metric == "converged_episode":
+        # a run that has not converged counts at its last episode, a lower bound on when it would
+        # (censored): leaving it out would compare only the seeds that did converge
         c = res.converged_episode
-        return None if c is None else float(c)
+        if c is None:
+            return float(len(res.rewards)) if res.rewards is not None and len(res.rewards) else None
+        return float(c)
     if metric == "train_median_reward":
         r = res.train_rewards_last100
         return float(np.median(r)) if len(r) else None
@@ -349,6 +362,8 @@ def check_claim(claim: Claim, rows: list[Row], preset: str, labels: dict | None 
                 band = _band(a, b, metric)
                 outcomes.append(judge(va - vb if claim.direction == "greater" else vb - va, band))
                 text += ", equal" if va == vb and not band else _noise_note(outcomes[-1], band, digits)
+            if metric == "converged_episode":
+                text += _not_converged_note([(na, a), (nb, b)])
             evidence.append(text)
         if not outcomes:
             return "no data", "; ".join(evidence)
@@ -724,6 +739,17 @@ def _bytes_range(results: list[TrialResult]) -> str:
     return _range([res.eval["actors_bytes"] for res in results if res.eval.get("actors_bytes")])
 
 
+def _not_converged_note(named_rows: list[tuple[str, Row]]) -> str:
+    """``, not converged (counted at their last episode): TBH-DDPG 3 of 5 seeds, TBJN-DDPG 2 of 5``
+    where any are."""
+    parts = []
+    for name, row in named_rows:
+        n_not = sum(res.converged_episode is None for res in row.results)
+        if n_not:
+            parts.append(f"{name} {n_not} of {len(row.results)}" + (" seeds" if not parts else ""))
+    return f", not converged (counted at their last episode): {', '.join(parts)}" if parts else ""
+
+
 def _range(values: list[int | None]) -> str:
     v = [int(x) for x in values if x is not None]
     n_none = sum(1 for x in values if x is None)
@@ -733,8 +759,9 @@ def _range(values: list[int | None]) -> str:
     return text + (f" ({n_none} not converged)" if n_none else "")
 
 
-def _vs_range(values: list[int | None], paper: tuple[int, ...]) -> str:
-    v = [x for x in values if x is not None]
+def _vs_range(results: list[TrialResult], paper: tuple[int, ...]) -> str:
+    """Our mean convergence episode against the paper's range (a run not converged at its last episode)."""
+    v = [x for x in (trial_metric(res, "converged_episode") for res in results) if x is not None]
     if not paper or not v:
         return ""
     m = float(np.mean(v))
@@ -774,7 +801,7 @@ def table_curves(exp: Experiment, rows: list[Row]) -> list[str]:
             lines.append(
                 f"| {preset} | {ALGO_NAMES[algo]} | {len(row.results)} | "
                 f"{_ms(row.metric('final_reward'), row.metric_std('final_reward'))} | {_range(convs)} | "
-                f"{_vs_range(convs, pv.converged if pv else ())} | {_fmt(row.metric('eval_reward'))} | "
+                f"{_vs_range(row.results, pv.converged if pv else ())} | {_fmt(row.metric('eval_reward'))} | "
                 f"{_pct(row.metric('landed_rate'))} | {g} | {o} | {c} | "
                 f"{_fmt(pv.reward, 2) if pv and pv.reward is not None else (pv.text if pv else '-')} | "
                 f"{'-'.join(map(str, pv.converged)) if pv and pv.converged else '-'} |")
@@ -884,7 +911,7 @@ def table_hidden(exp: Experiment, rows: list[Row], results: list[TrialResult]) -
                              f"{_ms(row.metric('final_reward'), row.metric_std('final_reward'))} | "
                              f"{_fmt(pv.reward, 2) if pv else '-'} | {_fmt(row.metric('eval_reward'))} | {_range(convs)} | "
                              f"{'-'.join(map(str, pv.converged)) if pv and pv.converged else '-'} | "
-                             f"{_vs_range(convs, pv.converged if pv else ())} | {size} | "
+                             f"{_vs_range(row.results, pv.converged if pv else ())} | {size} | "
                              f"{dims.get('upper_in', '-')} / {dims.get('lower_in', '-')} | {g} | {o} | {c} |")
     return lines
 
@@ -906,7 +933,7 @@ def table_ablation(exp: Experiment, rows: list[Row]) -> list[str]:
                          f"{len(row.results)} | {_ms(row.metric('final_reward'), row.metric_std('final_reward'))} | "
                          f"{_fmt(pv.reward, 2) if pv else '-'} | {_fmt(row.metric('eval_reward'))} | {_range(convs)} | "
                          f"{'-'.join(map(str, pv.converged)) if pv and pv.converged else '-'} | "
-                         f"{_vs_range(convs, pv.converged if pv else ())} | {g} | {o} | {c} |")
+                         f"{_vs_range(row.results, pv.converged if pv else ())} | {g} | {o} | {c} |")
     return lines
 
 
@@ -1195,7 +1222,9 @@ def build(root: Path, experiments: list[Experiment], want: str = "auto") -> tupl
              f"(README, Learning: presets). Convergence: the first episode after which the {WINDOW}-episode moving "
              f"average of the training reward stays within {TOLERANCE:.0%} of its final value (scripts/make_results.py; "
              "over the learner's own episodes: the default preset's expert-flown first episodes are counted but not "
-             "judged). The paper's statements are checked against ours: **holds**, **does not hold**, or **within "
+             f"judged). A run whose average has not stayed in that band for its last {WINDOW} episodes (half the run "
+             "where that is shorter) has **not converged**: the tables say so, and a comparison counts it at its last "
+             "episode, a lower bound. The paper's statements are checked against ours: **holds**, **does not hold**, or **within "
              f"the noise** where the difference is less than {NOISE_Z:g} standard errors (about 95 %), from the "
              "spread over the seeds where two or more are done, else over the one trial's episodes (its last "
              f"{WINDOW} training episodes, or its evaluation episodes). Values with no such estimate (a convergence "

@@ -147,6 +147,17 @@ def paper_preset_reason(experiments: list[Experiment], findings: Findings, names
     if spreads and seeds > 1:
         text += (f" The seeds spread widely (final MA100 std up to {fmt(max(spreads))} over {seeds} seeds), which puts "
                  "many of the paper's comparisons on this preset within the noise.")
+    from .report import TOLERANCE, WINDOW, settled_episodes  # the convergence rule (the report imports this module)
+
+    runs = [res for r in rows.values() for res in r.results]
+    moving = [res for res in runs if res.converged_episode is None]
+    if moving:
+        episodes = sorted({len(res.rewards) for res in moving if res.rewards is not None})
+        text += (f" {len(moving)} of its {len(runs)} {exp.paper_item} runs have not converged by their last episode"
+                 + (f" ({_join([str(e) for e in episodes])})" if episodes else "")
+                 + f": their {WINDOW}-episode average was still outside {TOLERANCE:.0%} of its final value within "
+                 f"their last {_join([str(settled_episodes(e)) for e in episodes]) or WINDOW} episodes (the "
+                 "convergence rule, top of this page).")
     ours = preset_config("default").agent
     settings = []  # (the paper preset's setting in words, whether the default preset changes it)
     settings.append((f"the upper level does not update before its buffer holds {up.learning_starts} transitions "
