@@ -123,6 +123,19 @@ def test_bad_values_are_refused_with_the_field(tmp_path, edit, message):
     assert any(p.startswith(f"{path}: ") and message in p for p in exc.value.problems), exc.value.problems
 
 
+def test_an_experiments_directory_that_is_missing_empty_or_ambiguous_is_refused(tmp_path):
+    with pytest.raises(ConfigError, match="no such directory"):
+        load_experiments(tmp_path / "nowhere")
+    with pytest.raises(ConfigError, match=r"no experiment files \(\*\.yaml\) in it"):
+        load_experiments(tmp_path)
+    _write(tmp_path, "fig6", _yaml("fig6"))
+    (tmp_path / "fig6.yaml").rename(tmp_path / "fig6.yml")  # .yml is read as well
+    assert [e.experiment for e in load_experiments(tmp_path)] == ["fig6"]
+    _write(tmp_path, "fig6", _yaml("fig6"))
+    with pytest.raises(ConfigError, match="fig6.yaml and fig6.yml name the same experiment"):
+        load_experiments(tmp_path)
+
+
 def test_only_names_known_experiments():
     with pytest.raises(ConfigError, match="--only: unknown experiment fig99"):
         load_experiments(only=["fig6", "fig99"])

@@ -522,9 +522,20 @@ def load_experiment(path: str | Path) -> Experiment:
 
 
 def load_experiments(directory: str | Path | None = None, only: list[str] | None = None) -> list[Experiment]:
-    """Every experiment file of ``directory`` (default: the packaged ones), in report order."""
+    """Every experiment file of ``directory`` (default: the packaged ones; ``*.yaml`` or ``*.yml``), in
+    report order.  A directory that is missing or holds no experiment file is an error, not an empty
+    study."""
     directory = Path(directory) if directory is not None else EXPERIMENTS_DIR
-    exps = [load_experiment(p) for p in sorted(directory.glob("*.yaml"))]
+    if not directory.is_dir():
+        raise ConfigError([f"{directory}: no such directory (the experiment files, one <experiment>.yaml each)"])
+    files = sorted([*directory.glob("*.yaml"), *directory.glob("*.yml")])
+    if not files:
+        raise ConfigError([f"{directory}: no experiment files (*.yaml) in it"])
+    stems = [f.stem for f in files]
+    twice = sorted({f.name for f in files if stems.count(f.stem) > 1})
+    if twice:
+        raise ConfigError([f"{directory}: {' and '.join(twice)} name the same experiment; keep one"])
+    exps = [load_experiment(p) for p in files]
     exps.sort(key=lambda e: (e.order, e.experiment))
     if only:
         known = {e.experiment for e in exps}
