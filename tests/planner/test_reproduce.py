@@ -1196,6 +1196,18 @@ def test_commit_puts_each_finished_trial_in_its_own_commit_and_nothing_else(tmp_
     assert _git(tmp_path, "status", "--porcelain") == ["A  staged.txt", "?? experiments/", "?? notes.txt", "?? runs/"]
 
 
+def test_a_root_that_does_not_exist_is_refused_except_by_run(tmp_path, capsys):
+    """A mistyped --root read as an empty study would report 0 done (and the report would create it)."""
+    from hdrl_planner.cli import main
+
+    missing = tmp_path / "my_stdy"
+    for args in (["--status"], ["--estimate"], []):
+        assert main(["reproduce", *args, "--root", str(missing)]) == 2
+        err = capsys.readouterr().err
+        assert f"reproduce --root {missing}: no such directory" in err and "Traceback" not in err
+    assert not missing.exists()  # nothing written
+
+
 def test_commit_is_refused_where_it_cannot_commit(tmp_path, capsys):
     from hdrl_planner.cli import main
     from hdrl_planner.reproduce.commit import repository_problem

@@ -76,6 +76,9 @@ def cmd_reproduce(args) -> int:
         raise UsageError("reproduce: --json goes with --status or --estimate")
     if args.commit and not args.run:
         raise UsageError("reproduce: --commit goes with --run")
+    if not args.run and not root.is_dir():  # --run starts a new study folder; the rest read one
+        raise UsageError(f"reproduce --root {args.root}: no such directory (the repository or study folder "
+                         "whose docs/results/reproduce/ holds the results; --run creates it)")
     keep = _trial_filter(args)
     exps = _experiments(args)
     from .plan import make_plan, missing_work, restrict, shared_trials, status
@@ -219,7 +222,7 @@ def register(sub) -> None:
     p.add_argument("--max-concurrent", type=count(1), default=None,
                    help="trials at once (default: as many as Ray has CPUs, one CPU each)")
     p.add_argument("--serial", action="store_true", help="without Ray: one trial after another in this process")
-    p.add_argument("--root", default=".", help="repository root (default: the current directory)")
+    p.add_argument("--root", default=".", help="repository or study folder, whose docs/results/reproduce/ holds the results (default: the current directory; --run creates it, the rest need it)")
     p.add_argument("--runs-dir", default=None, help="training runs (default ROOT/runs/reproduce)")
     p.add_argument("--experiments-dir", default=None, help="experiment YAML files (default: the packaged ones)")
     p.add_argument("--no-report", action="store_true", help="with --run: do not regenerate REPRODUCTION.md after")
