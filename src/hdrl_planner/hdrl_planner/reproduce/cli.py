@@ -222,7 +222,9 @@ def register(sub) -> None:
     p.add_argument("--max-concurrent", type=count(1), default=None,
                    help="trials at once (default: as many as Ray has CPUs, one CPU each)")
     p.add_argument("--serial", action="store_true", help="without Ray: one trial after another in this process")
-    p.add_argument("--root", default=".", help="repository or study folder, whose docs/results/reproduce/ holds the results (default: the current directory; --run creates it, the rest need it)")
+    p.add_argument("--root", default=".",
+                   help="repository or study folder, whose docs/results/reproduce/ holds the results (default: "
+                        "the current directory; --run creates it, the rest need it)")
     p.add_argument("--runs-dir", default=None, help="training runs (default ROOT/runs/reproduce)")
     p.add_argument("--experiments-dir", default=None, help="experiment YAML files (default: the packaged ones)")
     p.add_argument("--no-report", action="store_true", help="with --run: do not regenerate REPRODUCTION.md after")
