@@ -28,9 +28,9 @@ ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
 OUT = DOCS / "results"
 LOGS = OUT / "logs"
-# The convergence rule has one home, hdrl_planner.reproduce.report (the 100-episode moving average
-# staying within 5 % of its final value); the learner report and tests read it through this module.
-from hdrl_planner.reproduce.report import TOLERANCE, WINDOW, convergence_episode, moving_average  # noqa: E402,F401
+# The convergence rule has one home, hdrl_planner.reproduce.convergence (the 100-episode moving
+# average staying within 5 % of its final value); the learner report and tests read it through this module.
+from hdrl_planner.reproduce.convergence import TOLERANCE, WINDOW, convergence_episode, moving_average  # noqa: E402,F401
 PAPER = {  # section 4.2.1 and Table 5 (hidden 128)
     "tbh-ddpg": {"reward": 1009.91, "converged": "1100-1400"},
     "tbjn-ddpg": {"reward": 846.57, "converged": "2000-2300 (2100-2400 in Fig. 6)"},

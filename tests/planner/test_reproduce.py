@@ -945,15 +945,17 @@ def test_row_noise_is_the_standard_error_over_seeds_else_over_episodes():
 
 
 def test_an_average_still_moving_in_the_last_window_has_not_converged():
+    from hdrl_planner.reproduce.convergence import convergence_episode, settled_episodes
+
     # window 2, 5 %: [0, 0, 100, 100, 100, 100] averages to [0, 0, 50, 100, 100, 100]; the band around
     # the final 100 is 95..105, last left at episode 3, so it converged at episode 4 and stayed 3
     # episodes, at least the 2 that min(window 2, half of 6) asks
-    assert report.convergence_episode(np.array([0.0, 0, 100, 100, 100, 100]), window=2) == 4
+    assert convergence_episode(np.array([0.0, 0, 100, 100, 100, 100]), window=2) == 4
     # [0, 0, 0, 0, 100, 100] averages to [0, 0, 0, 0, 50, 100]: inside only at the last episode
     # (1 < 2): still moving, not converged (the old rule said episode 6)
-    assert report.convergence_episode(np.array([0.0, 0, 0, 0, 100, 100]), window=2) is None
+    assert convergence_episode(np.array([0.0, 0, 0, 0, 100, 100]), window=2) is None
     # a 10-episode quick run with window 100 needs half the run, 5 episodes; a long one a window
-    assert report.settled_episodes(10) == 5 and report.settled_episodes(2500) == 100
+    assert settled_episodes(10) == 5 and settled_episodes(2500) == 100
 
 
 def test_a_run_not_converged_counts_at_its_last_episode_in_a_convergence_claim():
@@ -987,14 +989,16 @@ def test_a_run_not_converged_counts_at_its_last_episode_in_a_convergence_claim()
 
 
 def test_the_convergence_rule_is_the_one_of_make_results():
+    from hdrl_planner.reproduce import convergence
+
     s = importlib.util.spec_from_file_location("make_results", ROOT / "scripts" / "make_results.py")
     mr = importlib.util.module_from_spec(s)
     s.loader.exec_module(mr)
     rng = np.random.default_rng(3)
     for _ in range(20):
         r = np.cumsum(rng.normal(1, 5, size=int(rng.integers(5, 400))))
-        np.testing.assert_allclose(report.moving_average(r), mr.moving_average(r))
-        assert report.convergence_episode(r) == mr.convergence_episode(r)
+        np.testing.assert_allclose(convergence.moving_average(r), mr.moving_average(r))
+        assert convergence.convergence_episode(r) == mr.convergence_episode(r)
 
 
 def test_estimate_from_rates():

@@ -28,51 +28,18 @@ import numpy as np
 
 from .plan import (Plan, RESULTS_SUBDIR, TrainSpec, done_counts, is_done, is_stale, make_plan, read_eval_json,
                    results_dir, scenario_name)
+from .convergence import TOLERANCE, WINDOW, convergence_episode, moving_average
 from .fmt import fmt as _fmt
 from .fmt import pct as _pct
 from .spec import COST_PAPER_COLUMN, COST_RATIO_TOLERANCE, Claim, Experiment
 from .summary import Findings, paper_idle_episodes, summary_lines
 
-WINDOW = 100  # moving-average window (episodes), as scripts/make_results.py
-TOLERANCE = 0.05  # convergence: the moving average stays within 5 % of its final value
 NOISE_Z = 2.0  # a claim's comparison counts when its difference exceeds this many standard errors (~95 %)
 MEDIAN_SE = math.sqrt(math.pi / 2)  # standard error of a median over that of a mean (normal samples)
 ALGO_NAMES = {"tbh-ddpg": "TBH-DDPG", "tbjn-ddpg": "TBJN-DDPG", "tbh-sac": "TBH-SAC", "tdma-ddpg": "TDMA-DDPG"}
 COLOURS = {"tbh-ddpg": "tab:red", "tbjn-ddpg": "tab:blue", "tbh-sac": "tab:green", "tdma-ddpg": "tab:orange",
            "greedy": "0.35", "oracle": "k"}
 PRESET_NAMES = {"paper": "paper preset (Table 4, Algorithm 1)", "default": "default preset (ours)"}
-
-
-# ---- the convergence rule (the same as scripts/make_results.py) ------------------------------------
-def moving_average(x: np.ndarray, window: int = WINDOW) -> np.ndarray:
-    """Trailing mean over up to ``window`` episodes (shorter at the start)."""
-    x = np.asarray(x, dtype=float)
-    c = np.cumsum(np.insert(x, 0, 0.0))
-    n = np.arange(1, len(x) + 1)
-    lo = np.maximum(0, n - window)
-    return (c[n] - c[lo]) / (n - lo)
-
-
-def convergence_episode(rewards: np.ndarray, window: int = WINDOW, tol: float = TOLERANCE) -> int | None:
-    """The first episode (1-based) after which the moving average stays within tol of its final value;
-    None (not converged) where it has not stayed there for :func:`settled_episodes` episodes by the
-    end of the run: an average that last left the band in the final window is still moving, and the
-    last episode it left it is not a convergence episode."""
-    n = len(rewards)
-    if n == 0:
-        return None
-    ma = moving_average(rewards, window)
-    final = ma[-1]
-    inside = np.abs(ma - final) <= tol * max(abs(final), 1e-9)
-    outside = np.nonzero(~inside)[0]
-    first = int(outside[-1] + 2) if outside.size else 1
-    return first if n - first + 1 >= settled_episodes(n, window) else None
-
-
-def settled_episodes(n: int, window: int = WINDOW) -> int:
-    """How many final episodes of an ``n``-episode run the average must stay in the band to count as
-    converged: one window, or half the run where that is shorter (a ``quick`` run)."""
-    return max(1, min(window, n // 2))
 
 
 # ---- loading -------------------------------------------------------------------------------------------
@@ -1220,7 +1187,7 @@ def build(root: Path, experiments: list[Experiment], want: str = "auto") -> tupl
              "on its own settings and evaluation seeds, and the **ceiling**, the attainable-reward bound of "
              "`hdrl_planner.bounds`. Training presets: `paper` keeps Table 4 and Algorithm 1; `default` is ours "
              f"(README, Learning: presets). Convergence: the first episode after which the {WINDOW}-episode moving "
-             f"average of the training reward stays within {TOLERANCE:.0%} of its final value (scripts/make_results.py; "
+             f"average of the training reward stays within {TOLERANCE:.0%} of its final value (`hdrl_planner.reproduce.convergence`; "
              "over the learner's own episodes: the default preset's expert-flown first episodes are counted but not "
              f"judged). A run whose average has not stayed in that band for its last {WINDOW} episodes (half the run "
              "where that is shorter) has **not converged**: the tables say so, and a comparison counts it at its last "

@@ -14,6 +14,7 @@ import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
+from .convergence import TOLERANCE, WINDOW, settled_episodes
 from .fmt import fmt, pct
 from .plan import preset_config, scenario_name
 
@@ -147,8 +148,6 @@ def paper_preset_reason(experiments: list[Experiment], findings: Findings, names
     if spreads and seeds > 1:
         text += (f" The seeds spread widely (final MA100 std up to {fmt(max(spreads))} over {seeds} seeds), which puts "
                  "many of the paper's comparisons on this preset within the noise.")
-    from .report import TOLERANCE, WINDOW, settled_episodes  # the convergence rule (the report imports this module)
-
     runs = [res for r in rows.values() for res in r.results]
     moving = [res for res in runs if res.converged_episode is None]
     if moving:

@@ -1,0 +1,46 @@
+"""The convergence rule of the training curves: one home, read by the report, its summary,
+scripts/make_results.py and scripts/make_learner_report.py.
+
+A run converges at the first episode (1-based) after which the :data:`WINDOW`-episode moving
+average of its training reward stays within :data:`TOLERANCE` of its final value, provided it has
+stayed there for :func:`settled_episodes` episodes by the end of the run; otherwise it has not
+converged (None).  The paper gives converged ranges but no rule.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+WINDOW = 100  # moving-average window (episodes)
+TOLERANCE = 0.05  # the moving average stays within 5 % of its final value
+
+
+def moving_average(x: np.ndarray, window: int = WINDOW) -> np.ndarray:
+    """Trailing mean over up to ``window`` episodes (shorter at the start)."""
+    x = np.asarray(x, dtype=float)
+    c = np.cumsum(np.insert(x, 0, 0.0))
+    n = np.arange(1, len(x) + 1)
+    lo = np.maximum(0, n - window)
+    return (c[n] - c[lo]) / (n - lo)
+
+
+def convergence_episode(rewards: np.ndarray, window: int = WINDOW, tol: float = TOLERANCE) -> int | None:
+    """The first episode (1-based) after which the moving average stays within tol of its final value;
+    None (not converged) where it has not stayed there for :func:`settled_episodes` episodes by the
+    end of the run: an average that last left the band in the final window is still moving, and the
+    last episode it left it is not a convergence episode."""
+    n = len(rewards)
+    if n == 0:
+        return None
+    ma = moving_average(rewards, window)
+    final = ma[-1]
+    inside = np.abs(ma - final) <= tol * max(abs(final), 1e-9)
+    outside = np.nonzero(~inside)[0]
+    first = int(outside[-1] + 2) if outside.size else 1
+    return first if n - first + 1 >= settled_episodes(n, window) else None
+
+
+def settled_episodes(n: int, window: int = WINDOW) -> int:
+    """How many final episodes of an ``n``-episode run the average must stay in the band to count as
+    converged: one window, or half the run where that is shorter (a ``quick`` run)."""
+    return max(1, min(window, n // 2))
