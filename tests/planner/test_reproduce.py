@@ -233,7 +233,8 @@ def test_status_json_shape(tmp_path):
     rc, out = _main(["reproduce", "--status", "--json", "--root", str(tmp_path)])
     assert rc == 0
     doc = json.loads(out)
-    assert list(doc) == ["experiments"] and list(doc["experiments"]) == NAMES
+    assert list(doc) == ["experiments", "running"] and list(doc["experiments"]) == NAMES
+    assert doc["running"] == []  # the trials running now, with their progress (none here)
     assert all(set(v) == {"planned", "done", "stale", "running", "by_training_preset"} for v in doc["experiments"].values())
     # full by default: 4 algorithms x 5 seeds per training preset
     assert doc["experiments"]["fig6"] == {"planned": 40, "done": 0, "stale": 0, "running": 0, "by_training_preset": {
@@ -249,7 +250,8 @@ def test_status_json_shape(tmp_path):
         "fig6": {"planned": 40, "done": 1, "stale": 0, "running": 0,
                  "by_training_preset": {"paper": {"planned": 20, "done": 1}, "default": {"planned": 20, "done": 0}}},
         "fig7": {"planned": 8, "done": 0, "stale": 0, "running": 0,
-                 "by_training_preset": {"paper": {"planned": 4, "done": 0}, "default": {"planned": 4, "done": 0}}}}}
+                 "by_training_preset": {"paper": {"planned": 4, "done": 0}, "default": {"planned": 4, "done": 0}}}},
+        "running": []}
     rc, out = _main(["reproduce", "--status", "--root", str(tmp_path), "--only", "fig6"])
     assert out.splitlines() == ["fig6        1 of   40 trials done (full: paper 1 of 20, default 0 of 20)"]
     rc, out = _main(["reproduce", "--status", "--json", "--preset", "quick", "--root", str(tmp_path)])
@@ -1257,7 +1259,7 @@ def test_a_trial_another_process_runs_is_skipped_not_trained_twice(tmp_path, cap
     from hdrl_planner.reproduce import sweep
     from hdrl_planner.reproduce.lock import TrialBusy
 
-    plan = make_plan(load_experiments(tiny_experiments(tmp_path, names=("fig6",))), "quick")
+    plan = make_plan(load_experiments(tiny_experiments(tmp_path, names=("fig6",), episodes=10)), "quick")
     work = missing_work(plan, tmp_path)
     runs = tmp_path / "runs"
     runs.mkdir()
@@ -1278,6 +1280,18 @@ def test_a_trial_another_process_runs_is_skipped_not_trained_twice(tmp_path, cap
         # and --status counts it as running
         assert _totals(status(plan, tmp_path, runs)["experiments"]["fig6"]) == {"planned": 1, "done": 0, "stale": 0,
                                                                                 "running": 1}
+        # with its progress: 3 episodes of E done, taking 2, 4 and 6 s: the median pace 4 s leaves
+        # (E - 3) x 4 / 60 minutes
+        tid, episodes = work[0]["trial_id"], plan.trials[work[0]["trial_id"]].spec.episodes
+        (runs / tid).mkdir()
+        (runs / tid / "metrics.csv").write_text("episode,reward,wall_s\n0,1.0,2\n1,1.0,6\n2,1.0,4\n")
+        assert status(plan, tmp_path, runs)["running"] == [
+            {"trial_id": tid, "experiments": ["fig6"], "episode": 3, "episodes": episodes,
+             "eta_min": pytest.approx((episodes - 3) * 4 / 60)}]
+        rc, out = _main(["reproduce", "--status", "--preset", "quick", "--root", str(tmp_path), "--runs-dir", str(runs),
+                         "--experiments-dir", str(tmp_path / "experiments")])
+        assert rc == 0 and f"running: {tid} (fig6): training episode 3 of {episodes}, about " in out
+        shutil.rmtree(runs / tid)
     finally:
         holder.communicate("", timeout=30)
     # the lock goes with its process: not running any more, and the next run trains the trial

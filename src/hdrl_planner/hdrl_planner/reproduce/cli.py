@@ -97,6 +97,11 @@ def cmd_reproduce(args) -> int:
                     running = f", {c['running']} running now" if c["running"] else ""
                     parts = ", ".join(f"{p} {b['done']} of {b['planned']}" for p, b in c["by_training_preset"].items())
                     print(f"{name:<8} {c['done']:>4} of {c['planned']:>4} trials done ({preset}: {parts}){running}{stale}")
+                for r in st["running"]:
+                    where = ("evaluating" if r["episode"] >= r["episodes"] else
+                             f"training episode {r['episode']} of {r['episodes']}"
+                             + (f", about {r['eta_min']:.0f} min left" if r["eta_min"] is not None else ""))
+                    print(f"running: {r['trial_id']} ({', '.join(r['experiments'])}): {where}")
             return 0
         from .compute import estimate, load_rates
 

@@ -22,11 +22,13 @@ not done, and ``--run`` trains it again (the report draws it, marked, until then
 
 from __future__ import annotations
 
+import csv
 import dataclasses
 import functools
 import hashlib
 import json
 import re
+import statistics
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -313,16 +315,24 @@ def done_counts(root: Path, plan: Plan, experiment: str) -> tuple[int, int, int]
 
 def status(plan: Plan, root: Path, runs_root: Path | None = None) -> dict:
     """``{"experiments": {exp: {"planned": P, "done": D, "stale": S, "running": R, "by_training_preset":
-    {preset: {"planned": .., "done": ..}}}}}`` (the ``--status --json`` object); a stale result does
-    not count as done, and running counts the trials not done whose lock (:mod:`.lock`) some process
-    holds in ``runs_root`` (default ``ROOT/runs/reproduce``)."""
+    {preset: {"planned": .., "done": ..}}}}, "running": [{"trial_id", "experiments", "episode",
+    "episodes", "eta_min"}]}`` (the ``--status --json`` object); a stale result does not count as
+    done, and running counts the trials not done whose lock (:mod:`.lock`) some process holds in
+    ``runs_root`` (default ``ROOT/runs/reproduce``), each listed once with its progress
+    (:func:`training_progress`)."""
     from .lock import is_running
 
     runs_root = Path(root) / RUNS_SUBDIR if runs_root is None else Path(runs_root)
     out = {}
+    running_now: dict[str, dict] = {}
     for name, ids in plan.by_experiment.items():
         done, stale = done_ids(root, plan, name)  # each trial's results read once
-        running = sum(1 for t in ids if t not in done and is_running(runs_root, t))
+        here = [t for t in ids if t not in done and (t in running_now or is_running(runs_root, t))]
+        for t in here:
+            running_now.setdefault(t, {"trial_id": t, "experiments": [],
+                                       **training_progress(runs_root / t, plan.trials[t].spec.episodes)})
+            running_now[t]["experiments"].append(name)
+        running = len(here)
         by_preset: dict[str, dict[str, int]] = {}
         for t in ids:
             c = by_preset.setdefault(plan.trials[t].spec.training_preset, {"planned": 0, "done": 0})
@@ -330,7 +340,27 @@ def status(plan: Plan, root: Path, runs_root: Path | None = None) -> dict:
             c["done"] += t in done
         out[name] = {"planned": len(ids), "done": len(done), "stale": stale, "running": running,
                      "by_training_preset": by_preset}
-    return {"experiments": out}
+    return {"experiments": out, "running": list(running_now.values())}
+
+
+def training_progress(run: Path, episodes: int) -> dict:
+    """How far a running trial's training is, from its run's ``metrics.csv`` (one row per finished
+    episode, ``wall_s`` its seconds): ``{"episode": done, "episodes": planned, "eta_min": minutes
+    left at the median pace of its last 50 episodes (None before any)}``; a trial whose training is
+    done is being evaluated (``episode == episodes``)."""
+    walls: list[float] = []
+    path = Path(run) / "metrics.csv"
+    if path.is_file():
+        with path.open() as f:
+            for row in csv.DictReader(f):
+                try:
+                    walls.append(float(row.get("wall_s") or "nan"))
+                except ValueError:
+                    walls.append(float("nan"))
+    done = min(len(walls), episodes)
+    recent = [w for w in walls[-50:] if w == w]  # not NaN
+    eta = None if not recent else (episodes - done) * statistics.median(recent) / 60.0
+    return {"episode": done, "episodes": episodes, "eta_min": eta}
 
 
 def shared_trials(plan: Plan) -> set[str]:
