@@ -448,6 +448,28 @@ def test_a_corrupt_committed_eval_json_stops_every_reader_with_its_name(tmp_path
         assert not (tmp_path / "fresh").exists()
 
 
+def test_a_truncated_or_edited_training_curve_stops_the_report_with_its_name(tmp_path):
+    # a metrics.csv cut short would give a wrong final average and convergence episode silently
+    from hdrl_interfaces.inputs import UsageError
+
+    plan, runs, tid, current, res = _one_trained_fig6_trial(tmp_path)
+    exps = load_experiments(tmp_path / "experiments")
+    episodes = plan.trials[tid].spec.episodes
+    lines = (res / "metrics.csv").read_text().splitlines()
+    assert len(lines) == episodes + 1  # the header and one row per episode
+    report.write_report(tmp_path, exps)  # as committed: fine
+    (res / "metrics.csv").write_text("\n".join(lines[:-1]) + "\n")
+    with pytest.raises(UsageError, match=f"metrics.csv: {episodes - 1} episodes, the trial trains {episodes}; "
+                                         "fix it, or delete its folder"):
+        report.write_report(tmp_path, exps)
+    header = lines[0].split(",")
+    row = lines[1].split(",")
+    row[header.index("reward")] = "abc"
+    (res / "metrics.csv").write_text("\n".join([lines[0], ",".join(row), *lines[2:]]) + "\n")
+    with pytest.raises(UsageError, match="metrics.csv: line 2: reward 'abc' is not a number"):
+        report.write_report(tmp_path, exps)
+
+
 def test_a_progress_line_leaves_out_the_values_that_do_not_apply(capsys):
     base = {"trial_id": "t", "phase": "eval fig6 oracle", "episode": 3, "episodes": 6, "reward": 1082.1,
             "ep_per_min": 60.0, "eta_min": 0.05}

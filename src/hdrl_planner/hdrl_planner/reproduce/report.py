@@ -75,10 +75,25 @@ class TrialResult:
         return self.eval["settings"][k]
 
 
-def read_metrics_csv(path: Path) -> tuple[np.ndarray, int]:
+def read_metrics_csv(path: Path, episodes: int | None = None) -> tuple[np.ndarray, int]:
+    """A trial's training rewards per episode and how many of its first episodes the experts flew;
+    a :class:`UsageError` naming the file where a reward is not a number or (given ``episodes``, the
+    trial's planned count) rows are missing or extra: a truncated or hand-edited curve would
+    otherwise give a wrong final average and convergence episode without a word."""
+    from hdrl_interfaces.inputs import UsageError
+
+    fix = "fix it, or delete its folder to train the trial again"
     with path.open() as f:
         rows = list(csv.DictReader(f))
-    rewards = np.array([float(r["reward"]) for r in rows])
+    try:
+        rewards = np.array([float(r["reward"]) for r in rows])
+    except KeyError:
+        raise UsageError(f"{path}: no reward column; {fix}") from None
+    except (TypeError, ValueError):
+        line = next(k for k, r in enumerate(rows, 2) if not _is_number(r.get("reward")))
+        raise UsageError(f"{path}: line {line}: reward {rows[line - 2].get('reward')!r} is not a number; {fix}") from None
+    if episodes is not None and len(rows) != episodes:
+        raise UsageError(f"{path}: {len(rows)} episodes, the trial trains {episodes}; {fix}")
     demos = 0
     for r in rows:
         if r.get("expert_driven") in ("1", "1.0"):
@@ -107,9 +122,17 @@ def load_results(root: Path, plan: Plan, exp: Experiment) -> list[TrialResult]:
                 metrics = other
                 break
         if metrics.is_file():
-            res.rewards, res.demos = read_metrics_csv(metrics)
+            res.rewards, res.demos = read_metrics_csv(metrics, plan.trials[tid].spec.episodes)
         out.append(res)
     return out
+
+
+def _is_number(text) -> bool:
+    try:
+        float(text)
+    except (TypeError, ValueError):
+        return False
+    return True
 
 
 # ---- aggregation -----------------------------------------------------------------------------------------
