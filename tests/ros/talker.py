@@ -125,4 +125,11 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        code = main()
+    except KeyboardInterrupt:
+        # rclpy's SIGINT handler shuts the context down first (ExternalShutdownException in spin,
+        # caught above) and then chains to Python's, whose KeyboardInterrupt can land a moment later,
+        # in the cleanup after the except clause: still a clean stop, not death by SIGINT (-2)
+        code = 0
+    sys.exit(code)
