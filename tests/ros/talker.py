@@ -128,8 +128,7 @@ if __name__ == "__main__":
     try:
         code = main()
     except KeyboardInterrupt:
-        # rclpy's SIGINT handler shuts the context down first (ExternalShutdownException in spin,
-        # caught above) and then chains to Python's, whose KeyboardInterrupt can land a moment later,
-        # in the cleanup after the except clause: still a clean stop, not death by SIGINT (-2)
+        # SIGINT outside main's try block (while starting up, or in the cleanup after rclpy's own
+        # shutdown was caught): still a clean stop, not death by SIGINT (-2)
         code = 0
     sys.exit(code)

@@ -137,6 +137,12 @@ def test_two_nodes_come_up_and_stop_cleanly(tmp_path, ros_env_vars):
     with Supervisor(specs, tmp_path, domain_id=ros_env_vars, echo=False, ready_timeout=30) as sup:
         pids = sup.pids()
         assert {"/talker_a", "/talker_b"} <= sup.graph_node_names()
+        # the graph shows a node once it exists, before its publishers and its "up" line: stopping
+        # it then (a loaded machine) would test a half-started talker, so wait for both lines
+        deadline = time.monotonic() + 30
+        while not all(any(f"talker {n} up" in line for line in sup.tail(n)) for n in ("talker_a", "talker_b")):
+            assert time.monotonic() < deadline, {n: sup.tail(n) for n in ("talker_a", "talker_b")}
+            time.sleep(0.05)
         members = group_members(pids["talker_a"])
         assert len(members) == 2, members  # the talker and its grandchild, in the talker's own group
         assert all(os.getpgid(p) == p for p in pids.values())  # each node leads its own group
