@@ -348,19 +348,28 @@ def training_progress(run: Path, episodes: int) -> dict:
     episode, ``wall_s`` its seconds): ``{"episode": done, "episodes": planned, "eta_min": minutes
     left at the median pace of its last 50 episodes (None before any)}``; a trial whose training is
     done is being evaluated (``episode == episodes``)."""
-    walls: list[float] = []
-    path = Path(run) / "metrics.csv"
-    if path.is_file():
-        with path.open() as f:
-            for row in csv.DictReader(f):
-                try:
-                    walls.append(float(row.get("wall_s") or "nan"))
-                except ValueError:
-                    walls.append(float("nan"))
+    walls = episode_walls_s(run)
     done = min(len(walls), episodes)
     recent = [w for w in walls[-50:] if w == w]  # not NaN
     eta = None if not recent else (episodes - done) * statistics.median(recent) / 60.0
     return {"episode": done, "episodes": episodes, "eta_min": eta}
+
+
+def episode_walls_s(run: Path) -> list[float]:
+    """The seconds of each finished episode of a training run (its ``metrics.csv`` ``wall_s``; NaN
+    where a row has none or no number; no rows without the file).  Read without the learning
+    package, so that ``--status`` does not import torch."""
+    path = Path(run) / "metrics.csv"
+    if not path.is_file():
+        return []
+    walls = []
+    with path.open() as f:
+        for row in csv.DictReader(f):
+            try:
+                walls.append(float(row.get("wall_s") or "nan"))
+            except ValueError:
+                walls.append(float("nan"))
+    return walls
 
 
 def shared_trials(plan: Plan) -> set[str]:

@@ -43,7 +43,8 @@ from typing import Any, Callable
 import numpy as np
 
 from .lock import trial_lock
-from .plan import RESULTS_SUBDIR, TrainSpec, preset_sha256, preset_sha256_in, read_eval_json, recorded_preset_sha256
+from .plan import (RESULTS_SUBDIR, TrainSpec, episode_walls_s, preset_sha256, preset_sha256_in, read_eval_json,
+                   recorded_preset_sha256)
 
 ACTORS_LIMIT = 2**20  # actors.pt committed only up to 1 MB
 METRIC_COLUMNS = ("episode", "reward", "collected_mb", "lost_mb", "collisions", "landed", "crashed",
@@ -445,11 +446,5 @@ def _run_dims(run: Path) -> dict:
 
 
 def _training_wall_s(run: Path) -> float:
-    with (run / "metrics.csv").open() as f:
-        total = 0.0
-        for r in csv.DictReader(f):
-            try:
-                total += float(r["wall_s"])
-            except (KeyError, ValueError):
-                pass
-    return total
+    """The run's training seconds: the sum of its episodes' wall times (those it recorded)."""
+    return sum((w for w in episode_walls_s(run) if not math.isnan(w)), 0.0)
