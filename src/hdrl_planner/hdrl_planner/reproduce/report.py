@@ -84,14 +84,16 @@ def read_metrics_csv(path: Path, episodes: int | None = None) -> tuple[np.ndarra
 
     fix = "fix it, or delete its folder to train the trial again"
     with path.open() as f:
-        rows = list(csv.DictReader(f))
-    try:
-        rewards = np.array([float(r["reward"]) for r in rows])
-    except KeyError:
-        raise UsageError(f"{path}: no reward column; {fix}") from None
-    except (TypeError, ValueError):
-        line = next(k for k, r in enumerate(rows, 2) if not _is_number(r.get("reward")))
-        raise UsageError(f"{path}: line {line}: reward {rows[line - 2].get('reward')!r} is not a number; {fix}") from None
+        reader = csv.DictReader(f)
+        rows = list(reader)
+    if rows and "reward" not in reader.fieldnames:
+        raise UsageError(f"{path}: no reward column; {fix}")
+    rewards = np.empty(len(rows))
+    for k, r in enumerate(rows):
+        try:
+            rewards[k] = float(r["reward"])
+        except (TypeError, ValueError):  # TypeError: a short row (None)
+            raise UsageError(f"{path}: line {k + 2}: reward {r['reward']!r} is not a number; {fix}") from None
     if episodes is not None and len(rows) != episodes:
         raise UsageError(f"{path}: {len(rows)} episodes, the trial trains {episodes}; {fix}")
     demos = 0
@@ -125,14 +127,6 @@ def load_results(root: Path, plan: Plan, exp: Experiment) -> list[TrialResult]:
             res.rewards, res.demos = read_metrics_csv(metrics, plan.trials[tid].spec.episodes)
         out.append(res)
     return out
-
-
-def _is_number(text) -> bool:
-    try:
-        float(text)
-    except (TypeError, ValueError):
-        return False
-    return True
 
 
 # ---- aggregation -----------------------------------------------------------------------------------------
