@@ -289,6 +289,35 @@ def test_a_done_trial_is_not_rerun_and_a_shared_one_only_evaluates(tmp_path):
     assert (runs / work[0]["trial_id"] / "actors.pt").stat().st_mtime_ns == mtime
 
 
+def test_a_trial_another_sweep_finished_after_this_one_planned_it_is_skipped(tmp_path, monkeypatch, capsys):
+    # two sweeps on one checkout plan the same trial; the first trains it and writes both results,
+    # the second takes the lock afterwards with its stale work item: it must neither evaluate nor
+    # commit again.  With one of the two results removed, only that experiment is evaluated.
+    from hdrl_planner.reproduce import commit, sweep
+
+    plan = make_plan(load_experiments(tiny_experiments(tmp_path, names=("fig6", "fig7"))), "quick")
+    planned = missing_work(plan, tmp_path)  # the second sweep's plan, made before the first finished
+    runs = tmp_path / "runs"
+    assert trial.run_trial(planned[0], tmp_path, runs, report=None)["training"] == "trained"
+    fig6 = planmod.results_dir(tmp_path, "fig6", planned[0]["trial_id"]) / "eval.json"
+    fig7 = planmod.results_dir(tmp_path, "fig7", planned[0]["trial_id"]) / "eval.json"
+    before = (fig6.read_bytes(), fig7.read_bytes())
+
+    committed = []
+    monkeypatch.setattr(commit, "commit_trial", lambda root, item: committed.append(item["trial_id"]))
+    assert sweep.run_serial(planned, tmp_path, runs, report=None, commit=True) == 0
+    assert f"trial {planned[0]['trial_id']}: done by another process; skipped" in capsys.readouterr().err
+    assert committed == [] and (fig6.read_bytes(), fig7.read_bytes()) == before
+
+    fig7.unlink()  # now only fig7 is missing: the stale item (both experiments) evaluates fig7 alone
+    seen = []
+    out = trial.run_trial(planned[0], tmp_path, runs, report=seen.append)
+    assert out["training"] == "finished before" and [Path(w).parent.name for w in out["written"]] == [
+        planned[0]["trial_id"]] * 2  # fig7's actors.pt and eval.json
+    assert all(Path(w).parts[-3] == "fig7" for w in out["written"]) and fig6.read_bytes() == before[0]
+    assert {m["phase"].split()[1] for m in seen if m["phase"].startswith("eval")} == {"fig7"}
+
+
 def test_an_experiment_on_a_user_s_scenario_file_trains_evaluates_and_reports(tmp_path):
     # a user's experiment: Fig. 9's collisions on their own layout, in a folder beside the experiment
     # files (every *.yaml of the experiments folder itself is an experiment)

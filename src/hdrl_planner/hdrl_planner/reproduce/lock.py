@@ -2,9 +2,10 @@
 
 A second ``hdrl reproduce --run`` on the same runs directory (another terminal, an overlapping
 ``--only`` or ``--seeds``) finds the lock held and skips the trial (:class:`TrialBusy`) instead of
-training it twice, and ``--status`` counts the trials whose lock is held as running.  The lock goes
-with the process that holds it (a killed trial leaves no stale lock, only the empty file); on
-shared storage it holds as far as that storage's ``flock`` does.
+training it twice (and one that takes the lock after the other finished the trial does nothing:
+:func:`.trial.not_done_yet`), and ``--status`` counts the trials whose lock is held as running.
+The lock goes with the process that holds it (a killed trial leaves no stale lock, only the empty
+file); on shared storage it holds as far as that storage's ``flock`` does.
 """
 
 from __future__ import annotations

@@ -44,8 +44,10 @@ def run_serial(work: list[dict], root: Path, runs_root: Path, report=print_progr
         print(f"trial {k}/{len(work)}: {item['trial_id']} ({', '.join(e['experiment'] for e in item['evals'])})",
               file=sys.stderr, flush=True)
         try:
-            run_trial(item, root, runs_root, FileSink(root), report, references)
-            if commit:
+            result = run_trial(item, root, runs_root, FileSink(root), report, references)
+            if not result["written"]:
+                print(f"trial {item['trial_id']}: {result['training']}; skipped", file=sys.stderr, flush=True)
+            elif commit:
                 commit_trial(Path(root), item)
         except TrialBusy as exc:  # not a failure: it stays not done here, and the other process does it
             print(f"trial {exc}", file=sys.stderr, flush=True)

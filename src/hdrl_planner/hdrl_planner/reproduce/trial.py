@@ -23,7 +23,9 @@ it runs the same in a Ray Tune worker, in the serial fallback and in the tests:
    directory from them, and the trial only evaluates.
 
 A trial holds its lock (:mod:`.lock`) while it runs: a second ``hdrl reproduce --run`` on the same
-runs directory skips it with :class:`~.lock.TrialBusy` instead of training it twice.
+runs directory skips it with :class:`~.lock.TrialBusy` instead of training it twice, and one that
+takes the lock after the other finished the trial finds its results and does nothing
+(:func:`not_done_yet`).
 """
 
 from __future__ import annotations
@@ -43,8 +45,8 @@ from typing import Any, Callable
 import numpy as np
 
 from .lock import trial_lock
-from .plan import (RESULTS_SUBDIR, TrainSpec, episode_walls_s, preset_sha256, preset_sha256_in, read_eval_json,
-                   recorded_preset_sha256)
+from .plan import (RESULTS_SUBDIR, TrainSpec, episode_walls_s, is_done, preset_sha256, preset_sha256_in,
+                   read_eval_json, recorded_preset_sha256)
 
 ACTORS_LIMIT = 2**20  # actors.pt committed only up to 1 MB
 METRIC_COLUMNS = ("episode", "reward", "collected_mb", "lost_mb", "collisions", "landed", "crashed",
@@ -383,7 +385,21 @@ def run_trial(work: dict, root: str | Path, runs_root: str | Path, sink=None,
     ``references``: reference results shared with the caller's other trials (:class:`ReferenceResults`;
     without, the trial's own experiments still share theirs, e.g. Table 5's and Table 6's of one model)."""
     with trial_lock(runs_root, work["trial_id"]):
+        work = not_done_yet(work, root)
+        if not work["evals"]:
+            return {"trial_id": work["trial_id"], "training": "done by another process", "written": []}
         return _run_trial(work, root, runs_root, sink, report, references)
+
+
+def not_done_yet(work: dict, root: str | Path) -> dict:
+    """The work item without the evaluations whose result another process wrote after the item was
+    planned: two sweeps on one checkout (an overlapping ``--only``) plan the same trials, and the
+    one that takes a trial's lock after the other released it finds the results there.  A result
+    is looked for where ``root`` is (on a Ray cluster's other machines it is not there, and the
+    trial runs as planned)."""
+    tid, preset = work["trial_id"], work["train"]["training_preset"]
+    evals = [ev for ev in work["evals"] if not is_done(Path(root), ev["experiment"], tid, preset)]
+    return work if len(evals) == len(work["evals"]) else {**work, "evals": evals}
 
 
 def _run_trial(work: dict, root: str | Path, runs_root: str | Path, sink, report,
