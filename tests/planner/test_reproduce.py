@@ -1064,12 +1064,38 @@ def test_estimate_from_rates():
              "reference_s_per_episode": {"greedy": 0.1, "oracle": 0.1}}
     est = estimate(plan, rates)
     # fig6: 4 algorithms x (100 paper + 60 default) episodes at 1 s, plus 8 trials x 5 evaluation
-    # episodes x 1 setting x (0.5 + 2 references x 0.1) s
+    # episodes x 1 setting x 0.5 s of the learned planner; the references (2 x 0.1 s per episode)
+    # once per training preset: the 4 algorithms of a preset evaluate them on equal settings, and a
+    # serial sweep evaluates them once (trial.ReferenceResults): 2 presets x 5 episodes x 0.2 s
     assert est["experiments"]["fig6"]["episodes"] == 4 * (100 + 60)
-    assert est["experiments"]["fig6"]["cpu_hours"] == pytest.approx((4 * 160 + 8 * 5 * 0.7) / 3600)
-    # fig7 shares every training: only its evaluation (8 trials x 1 episode x 0.7 s)
+    assert est["experiments"]["fig6"]["cpu_hours"] == pytest.approx((4 * 160 + 8 * 5 * 0.5 + 2 * 5 * 0.2) / 3600)
+    # fig7 shares every training: only its evaluation (8 trials x 1 episode x 0.5 s), and its own
+    # references (1 episode, not fig6's 5: other episodes) once per preset
     assert est["experiments"]["fig7"]["new"] == 0 and est["experiments"]["fig7"]["episodes"] == 0
-    assert est["experiments"]["fig7"]["cpu_hours"] == pytest.approx(8 * 0.7 / 3600)
+    assert est["experiments"]["fig7"]["cpu_hours"] == pytest.approx((8 * 0.5 + 2 * 1 * 0.2) / 3600)
+
+
+def test_the_readme_s_compute_table_is_the_estimate_of_the_packaged_experiments():
+    # README.md copies the estimate (quick and full) for a reader who has not run anything; it must
+    # say what `hdrl reproduce --estimate` says with the packaged rates
+    from hdrl_planner.reproduce.compute import estimate, load_rates
+
+    rates = load_rates()
+    exps = load_experiments()
+    est = {p: estimate(make_plan(exps, p), rates) for p in ("quick", "full")}
+    text = (ROOT / "README.md").read_text()
+    rows = re.findall(r"^\| (\w+) \| (\d+) \((\d+)\) \| ([\d.]+) \| (\d+) \((\d+)\) \| ([\d,]+) \| ([\d.]+) \|$",
+                      text, re.M)
+    assert [r[0] for r in rows] == NAMES
+    for name, q_trials, q_new, q_h, f_trials, f_new, f_episodes, f_h in rows:
+        q, f = est["quick"]["experiments"][name], est["full"]["experiments"][name]
+        assert (int(q_trials), int(q_new), q_h) == (q["planned"], q["new"], f"{q['cpu_hours']:.1f}"), name
+        assert (int(f_trials), int(f_new), int(f_episodes.replace(",", "")), f_h) == (
+            f["planned"], f["new"], f["episodes"], f"{f['cpu_hours']:.1f}"), name
+    total = f"| all | {est['quick']['total']['trials']} | {est['quick']['total']['cpu_hours']:.1f} | " \
+            f"{est['full']['total']['trials']} | {est['full']['total']['episodes']:,} | " \
+            f"{est['full']['total']['cpu_hours']:.1f} |"
+    assert total in text
 
 
 def test_estimate_says_what_is_left(tmp_path):
@@ -1088,13 +1114,15 @@ def test_estimate_says_what_is_left(tmp_path):
     (out / "eval.json").write_text(json.dumps({"preset_sha256": preset_sha256(done.spec.training_preset)}))
     est = estimate(plan, rates, tmp_path)
     # fig6: the 7 other trials, trained (4 x 160 episodes less the done one's, at 1 s) and evaluated
-    # (5 episodes x (0.5 + 2 x 0.1) s each)
+    # (5 episodes x 0.5 s each), and the references once per preset (the 7 cover both presets; a new
+    # sweep evaluates them again even for the done trial's preset: 2 x 5 episodes x 0.2 s)
     assert est["experiments"]["fig6"]["left"] == 7
-    assert est["experiments"]["fig6"]["left_cpu_hours"] == pytest.approx((4 * 160 - done.spec.episodes + 7 * 5 * 0.7) / 3600)
+    assert est["experiments"]["fig6"]["left_cpu_hours"] == pytest.approx(
+        (4 * 160 - done.spec.episodes + 7 * 5 * 0.5 + 2 * 5 * 0.2) / 3600)
     # fig7 evaluates the same 8 trainings: all 8 are left for it, but their training is fig6's
-    # (the done one is trained already): 8 x 1 episode x 0.7 s
+    # (the done one is trained already): 8 x 1 episode x 0.5 s, and 2 x 1 episode x 0.2 s of references
     assert est["experiments"]["fig7"]["left"] == 8
-    assert est["experiments"]["fig7"]["left_cpu_hours"] == pytest.approx(8 * 0.7 / 3600)
+    assert est["experiments"]["fig7"]["left_cpu_hours"] == pytest.approx((8 * 0.5 + 2 * 0.2) / 3600)
     assert est["total"]["left"] == 8  # distinct trials with something left
     assert est["total"]["left_cpu_hours"] == pytest.approx(
         est["experiments"]["fig6"]["left_cpu_hours"] + est["experiments"]["fig7"]["left_cpu_hours"])
@@ -1102,7 +1130,7 @@ def test_estimate_says_what_is_left(tmp_path):
     # other 7 trainings and the 8 evaluations
     est7 = estimate(make_plan(load_experiments(only=["fig7"]), "quick"), rates, tmp_path)
     assert est7["experiments"]["fig7"]["left_cpu_hours"] == pytest.approx(
-        (4 * 160 - done.spec.episodes + 8 * 0.7) / 3600)
+        (4 * 160 - done.spec.episodes + 8 * 0.5 + 2 * 0.2) / 3600)
     # a stale result (another version of the preset) is left too
     (out / "eval.json").write_text(json.dumps({"preset_sha256": "0" * 64}))
     assert estimate(plan, rates, tmp_path)["experiments"]["fig6"]["left"] == 8

@@ -9,7 +9,8 @@ writes ``reproduce/rates.yaml`` (package data).
 
 :func:`estimate` multiplies each planned trial's episodes by its class's rate.  Trials shared by
 several experiments are charged to the first one in report order (the others list them as
-shared).  The estimate is an upper bound for the paper preset, whose first ~330 episodes do
+shared), and the reference policies' evaluation once per equal setting, as a serial sweep
+evaluates it (:func:`reference_seconds`).  The estimate is an upper bound for the paper preset, whose first ~330 episodes do
 not update the upper level (``learning_starts`` 30000 transitions) and cost about half.
 """
 
@@ -111,15 +112,35 @@ def calibrate(plans: list[Plan], episodes: int = CALIBRATION_EPISODES, path: Pat
     return Path(path)
 
 
-def trial_seconds(spec: TrainSpec, evals: list[tuple[int, int, int]], rates: dict) -> float | None:
-    """Training + evaluation seconds of a trial; ``evals``: (episodes, settings, references) per use."""
+def trial_seconds(spec: TrainSpec, evals: list[tuple[int, int]], rates: dict) -> float | None:
+    """Training + evaluation seconds of a trial's learned planner; ``evals``: (episodes, settings) per
+    use.  The references' evaluation is :func:`reference_seconds`."""
     r = rates["by_key"].get(rate_key(spec))
     if r is None:
         return None
-    ref = sum(rates.get("reference_s_per_episode", {}).values()) / max(len(rates.get("reference_s_per_episode", {})), 1)
     s = spec.episodes * float(r["train_s_per_episode"])
-    for episodes, settings, refs in evals:
-        s += episodes * settings * (float(r["eval_s_per_episode"]) + refs * ref)
+    for episodes, settings in evals:
+        s += episodes * settings * float(r["eval_s_per_episode"])
+    return s
+
+
+def reference_seconds(spec: TrainSpec, evaluate, episodes: int, rates: dict, charged: set) -> float:
+    """Seconds of the reference policies' evaluation of one use of a trial (``evaluate``: its
+    experiment's section, ``episodes`` per setting), for the settings whose references are not in
+    ``charged`` yet (which it updates): a serial sweep evaluates the references of equal settings
+    once (:class:`.trial.ReferenceResults`: the four algorithms of one scenario, one node count or
+    one preset share them).  Equal settings here: the same scenario, training config overrides,
+    setting overrides, episodes and evaluation seed (a sweep on Ray evaluates them in every trial:
+    more than this)."""
+    per_episode = rates.get("reference_s_per_episode", {})
+    ref = sum(per_episode.values()) / max(len(per_episode), 1)
+    s = 0.0
+    for setting in evaluate.settings:
+        key = (spec.scenario_ref(), tuple(spec.config_overrides()), tuple(setting.overrides), episodes,
+               evaluate.seed, tuple(evaluate.references))
+        if episodes > 0 and key not in charged:
+            charged.add(key)
+            s += episodes * len(evaluate.references) * ref
     return s
 
 
@@ -166,10 +187,12 @@ def estimate(plan: Plan, rates: dict | None, root: Path | None = None) -> dict:
         out["total"].update(left=0, left_cpu_hours=0.0 if rates else None)
         trained = {tid for tid, trial in plan.trials.items() if trained_before(root, tid, trial.spec.training_preset)}
     missing_rates = False
+    refs_charged: set = set()  # the reference evaluations charged, of the whole plan / of what is left
+    refs_charged_left: set = set()
     for exp in plan.experiments:
         ids = plan.by_experiment[exp.experiment]
         ev = exp.evaluate
-        n_eval = (ev.episodes_for(plan.reproduction_preset), len(ev.settings), len(ev.references))
+        n = ev.episodes_for(plan.reproduction_preset)
         new = [t for t in ids if t not in seen]
         seen.update(ids)
         episodes = sum(plan.trials[t].spec.episodes for t in new)
@@ -184,7 +207,11 @@ def estimate(plan: Plan, rates: dict | None, root: Path | None = None) -> dict:
                     train_s = trial_seconds(trial.spec, [], rates)
                     missing_rates |= train_s is None
                     train_s = train_s or 0.0
-                eval_s = trial_seconds(TrainSpec(**{**trial.spec.__dict__, "episodes": 0}), [n_eval], rates) or 0.0
+                eval_s = trial_seconds(TrainSpec(**{**trial.spec.__dict__, "episodes": 0}), [(n, len(ev.settings))],
+                                       rates) or 0.0
+                secs += reference_seconds(trial.spec, ev, n, rates, refs_charged)
+                if tid in left:
+                    left_secs += reference_seconds(trial.spec, ev, n, rates, refs_charged_left)
             secs += eval_s + (train_s if tid in new else 0.0)
             if tid in left:
                 left_secs += eval_s
