@@ -87,8 +87,7 @@ def print_progress(metrics: dict) -> None:
 def training_complete(run: Path, episodes: int) -> bool:
     if not (run / "actors.pt").is_file() or not (run / "metrics.csv").is_file():
         return False
-    with (run / "metrics.csv").open() as f:
-        return sum(1 for _ in csv.DictReader(f)) >= episodes
+    return len(episode_walls_s(run)) >= episodes  # one row per finished episode
 
 
 def restore_committed(root: str | Path, trial_id: str, run: Path, episodes: int,
@@ -109,9 +108,8 @@ def restore_committed(root: str | Path, trial_id: str, run: Path, episodes: int,
     evals = [d / "eval.json" for d in dirs if (d / "eval.json").is_file()]
     if actors is None or metrics is None or not evals:
         return False
-    with metrics.open() as f:
-        if sum(1 for _ in csv.DictReader(f)) < episodes:
-            return False
+    if len(episode_walls_s(metrics.parent)) < episodes:  # one row per finished episode
+        return False
     import yaml
 
     dims = read_eval_json(evals[0]).get("dims") or {}
