@@ -109,9 +109,14 @@ def verdict_table(experiments: list[Experiment], findings: Findings, anchors: di
     return lines + [""]
 
 
+def _curves_experiment(experiments: list[Experiment]) -> Experiment | None:
+    """The training-curve experiment (Fig. 6), whose runs the reasons below read."""
+    return next((e for e in experiments if e.kind == "curves"), None)
+
+
 def _curve_rows(experiments: list[Experiment], findings: Findings, preset: str):
     """The training-curve experiment (Fig. 6) and its first-setting rows of ``preset``, by algorithm."""
-    exp = next((e for e in experiments if e.kind == "curves"), None)
+    exp = _curves_experiment(experiments)
     if exp is None:
         return None, {}
     rows = {r.algo: r for r in findings.rows.get(exp.experiment, [])
@@ -272,8 +277,8 @@ def summary_lines(experiments: list[Experiment], findings: Findings, anchors: di
                + default_band_reason(experiments, findings, names)
                + model_reason(experiments, findings))
     if reasons:
-        curves = next((e.experiment for e in experiments if e.kind == "curves"), None)
-        quick = [p for p in ("paper", "default") if (curves, p) in findings.first_look]
+        curves = _curves_experiment(experiments)
+        quick = [p for p in ("paper", "default") if curves and (curves.experiment, p) in findings.first_look]
         lines += ["Where our numbers differ from the paper's, and why"
                   + (f" (the {' and '.join(quick)} preset's numbers from a first look, `quick`)" if quick else "")
                   + ":", ""] + reasons + [""]
