@@ -159,10 +159,10 @@ def _metrics(run: Path) -> list[dict]:
         return [{k: v for k, v in r.items() if k != "wall_s"} for r in csv.DictReader(f)]
 
 
-def _train_cmd(out: Path, episodes: int) -> list[str]:
+def _train_cmd(out: Path, episodes: int, checkpoint_every: int = 2) -> list[str]:
     sets = [x for s in SMALL for x in ("--set", s)]
     return HDRL + ["train", "--algo", "tbh-ddpg", "--episodes", str(episodes), "--backend", "direct",
-                   "--checkpoint-every", "2", "--no-tensorboard", "--out", str(out)] + sets
+                   "--checkpoint-every", str(checkpoint_every), "--no-tensorboard", "--out", str(out)] + sets
 
 
 @pytest.mark.slow
@@ -198,6 +198,61 @@ def test_resume_after_sigkill_matches_an_uninterrupted_run(tmp_path):
     for key in ("upper_actor", "lower_actor"):
         for name in a[key]:
             assert torch.equal(a[key][name], b[key][name]), (key, name)
+
+
+@pytest.mark.slow
+def test_sigterm_stops_at_an_episode_end_with_a_checkpoint_and_resume_matches(tmp_path):
+    # a scheduler's SIGTERM: the training finishes its episode, writes a checkpoint there (not at the
+    # every-100 schedule, which this 6-episode run never reaches) and exits 143; --resume then
+    # continues exactly, so the curve and the actors equal an uninterrupted run's
+    env = dict(os.environ, MPLBACKEND="Agg")
+    episodes = 6
+    full, cut = tmp_path / "full", tmp_path / "cut"
+    subprocess.run(_train_cmd(full, episodes, checkpoint_every=100), check=True, env=env, timeout=300,
+                   capture_output=True)
+    proc = subprocess.Popen(_train_cmd(cut, episodes, checkpoint_every=100), env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    try:
+        deadline = time.monotonic() + 240
+        while time.monotonic() < deadline and not (
+                (cut / "metrics.csv").exists() and len(_metrics(cut)) >= 2):
+            time.sleep(0.02)
+        assert not (cut / "checkpoint.pt").exists()  # none written yet on the schedule
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(timeout=30)
+    assert proc.returncode == 143, err
+    state = torch.load(cut / "checkpoint.pt", weights_only=False)
+    stopped = len(_metrics(cut))
+    assert 2 <= stopped < episodes and state["episode"] == stopped  # at the end of the episode it was in
+    assert f"stopped after episode {stopped} on SIGTERM, checkpoint written; continue with: hdrl train " \
+           f"--resume {cut}" in err and "Traceback" not in err
+    assert not (cut / "actors.pt").exists()
+
+    subprocess.run(HDRL + ["train", "--resume", str(cut)], check=True, env=env, timeout=300, capture_output=True)
+    assert _metrics(cut) == _metrics(full)
+    a = torch.load(full / "actors.pt", weights_only=True)
+    b = torch.load(cut / "actors.pt", weights_only=True)
+    for key in ("upper_actor", "lower_actor"):
+        for name in a[key]:
+            assert torch.equal(a[key][name], b[key][name]), (key, name)
+
+
+def test_stop_on_sigterm_sets_the_flag_then_stops_at_once_and_restores_the_handler():
+    from hdrl_planner.learning.stopping import StopRequested, stop_on_sigterm
+
+    before = signal.getsignal(signal.SIGTERM)
+    with stop_on_sigterm() as stop:
+        assert not stop.requested
+        os.kill(os.getpid(), signal.SIGTERM)  # delivered to the main thread before kill returns
+        assert stop.requested
+        with pytest.raises(StopRequested, match="a second SIGTERM"):
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(1)  # the handler runs at the next bytecode at the latest
+    assert signal.getsignal(signal.SIGTERM) is before
 
 
 @pytest.mark.slow

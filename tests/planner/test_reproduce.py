@@ -8,6 +8,7 @@ import io
 import json
 import re
 import shutil
+import time
 from contextlib import redirect_stdout
 from pathlib import Path
 
@@ -1329,6 +1330,54 @@ def test_an_interrupted_sweep_says_so_and_exits_1(tmp_path, monkeypatch, capsys)
             "resume them)") in capsys.readouterr().err
     assert hdrl_main(args) == 0  # the second run resumes the one left and ends
     assert "reproduce --run: 1 of 1 trial(s) finished, 0 failed, " in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_a_sweep_stopped_by_sigterm_checkpoints_its_training_and_the_next_run_resumes_it(tmp_path):
+    # `kill` / a scheduler's time limit on a serial sweep: the trial's training stops at the end of
+    # its episode with a checkpoint, the sweep exits 143 naming the trial, and the next --run
+    # resumes the training from that episode (not from the every-50 checkpoint schedule)
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    import torch
+
+    d = tiny_experiments(tmp_path, names=("fig6",), episodes=30)
+    args = [sys.executable, "-m", "hdrl_planner.cli", "reproduce", "--run", "--serial", "--preset", "quick",
+            "--root", str(tmp_path), "--experiments-dir", str(d), "--no-report"]
+    tid = missing_work(make_plan(load_experiments(d), "quick"), tmp_path)[0]["trial_id"]
+    run = tmp_path / "runs" / "reproduce" / tid
+    env = dict(os.environ, MPLBACKEND="Agg")
+    proc = subprocess.Popen(args, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    try:
+        deadline = time.monotonic() + 240
+        while time.monotonic() < deadline and len(planmod.episode_walls_s(run)) < 3:
+            time.sleep(0.02)
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(timeout=30)
+    assert proc.returncode == 143, err
+    stopped = len(planmod.episode_walls_s(run))
+    assert 3 <= stopped < 30 and torch.load(run / "checkpoint.pt", weights_only=False)["episode"] == stopped
+    assert (f"stopped: trial {tid}: stopped after episode {stopped} on SIGTERM, checkpoint written; the next "
+            "--run resumes it") in err and "Traceback" not in err
+    assert not (run / "actors.pt").exists() and missing_work(make_plan(load_experiments(d), "quick"), tmp_path)
+
+    again = subprocess.run(args, env=env, capture_output=True, text=True, timeout=300)
+    assert again.returncode == 0, again.stderr
+    assert "1 of 1 trial(s) finished" in again.stderr
+    assert [int(r) for r in _metrics_episodes(run)] == list(range(30))  # every episode once
+
+
+def _metrics_episodes(run: Path) -> list[str]:
+    with (run / "metrics.csv").open() as f:
+        return [r["episode"] for r in csv.DictReader(f)]
 
 
 def test_a_trial_another_process_runs_is_skipped_not_trained_twice(tmp_path, capsys):

@@ -128,7 +128,12 @@ def main(argv: list[str] | None = None) -> int:
     except (ActionError, UsageError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
+        from .learning.stopping import EXIT_SIGTERM, StopRequested
+
+        if isinstance(exc, StopRequested):  # SIGTERM during a training: stopped with a checkpoint
+            print(f"stopped: {exc}", file=sys.stderr)
+            return EXIT_SIGTERM
         print("interrupted", file=sys.stderr)
         return 130
 

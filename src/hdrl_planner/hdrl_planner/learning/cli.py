@@ -11,6 +11,7 @@ from ..cli import UsageError, add_common, config_from_args, count, json_text
 
 
 def cmd_train(args) -> int:
+    from .stopping import EXIT_SIGTERM, StopRequested
     from .train import TrainArgs, Trainer
 
     if args.resume:
@@ -47,6 +48,9 @@ def cmd_train(args) -> int:
         print(f"training {targs.algo} on scenario {targs.scenario} ({targs.backend} backend), "
               f"{targs.episodes} episodes, seed {targs.seed} -> {run_dir}", flush=True)
         trainer.train(resume=bool(args.resume), stop_after=args.stop_after)
+    except StopRequested as exc:  # SIGTERM (a scheduler, docker stop): stopped at an episode's end
+        print(f"{exc}; continue with: hdrl train --resume {run_dir}", file=sys.stderr)
+        return EXIT_SIGTERM
     except OSError as exc:  # disk full, quota, I/O error: one line, exit 1 (no traceback)
         if isinstance(exc, FileNotFoundError):
             raise

@@ -47,6 +47,7 @@ from .experts import make_upper_expert
 from .learned import LearnedPolicy
 from .encoder import ObservationEncoder
 from .features import FieldSettings, StateEncoder
+from .stopping import StopRequested, stop_on_sigterm
 from .utils import set_single_thread
 
 METRIC_FIELDS = ["episode", "reward", "collected_mb", "lost_mb", "remaining_mb", "collisions", "landed",
@@ -338,7 +339,8 @@ class Trainer:
 
     # ---- the loop -------------------------------------------------------------------------------------
     def train(self, resume: bool = False, stop_after: int | None = None, progress: bool = True) -> Path:
-        """Run until ``args.episodes`` (or ``stop_after`` more episodes); returns the run directory."""
+        """Run until ``args.episodes`` (or ``stop_after`` more episodes); returns the run directory.
+        A SIGTERM stops it at the end of an episode with a checkpoint (:mod:`.stopping`)."""
         if resume:
             self.load_checkpoint()
         else:
@@ -347,35 +349,54 @@ class Trainer:
         bar = Progress(self.args.episodes, self.episode) if progress else None
         end = self.args.episodes if stop_after is None else min(self.args.episodes, self.episode + stop_after)
         try:
-            while self.episode < end:
-                t0 = time.monotonic()
-                row = self.run_episode(self.episode)
-                if self.args.eval_every > 0 and (self.episode + 1) % self.args.eval_every == 0:
-                    row["eval_reward"] = score = self.evaluate_now()
-                    if score > self.best_eval:  # model selection on noise-free evaluations
-                        self.best_eval = score
-                        self.export(self.run_dir / "actors_best.pt")
-                row["wall_s"] = round(time.monotonic() - t0, 4)
-                self._metrics.writerow(row)
-                self._metrics_file.flush()
-                if self.writer is not None:
-                    for key in ("reward", "collected_mb", "lost_mb", "collisions", "landed", "flight_periods"):
-                        self.writer.add_scalar(f"episode/{key}", float(row[key]), self.episode)
-                    for key in ("critic_loss_upper", "critic_loss_lower"):
-                        if row[key] != "":
-                            self.writer.add_scalar(f"loss/{key}", float(row[key]), self.episode)
-                self.episode += 1
-                if bar is not None:
-                    bar.update(self.episode - 1, row["reward"], final=self.episode == end)
-                if self.episode % self.args.checkpoint_every == 0 or self.episode == end:
-                    self.save_checkpoint()
+            with stop_on_sigterm() as stop:
+                self._loop(end, bar, stop)
             if self.episode >= self.args.episodes:
                 self.export()
+            if stop.requested:  # in the last episode: the run is complete, and the process still stops
+                raise StopRequested(f"stopped on SIGTERM after the last episode ({self.episode}); the training "
+                                    "is complete")
         finally:
             self._metrics_file.close()
             if self.writer is not None:
                 self.writer.close()
         return self.run_dir
+
+    def _loop(self, end: int, bar, stop) -> None:
+        """Episodes until ``end``; on a SIGTERM (``stop``, :mod:`.stopping`) it stops at the end of
+        the episode with a checkpoint, raising :class:`StopRequested`."""
+        saved = self.episode  # the episode of the latest checkpoint (a resumed run starts at one)
+        while self.episode < end:
+            t0 = time.monotonic()
+            try:
+                row = self.run_episode(self.episode)
+            except Exception as exc:  # the ROS nodes got the SIGTERM too (one process group)
+                if stop.requested:
+                    raise StopRequested(f"stopped in episode {self.episode} on SIGTERM ({type(exc).__name__}: "
+                                        f"{exc}); the checkpoint of episode {saved} stays") from exc
+                raise
+            if self.args.eval_every > 0 and (self.episode + 1) % self.args.eval_every == 0:
+                row["eval_reward"] = score = self.evaluate_now()
+                if score > self.best_eval:  # model selection on noise-free evaluations
+                    self.best_eval = score
+                    self.export(self.run_dir / "actors_best.pt")
+            row["wall_s"] = round(time.monotonic() - t0, 4)
+            self._metrics.writerow(row)
+            self._metrics_file.flush()
+            if self.writer is not None:
+                for key in ("reward", "collected_mb", "lost_mb", "collisions", "landed", "flight_periods"):
+                    self.writer.add_scalar(f"episode/{key}", float(row[key]), self.episode)
+                for key in ("critic_loss_upper", "critic_loss_lower"):
+                    if row[key] != "":
+                        self.writer.add_scalar(f"loss/{key}", float(row[key]), self.episode)
+            self.episode += 1
+            if bar is not None:
+                bar.update(self.episode - 1, row["reward"], final=self.episode == end)
+            if self.episode % self.args.checkpoint_every == 0 or self.episode == end or stop.requested:
+                self.save_checkpoint()
+                saved = self.episode
+            if stop.requested and self.episode < end:
+                raise StopRequested(f"stopped after episode {self.episode} on SIGTERM, checkpoint written")
 
     def export(self, path: Path | None = None) -> Path:
         path = path or self.run_dir / "actors.pt"

@@ -25,6 +25,7 @@ import sys
 import time
 from pathlib import Path
 
+from ..learning.stopping import StopRequested
 from .lock import TrialBusy
 from .trial import FileSink, ReferenceResults, print_progress, run_trial
 
@@ -51,6 +52,8 @@ def run_serial(work: list[dict], root: Path, runs_root: Path, report=print_progr
                 commit_trial(Path(root), item)
         except TrialBusy as exc:  # not a failure: it stays not done here, and the other process does it
             print(f"trial {exc}", file=sys.stderr, flush=True)
+        except StopRequested as exc:  # SIGTERM: the training stopped with a checkpoint; so does the sweep
+            raise StopRequested(f"trial {item['trial_id']}: {exc}; the next --run resumes it") from None
         except Exception as exc:  # noqa: BLE001 - one failed trial does not stop the sweep
             failures += 1
             print(f"trial {item['trial_id']} failed: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)

@@ -1,0 +1,56 @@
+"""A polite stop for a long training: SIGTERM ends it at the end of the current episode, with a checkpoint.
+
+A job scheduler at its time limit (Slurm), ``docker stop``, systemd and a plain ``kill`` send
+SIGTERM and, after a grace period, SIGKILL.  Python's default for SIGTERM ends the process at once,
+so a training loses the episodes since its last checkpoint (up to ``checkpoint_every``: minutes of
+a paper-preset run).  While :func:`stop_on_sigterm` is active, the first SIGTERM only asks the
+training loop to stop: it finishes the episode, writes a checkpoint and raises
+:class:`StopRequested`, and ``--resume`` continues from exactly there.  A second SIGTERM stops at
+once (the last checkpoint stays).  SIGINT (Ctrl-C) is left as it is: it stops at once.
+
+Signal handlers can only be set in the main thread; elsewhere (a Ray Tune trial runs in a worker
+thread) the context changes nothing and SIGTERM keeps its previous meaning.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+import threading
+from typing import Iterator
+
+#: The exit status of a process stopped by SIGTERM (128 + 15), as a shell reports it.
+EXIT_SIGTERM = 128 + signal.SIGTERM
+
+
+class StopRequested(KeyboardInterrupt):
+    """The training stopped on SIGTERM.  A KeyboardInterrupt, so that whatever cleans up after
+    Ctrl-C (closing files, the ROS backend's nodes, a sweep's summary) does so here too."""
+
+
+class StopFlag:
+    """Whether a SIGTERM asked the training to stop (``requested``)."""
+
+    def __init__(self) -> None:
+        self.requested = False
+
+
+@contextlib.contextmanager
+def stop_on_sigterm() -> Iterator[StopFlag]:
+    """Within: the first SIGTERM sets ``flag.requested``, the second raises :class:`StopRequested`
+    where the program is.  The previous handler is restored on exit."""
+    flag = StopFlag()
+    if threading.current_thread() is not threading.main_thread():
+        yield flag
+        return
+
+    def on_sigterm(signum, frame) -> None:
+        if flag.requested:
+            raise StopRequested("a second SIGTERM: stopped at once")
+        flag.requested = True
+
+    previous = signal.signal(signal.SIGTERM, on_sigterm)
+    try:
+        yield flag
+    finally:  # a handler set outside Python (None) cannot be put back: the default then
+        signal.signal(signal.SIGTERM, previous if previous is not None else signal.SIG_DFL)
