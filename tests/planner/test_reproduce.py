@@ -773,10 +773,12 @@ def test_the_report_regenerates_from_a_fixture_result_set(tmp_path):
             "TDMA-DDPG 600.0 (100% landed); the paper reports 1234.56 for TBH-DDPG, and the oracle reaches 1080.0") in summary
     assert "converges at episode" not in summary  # the fake curves converge late, not at the experts' end
     # a linear fake curve never settles: its 100-episode average grows by (R + 500) / 149 ~ 10 a
-    # episode up to the end, out of a 5 % band of about +-25 within 3 episodes; the quick runs have
-    # 150 episodes, so the rule asks for their last min(100, 150 // 2) = 75 inside
+    # episode up to the end, out of the band (5 % of scenario 1's ceiling 1082.1: +-54.1) within 6
+    # episodes; the quick runs have 150 episodes, so the rule asks for their last min(100, 150 // 2)
+    # = 75 inside
     assert ("4 of its 4 Fig. 6 runs have not converged by their last episode (150): their 100-episode average "
-            "was still outside 5% of its final value within their last 75 episodes") in summary
+            "was still outside the band (5% of the ceiling) around its final value within their last 75 "
+            "episodes") in summary
     # the paper preset's settings the default preset changes, read from both presets (Table 4:
     # learning_starts 30000 transitions, one per flight period, at most ceil(90 / 1) = 90 periods an
     # episode: ceil(30000 / 90) = 334 episodes; noise 3 and 1; lower tau 1e-5)
@@ -1010,20 +1012,33 @@ def test_an_average_still_moving_in_the_last_window_has_not_converged():
     assert convergence_episode(np.array([0.0, 0, 0, 0, 100, 100]), window=2) is None
     # a 10-episode quick run with window 100 needs half the run, 5 episodes; a long one a window
     assert settled_episodes(10) == 5 and settled_episodes(2500) == 100
+    # a curve that settles near zero: [0, 0, 10, 12, 8, 10, 12, 8] averages (window 2) to
+    # [0, 0, 5, 11, 10, 9, 11, 10]; relative to the final 10 the band is +-0.5, left at episode 7:
+    # inside 1 < 2 episodes, not converged.  On a reward scale of 100 the band is +-5: 5..15 from
+    # episode 3 on (5 is on its edge), converged at 3
+    curve = np.array([0.0, 0, 10, 12, 8, 10, 12, 8])
+    assert convergence_episode(curve, window=2) is None
+    assert convergence_episode(curve, window=2, scale=100.0) == 3
+    # a scale below the final value's magnitude changes nothing: the band stays 5 % of the final value
+    assert convergence_episode(np.array([0.0, 0, 100, 100, 100, 100]), window=2, scale=1.0) == 4
 
 
 def test_a_run_not_converged_counts_at_its_last_episode_in_a_convergence_claim():
     """Leaving a not-converged seed out would compare only the seeds that did converge."""
     from hdrl_planner.reproduce.spec import Claim
 
-    def res(rewards):
-        return report.TrialResult("t", None, "base", {"settings": [{}]}, rewards=np.array(rewards, dtype=float))
+    spec = TrainSpec("paper", "tbh-ddpg", "1", 0, (), 0, 300)  # scenario 1: ceiling 1082.1, band +-54.1
 
+    def res(rewards):
+        return report.TrialResult("t", spec, "base", {"settings": [{}]}, rewards=np.array(rewards, dtype=float))
+
+    assert report.training_ceiling(spec) == pytest.approx(1082.1)
     # window 100 over 300 episodes. 100 x 0 then 200 x 1000: the average at episode k in 101..200 is
-    # 10 (k - 100), inside 950..1050 from k = 195, and stays there 106 >= 100 episodes: converged at 195.
+    # 10 (k - 100), inside 945.9..1054.1 from k = 195 (950), and stays there 106 >= 100 episodes:
+    # converged at 195.
     early = res([0.0] * 100 + [1000.0] * 200)
-    # 250 x 0 then 50 x 1000: the average ends at 500 and enters 475..525 at k = 298 (480): 3 episodes,
-    # not converged; 200 x 0 then 100 x 1000 enters 950.. at k = 295: 6 episodes, not converged.
+    # 250 x 0 then 50 x 1000: the average ends at 500 and enters 445.9..554.1 at k = 295 (450): 6
+    # episodes, not converged; 200 x 0 then 100 x 1000 enters 945.9.. at k = 295: 6, not converged.
     late, later = res([0.0] * 250 + [1000.0] * 50), res([0.0] * 200 + [1000.0] * 100)
     assert early.converged_episode == 195 and late.converged_episode is None and later.converged_episode is None
     assert report.trial_metric(late, "converged_episode") == 300.0  # censored at its last episode

@@ -26,8 +26,8 @@ from typing import Any
 
 import numpy as np
 
-from .plan import (Plan, RESULTS_SUBDIR, TrainSpec, done_counts, is_done, is_stale, make_plan, read_eval_json,
-                   results_dir, scenario_name)
+from .plan import (Plan, RESULTS_SUBDIR, TrainSpec, done_counts, is_done, is_stale, make_plan, preset_config,
+                   read_eval_json, results_dir, scenario_name)
 from .convergence import TOLERANCE, WINDOW, convergence_episode, moving_average
 from .fmt import fmt as _fmt
 from .fmt import pct as _pct
@@ -64,7 +64,7 @@ class TrialResult:
     @property
     def converged_episode(self) -> int | None:
         r = self.learned_rewards
-        c = convergence_episode(r) if len(r) else None
+        c = convergence_episode(r, scale=training_ceiling(self.spec)) if len(r) else None
         return None if c is None else c + self.demos
 
     @property
@@ -73,6 +73,22 @@ class TrialResult:
 
     def setting(self, k: int = 0) -> dict:
         return self.eval["settings"][k]
+
+
+def training_ceiling(spec: TrainSpec) -> float:
+    """The reward ceiling (:func:`hdrl_planner.bounds.reward_ceiling`) of the scenario and config the
+    trial trains on: the reward scale of its convergence band (:mod:`.convergence`)."""
+    return _ceiling(spec.scenario_ref(), spec.training_preset, tuple(spec.overrides))
+
+
+@functools.lru_cache(maxsize=None)
+def _ceiling(scenario_ref: str, training_preset: str, overrides: tuple[str, ...]) -> float:
+    from hdrl_interfaces.scenario import load_scenario
+
+    from ..bounds import reward_ceiling
+
+    cfg = preset_config(training_preset, overrides)
+    return float(reward_ceiling(load_scenario(scenario_ref, cfg), cfg).reward)
 
 
 def read_metrics_csv(path: Path, episodes: int | None = None) -> tuple[np.ndarray, int]:
@@ -1206,9 +1222,10 @@ def build(root: Path, experiments: list[Experiment], want: str = "auto") -> tupl
              "on its own settings and evaluation seeds, and the **ceiling**, the attainable-reward bound of "
              "`hdrl_planner.bounds`. Training presets: `paper` keeps Table 4 and Algorithm 1; `default` is ours "
              f"(README, Learning: presets). Convergence: the first episode after which the {WINDOW}-episode moving "
-             f"average of the training reward stays within {TOLERANCE:.0%} of its final value (`hdrl_planner.reproduce.convergence`; "
-             "over the learner's own episodes: the default preset's expert-flown first episodes are counted but not "
-             f"judged). A run whose average has not stayed in that band for its last {WINDOW} episodes (half the run "
+             f"average of the training reward stays within {TOLERANCE:.0%} of the reward ceiling of its training scenario (of "
+             "its final value where that is larger in magnitude) around its final value: one band for every algorithm "
+             "of a scenario, whatever reward it ends at (`hdrl_planner.reproduce.convergence`; over the learner's own "
+             "episodes: the default preset's expert-flown first episodes are counted but not judged). A run whose average has not stayed in that band for its last {WINDOW} episodes (half the run "
              "where that is shorter) has **not converged**: the tables say so, and a comparison counts it at its last "
              "episode, a lower bound. The paper's statements are checked against ours: **holds**, **does not hold**, or **within "
              f"the noise** where the difference is less than {NOISE_Z:g} standard errors (about 95 %), from the "

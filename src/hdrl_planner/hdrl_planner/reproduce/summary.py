@@ -159,7 +159,8 @@ def paper_preset_reason(experiments: list[Experiment], findings: Findings, names
         episodes = sorted({len(res.rewards) for res in moving if res.rewards is not None})
         text += (f" {len(moving)} of its {len(runs)} {exp.paper_item} runs have not converged by their last episode"
                  + (f" ({_join([str(e) for e in episodes])})" if episodes else "")
-                 + f": their {WINDOW}-episode average was still outside {TOLERANCE:.0%} of its final value within "
+                 + f": their {WINDOW}-episode average was still outside the band ({TOLERANCE:.0%} of the ceiling) around "
+                 "its final value within "
                  f"their last {_join([str(settled_episodes(e)) for e in episodes]) or WINDOW} episodes (the "
                  "convergence rule, top of this page).")
     ours = preset_config("default").agent
