@@ -19,6 +19,7 @@ from hdrl_planner.learning.agents import ALGOS, LearnedPolicy
 from hdrl_planner.learning.features import StateEncoder
 from hdrl_planner.learning.train import TrainArgs, Trainer, episode_seed
 from hdrl_planner.runner import run_episode
+from sigterm import sigterm_when
 
 SMALL = ["agent.hidden_size=32", "agent.batch_size=32",
          "agent.upper.buffer_size=5000", "agent.lower.buffer_size=5000",
@@ -212,19 +213,17 @@ def test_sigterm_stops_at_an_episode_end_with_a_checkpoint_and_resume_matches(tm
                    capture_output=True)
     proc = subprocess.Popen(_train_cmd(cut, episodes, checkpoint_every=100), env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                             start_new_session=True)
-    try:
-        deadline = time.monotonic() + 240
-        while time.monotonic() < deadline and not (
-                (cut / "metrics.csv").exists() and len(_metrics(cut)) >= 2):
-            time.sleep(0.02)
-        assert not (cut / "checkpoint.pt").exists()  # none written yet on the schedule
-        proc.send_signal(signal.SIGTERM)
-        _, err = proc.communicate(timeout=120)
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait(timeout=30)
+    checkpoint_before = []
+
+    def two_episodes_done() -> bool:
+        if (cut / "metrics.csv").exists() and len(_metrics(cut)) >= 2:
+            checkpoint_before.append((cut / "checkpoint.pt").exists())  # none yet on the schedule
+            return True
+        return False
+
+    err = sigterm_when(proc, two_episodes_done)
     assert proc.returncode == 143, err
+    assert checkpoint_before == [False]
     state = torch.load(cut / "checkpoint.pt", weights_only=False)
     stopped = len(_metrics(cut))
     assert 2 <= stopped < episodes and state["episode"] == stopped  # at the end of the episode it was in

@@ -8,7 +8,6 @@ import io
 import json
 import re
 import shutil
-import time
 from contextlib import redirect_stdout
 from pathlib import Path
 
@@ -1353,11 +1352,11 @@ def test_a_sweep_stopped_by_sigterm_checkpoints_its_training_and_the_next_run_re
     # its episode with a checkpoint, the sweep exits 143 naming the trial, and the next --run
     # resumes the training from that episode (not from the every-50 checkpoint schedule)
     import os
-    import signal
     import subprocess
     import sys
 
     import torch
+    from sigterm import sigterm_when
 
     d = tiny_experiments(tmp_path, names=("fig6",), episodes=30)
     args = [sys.executable, "-m", "hdrl_planner.cli", "reproduce", "--run", "--serial", "--preset", "quick",
@@ -1367,16 +1366,7 @@ def test_a_sweep_stopped_by_sigterm_checkpoints_its_training_and_the_next_run_re
     env = dict(os.environ, MPLBACKEND="Agg")
     proc = subprocess.Popen(args, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                             start_new_session=True)
-    try:
-        deadline = time.monotonic() + 240
-        while time.monotonic() < deadline and len(planmod.episode_walls_s(run)) < 3:
-            time.sleep(0.02)
-        proc.send_signal(signal.SIGTERM)
-        _, err = proc.communicate(timeout=120)
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait(timeout=30)
+    err = sigterm_when(proc, lambda: len(planmod.episode_walls_s(run)) >= 3)
     assert proc.returncode == 143, err
     stopped = len(planmod.episode_walls_s(run))
     assert 3 <= stopped < 30 and torch.load(run / "checkpoint.pt", weights_only=False)["episode"] == stopped
