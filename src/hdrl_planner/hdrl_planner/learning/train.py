@@ -353,9 +353,9 @@ class Trainer:
                 self._loop(end, bar, stop)
             if self.episode >= self.args.episodes:
                 self.export()
-            if stop.requested:  # in the last episode: the run is complete, and the process still stops
-                raise StopRequested(f"stopped on SIGTERM after the last episode ({self.episode}); the training "
-                                    "is complete")
+            if stop.requested:  # in the last episode of this call: the process still stops
+                done = "the training is complete" if self.episode >= self.args.episodes else "checkpoint written"
+                raise StopRequested(f"stopped after episode {self.episode} on SIGTERM, {done}")
         finally:
             self._metrics_file.close()
             if self.writer is not None:
