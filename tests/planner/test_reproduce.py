@@ -1346,6 +1346,34 @@ def test_an_interrupted_sweep_says_so_and_exits_1(tmp_path, monkeypatch, capsys)
     assert "reproduce --run: 1 of 1 trial(s) finished, 0 failed, " in capsys.readouterr().err
 
 
+def test_ctrl_c_in_a_serial_sweep_ends_it_with_the_summary(tmp_path, monkeypatch, capsys):
+    # the real run_serial this time: Ctrl-C (KeyboardInterrupt) in the second of three trials ends the
+    # sweep there (the third is not started); the CLI still counts what finished and what is left,
+    # and exits 1
+    from hdrl_planner.cli import main as hdrl_main
+    from hdrl_planner.reproduce import sweep
+
+    real = sweep.run_trial
+    calls = []
+
+    def second_interrupted(item, *args, **kwargs):
+        calls.append(item["trial_id"])
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(item, *args, **kwargs)
+
+    monkeypatch.setattr(sweep, "run_trial", second_interrupted)
+    d = tiny_experiments(tmp_path, names=("fig6",), episodes=2, algorithms=("tbh-ddpg", "tdma-ddpg", "tbjn-ddpg"))
+    args = ["reproduce", "--run", "--serial", "--preset", "quick", "--root", str(tmp_path),
+            "--experiments-dir", str(d), "--no-report"]
+    assert hdrl_main(args) == 1
+    err = capsys.readouterr().err
+    assert f"trial {calls[1]}: interrupted (Ctrl-C); the next --run resumes it from its last checkpoint" in err
+    assert ("reproduce --run: 1 of 3 trial(s) finished, 0 failed, 2 not run or interrupted (run again to "
+            "resume them)") in err
+    assert len(calls) == 2  # the sweep stopped: the third trial was not started
+
+
 @pytest.mark.slow
 def test_a_sweep_stopped_by_sigterm_checkpoints_its_training_and_the_next_run_resumes_it(tmp_path):
     # `kill` / a scheduler's time limit on a serial sweep: the trial's training stops at the end of

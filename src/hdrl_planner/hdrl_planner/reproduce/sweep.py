@@ -36,7 +36,9 @@ METRIC_COLUMNS = {"phase": "phase", "episode": "episode", "episodes": "of", "rew
 def run_serial(work: list[dict], root: Path, runs_root: Path, report=print_progress, commit: bool = False) -> int:
     """Every work item in order, in this process (no Ray), the trials sharing their reference
     results (:class:`~.trial.ReferenceResults`); with ``commit``, each finished trial's results are
-    committed (:mod:`.commit`).  Returns the number of failures."""
+    committed (:mod:`.commit`).  Returns the number of failures.  Ctrl-C ends the sweep after the
+    trial it interrupts (the caller still prints its summary and writes the report); a SIGTERM
+    raises :class:`StopRequested` at once (a scheduler's grace period leaves no time for a report)."""
     from .commit import commit_trial
 
     failures = 0
@@ -52,8 +54,12 @@ def run_serial(work: list[dict], root: Path, runs_root: Path, report=print_progr
                 commit_trial(Path(root), item)
         except TrialBusy as exc:  # not a failure: it stays not done here, and the other process does it
             print(f"trial {exc}", file=sys.stderr, flush=True)
-        except StopRequested as exc:  # SIGTERM: the training stopped with a checkpoint; so does the sweep
+        except StopRequested as exc:  # SIGTERM: the training stopped with a checkpoint; so does the sweep, at once
             raise StopRequested(f"trial {item['trial_id']}: {exc}; the next --run resumes it") from None
+        except KeyboardInterrupt:  # Ctrl-C: the sweep ends here, with its summary and report (as on Ray)
+            print(f"trial {item['trial_id']}: interrupted (Ctrl-C); the next --run resumes it from its last "
+                  "checkpoint", file=sys.stderr, flush=True)
+            break
         except Exception as exc:  # noqa: BLE001 - one failed trial does not stop the sweep
             failures += 1
             print(f"trial {item['trial_id']} failed: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
