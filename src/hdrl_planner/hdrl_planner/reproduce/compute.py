@@ -10,8 +10,9 @@ writes ``reproduce/rates.yaml`` (package data).
 :func:`estimate` multiplies each planned trial's episodes by its class's rate.  Trials shared by
 several experiments are charged to the first one in report order (the others list them as
 shared), and the reference policies' evaluation once per equal setting, as a serial sweep
-evaluates it (:func:`reference_seconds`).  The estimate is an upper bound for the paper preset, whose first ~330 episodes do
-not update the upper level (``learning_starts`` 30000 transitions) and cost about half.
+evaluates it (:func:`reference_seconds`).  The estimate is an upper bound for the paper preset,
+whose first ~330 episodes do not update the upper level (``learning_starts`` 30000 transitions)
+and cost about half.
 """
 
 from __future__ import annotations
