@@ -509,6 +509,33 @@ def test_a_progress_line_leaves_out_the_values_that_do_not_apply(capsys):
                    "[t] train episode 3/6  reward   1082.10  avg100   1000.00    60.0 ep/min  ETA 0.1 min"]
 
 
+def test_trials_on_ray_share_reference_results_through_the_sweep_s_store(monkeypatch):
+    # two Ray trials each have their own ReferenceResults over one ReferenceStore (a Ray actor in
+    # run_ray, the plain object here): the second trial finds the first's oracle result and does
+    # not evaluate it; a result the store already holds is not replaced
+    from hdrl_interfaces.config import load_config
+    from hdrl_interfaces.scenario import load_scenario
+
+    monkeypatch.setattr(trial, "REPORT_EVERY_S", 0.0)  # every episode reported
+    cfg = load_config()
+    scenario = load_scenario("1", cfg)
+    store = trial.ReferenceStore()
+    seen = []
+
+    def progress():
+        return trial._EvalProgress(2, seen.append, "t", "fig6")
+
+    first = trial.ReferenceResults(store).evaluate("greedy", scenario, cfg, 2, 0, progress())
+    second = trial.ReferenceResults(store).evaluate("greedy", scenario, cfg, 2, 0, progress())
+    assert second == first
+    # the first trial evaluates its 2 episodes; the second takes both at once from the store
+    assert [m["phase"] for m in seen] == ["eval fig6 greedy", "eval fig6 greedy",
+                                         "eval fig6 greedy (shared with an earlier trial)"]
+    (key,) = store._results
+    store.put(key, {"reward": {"mean": -1.0}})
+    assert store.get(key) == first
+
+
 def test_trials_of_one_serial_run_share_their_reference_results(tmp_path, monkeypatch):
     # TBH-DDPG and TBJN-DDPG of one preset train and evaluate on the same scenario, configuration
     # and seeds, so the second trial's greedy and oracle results are the first's, not evaluated again
@@ -1227,6 +1254,36 @@ def test_ray_tune_runs_one_trial_end_to_end(tmp_path):
     assert doc["preset_sha256"] == hashlib.sha256(preset_path("default").read_bytes()).hexdigest()
     assert (tmp_path / "runs" / "reproduce" / work[0]["trial_id"] / "actors.pt").is_file()
     assert missing_work(plan, tmp_path) == []
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(300)  # a hang guard, not a speed check
+def test_the_reference_store_works_as_a_ray_actor(monkeypatch):
+    # what run_ray builds: the store as a Ray actor; two trials' ReferenceResults reach it through
+    # ray.get(... .remote()), and the second takes the first's result
+    pytest.importorskip("ray")
+    import ray
+
+    from hdrl_interfaces.config import load_config
+    from hdrl_interfaces.scenario import load_scenario
+    from hdrl_planner.reproduce.sweep import init_ray
+
+    monkeypatch.setattr(trial, "REPORT_EVERY_S", 0.0)
+    cfg = load_config()
+    scenario = load_scenario("1", cfg)
+    seen = []
+    init_ray(None, num_cpus=1)
+    try:
+        store = ray.remote(num_cpus=0)(trial.ReferenceStore).remote()
+        first = trial.ReferenceResults(store).evaluate("greedy", scenario, cfg, 1, 0,
+                                                       trial._EvalProgress(1, seen.append, "a", "fig6"))
+        second = trial.ReferenceResults(store).evaluate("greedy", scenario, cfg, 1, 0,
+                                                        trial._EvalProgress(1, seen.append, "b", "fig6"))
+    finally:
+        ray.shutdown()
+    assert second == first
+    assert [(m["trial_id"], m["phase"]) for m in seen] == [
+        ("a", "eval fig6 greedy"), ("b", "eval fig6 greedy (shared with an earlier trial)")]
 
 
 @pytest.mark.slow

@@ -9,8 +9,8 @@ writes ``reproduce/rates.yaml`` (package data).
 
 :func:`estimate` multiplies each planned trial's episodes by its class's rate.  Trials shared by
 several experiments are charged to the first one in report order (the others list them as
-shared), and the reference policies' evaluation once per equal setting, as a serial sweep
-evaluates it (:func:`reference_seconds`).  The estimate is an upper bound for the paper preset,
+shared), and the reference policies' evaluation once per equal setting, as a sweep evaluates
+it (:func:`reference_seconds`).  The estimate is an upper bound for the paper preset,
 whose first ~330 episodes do not update the upper level (``learning_starts`` 30000 transitions)
 and cost about half.
 """
@@ -128,11 +128,10 @@ def trial_seconds(spec: TrainSpec, evals: list[tuple[int, int]], rates: dict) ->
 def reference_seconds(spec: TrainSpec, evaluate, episodes: int, rates: dict, charged: set) -> float:
     """Seconds of the reference policies' evaluation of one use of a trial (``evaluate``: its
     experiment's section, ``episodes`` per setting), for the settings whose references are not in
-    ``charged`` yet (which it updates): a serial sweep evaluates the references of equal settings
-    once (:class:`.trial.ReferenceResults`: the four algorithms of one scenario, one node count or
-    one preset share them).  Equal settings here: the same scenario, training config overrides,
-    setting overrides, episodes and evaluation seed (a sweep on Ray evaluates them in every trial:
-    more than this)."""
+    ``charged`` yet (which it updates): a sweep evaluates the references of equal settings once
+    (:class:`.trial.ReferenceResults`, over a :class:`.trial.ReferenceStore` on Ray: the four
+    algorithms of one scenario, one node count or one preset share them).  Equal settings here: the
+    same scenario, training config overrides, setting overrides, episodes and evaluation seed."""
     per_episode = rates.get("reference_s_per_episode", {})
     ref = sum(per_episode.values()) / max(len(per_episode), 1)
     s = 0.0

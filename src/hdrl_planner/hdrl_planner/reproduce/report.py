@@ -1151,7 +1151,7 @@ def compute_lines(plans: dict[str, Plan], root: Path) -> list[str]:
               f"({rates['measured']}, {rates['cpu_count']} cores, one trial at a time; "
               "`hdrl_planner/reproduce/rates.yaml`): training plus evaluation, CPU hours (one core each). A trial "
               "shared by several experiments is charged to the first (\"new\"), and the greedy and oracle "
-              "evaluation once per equal setting, as a serial sweep runs it (on Ray each trial evaluates its own). "
+              "evaluation once per equal setting, as a sweep runs it (the trials on equal settings share it). "
               "Upper bounds for the paper preset, "
               f"whose first {paper_idle_episodes()} or more episodes do not update the upper level (rates assume "
               "every episode updates both levels). Left: the full preset's trials not done yet for the experiment "

@@ -15,7 +15,9 @@ checkpoint in ``runs/reproduce/<trial_id>/``.
   needs the project installed at the same path (the trials write ``runs/reproduce/`` there; put
   it on shared storage with ``--runs-dir`` so that an interrupted trial resumes wherever it
   lands).  The small results travel back through a Ray actor pinned to the driver's machine, so
-  they are written into the driver's ``docs/results/reproduce/``.
+  they are written into the driver's ``docs/results/reproduce/``; a second one holds the reference
+  results (greedy, oracle) the trials have evaluated, so that trials on equal settings share them
+  as a serial sweep's do (:class:`~.trial.ReferenceStore`).
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ from pathlib import Path
 
 from ..learning.stopping import StopRequested
 from .lock import TrialBusy
-from .trial import FileSink, ReferenceResults, print_progress, run_trial
+from .trial import FileSink, ReferenceResults, ReferenceStore, print_progress, run_trial
 
 METRIC_COLUMNS = {"phase": "phase", "episode": "episode", "episodes": "of", "reward": "reward",
                   "avg100": "avg100", "ep_per_min": "ep/min", "eta_min": "ETA min"}
@@ -90,14 +92,14 @@ def init_ray(address: str | None, num_cpus: int | None = None):
                     _node_ip_address="127.0.0.1", log_to_driver=True, logging_level="WARNING")
 
 
-def _tune_trial(config: dict, works: dict, root: str, runs_root: str, sink) -> None:
+def _tune_trial(config: dict, works: dict, root: str, runs_root: str, sink, references_store) -> None:
     from ray import tune
 
     def report(metrics: dict) -> None:
         tune.report({k: v for k, v in metrics.items() if k != "trial_id"})
 
     try:
-        out = run_trial(works[config["trial_id"]], root, runs_root, sink, report)
+        out = run_trial(works[config["trial_id"]], root, runs_root, sink, report, ReferenceResults(references_store))
     except TrialBusy as exc:
         print(f"trial {exc}", file=sys.stderr, flush=True)
         tune.report({"phase": "busy", "episode": 0, "episodes": 0, "reward": float("nan"), "avg100": float("nan"),
@@ -133,14 +135,13 @@ def run_ray(work: list[dict], root: Path, runs_root: Path, address: str | None =
     from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
 
     try:
-        sink_cls = ray.remote(num_cpus=0)(FileSink)
-        here = ray.get_runtime_context().get_node_id()
-        sink = sink_cls.options(scheduling_strategy=NodeAffinitySchedulingStrategy(here, soft=False)).remote(
-            str(Path(root).resolve()))
+        here = NodeAffinitySchedulingStrategy(ray.get_runtime_context().get_node_id(), soft=False)
+        sink = ray.remote(num_cpus=0)(FileSink).options(scheduling_strategy=here).remote(str(Path(root).resolve()))
+        store = ray.remote(num_cpus=0)(ReferenceStore).options(scheduling_strategy=here).remote()
         works = {w["trial_id"]: w for w in work}
         trainable = tune.with_resources(
             tune.with_parameters(_tune_trial, works=works, root=str(Path(root).resolve()),
-                                 runs_root=str(Path(runs_root).resolve()), sink=sink),
+                                 runs_root=str(Path(runs_root).resolve()), sink=sink, references_store=store),
             {"cpu": 1})
         reporter = tune.CLIReporter(metric_columns=METRIC_COLUMNS, parameter_columns={"trial_id": "trial"},
                                     max_column_length=64, max_report_frequency=15, max_progress_rows=40)

@@ -289,6 +289,22 @@ class _EvalProgress:
                          "ep_per_min": rate, "eta_min": (self.total - self.count) / max(rate, 1e-9)})
 
 
+class ReferenceStore:
+    """Reference results by their :class:`ReferenceResults` key, shared by the trials of one Ray
+    sweep: :func:`.sweep.run_ray` runs one as a Ray actor on the driver's machine, and each trial's
+    :class:`ReferenceResults` asks it before evaluating and hands it what it evaluated.  Two trials
+    that need one result at the same moment both evaluate it (the first one's is kept)."""
+
+    def __init__(self) -> None:
+        self._results: dict[tuple, dict] = {}
+
+    def get(self, key: tuple) -> dict | None:
+        return self._results.get(key)
+
+    def put(self, key: tuple, result: dict) -> None:
+        self._results.setdefault(key, result)
+
+
 class ReferenceResults:
     """The reference results (greedy, oracle) already evaluated, by everything that decides them:
     the policy, the scenario and the whole configuration (``canonical_json``), the episodes and the
@@ -297,10 +313,13 @@ class ReferenceResults:
     One object serves the trials that one ``--serial`` run evaluates one after another: the four
     algorithms of a Fig. 9 scenario or a Fig. 11 node count train on the same configuration, so
     their references are the same episodes (Fig. 9's 500 oracle episodes cost about 5 CPU min
-    each time).  In memory only (a result never outlives the code that computed it)."""
+    each time).  On Ray each trial has its own, over the sweep's :class:`ReferenceStore`
+    (``store``: the store or a Ray actor handle of one).  In memory only (a result never outlives
+    the code that computed it)."""
 
-    def __init__(self) -> None:
+    def __init__(self, store=None) -> None:
         self._results: dict[tuple, dict] = {}
+        self._store = store
 
     def __len__(self) -> int:
         return len(self._results)
@@ -313,13 +332,28 @@ class ReferenceResults:
         from ..policies import make_policy
 
         key = (name, canonical_json(scenario, cfg), int(episodes), int(seed))
+        if key not in self._results and self._store is not None:
+            found = _call(self._store.get, key)
+            if found is not None:
+                self._results[key] = found
         if key in self._results:
             progress.advance(f"{name} (shared with an earlier trial)", episodes,
                              float(self._results[key]["reward"]["mean"]))
         else:
             self._results[key] = evaluate_policy(make_policy(name), scenario, cfg, episodes, seed,
                                                  on_episode=progress.of(name))
+            if self._store is not None:
+                _call(self._store.put, key, self._results[key])
         return copy.deepcopy(self._results[key])
+
+
+def _call(method, *args):
+    """``method(*args)``, or through Ray where ``method`` is a Ray actor's (a sink, a store)."""
+    if hasattr(method, "remote"):
+        import ray
+
+        return ray.get(method.remote(*args))
+    return method(*args)
 
 
 def evaluate(spec: TrainSpec, actors: Path, ev: dict, report: Callable[[dict], None] | None,
@@ -439,11 +473,7 @@ def _run_trial(work: dict, root: str | Path, runs_root: str | Path, sink, report
 
 
 def _write(sink, rel: Path, data: bytes):
-    if hasattr(sink, "write") and hasattr(sink.write, "remote"):  # a Ray actor handle
-        import ray
-
-        return ray.get(sink.write.remote(str(rel), data))
-    return sink.write(str(rel), data)
+    return _call(sink.write, str(rel), data)  # a FileSink, or a Ray actor handle of one
 
 
 def dumps(doc: dict) -> str:
