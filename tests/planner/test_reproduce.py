@@ -1505,7 +1505,7 @@ def test_a_trial_another_process_runs_is_skipped_not_trained_twice(tmp_path, cap
         (runs / tid / "metrics.csv").write_text("episode,reward,wall_s\n0,1.0,2\n1,1.0,6\n2,1.0,4\n")
         assert status(plan, tmp_path, runs)["running"] == [
             {"trial_id": tid, "experiments": ["fig6"], "episode": 3, "episodes": episodes,
-             "eta_min": pytest.approx((episodes - 3) * 4 / 60)}]
+             "eta_min": pytest.approx((episodes - 3) * 4 / 60), "pid": None, "host": None}]  # it wrote no pid
         rc, out = _main(["reproduce", "--status", "--preset", "quick", "--root", str(tmp_path), "--runs-dir", str(runs),
                          "--experiments-dir", str(tmp_path / "experiments")])
         assert rc == 0 and f"running: {tid} (fig6): training episode 3 of {episodes}, about " in out
@@ -1516,6 +1516,36 @@ def test_a_trial_another_process_runs_is_skipped_not_trained_twice(tmp_path, cap
     assert status(plan, tmp_path, runs)["experiments"]["fig6"]["running"] == 0
     assert trial.run_trial(work[0], tmp_path, runs, report=None)["training"] == "trained"
     assert missing_work(plan, tmp_path) == []
+
+
+def test_the_lock_holder_writes_its_pid_and_status_shows_it(tmp_path):
+    # a sweep in another terminal holds a trial's lock: --status names its process, so that the
+    # user can stop it (kill PID: a polite SIGTERM)
+    import socket
+    import subprocess
+    import sys
+
+    plan = make_plan(load_experiments(tiny_experiments(tmp_path, names=("fig6",), episodes=10)), "quick")
+    tid = missing_work(plan, tmp_path)[0]["trial_id"]
+    runs = tmp_path / "runs"
+    holder = subprocess.Popen(
+        [sys.executable, "-c", "import sys; from hdrl_planner.reproduce.lock import trial_lock\n"
+         "with trial_lock(sys.argv[1], sys.argv[2]):\n print('held', flush=True); sys.stdin.read()",
+         str(runs), tid], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        from hdrl_planner.reproduce.lock import lock_holder
+
+        assert lock_holder(runs, tid) == (holder.pid, socket.gethostname())
+        (entry,) = status(plan, tmp_path, runs)["running"]
+        assert (entry["pid"], entry["host"]) == (holder.pid, socket.gethostname())
+        rc, out = _main(["reproduce", "--status", "--preset", "quick", "--root", str(tmp_path), "--runs-dir", str(runs),
+                         "--experiments-dir", str(tmp_path / "experiments")])
+        # no curve yet, so no time left is given; on this host the pid alone
+        assert rc == 0 and f"running: {tid} (fig6): training episode 0 of 10 (pid {holder.pid})\n" in out
+    finally:
+        holder.communicate("", timeout=30)
+    assert status(plan, tmp_path, runs)["running"] == []  # released: the pid left in the file is not shown
 
 
 def test_a_lock_held_for_a_moment_is_waited_for(tmp_path):

@@ -16,6 +16,7 @@ by the machines of a Ray cluster).
 from __future__ import annotations
 
 import json
+import socket
 import sys
 import time
 from pathlib import Path
@@ -101,6 +102,8 @@ def cmd_reproduce(args) -> int:
                     where = ("evaluating" if r["episode"] >= r["episodes"] else
                              f"training episode {r['episode']} of {r['episodes']}"
                              + (f", about {r['eta_min']:.0f} min left" if r["eta_min"] is not None else ""))
+                    if r["pid"] is not None:
+                        where += f" (pid {r['pid']}" + ("" if r["host"] == socket.gethostname() else f" on {r['host']}") + ")"
                     print(f"running: {r['trial_id']} ({', '.join(r['experiments'])}): {where}")
             return 0
         from .compute import estimate, load_rates
