@@ -1178,6 +1178,31 @@ def test_estimate_says_what_is_left(tmp_path):
     assert estimate(plan, rates, tmp_path)["experiments"]["fig6"]["left"] == 8
 
 
+def test_estimate_charges_an_interrupted_training_only_its_episodes_left(tmp_path):
+    from hdrl_planner.reproduce.compute import estimate
+    from hdrl_planner.reproduce.plan import preset_sha256
+    from hdrl_planner.reproduce.trial import PRESET_FILE
+
+    plan = make_plan(load_experiments(only=["fig6"]), "quick")
+    rates = {"by_key": {(p, a, 128): {"train_s_per_episode": 1.0, "eval_s_per_episode": 0.5}
+                        for p in ("paper", "default") for a in ("tbh-ddpg", "tbjn-ddpg", "tbh-sac", "tdma-ddpg")},
+             "reference_s_per_episode": {"greedy": 0.1, "oracle": 0.1}}
+    spec = next(t.spec for t in plan.trials.values() if t.spec.training_preset == "paper")
+    assert spec.episodes == 100
+    runs = tmp_path / "runs"
+    run = runs / spec.trial_id
+    run.mkdir(parents=True)
+    (run / "metrics.csv").write_text("episode,reward,wall_s\n" + "".join(f"{k},1.0,1\n" for k in range(30)))
+    whole = estimate(plan, rates, tmp_path)["total"]["left_cpu_hours"]
+    # no preset.sha256: the run is not known to be this preset version's, so it counts whole
+    assert estimate(plan, rates, tmp_path, runs)["total"]["left_cpu_hours"] == pytest.approx(whole)
+    (run / PRESET_FILE).write_text(preset_sha256("paper") + "\n")
+    # 30 of its 100 episodes trained (1 s each): 30 s less
+    assert estimate(plan, rates, tmp_path, runs)["total"]["left_cpu_hours"] == pytest.approx(whole - 30 / 3600)
+    (run / PRESET_FILE).write_text("0" * 64 + "\n")  # another version of the preset: trains afresh
+    assert estimate(plan, rates, tmp_path, runs)["total"]["left_cpu_hours"] == pytest.approx(whole)
+
+
 def test_observed_rates_are_each_done_trial_s_own_time_per_episode_counted_once(tmp_path):
     from hdrl_planner.reproduce.compute import observed_rates
     from hdrl_planner.reproduce.plan import preset_sha256, results_dir

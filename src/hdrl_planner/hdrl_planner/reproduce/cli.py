@@ -108,7 +108,7 @@ def cmd_reproduce(args) -> int:
             return 0
         from .compute import estimate, load_rates
 
-        est = estimate(restrict(plan, keep), load_rates(), root)
+        est = estimate(restrict(plan, keep), load_rates(), root, runs_root=_runs_root(root, args))
         if args.json:
             print(json.dumps(est))
         else:
@@ -123,6 +123,7 @@ def cmd_reproduce(args) -> int:
             print(f"{'all':<8} {tot['trials']:>4} trials, {tot['episodes']:>8,} training episodes, "
                   f"{hours(tot['cpu_hours']):>7} CPU h; left: {tot['left']:>3} trials, "
                   f"{hours(tot['left_cpu_hours']):>6} CPU h")
+            print(f"(left: less the episodes the interrupted trainings in {_runs_root(root, args)} have already)")
         return 0
     if args.calibrate:
         from .compute import calibrate
@@ -152,7 +153,7 @@ def cmd_reproduce(args) -> int:
         done = ", ".join(f"{k} {v['done']}/{v['planned']}" for k, v in st.items())
         from .compute import estimate, load_rates
 
-        left_h = estimate(plan, load_rates(), root)["total"].get("left_cpu_hours")
+        left_h = estimate(plan, load_rates(), root, runs_root=runs)["total"].get("left_cpu_hours")
         cost = f", about {left_h:.1f} CPU h by reproduce/rates.yaml (an upper bound)" if left_h else ""
         print(f"reproduce --run --preset {preset}: {len(work)} trial(s) to run of {len(plan.trials)} planned "
               f"({done}){cost}; runs in {runs}", file=sys.stderr, flush=True)

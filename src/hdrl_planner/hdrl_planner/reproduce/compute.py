@@ -167,7 +167,23 @@ def observed_rates(plan: Plan, root: Path) -> dict[tuple[str, str, int], list[fl
     return out
 
 
-def estimate(plan: Plan, rates: dict | None, root: Path | None = None) -> dict:
+def episodes_trained(runs_root: Path, spec: TrainSpec) -> int:
+    """How many of the trial's training episodes its run in ``runs_root`` has (an interrupted
+    training resumes from there, give or take the episodes since its last checkpoint); 0 where the
+    run is missing or another version of its training preset began it (it trains afresh)."""
+    from .plan import episode_walls_s, preset_sha256
+    from .trial import PRESET_FILE
+
+    run = Path(runs_root) / spec.trial_id
+    try:
+        if (run / PRESET_FILE).read_text().strip() != preset_sha256(spec.training_preset):
+            return 0
+    except OSError:
+        return 0
+    return min(len(episode_walls_s(run)), spec.episodes)
+
+
+def estimate(plan: Plan, rates: dict | None, root: Path | None = None, runs_root: Path | None = None) -> dict:
     """Per experiment: trials planned, trials it trains first ("new"), training episodes of those,
     CPU hours (None without rates), in report order; and the totals.
 
@@ -175,7 +191,10 @@ def estimate(plan: Plan, rates: dict | None, root: Path | None = None) -> dict:
     ``left`` trials not done for this experiment and ``left_cpu_hours``, their evaluation plus the
     training of those no experiment has a result of yet, in ``plan`` or not
     (:func:`.plan.trained_before`; charged, like "new", to the first experiment in report order
-    that still needs them).  A trial interrupted mid-way counts whole: an upper bound."""
+    that still needs them).  A trial interrupted mid-way counts whole (an upper bound), unless
+    ``runs_root`` (the local run directories) is given: then only its episodes not trained yet
+    (:func:`episodes_trained`) are charged.  The report leaves it out, so that REPRODUCTION.md
+    depends on the committed results only."""
     from .plan import plan_done, trained_before
 
     seen: set[str] = set()
@@ -217,7 +236,8 @@ def estimate(plan: Plan, rates: dict | None, root: Path | None = None) -> dict:
                 left_secs += eval_s
                 if charge_left:
                     charged_left.add(tid)
-                    left_secs += train_s
+                    done = episodes_trained(runs_root, trial.spec) if runs_root is not None else 0
+                    left_secs += train_s * (1.0 - done / trial.spec.episodes) if trial.spec.episodes else train_s
         row = {"planned": len(ids), "new": len(new), "shared": len(ids) - len(new), "episodes": episodes,
                "cpu_hours": None if not rates else secs / 3600.0}
         if root is not None:
