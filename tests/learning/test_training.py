@@ -240,6 +240,25 @@ def test_sigterm_stops_at_an_episode_end_with_a_checkpoint_and_resume_matches(tm
             assert torch.equal(a[key][name], b[key][name]), (key, name)
 
 
+def test_a_callers_stop_request_ends_the_training_after_its_episode_with_a_checkpoint(tmp_path):
+    # a Ray trial trains outside the main thread, where no SIGTERM handler can be set: its sweep asks
+    # through Trainer.stop_asked instead, polled once after each episode (episode = episodes done)
+    from hdrl_planner.learning.stopping import StopRequested
+
+    args = TrainArgs(algo="tbh-ddpg", episodes=10, backend="direct", tensorboard=False, checkpoint_every=100)
+    t = Trainer(args, small_config(), tmp_path / "run")
+    polled = []
+    t.stop_asked = lambda: polled.append(t.episode) or t.episode >= 2
+    try:
+        with pytest.raises(StopRequested, match=r"^stopped after episode 2 on SIGTERM, checkpoint written$"):
+            t.train(progress=False)
+    finally:
+        t.close()
+    assert polled == [1, 2]
+    assert torch.load(tmp_path / "run" / "checkpoint.pt", weights_only=False)["episode"] == 2
+    assert len(_metrics(tmp_path / "run")) == 2 and not (tmp_path / "run" / "actors.pt").exists()
+
+
 def test_stop_on_sigterm_sets_the_flag_then_stops_at_once_and_restores_the_handler():
     from hdrl_planner.learning.stopping import StopRequested, stop_on_sigterm
 

@@ -8,6 +8,7 @@ import io
 import json
 import re
 import shutil
+import time
 from contextlib import redirect_stdout
 from pathlib import Path
 
@@ -1488,6 +1489,58 @@ def test_a_sweep_stopped_by_sigterm_checkpoints_its_training_and_the_next_run_re
     assert again.returncode == 0, again.stderr
     assert "1 of 1 trial(s) finished" in again.stderr
     assert [int(r) for r in _metrics_episodes(run)] == list(range(30))  # every episode once
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(300)  # a hang guard, not a speed check (Ray's start-up is ~7 s on a quiet machine)
+def test_a_sigterm_to_a_ray_sweep_stops_its_training_at_an_episode_s_end_with_a_checkpoint(tmp_path):
+    # `kill` of the Ray driver: Ray's own handler would exit at once (the trials lose the episodes
+    # since their every-50 checkpoint); the driver instead posts the stop for its trials, the one
+    # training ends its episode with a checkpoint, the one not started yet never trains, and the
+    # sweep exits 143 leaving no Ray process behind
+    import os
+    import subprocess
+    import sys
+
+    import torch
+    from sigterm import sigterm_when
+
+    pytest.importorskip("ray")
+    d = tiny_experiments(tmp_path, names=("fig6",), episodes=200, algorithms=("tbh-ddpg", "tbjn-ddpg"))
+    args = [sys.executable, "-m", "hdrl_planner.cli", "reproduce", "--run", "--max-concurrent", "1",
+            "--preset", "quick", "--root", str(tmp_path), "--experiments-dir", str(d), "--no-report"]
+    runs = [tmp_path / "runs" / "reproduce" / w["trial_id"]
+            for w in missing_work(make_plan(load_experiments(d), "quick"), tmp_path)]
+    assert len(runs) == 2
+    before = _ray_processes()
+    proc = subprocess.Popen(args, env=dict(os.environ, MPLBACKEND="Agg"), stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    err = sigterm_when(proc, lambda: any(len(planmod.episode_walls_s(r)) >= 3 for r in runs))
+    assert proc.returncode == 143, err
+    trained = [r for r in runs if planmod.episode_walls_s(r)]
+    assert len(trained) == 1, err  # --max-concurrent 1: the second trial never trained
+    stopped = len(planmod.episode_walls_s(trained[0]))
+    assert 3 <= stopped < 200 and torch.load(trained[0] / "checkpoint.pt", weights_only=False)["episode"] == stopped
+    assert f"trial {trained[0].name}: stopped after episode {stopped} on SIGTERM, checkpoint written" in err, err
+    assert "stopped: 1 trial(s) stopped at the end of an episode with a checkpoint" in err, err
+    assert "Traceback" not in err
+    deadline = time.monotonic() + 30  # ray.shutdown() ends its processes; they may take a moment to go
+    while _ray_processes() - before and time.monotonic() < deadline:
+        time.sleep(0.5)
+    assert not _ray_processes() - before
+
+
+def _ray_processes() -> set[int]:
+    """The pids of this machine's Ray daemons (raylet, GCS server)."""
+    out = set()
+    for proc in Path("/proc").iterdir():
+        try:
+            cmd = (proc / "cmdline").read_bytes()
+        except OSError:
+            continue
+        if proc.name.isdigit() and (b"raylet" in cmd or b"gcs_server" in cmd):
+            out.add(int(proc.name))
+    return out
 
 
 def _metrics_episodes(run: Path) -> list[str]:

@@ -132,6 +132,10 @@ class Progress:
 
 
 class Trainer:
+    #: Polled once per episode: True asks the training to stop as on a SIGTERM (:mod:`.stopping`).
+    #: For a training outside the main thread, where no signal handler can be set (a Ray trial).
+    stop_asked: Callable[[], bool] | None = None
+
     def __init__(self, args: TrainArgs, config: Config, run_dir: Path, backend_options: dict | None = None) -> None:
         algorithm_class(args.algo)  # ValueError for a name the registry does not know
         set_single_thread()
@@ -349,7 +353,7 @@ class Trainer:
         bar = Progress(self.args.episodes, self.episode) if progress else None
         end = self.args.episodes if stop_after is None else min(self.args.episodes, self.episode + stop_after)
         try:
-            with stop_on_sigterm() as stop:
+            with stop_on_sigterm(self.stop_asked) as stop:
                 self._loop(end, bar, stop)
             if self.episode >= self.args.episodes:
                 self.export()
@@ -392,6 +396,7 @@ class Trainer:
             self.episode += 1
             if bar is not None:
                 bar.update(self.episode - 1, row["reward"], final=self.episode == end)
+            stop.poll()  # a SIGTERM set it already; a caller's request (stop_asked) is read here
             if self.episode % self.args.checkpoint_every == 0 or self.episode == end or stop.requested:
                 self.save_checkpoint()
                 saved = self.episode

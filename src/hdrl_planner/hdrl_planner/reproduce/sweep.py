@@ -18,6 +18,12 @@ checkpoint in ``runs/reproduce/<trial_id>/``.
   they are written into the driver's ``docs/results/reproduce/``; a second one holds the reference
   results (greedy, oracle) the trials have evaluated, so that trials on equal settings share them
   as a serial sweep's do (:class:`~.trial.ReferenceStore`).
+
+A SIGTERM to the driver (``kill PID``, a scheduler's time limit) stops the sweep politely, as it
+stops a serial one: the driver posts it on a third actor (:class:`~..learning.stopping.StopBoard`),
+every trial in training reads it after its episode, writes a checkpoint and ends, a trial not
+started yet ends at once, and then Tune stops the rest (a trial in its evaluation loses only that:
+its training is finished and kept).  A second SIGTERM stops everything at once.
 """
 
 from __future__ import annotations
@@ -27,7 +33,7 @@ import sys
 import time
 from pathlib import Path
 
-from ..learning.stopping import StopRequested
+from ..learning.stopping import StopBoard, StopRequested, stop_on_sigterm
 from .lock import TrialBusy
 from .trial import FileSink, ReferenceResults, ReferenceStore, print_progress, run_trial
 
@@ -92,21 +98,70 @@ def init_ray(address: str | None, num_cpus: int | None = None):
                     _node_ip_address="127.0.0.1", log_to_driver=True, logging_level="WARNING")
 
 
-def _tune_trial(config: dict, works: dict, root: str, runs_root: str, sink, references_store) -> None:
+def _tune_trial(config: dict, works: dict, root: str, runs_root: str, sink, references_store, stop_board) -> None:
+    import ray
     from ray import tune
 
     def report(metrics: dict) -> None:
         tune.report({k: v for k, v in metrics.items() if k != "trial_id"})
 
+    def the_end(phase: str, written: int = 0) -> None:
+        tune.report({"phase": phase, "episode": 0, "episodes": 0, "reward": float("nan"), "avg100": float("nan"),
+                     "ep_per_min": 0.0, "eta_min": 0.0, "written": written})
+
+    def stop_asked() -> bool:
+        return ray.get(stop_board.requested.remote())
+
+    tid = config["trial_id"]
+    if stop_asked():  # the driver got a SIGTERM before this trial began
+        the_end(NOT_BEGUN)
+        return
     try:
-        out = run_trial(works[config["trial_id"]], root, runs_root, sink, report, ReferenceResults(references_store))
+        out = run_trial(works[tid], root, runs_root, sink, report, ReferenceResults(references_store), stop_asked)
     except TrialBusy as exc:
         print(f"trial {exc}", file=sys.stderr, flush=True)
-        tune.report({"phase": "busy", "episode": 0, "episodes": 0, "reward": float("nan"), "avg100": float("nan"),
-                     "ep_per_min": 0.0, "eta_min": 0.0, "written": 0})
+        the_end("busy")
         return
-    tune.report({"phase": "done", "episode": 0, "episodes": 0, "reward": float("nan"), "avg100": float("nan"),
-                 "ep_per_min": 0.0, "eta_min": 0.0, "written": len(out["written"])})
+    except StopRequested as exc:  # at an episode's end, with a checkpoint
+        print(f"trial {tid}: {exc}; the next --run resumes it", file=sys.stderr, flush=True)
+        the_end(STOPPED)
+        return
+    the_end("done", len(out["written"]))
+
+
+#: The phase a Ray trial reports last when the sweep's SIGTERM stopped its training, or came before it began.
+STOPPED, NOT_BEGUN = "stopped", "not begun"
+
+
+def _polite_stop(flag, board):
+    """A Tune stopper for the driver's SIGTERM (``flag``, :func:`~..learning.stopping.stop_on_sigterm`):
+    it posts the stop on ``board`` for the trials, and stops the experiment once no trial is
+    still training (each of those ends at its episode's end, with a checkpoint)."""
+    from ray import tune
+
+    class PoliteStop(tune.Stopper):
+        def __init__(self) -> None:
+            self.phase: dict[str, str] = {}  # Tune's trial id -> the phase it reported last
+            self.posted = False
+
+        def __call__(self, trial_id: str, result: dict) -> bool:
+            self.phase[trial_id] = result.get("phase", "")
+            return False
+
+        def stop_all(self) -> bool:
+            if not flag.requested:
+                return False
+            if not self.posted:
+                board.request.remote()
+                self.posted = True
+                print("reproduce --run: SIGTERM: each trial in training stops at the end of its episode, with a "
+                      "checkpoint (a second SIGTERM stops at once)", file=sys.stderr, flush=True)
+            return "train" not in self.phase.values()
+
+        def stopped(self) -> int:
+            return sum(1 for p in self.phase.values() if p == STOPPED)
+
+    return PoliteStop()
 
 
 def _commit_callback(works: dict, root: Path):
@@ -126,7 +181,8 @@ def _commit_callback(works: dict, root: Path):
 def run_ray(work: list[dict], root: Path, runs_root: Path, address: str | None = None,
             max_concurrent: int | None = None, name: str = "reproduce", commit: bool = False) -> int:
     """Every work item as one Ray Tune trial (1 CPU each); with ``commit``, each finished trial's
-    results are committed (:mod:`.commit`).  Returns the number of failed trials."""
+    results are committed (:mod:`.commit`).  Returns the number of failed trials; raises
+    :class:`StopRequested` after a SIGTERM stopped the sweep (see the module docstring)."""
     if not work:
         return 0
     init_ray(address)
@@ -138,28 +194,35 @@ def run_ray(work: list[dict], root: Path, runs_root: Path, address: str | None =
         here = NodeAffinitySchedulingStrategy(ray.get_runtime_context().get_node_id(), soft=False)
         sink = ray.remote(num_cpus=0)(FileSink).options(scheduling_strategy=here).remote(str(Path(root).resolve()))
         store = ray.remote(num_cpus=0)(ReferenceStore).options(scheduling_strategy=here).remote()
+        board = ray.remote(num_cpus=0)(StopBoard).options(scheduling_strategy=here).remote()
         works = {w["trial_id"]: w for w in work}
         trainable = tune.with_resources(
             tune.with_parameters(_tune_trial, works=works, root=str(Path(root).resolve()),
-                                 runs_root=str(Path(runs_root).resolve()), sink=sink, references_store=store),
+                                 runs_root=str(Path(runs_root).resolve()), sink=sink, references_store=store,
+                                 stop_board=board),
             {"cpu": 1})
         reporter = tune.CLIReporter(metric_columns=METRIC_COLUMNS, parameter_columns={"trial_id": "trial"},
                                     max_column_length=64, max_report_frequency=15, max_progress_rows=40)
         storage = Path(runs_root).resolve() / "ray"
         storage.mkdir(parents=True, exist_ok=True)
-        tuner = tune.Tuner(
-            trainable,
-            param_space={"trial_id": tune.grid_search([w["trial_id"] for w in work])},
-            tune_config=tune.TuneConfig(max_concurrent_trials=max_concurrent, reuse_actors=False,
-                                        trial_dirname_creator=lambda t: t.config["trial_id"]),
-            run_config=tune.RunConfig(name=f"{name}-{time.strftime('%Y%m%d-%H%M%S')}", storage_path=str(storage),
-                                      failure_config=tune.FailureConfig(max_failures=0),
-                                      progress_reporter=reporter, verbose=1,
-                                      callbacks=[_commit_callback(works, Path(root).resolve())] if commit else None))
-        results = tuner.fit()
+        with stop_on_sigterm() as sigterm:  # here, in the main thread: Ray's own handler exits at once
+            stopper = _polite_stop(sigterm, board)
+            tuner = tune.Tuner(
+                trainable,
+                param_space={"trial_id": tune.grid_search([w["trial_id"] for w in work])},
+                tune_config=tune.TuneConfig(max_concurrent_trials=max_concurrent, reuse_actors=False,
+                                            trial_dirname_creator=lambda t: t.config["trial_id"]),
+                run_config=tune.RunConfig(name=f"{name}-{time.strftime('%Y%m%d-%H%M%S')}", storage_path=str(storage),
+                                          failure_config=tune.FailureConfig(max_failures=0),
+                                          progress_reporter=reporter, verbose=1, stop=stopper,
+                                          callbacks=[_commit_callback(works, Path(root).resolve())] if commit else None))
+            results = tuner.fit()
         failed = [r for r in results if r.error is not None]
         for r in failed:
             print(f"trial {r.config.get('trial_id')} failed: {r.error}", file=sys.stderr)
+        if sigterm.requested:  # as a serial sweep: at once, with no summary or report (a grace period is short)
+            raise StopRequested(f"{stopper.stopped()} trial(s) stopped at the end of an episode with a checkpoint; "
+                                "the next --run resumes them")
         return len(failed)
     finally:
         ray.shutdown()

@@ -183,8 +183,11 @@ def _trainer_class():
     return ReportingTrainer
 
 
-def train(spec: TrainSpec, run: Path, report: Callable[[dict], None] | None, trial_id: str) -> dict:
-    """Train ``spec`` in ``run`` (fresh, resumed, or already finished); returns what happened."""
+def train(spec: TrainSpec, run: Path, report: Callable[[dict], None] | None, trial_id: str,
+          stop_asked: Callable[[], bool] | None = None) -> dict:
+    """Train ``spec`` in ``run`` (fresh, resumed, or already finished); returns what happened.
+    ``stop_asked``: polled once per episode, True stops the training as a SIGTERM does
+    (:attr:`~hdrl_planner.learning.train.Trainer.stop_asked`)."""
     from hdrl_interfaces.config import load_config
 
     from ..learning.train import TrainArgs
@@ -230,6 +233,7 @@ def train(spec: TrainSpec, run: Path, report: Callable[[dict], None] | None, tri
                     "ep_per_min": rate, "eta_min": (spec.episodes - episode - 1) / max(rate, 1e-9)})
 
     trainer.on_episode = on_episode
+    trainer.stop_asked = stop_asked
     try:
         trainer.train(resume=resumed, progress=False)
     finally:
@@ -411,16 +415,17 @@ def trimmed_metrics(run: Path) -> bytes:
 
 def run_trial(work: dict, root: str | Path, runs_root: str | Path, sink=None,
               report: Callable[[dict], None] | None = print_progress,
-              references: ReferenceResults | None = None) -> dict:
+              references: ReferenceResults | None = None, stop_asked: Callable[[], bool] | None = None) -> dict:
     """Train and evaluate one work item (see the module docstring) under its :func:`trial_lock`;
     returns a summary dict.  Raises :class:`TrialBusy` when another process holds the lock.
     ``references``: reference results shared with the caller's other trials (:class:`ReferenceResults`;
-    without, the trial's own experiments still share theirs, e.g. Table 5's and Table 6's of one model)."""
+    without, the trial's own experiments still share theirs, e.g. Table 5's and Table 6's of one model).
+    ``stop_asked``: see :func:`train` (the training raises :class:`~hdrl_planner.learning.stopping.StopRequested`, with a checkpoint)."""
     with trial_lock(runs_root, work["trial_id"]):
         work = not_done_yet(work, root)
         if not work["evals"]:
             return {"trial_id": work["trial_id"], "training": "done by another process", "written": []}
-        return _run_trial(work, root, runs_root, sink, report, references)
+        return _run_trial(work, root, runs_root, sink, report, references, stop_asked)
 
 
 def not_done_yet(work: dict, root: str | Path) -> dict:
@@ -435,7 +440,7 @@ def not_done_yet(work: dict, root: str | Path) -> dict:
 
 
 def _run_trial(work: dict, root: str | Path, runs_root: str | Path, sink, report,
-               references: ReferenceResults | None) -> dict:
+               references: ReferenceResults | None, stop_asked: Callable[[], bool] | None) -> dict:
     import torch
 
     torch.set_num_threads(1)
@@ -447,7 +452,7 @@ def _run_trial(work: dict, root: str | Path, runs_root: str | Path, sink, report
     if work.get("shared") and restore_committed(root, tid, run, spec.episodes, preset_sha256(spec.training_preset)):
         info = {"training": "restored from the committed results"}
     else:
-        info = train(spec, run, report, tid)
+        info = train(spec, run, report, tid, stop_asked)
     actors = run / "actors.pt"
     written = []
     references = references if references is not None else ReferenceResults()  # shared by its experiments
