@@ -1195,10 +1195,10 @@ def test_estimate_charges_an_interrupted_training_only_its_episodes_left(tmp_pat
     run.mkdir(parents=True)
     (run / "metrics.csv").write_text("episode,reward,wall_s\n" + "".join(f"{k},1.0,1\n" for k in range(30)))
     whole = estimate(plan, rates, tmp_path)["total"]["left_cpu_hours"]
-    # no preset.sha256: the run is not known to be this preset version's, so it counts whole
-    assert estimate(plan, rates, tmp_path, runs)["total"]["left_cpu_hours"] == pytest.approx(whole)
+    # 30 of its 100 episodes trained (1 s each): 30 s less.  Without a preset.sha256 (a run begun by
+    # older code) the sweep resumes it as it is (trial.set_aside_stale keeps it), so it counts too
+    assert estimate(plan, rates, tmp_path, runs)["total"]["left_cpu_hours"] == pytest.approx(whole - 30 / 3600)
     (run / PRESET_FILE).write_text(preset_sha256("paper") + "\n")
-    # 30 of its 100 episodes trained (1 s each): 30 s less
     assert estimate(plan, rates, tmp_path, runs)["total"]["left_cpu_hours"] == pytest.approx(whole - 30 / 3600)
     (run / PRESET_FILE).write_text("0" * 64 + "\n")  # another version of the preset: trains afresh
     assert estimate(plan, rates, tmp_path, runs)["total"]["left_cpu_hours"] == pytest.approx(whole)

@@ -108,7 +108,8 @@ def cmd_reproduce(args) -> int:
             return 0
         from .compute import estimate, load_rates
 
-        est = estimate(restrict(plan, keep), load_rates(), root, runs_root=_runs_root(root, args))
+        runs = _runs_root(root, args)
+        est = estimate(restrict(plan, keep), load_rates(), root, runs_root=runs)
         if args.json:
             print(json.dumps(est))
         else:
@@ -123,7 +124,7 @@ def cmd_reproduce(args) -> int:
             print(f"{'all':<8} {tot['trials']:>4} trials, {tot['episodes']:>8,} training episodes, "
                   f"{hours(tot['cpu_hours']):>7} CPU h; left: {tot['left']:>3} trials, "
                   f"{hours(tot['left_cpu_hours']):>6} CPU h")
-            print(f"(left: less the episodes the interrupted trainings in {_runs_root(root, args)} have already)")
+            print(f"(left: less the episodes the interrupted trainings in {runs} have already)")
         return 0
     if args.calibrate:
         from .compute import calibrate

@@ -131,7 +131,10 @@ def reference_seconds(spec: TrainSpec, evaluate, episodes: int, rates: dict, cha
     ``charged`` yet (which it updates): a sweep evaluates the references of equal settings once
     (:class:`.trial.ReferenceResults`, over a :class:`.trial.ReferenceStore` on Ray: the four
     algorithms of one scenario, one node count or one preset share them).  Equal settings here: the
-    same scenario, training config overrides, setting overrides, episodes and evaluation seed."""
+    same scenario, training config overrides, setting overrides, episodes and evaluation seed, as
+    written in the experiment files.  The sweep's key is the resolved scenario and config, which two
+    spellings of one setting share; so this never shares more than the sweep does (an upper bound),
+    without loading a config per setting."""
     per_episode = rates.get("reference_s_per_episode", {})
     ref = sum(per_episode.values()) / max(len(per_episode), 1)
     s = 0.0
@@ -170,15 +173,13 @@ def observed_rates(plan: Plan, root: Path) -> dict[tuple[str, str, int], list[fl
 def episodes_trained(runs_root: Path, spec: TrainSpec) -> int:
     """How many of the trial's training episodes its run in ``runs_root`` has (an interrupted
     training resumes from there, give or take the episodes since its last checkpoint); 0 where the
-    run is missing or another version of its training preset began it (it trains afresh)."""
+    run is missing or another version of its training preset began it (it trains afresh: the rule
+    of :func:`.trial.set_aside_stale`)."""
     from .plan import episode_walls_s, preset_sha256
-    from .trial import PRESET_FILE
+    from .trial import run_preset_sha
 
     run = Path(runs_root) / spec.trial_id
-    try:
-        if (run / PRESET_FILE).read_text().strip() != preset_sha256(spec.training_preset):
-            return 0
-    except OSError:
+    if not run.is_dir() or run_preset_sha(run) not in (None, preset_sha256(spec.training_preset)):
         return 0
     return min(len(episode_walls_s(run)), spec.episodes)
 

@@ -145,6 +145,14 @@ def _restored_preset_sha(run: Path) -> str | None:
 PRESET_FILE = "preset.sha256"
 
 
+def run_preset_sha(run: Path) -> str | None:
+    """The SHA-256 of the training preset file that trained the run directory ``run``: its
+    :data:`PRESET_FILE`, else (a run restored from the committed results before restores recorded
+    the file) the hash recorded beside the actors it was restored from; None when neither says."""
+    recorded = run / PRESET_FILE
+    return recorded.read_text().strip() if recorded.is_file() else _restored_preset_sha(run)
+
+
 def set_aside_stale(run: Path, preset_sha: str) -> Path | None:
     """Rename ``run`` to ``<run>.stale-<8 hex>`` when another version of its training preset trained
     it (its :data:`PRESET_FILE` records another hash), so that the trial trains afresh instead of
@@ -152,8 +160,7 @@ def set_aside_stale(run: Path, preset_sha: str) -> Path | None:
     the committed results without the file is judged by the hash recorded beside the actors it was
     restored from (a restore of a stale training would otherwise pass for a finished one and be
     evaluated under today's hash); a run without either is kept."""
-    recorded = run / PRESET_FILE
-    old = recorded.read_text().strip() if recorded.is_file() else (_restored_preset_sha(run) or preset_sha)
+    old = run_preset_sha(run) or preset_sha
     if old == preset_sha:
         return None
     dest = run.with_name(f"{run.name}.stale-{old[:8]}")
