@@ -771,6 +771,9 @@ def test_the_report_regenerates_from_a_fixture_result_set(tmp_path):
     out, figures = report.write_report(tmp_path, exps)  # its time is measured in BENCHMARKS.md, not here
     md = out.read_text()
     assert out == tmp_path / "docs" / "REPRODUCTION.md"
+    # no text template left unfilled (a string that lost its f prefix printed "{WINDOW}")
+    assert re.findall(r"\{[A-Za-z_][A-Za-z_0-9.:]*\}", md) == []
+    assert "has not stayed in that band for its last 100 episodes (half the run where that is shorter)" in md
     assert "| [fig9](#fig-9-mean-collisions-over-500-tests-per-scenario-and-algorithm) | Fig. 9 | not run yet (0 of 24 trials) |" in md
     assert "**Not run yet (0 of 24 trials).**" in md  # the quick preset is shown when full has nothing
     assert "1234.56" in md and "1009.91" not in md.split("## Fig. 7")[0]
