@@ -126,11 +126,11 @@ def _tune_trial(config: dict, works: dict, root: str, runs_root: str, sink, refe
         print(f"trial {tid}: {exc}; the next --run resumes it", file=sys.stderr, flush=True)
         the_end(STOPPED)
         return
-    the_end("done", len(out["written"]))
+    the_end(DONE, len(out["written"]))
 
 
-#: The phase a Ray trial reports last when the sweep's SIGTERM stopped its training, or came before it began.
-STOPPED, NOT_BEGUN = "stopped", "not begun"
+#: The phase a Ray trial reports last: it finished; the sweep's SIGTERM stopped its training, or came before it began.
+DONE, STOPPED, NOT_BEGUN = "done", "stopped", "not begun"
 
 
 def _polite_stop(flag, board):
@@ -173,7 +173,10 @@ def _commit_callback(works: dict, root: Path):
 
     class CommitResults(tune.Callback):
         def on_trial_complete(self, iteration, trials, trial, **info):
-            commit_trial(root, works[trial.config["trial_id"]])
+            # a trial that Tune stopped (the sweep's SIGTERM, in its evaluation) may have written
+            # part of its results: only a trial that reported DONE is committed
+            if (trial.last_result or {}).get("phase") == DONE:
+                commit_trial(root, works[trial.config["trial_id"]])
 
     return CommitResults()
 
