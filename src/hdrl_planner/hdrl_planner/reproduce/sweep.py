@@ -98,6 +98,12 @@ def init_ray(address: str | None, num_cpus: int | None = None):
                     _node_ip_address="127.0.0.1", log_to_driver=True, logging_level="WARNING")
 
 
+#: Seconds between a Ray trial's questions to the sweep's StopBoard.  One question costs ~7 ms here
+#: with both cores busy (BENCHMARKS.md), a few per cent of the shortest episodes (0.2 s) if asked
+#: after each; so a SIGTERM reaches a trial within this, plus the episode it is in.
+STOP_POLL_S = 2.0
+
+
 def _tune_trial(config: dict, works: dict, root: str, runs_root: str, sink, references_store, stop_board) -> None:
     import ray
     from ray import tune
@@ -109,8 +115,13 @@ def _tune_trial(config: dict, works: dict, root: str, runs_root: str, sink, refe
         tune.report({"phase": phase, "episode": 0, "episodes": 0, "reward": float("nan"), "avg100": float("nan"),
                      "ep_per_min": 0.0, "eta_min": 0.0, "written": written})
 
-    def stop_asked() -> bool:
-        return ray.get(stop_board.requested.remote())
+    asked = {"at": -STOP_POLL_S, "stop": False}
+
+    def stop_asked() -> bool:  # polled after every episode; the board is asked every STOP_POLL_S at most
+        now = time.monotonic()
+        if not asked["stop"] and now - asked["at"] >= STOP_POLL_S:
+            asked["at"], asked["stop"] = now, ray.get(stop_board.requested.remote())
+        return asked["stop"]
 
     tid = config["trial_id"]
     if stop_asked():  # the driver got a SIGTERM before this trial began
