@@ -98,7 +98,7 @@ def init_ray(address: str | None, num_cpus: int | None = None):
                     _node_ip_address="127.0.0.1", log_to_driver=True, logging_level="WARNING")
 
 
-#: Seconds between a Ray trial's questions to the sweep's StopBoard.  One question costs ~7 ms here
+#: Seconds between a Ray trial's questions to the sweep's StopBoard.  One question costs ~6 ms here
 #: with both cores busy (BENCHMARKS.md), a few per cent of the shortest episodes (0.2 s) if asked
 #: after each; so a SIGTERM reaches a trial within this, plus the episode it is in.
 STOP_POLL_S = 2.0
@@ -115,11 +115,11 @@ def _tune_trial(config: dict, works: dict, root: str, runs_root: str, sink, refe
         tune.report({"phase": phase, "episode": 0, "episodes": 0, "reward": float("nan"), "avg100": float("nan"),
                      "ep_per_min": 0.0, "eta_min": 0.0, "written": written})
 
-    asked = {"at": -STOP_POLL_S, "stop": False}
+    asked = {"at": None, "stop": False}
 
     def stop_asked() -> bool:  # polled after every episode; the board is asked every STOP_POLL_S at most
         now = time.monotonic()
-        if not asked["stop"] and now - asked["at"] >= STOP_POLL_S:
+        if not asked["stop"] and (asked["at"] is None or now - asked["at"] >= STOP_POLL_S):
             asked["at"], asked["stop"] = now, ray.get(stop_board.requested.remote())
         return asked["stop"]
 
@@ -131,7 +131,7 @@ def _tune_trial(config: dict, works: dict, root: str, runs_root: str, sink, refe
         out = run_trial(works[tid], root, runs_root, sink, report, ReferenceResults(references_store), stop_asked)
     except TrialBusy as exc:
         print(f"trial {exc}", file=sys.stderr, flush=True)
-        the_end("busy")
+        the_end(BUSY)
         return
     except StopRequested as exc:  # at an episode's end, with a checkpoint
         print(f"trial {tid}: {exc}; the next --run resumes it", file=sys.stderr, flush=True)
@@ -140,8 +140,9 @@ def _tune_trial(config: dict, works: dict, root: str, runs_root: str, sink, refe
     the_end(DONE, len(out["written"]))
 
 
-#: The phase a Ray trial reports last: it finished; the sweep's SIGTERM stopped its training, or came before it began.
-DONE, STOPPED, NOT_BEGUN = "done", "stopped", "not begun"
+#: The phase a Ray trial reports last: it finished; another process runs it (its lock is held);
+#: the sweep's SIGTERM stopped its training, or came before it began.
+DONE, BUSY, STOPPED, NOT_BEGUN = "done", "busy", "stopped", "not begun"
 
 
 def _polite_stop(flag, board):
