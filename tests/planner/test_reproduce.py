@@ -590,6 +590,40 @@ def test_trials_of_one_serial_run_share_their_reference_results(tmp_path, monkey
     assert len(refs) == 2 and a["collected_mb"] != b["collected_mb"]
 
 
+def test_a_trial_s_progress_takes_its_eta_from_its_class_profile(tmp_path, monkeypatch):
+    # what the trial hands eta_min (tested by hand above): its episodes' times by episode, NaN for
+    # those before this process (a resume), and the profile its work item carries
+    monkeypatch.setattr(trial, "CHECKPOINT_EVERY", 1)
+    monkeypatch.setattr(trial, "REPORT_EVERY_S", 0.0)
+    work = missing_work(make_plan(load_experiments(tiny_experiments(tmp_path, names=("fig6",), episodes=4)),
+                                  "quick"), tmp_path)[0]
+    assert work["pace_profile_s"] is None  # nothing of its class done here
+    calls = []
+
+    def eta_min(walls, episodes, profile):
+        calls.append(([w == w for w in walls], episodes, profile))
+        return 7.0
+
+    monkeypatch.setattr(trial, "eta_min", eta_min)
+
+    class Stop(Exception):
+        pass
+
+    def stop_at_3(m):
+        if m["phase"] == "train" and m["episode"] == 3:
+            raise Stop
+
+    with pytest.raises(Stop):
+        trial.run_trial(work, tmp_path, tmp_path / "runs", report=stop_at_3)
+    calls.clear()
+    seen = []
+    work = {**work, "pace_profile_s": [0.5, 0.5, 2.0, 2.0]}
+    trial.run_trial(work, tmp_path, tmp_path / "runs", report=seen.append)
+    assert calls == [([False, False, True], 4, [0.5, 0.5, 2.0, 2.0]),  # resumed after episode 2
+                     ([False, False, True, True], 4, [0.5, 0.5, 2.0, 2.0])]
+    assert [m["eta_min"] for m in seen if m["phase"] == "train"] == [7.0, 7.0]
+
+
 def test_an_interrupted_trial_resumes_from_its_checkpoint(tmp_path, monkeypatch):
     monkeypatch.setattr(trial, "CHECKPOINT_EVERY", 1)
     monkeypatch.setattr(trial, "REPORT_EVERY_S", 0.0)
@@ -1205,6 +1239,67 @@ def test_estimate_charges_an_interrupted_training_only_its_episodes_left(tmp_pat
     assert estimate(plan, rates, tmp_path, runs)["total"]["left_cpu_hours"] == pytest.approx(whole - 30 / 3600)
     (run / PRESET_FILE).write_text("0" * 64 + "\n")  # another version of the preset: trains afresh
     assert estimate(plan, rates, tmp_path, runs)["total"]["left_cpu_hours"] == pytest.approx(whole)
+
+
+def test_the_eta_follows_the_profile_of_equal_trainings_scaled_to_this_one_s_pace():
+    from hdrl_planner.reproduce.plan import eta_min
+
+    nan = float("nan")
+    assert eta_min([], 20) is None and eta_min([nan, nan], 20) is None  # nothing timed yet
+    # no profile: the median pace of the last 50 episodes (1 s) times the 10 episodes left
+    assert eta_min([1.0] * 10, 20) == pytest.approx(10 / 60)
+    # a profile whose last 10 episodes took 3 s each: at the profile's own pace, 30 s left
+    profile = [1.0] * 10 + [3.0] * 10
+    assert eta_min([1.0] * 10, 20, profile) == pytest.approx(30 / 60)
+    # twice as slow as the profile over the same episodes: twice its rest, 60 s
+    assert eta_min([2.0] * 10, 20, profile) == pytest.approx(60 / 60)
+    # a resumed run times only its last 3 episodes (2 s): the profile's median over those is 1 s
+    assert eta_min([nan] * 7 + [2.0] * 3, 20, profile) == pytest.approx(60 / 60)
+    # an episode the profile has no time for counts at the profile's pace (1 s): 27 + 1 s
+    assert eta_min([1.0] * 10, 20, [1.0] * 10 + [3.0] * 9 + [None]) == pytest.approx(28 / 60)
+    # only the last 50 episodes set the pace: 60 of 1 s, then 50 of 4 s against a profile of 2 s
+    # there; the 10 left are 2 s in the profile: 4 / 2 x 20 s
+    assert eta_min([1.0] * 60 + [4.0] * 50, 120, [2.0] * 120) == pytest.approx(40 / 60)
+    # a profile of another length is not this training's: the pace alone
+    assert eta_min([1.0] * 10, 20, [3.0] * 15) == pytest.approx(10 / 60)
+
+
+def test_the_pace_profile_is_the_median_of_the_done_trainings_of_the_class(tmp_path):
+    from hdrl_planner.reproduce.plan import PaceProfiles, preset_sha256, results_dir, training_progress
+
+    plan = make_plan(load_experiments(only=["fig6"]), "full")
+
+    def tid(algo, seed):
+        return next(t for t in plan.by_experiment["fig6"] if plan.trials[t].spec.training_preset == "default"
+                    and plan.trials[t].spec.algo == algo and plan.trials[t].spec.seed == seed)
+
+    episodes = plan.trials[tid("tbh-ddpg", 0)].spec.episodes
+    half = episodes // 2
+
+    def done(t, walls, sha=preset_sha256("default")):
+        out = results_dir(tmp_path, "fig6", t)
+        out.mkdir(parents=True)
+        (out / "eval.json").write_text(json.dumps({"preset_sha256": sha}))
+        (out / "metrics.csv").write_text("episode,reward,wall_s\n" + "".join(f"{k},1.0,{w}\n" for k, w in enumerate(walls)))
+
+    done(tid("tbh-ddpg", 0), [1.0] * half + [3.0] * (episodes - half))
+    done(tid("tbh-ddpg", 1), [1.0] * half + [5.0] * (episodes - half))
+    done(tid("tbh-ddpg", 3), [1.0] * half + [100.0] * (episodes - half), sha="0" * 64)  # stale: not its class now
+    done(tid("tbjn-ddpg", 0), [9.0] * episodes)  # another algorithm: another class
+    spec = plan.trials[tid("tbh-ddpg", 2)].spec
+    # per episode, the median of 3 and 5 s: the second half takes 4 s an episode
+    assert PaceProfiles(plan, tmp_path).of(spec) == [1.0] * half + [4.0] * (episodes - half)
+    assert PaceProfiles(plan, tmp_path, limit=1).of(spec) == [1.0] * half + [3.0] * (episodes - half)  # seed 0's
+    # a run half done at 2 s an episode, twice the profile's pace there: 2 x 4 s for each episode left
+    run = tmp_path / "runs" / spec.trial_id
+    run.mkdir(parents=True)
+    (run / "metrics.csv").write_text("episode,reward,wall_s\n" + "".join(f"{k},1.0,2\n" for k in range(half)))
+    assert training_progress(run, episodes, PaceProfiles(plan, tmp_path).of(spec))["eta_min"] == pytest.approx(
+        2 * 4.0 * (episodes - half) / 60)
+    # the work item carries its class's profile, for the trial's own progress lines
+    item = next(w for w in missing_work(plan, tmp_path) if w["trial_id"] == spec.trial_id)
+    assert item["pace_profile_s"] == [1.0] * half + [4.0] * (episodes - half)
+    assert next(w for w in missing_work(plan, tmp_path) if w["train"]["algo"] == "tbh-sac")["pace_profile_s"] is None
 
 
 def test_observed_rates_are_each_done_trial_s_own_time_per_episode_counted_once(tmp_path):

@@ -326,14 +326,16 @@ def status(plan: Plan, root: Path, runs_root: Path | None = None) -> dict:
     runs_root = Path(root) / RUNS_SUBDIR if runs_root is None else Path(runs_root)
     out = {}
     running_now: dict[str, dict] = {}
+    profiles = PaceProfiles(plan, root)
     for name, ids in plan.by_experiment.items():
         done, stale = done_ids(root, plan, name)  # each trial's results read once
         here = [t for t in ids if t not in done and (t in running_now or is_running(runs_root, t))]
         for t in here:
             if t not in running_now:
                 pid, host = lock_holder(runs_root, t) or (None, None)
+                spec = plan.trials[t].spec
                 running_now[t] = {"trial_id": t, "experiments": [],
-                                  **training_progress(runs_root / t, plan.trials[t].spec.episodes),
+                                  **training_progress(runs_root / t, spec.episodes, profiles.of(spec)),
                                   "pid": pid, "host": host}
             running_now[t]["experiments"].append(name)
         running = len(here)
@@ -347,16 +349,84 @@ def status(plan: Plan, root: Path, runs_root: Path | None = None) -> dict:
     return {"experiments": out, "running": list(running_now.values())}
 
 
-def training_progress(run: Path, episodes: int) -> dict:
+def training_progress(run: Path, episodes: int, profile: list[float | None] | None = None) -> dict:
     """How far a running trial's training is, from its run's ``metrics.csv`` (one row per finished
     episode, ``wall_s`` its seconds): ``{"episode": done, "episodes": planned, "eta_min": minutes
-    left at the median pace of its last 50 episodes (None before any)}``; a trial whose training is
-    done is being evaluated (``episode == episodes``)."""
+    left (:func:`eta_min`, with the ``profile`` of its class)}``; a trial whose training is done is
+    being evaluated (``episode == episodes``)."""
     walls = episode_walls_s(run)
+    return {"episode": min(len(walls), episodes), "episodes": episodes, "eta_min": eta_min(walls, episodes, profile)}
+
+
+#: Episodes whose median time is a training's current pace (:func:`eta_min`).
+PACE_WINDOW = 50
+
+
+def eta_min(walls: list[float], episodes: int, profile: list[float | None] | None = None) -> float | None:
+    """Minutes left of a training of ``episodes`` whose finished episodes took ``walls`` seconds (in
+    episode order, NaN where not known); None before any is known.
+
+    Its pace is the median of its last :data:`PACE_WINDOW` episodes.  Without a ``profile``, the
+    pace times the episodes left.  A ``profile`` (the seconds per episode of equal trainings done
+    before, None where not known: :class:`PaceProfiles`) gives the shape of the rest: a paper-preset
+    training's last episodes take 5 times as long as its first (its upper level learns after 334 or
+    more), which the early pace cannot show.  Then the rest of the profile is scaled by this run's
+    pace over the profile's over the same episodes."""
     done = min(len(walls), episodes)
-    recent = [w for w in walls[-50:] if w == w]  # not NaN
-    eta = None if not recent else (episodes - done) * statistics.median(recent) / 60.0
-    return {"episode": done, "episodes": episodes, "eta_min": eta}
+    window = [i for i in range(max(0, done - PACE_WINDOW), done) if walls[i] == walls[i]]  # not NaN
+    if not window:
+        return None
+    pace = statistics.median(walls[i] for i in window)
+    if profile is None or len(profile) < episodes:
+        return (episodes - done) * pace / 60.0
+    theirs = [profile[i] for i in window if profile[i] is not None]
+    their_pace = statistics.median(theirs) if theirs else 0.0
+    if their_pace <= 0.0:
+        return (episodes - done) * pace / 60.0
+    rest = [their_pace if p is None else p for p in profile[done:episodes]]
+    return pace / their_pace * sum(rest) / 60.0
+
+
+class PaceProfiles:
+    """The profile of each class of trainings (:func:`eta_min`): per episode, the median over
+    the done trainings of the plan of the same class (training preset, algorithm, hidden size:
+    :func:`.compute.rate_key`) and length of the seconds it took, from their committed
+    ``metrics.csv`` (at most ``limit`` trainings, by trial id; None where none is done, and an
+    episode none of them timed is None: JSON-able, for the work items)."""
+
+    def __init__(self, plan: Plan, root: Path, limit: int = 10) -> None:
+        self.plan, self.root, self.limit = plan, Path(root), limit
+        self._by_class: dict[tuple, list[float | None] | None] = {}
+
+    def of(self, spec: TrainSpec) -> list[float | None] | None:
+        from .compute import rate_key
+
+        key = (rate_key(spec), spec.episodes)
+        if key not in self._by_class:
+            self._by_class[key] = self._median_curve(key)
+        return self._by_class[key]
+
+    def _median_curve(self, key: tuple) -> list[float | None] | None:
+        from .compute import rate_key
+
+        curves = []
+        for tid in sorted(self.plan.trials):
+            trial = self.plan.trials[tid]
+            if len(curves) >= self.limit or (rate_key(trial.spec), trial.spec.episodes) != key:
+                continue
+            if not any(plan_done(self.plan, self.root, u.experiment, tid) for u in trial.uses):
+                continue
+            curve = next((w for d in sorted((self.root / RESULTS_SUBDIR).glob(f"*/{tid}"))
+                          if len(w := episode_walls_s(d)) >= trial.spec.episodes), None)
+            if curve is not None:
+                curves.append(curve[:trial.spec.episodes])
+        if not curves:
+            return None
+        out = []
+        for column in zip(*curves):
+            known = [w for w in column if w == w]
+            out.append(round(statistics.median(known), 4) if known else None)
+        return out
 
 
 def episode_walls_s(run: Path) -> list[float]:
@@ -389,8 +459,10 @@ def missing_work(plan: Plan, root: Path, shared: set[str] | None = None) -> list
     of the set in use and of the packaged set, so that neither ``--only`` nor an ``--experiments-dir``
     with a few of them hides a sharing) marks the trials whose actors are kept
     with the results: another experiment evaluates the same training later, perhaps in a fresh
-    clone where runs/ is empty (:func:`.trial.restore_committed`)."""
+    clone where runs/ is empty (:func:`.trial.restore_committed`).  ``pace_profile_s``: the profile
+    of the trial's class (:class:`PaceProfiles`) for the ETA of its progress lines."""
     shared = shared_trials(plan) if shared is None else shared
+    profiles = PaceProfiles(plan, root)
     out = []
     for tid, trial in plan.trials.items():
         todo = [u for u in trial.uses if not plan_done(plan, root, u.experiment, tid)]
@@ -408,7 +480,7 @@ def missing_work(plan: Plan, root: Path, shared: set[str] | None = None) -> list
                 "metrics": ev.metrics, "reproduction_preset": plan.reproduction_preset,
             })
         out.append({"trial_id": tid, "train": dataclasses.asdict(trial.spec), "evals": evals,
-                    "shared": tid in shared})
+                    "shared": tid in shared, "pace_profile_s": profiles.of(trial.spec)})
     return out
 
 

@@ -220,6 +220,7 @@ def run_ray(work: list[dict], root: Path, runs_root: Path, address: str | None =
                                     max_column_length=64, max_report_frequency=15, max_progress_rows=40)
         storage = Path(runs_root).resolve() / "ray"
         storage.mkdir(parents=True, exist_ok=True)
+        callbacks = [_commit_callback(works, Path(root).resolve())] if commit else None
         with stop_on_sigterm() as sigterm:  # here, in the main thread: Ray's own handler exits at once
             stopper = _polite_stop(sigterm, board)
             tuner = tune.Tuner(
@@ -230,7 +231,7 @@ def run_ray(work: list[dict], root: Path, runs_root: Path, address: str | None =
                 run_config=tune.RunConfig(name=f"{name}-{time.strftime('%Y%m%d-%H%M%S')}", storage_path=str(storage),
                                           failure_config=tune.FailureConfig(max_failures=0),
                                           progress_reporter=reporter, verbose=1, stop=stopper,
-                                          callbacks=[_commit_callback(works, Path(root).resolve())] if commit else None))
+                                          callbacks=callbacks))
             results = tuner.fit()
         failed = [r for r in results if r.error is not None]
         for r in failed:

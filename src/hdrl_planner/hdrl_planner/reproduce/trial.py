@@ -45,7 +45,7 @@ from typing import Any, Callable
 import numpy as np
 
 from .lock import trial_lock
-from .plan import (RESULTS_SUBDIR, TrainSpec, episode_walls_s, is_done, preset_sha256, preset_sha256_in,
+from .plan import (RESULTS_SUBDIR, TrainSpec, episode_walls_s, eta_min, is_done, preset_sha256, preset_sha256_in,
                    read_eval_json, recorded_preset_sha256)
 
 ACTORS_LIMIT = 2**20  # actors.pt committed only up to 1 MB
@@ -191,10 +191,11 @@ def _trainer_class():
 
 
 def train(spec: TrainSpec, run: Path, report: Callable[[dict], None] | None, trial_id: str,
-          stop_asked: Callable[[], bool] | None = None) -> dict:
+          stop_asked: Callable[[], bool] | None = None, pace_profile_s: list | None = None) -> dict:
     """Train ``spec`` in ``run`` (fresh, resumed, or already finished); returns what happened.
     ``stop_asked``: polled once per episode, True stops the training as a SIGTERM does
-    (:attr:`~hdrl_planner.learning.train.Trainer.stop_asked`)."""
+    (:attr:`~hdrl_planner.learning.train.Trainer.stop_asked`).  ``pace_profile_s``: the profile of
+    the trial's class, for the ETA of its progress (:func:`.plan.eta_min`)."""
     from hdrl_interfaces.config import load_config
 
     from ..learning.train import TrainArgs
@@ -223,21 +224,26 @@ def train(spec: TrainSpec, run: Path, report: Callable[[dict], None] | None, tri
     t0 = time.monotonic()
     start = {"episode": None}
     rewards: list[float] = []
-    last = {"t": 0.0}
+    walls: list[float] = []  # seconds of each episode, by episode (NaN before this process began)
+    last = {"t": 0.0, "episode_end": t0}
 
     def on_episode(episode: int, row: dict) -> None:
         if start["episode"] is None:
             start["episode"] = episode
+            walls.extend([float("nan")] * episode)
         rewards.append(float(row["reward"]))
         now = time.monotonic()
+        walls.append(now - last["episode_end"])
+        last["episode_end"] = now
         done_here = episode + 1 - start["episode"]
         rate = done_here / max(now - t0, 1e-9) * 60.0
         final = episode + 1 >= spec.episodes
         if report is not None and (final or now - last["t"] >= REPORT_EVERY_S):
             last["t"] = now
+            eta = eta_min(walls, spec.episodes, pace_profile_s)  # not None: this episode is timed
             report({"trial_id": trial_id, "phase": "train", "episode": episode + 1, "episodes": spec.episodes,
                     "reward": float(row["reward"]), "avg100": float(np.mean(rewards[-100:])),
-                    "ep_per_min": rate, "eta_min": (spec.episodes - episode - 1) / max(rate, 1e-9)})
+                    "ep_per_min": rate, "eta_min": eta})
 
     trainer.on_episode = on_episode
     trainer.stop_asked = stop_asked
@@ -422,7 +428,8 @@ def trimmed_metrics(run: Path) -> bytes:
 
 def run_trial(work: dict, root: str | Path, runs_root: str | Path, sink=None,
               report: Callable[[dict], None] | None = print_progress,
-              references: ReferenceResults | None = None, stop_asked: Callable[[], bool] | None = None) -> dict:
+              references: ReferenceResults | None = None,
+              stop_asked: Callable[[], bool] | None = None) -> dict:
     """Train and evaluate one work item (see the module docstring) under its :func:`trial_lock`;
     returns a summary dict.  Raises :class:`TrialBusy` when another process holds the lock.
     ``references``: reference results shared with the caller's other trials (:class:`ReferenceResults`;
@@ -459,7 +466,7 @@ def _run_trial(work: dict, root: str | Path, runs_root: str | Path, sink, report
     if work.get("shared") and restore_committed(root, tid, run, spec.episodes, preset_sha256(spec.training_preset)):
         info = {"training": "restored from the committed results"}
     else:
-        info = train(spec, run, report, tid, stop_asked)
+        info = train(spec, run, report, tid, stop_asked, work.get("pace_profile_s"))
     actors = run / "actors.pt"
     written = []
     references = references if references is not None else ReferenceResults()  # shared by its experiments
