@@ -1603,6 +1603,8 @@ def test_a_sigterm_to_a_ray_sweep_stops_its_training_at_an_episode_s_end_with_a_
     import torch
     from sigterm import sigterm_when
 
+    from hdrl_planner.reproduce.lock import lock_holder
+
     pytest.importorskip("ray")
     d = tiny_experiments(tmp_path, names=("fig6",), episodes=200, algorithms=("tbh-ddpg", "tbjn-ddpg"))
     args = [sys.executable, "-m", "hdrl_planner.cli", "reproduce", "--run", "--max-concurrent", "1",
@@ -1613,8 +1615,19 @@ def test_a_sigterm_to_a_ray_sweep_stops_its_training_at_an_episode_s_end_with_a_
     before = _ray_processes()
     proc = subprocess.Popen(args, env=dict(os.environ, MPLBACKEND="Agg"), stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE, text=True, start_new_session=True)
-    err = sigterm_when(proc, lambda: any(len(planmod.episode_walls_s(r)) >= 3 for r in runs))
+    holders = []
+
+    def training() -> bool:
+        if not any(len(planmod.episode_walls_s(r)) >= 3 for r in runs):
+            return False
+        holders.extend(lock_holder(r.parent, r.name) for r in runs if planmod.episode_walls_s(r))
+        return True
+
+    err = sigterm_when(proc, training)
     assert proc.returncode == 143, err
+    # the trial's worker held its lock, for the driver: --status names the driver as its sweep
+    (holder,) = holders
+    assert holder.sweep_pid == proc.pid and holder.pid != proc.pid
     trained = [r for r in runs if planmod.episode_walls_s(r)]
     assert len(trained) == 1, err  # --max-concurrent 1: the second trial never trained
     stopped = len(planmod.episode_walls_s(trained[0]))
@@ -1681,7 +1694,8 @@ def test_a_trial_another_process_runs_is_skipped_not_trained_twice(tmp_path, cap
         (runs / tid / "metrics.csv").write_text("episode,reward,wall_s\n0,1.0,2\n1,1.0,6\n2,1.0,4\n")
         assert status(plan, tmp_path, runs)["running"] == [
             {"trial_id": tid, "experiments": ["fig6"], "episode": 3, "episodes": episodes,
-             "eta_min": pytest.approx((episodes - 3) * 4 / 60), "pid": None, "host": None}]  # it wrote no pid
+             "eta_min": pytest.approx((episodes - 3) * 4 / 60), "pid": None, "host": None, "sweep_pid": None,
+             "sweep_host": None}]  # it wrote no pid
         rc, out = _main(["reproduce", "--status", "--preset", "quick", "--root", str(tmp_path), "--runs-dir", str(runs),
                          "--experiments-dir", str(tmp_path / "experiments")])
         assert rc == 0 and f"running: {tid} (fig6): training episode 3 of {episodes}, about " in out
@@ -1710,17 +1724,36 @@ def test_the_lock_holder_writes_its_pid_and_status_shows_it(tmp_path):
          str(runs), tid], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
     try:
         assert holder.stdout.readline().strip() == "held"
-        from hdrl_planner.reproduce.lock import lock_holder
+        from hdrl_planner.reproduce.lock import LockHolder, lock_holder
 
-        assert lock_holder(runs, tid) == (holder.pid, socket.gethostname())
+        here = socket.gethostname()
+        assert lock_holder(runs, tid) == LockHolder(holder.pid, here, holder.pid, here)  # its own sweep
         (entry,) = status(plan, tmp_path, runs)["running"]
-        assert (entry["pid"], entry["host"]) == (holder.pid, socket.gethostname())
+        assert (entry["pid"], entry["host"], entry["sweep_pid"], entry["sweep_host"]) == (holder.pid, here,
+                                                                                        holder.pid, here)
         rc, out = _main(["reproduce", "--status", "--preset", "quick", "--root", str(tmp_path), "--runs-dir", str(runs),
                          "--experiments-dir", str(tmp_path / "experiments")])
         # no curve yet, so no time left is given; on this host the pid alone
         assert rc == 0 and f"running: {tid} (fig6): training episode 0 of 10 (pid {holder.pid})\n" in out
     finally:
         holder.communicate("", timeout=30)
+    # a Ray trial: its worker holds the lock for the sweep's driver, maybe on another machine, and
+    # --status names both (the driver is the one to signal); a lock of older code names one process
+    ray_worker = subprocess.Popen(
+        [sys.executable, "-c", "import sys; from hdrl_planner.reproduce.lock import trial_lock\n"
+         "with trial_lock(sys.argv[1], sys.argv[2], (4100, 'head-node')):\n print('held', flush=True); sys.stdin.read()",
+         str(runs), tid], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    try:
+        assert ray_worker.stdout.readline().strip() == "held"
+        assert lock_holder(runs, tid) == LockHolder(ray_worker.pid, here, 4100, "head-node")
+        rc, out = _main(["reproduce", "--status", "--preset", "quick", "--root", str(tmp_path), "--runs-dir", str(runs),
+                         "--experiments-dir", str(tmp_path / "experiments")])
+        assert rc == 0 and (f"training episode 0 of 10 (pid {ray_worker.pid}; its sweep: pid 4100 on head-node)\n"
+                            in out)
+        (runs / f"{tid}.lock").write_text(f"{ray_worker.pid} {here}\n")
+        assert lock_holder(runs, tid) == LockHolder(ray_worker.pid, here, ray_worker.pid, here)
+    finally:
+        ray_worker.communicate("", timeout=30)
     assert status(plan, tmp_path, runs)["running"] == []  # released: the pid left in the file is not shown
 
 

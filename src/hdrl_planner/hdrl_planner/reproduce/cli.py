@@ -103,7 +103,10 @@ def cmd_reproduce(args) -> int:
                              f"training episode {r['episode']} of {r['episodes']}"
                              + (f", about {r['eta_min']:.0f} min left" if r["eta_min"] is not None else ""))
                     if r["pid"] is not None:
-                        where += f" (pid {r['pid']}" + ("" if r["host"] == socket.gethostname() else f" on {r['host']}") + ")"
+                        where += f" ({_process(r['pid'], r['host'])}"
+                        if (r["sweep_pid"], r["sweep_host"]) != (r["pid"], r["host"]):  # a Ray trial
+                            where += f"; its sweep: {_process(r['sweep_pid'], r['sweep_host'])}"
+                        where += ")"
                     print(f"running: {r['trial_id']} ({', '.join(r['experiments'])}): {where}")
             return 0
         from .compute import estimate, load_rates
@@ -186,6 +189,11 @@ def cmd_reproduce(args) -> int:
         return 1 if failed or stopped > 0 else 0
     _report(root, exps, args)
     return 0
+
+
+def _process(pid: int, host: str) -> str:
+    """``pid N``, and ``on HOST`` when that is not this machine."""
+    return f"pid {pid}" + ("" if host == socket.gethostname() else f" on {host}")
 
 
 def _runs_root(root: Path, args) -> Path:

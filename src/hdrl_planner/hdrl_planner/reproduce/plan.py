@@ -316,11 +316,11 @@ def done_counts(root: Path, plan: Plan, experiment: str) -> tuple[int, int, int]
 def status(plan: Plan, root: Path, runs_root: Path | None = None) -> dict:
     """``{"experiments": {exp: {"planned": P, "done": D, "stale": S, "running": R, "by_training_preset":
     {preset: {"planned": .., "done": ..}}}}, "running": [{"trial_id", "experiments", "episode",
-    "episodes", "eta_min", "pid", "host"}]}`` (the ``--status --json`` object); a stale result does
-    not count as done, and running counts the trials not done whose lock (:mod:`.lock`) some process
-    holds in ``runs_root`` (default ``ROOT/runs/reproduce``), each listed once with its progress
-    (:func:`training_progress`) and the process holding it (:func:`.lock.lock_holder`; None when it
-    did not say)."""
+    "episodes", "eta_min", "pid", "host", "sweep_pid", "sweep_host"}]}`` (the ``--status --json``
+    object); a stale result does not count as done, and running counts the trials not done whose
+    lock (:mod:`.lock`) some process holds in ``runs_root`` (default ``ROOT/runs/reproduce``), each
+    listed once with its progress (:func:`training_progress`), the process holding it and the
+    sweep's process it runs for (:func:`.lock.lock_holder`; None when it did not say)."""
     from .lock import is_running, lock_holder
 
     runs_root = Path(root) / RUNS_SUBDIR if runs_root is None else Path(runs_root)
@@ -332,11 +332,11 @@ def status(plan: Plan, root: Path, runs_root: Path | None = None) -> dict:
         here = [t for t in ids if t not in done and (t in running_now or is_running(runs_root, t))]
         for t in here:
             if t not in running_now:
-                pid, host = lock_holder(runs_root, t) or (None, None)
+                holder = lock_holder(runs_root, t)
                 spec = plan.trials[t].spec
                 running_now[t] = {"trial_id": t, "experiments": [],
                                   **training_progress(runs_root / t, spec.episodes, profiles.of(spec)),
-                                  "pid": pid, "host": host}
+                                  **{k: getattr(holder, k, None) for k in ("pid", "host", "sweep_pid", "sweep_host")}}
             running_now[t]["experiments"].append(name)
         running = len(here)
         by_preset: dict[str, dict[str, int]] = {}

@@ -29,6 +29,7 @@ its training is finished and kept).  A second SIGTERM stops everything at once.
 from __future__ import annotations
 
 import os
+import socket
 import sys
 import time
 from pathlib import Path
@@ -104,7 +105,8 @@ def init_ray(address: str | None, num_cpus: int | None = None):
 STOP_POLL_S = 2.0
 
 
-def _tune_trial(config: dict, works: dict, root: str, runs_root: str, sink, references_store, stop_board) -> None:
+def _tune_trial(config: dict, works: dict, root: str, runs_root: str, sink, references_store, stop_board,
+                driver: tuple[int, str]) -> None:
     import ray
     from ray import tune
 
@@ -128,7 +130,8 @@ def _tune_trial(config: dict, works: dict, root: str, runs_root: str, sink, refe
         the_end(NOT_BEGUN)
         return
     try:
-        out = run_trial(works[tid], root, runs_root, sink, report, ReferenceResults(references_store), stop_asked)
+        out = run_trial(works[tid], root, runs_root, sink, report, ReferenceResults(references_store), stop_asked,
+                        sweep=driver)
     except TrialBusy as exc:
         print(f"trial {exc}", file=sys.stderr, flush=True)
         the_end(BUSY)
@@ -214,7 +217,7 @@ def run_ray(work: list[dict], root: Path, runs_root: Path, address: str | None =
         trainable = tune.with_resources(
             tune.with_parameters(_tune_trial, works=works, root=str(Path(root).resolve()),
                                  runs_root=str(Path(runs_root).resolve()), sink=sink, references_store=store,
-                                 stop_board=board),
+                                 stop_board=board, driver=(os.getpid(), socket.gethostname())),
             {"cpu": 1})
         reporter = tune.CLIReporter(metric_columns=METRIC_COLUMNS, parameter_columns={"trial_id": "trial"},
                                     max_column_length=64, max_report_frequency=15, max_progress_rows=40)

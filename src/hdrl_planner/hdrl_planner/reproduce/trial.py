@@ -429,13 +429,16 @@ def trimmed_metrics(run: Path) -> bytes:
 def run_trial(work: dict, root: str | Path, runs_root: str | Path, sink=None,
               report: Callable[[dict], None] | None = print_progress,
               references: ReferenceResults | None = None,
-              stop_asked: Callable[[], bool] | None = None) -> dict:
+              stop_asked: Callable[[], bool] | None = None, sweep: tuple[int, str] | None = None) -> dict:
     """Train and evaluate one work item (see the module docstring) under its :func:`trial_lock`;
     returns a summary dict.  Raises :class:`TrialBusy` when another process holds the lock.
     ``references``: reference results shared with the caller's other trials (:class:`ReferenceResults`;
     without, the trial's own experiments still share theirs, e.g. Table 5's and Table 6's of one model).
-    ``stop_asked``: see :func:`train` (the training raises :class:`~hdrl_planner.learning.stopping.StopRequested`, with a checkpoint)."""
-    with trial_lock(runs_root, work["trial_id"]):
+    ``stop_asked``: see :func:`train` (the training raises
+    :class:`~hdrl_planner.learning.stopping.StopRequested`, with a checkpoint).
+    ``sweep``: the (process id, host) of the sweep's process, written into the lock where it is
+    not this process (a Ray trial's driver: the one to signal, :mod:`.lock`)."""
+    with trial_lock(runs_root, work["trial_id"], sweep):
         work = not_done_yet(work, root)
         if not work["evals"]:
             return {"trial_id": work["trial_id"], "training": "done by another process", "written": []}
