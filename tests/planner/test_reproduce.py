@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import importlib.util
 import io
@@ -1712,49 +1713,51 @@ def test_the_lock_holder_writes_its_pid_and_status_shows_it(tmp_path):
     # a sweep in another terminal holds a trial's lock: --status names its process, so that the
     # user can stop it (kill PID: a polite SIGTERM)
     import socket
-    import subprocess
-    import sys
+
+    from hdrl_planner.reproduce.lock import LockHolder, lock_holder
 
     plan = make_plan(load_experiments(tiny_experiments(tmp_path, names=("fig6",), episodes=10)), "quick")
     tid = missing_work(plan, tmp_path)[0]["trial_id"]
     runs = tmp_path / "runs"
-    holder = subprocess.Popen(
-        [sys.executable, "-c", "import sys; from hdrl_planner.reproduce.lock import trial_lock\n"
-         "with trial_lock(sys.argv[1], sys.argv[2]):\n print('held', flush=True); sys.stdin.read()",
-         str(runs), tid], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
-    try:
-        assert holder.stdout.readline().strip() == "held"
-        from hdrl_planner.reproduce.lock import LockHolder, lock_holder
-
-        here = socket.gethostname()
-        assert lock_holder(runs, tid) == LockHolder(holder.pid, here, holder.pid, here)  # its own sweep
+    here = socket.gethostname()
+    status_args = ["reproduce", "--status", "--preset", "quick", "--root", str(tmp_path), "--runs-dir", str(runs),
+                   "--experiments-dir", str(tmp_path / "experiments")]
+    with _lock_held_elsewhere(runs, tid) as pid:
+        assert lock_holder(runs, tid) == LockHolder(pid, here, pid, here)  # it runs for its own sweep
         (entry,) = status(plan, tmp_path, runs)["running"]
-        assert (entry["pid"], entry["host"], entry["sweep_pid"], entry["sweep_host"]) == (holder.pid, here,
-                                                                                        holder.pid, here)
-        rc, out = _main(["reproduce", "--status", "--preset", "quick", "--root", str(tmp_path), "--runs-dir", str(runs),
-                         "--experiments-dir", str(tmp_path / "experiments")])
+        assert (entry["pid"], entry["host"], entry["sweep_pid"], entry["sweep_host"]) == (pid, here, pid, here)
+        rc, out = _main(status_args)
         # no curve yet, so no time left is given; on this host the pid alone
-        assert rc == 0 and f"running: {tid} (fig6): training episode 0 of 10 (pid {holder.pid})\n" in out
-    finally:
-        holder.communicate("", timeout=30)
+        assert rc == 0 and f"running: {tid} (fig6): training episode 0 of 10 (pid {pid})\n" in out
     # a Ray trial: its worker holds the lock for the sweep's driver, maybe on another machine, and
     # --status names both (the driver is the one to signal); a lock of older code names one process
-    ray_worker = subprocess.Popen(
-        [sys.executable, "-c", "import sys; from hdrl_planner.reproduce.lock import trial_lock\n"
-         "with trial_lock(sys.argv[1], sys.argv[2], (4100, 'head-node')):\n print('held', flush=True); sys.stdin.read()",
-         str(runs), tid], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
-    try:
-        assert ray_worker.stdout.readline().strip() == "held"
-        assert lock_holder(runs, tid) == LockHolder(ray_worker.pid, here, 4100, "head-node")
-        rc, out = _main(["reproduce", "--status", "--preset", "quick", "--root", str(tmp_path), "--runs-dir", str(runs),
-                         "--experiments-dir", str(tmp_path / "experiments")])
-        assert rc == 0 and (f"training episode 0 of 10 (pid {ray_worker.pid}; its sweep: pid 4100 on head-node)\n"
-                            in out)
-        (runs / f"{tid}.lock").write_text(f"{ray_worker.pid} {here}\n")
-        assert lock_holder(runs, tid) == LockHolder(ray_worker.pid, here, ray_worker.pid, here)
-    finally:
-        ray_worker.communicate("", timeout=30)
+    with _lock_held_elsewhere(runs, tid, sweep=(4100, "head-node")) as pid:
+        assert lock_holder(runs, tid) == LockHolder(pid, here, 4100, "head-node")
+        rc, out = _main(status_args)
+        assert rc == 0 and f"training episode 0 of 10 (pid {pid}; its sweep: pid 4100 on head-node)\n" in out
+        (runs / f"{tid}.lock").write_text(f"{pid} {here}\n")
+        assert lock_holder(runs, tid) == LockHolder(pid, here, pid, here)
     assert status(plan, tmp_path, runs)["running"] == []  # released: the pid left in the file is not shown
+
+
+@contextlib.contextmanager
+def _lock_held_elsewhere(runs: Path, tid: str, sweep: tuple[int, str] | None = None):
+    """Another process holds the trial's lock (``trial_lock``, for ``sweep``) until the block ends;
+    yields its pid."""
+    import subprocess
+    import sys
+
+    code = ("import json, sys; from hdrl_planner.reproduce.lock import trial_lock\n"
+            "sweep = json.loads(sys.argv[3])\n"
+            "with trial_lock(sys.argv[1], sys.argv[2], tuple(sweep) if sweep else None):\n"
+            " print('held', flush=True); sys.stdin.read()")
+    proc = subprocess.Popen([sys.executable, "-c", code, str(runs), tid, json.dumps(sweep)],
+                            stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline().strip() == "held"
+        yield proc.pid
+    finally:
+        proc.communicate("", timeout=30)
 
 
 def test_a_lock_held_for_a_moment_is_waited_for(tmp_path):
