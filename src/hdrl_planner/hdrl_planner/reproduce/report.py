@@ -1219,7 +1219,10 @@ def build(root: Path, experiments: list[Experiment], want: str = "auto") -> tupl
              "(a first look) or `--preset full` (the paper's counts) runs the missing trials on Ray Tune "
              "(with `--commit`, each finished trial is committed to git as it finishes).", "",
              "References beside every reward: **greedy** and **oracle** (README, References), evaluated by each trial "
-             "on its own settings and evaluation seeds, and the **ceiling**, the attainable-reward bound of "
+             "on its own settings and evaluation seeds (under its training preset's config: the oracle's reach "
+             "candidate reads the collection potential's `agent.potential_horizons_slots` and "
+             "`agent.potential_normalised`, which the default preset changes, so on a layout where that candidate "
+             "wins the two presets' oracles differ), and the **ceiling**, the attainable-reward bound of "
              "`hdrl_planner.bounds`. Training presets: `paper` keeps Table 4 and Algorithm 1; `default` is ours "
              f"(README, Learning: presets). Convergence: the first episode after which the {WINDOW}-episode moving "
              f"average of the training reward stays within {TOLERANCE:.0%} of the reward ceiling of its training scenario (of "
