@@ -82,14 +82,15 @@ def cmd_reproduce(args) -> int:
                          "whose docs/results/reproduce/ holds the results; --run creates it)")
     keep = _trial_filter(args)
     exps = _experiments(args)
-    from .plan import make_plan, missing_work, restrict, shared_trials, status
+    from .plan import PaceProfiles, make_plan, missing_work, restrict, shared_trials, status
     from .spec import load_experiments
 
     if args.status or args.estimate:
         preset = "full" if args.preset == "auto" else args.preset
         plan = make_plan(exps, preset)
         if args.status:
-            st = status(plan, root, _runs_root(root, args))
+            # the ETAs learn from every experiment's done trainings, not only those of --only
+            st = status(plan, root, _runs_root(root, args), PaceProfiles(make_plan(_experiments_all(args), preset), root))
             if args.json:
                 print(json.dumps(st))
             else:
@@ -148,10 +149,12 @@ def cmd_reproduce(args) -> int:
                              "(see hdrl reproduce --estimate without them)")
         # sharing is counted over every experiment, not only those of --only: of the set in use and of
         # the packaged one (a custom --experiments-dir may hold copies of a few packaged experiments)
-        shared = set()
-        for every in [_experiments_all(args)] + ([load_experiments(None)] if args.experiments_dir else []):
-            shared |= shared_trials(make_plan(every, preset))
-        work = missing_work(plan, root, shared=shared)
+        everything = make_plan(_experiments_all(args), preset)
+        shared = shared_trials(everything)
+        if args.experiments_dir:
+            shared |= shared_trials(make_plan(load_experiments(None), preset))
+        # the ETAs of the progress lines learn from every experiment's done trainings
+        work = missing_work(plan, root, shared=shared, profiles=PaceProfiles(everything, root))
         runs = _runs_root(root, args)
         st = status(plan, root)["experiments"]
         done = ", ".join(f"{k} {v['done']}/{v['planned']}" for k, v in st.items())

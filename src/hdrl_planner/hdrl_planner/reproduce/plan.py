@@ -313,20 +313,21 @@ def done_counts(root: Path, plan: Plan, experiment: str) -> tuple[int, int, int]
     return len(done), stale, len(plan.by_experiment[experiment])
 
 
-def status(plan: Plan, root: Path, runs_root: Path | None = None) -> dict:
+def status(plan: Plan, root: Path, runs_root: Path | None = None, profiles: PaceProfiles | None = None) -> dict:
     """``{"experiments": {exp: {"planned": P, "done": D, "stale": S, "running": R, "by_training_preset":
     {preset: {"planned": .., "done": ..}}}}, "running": [{"trial_id", "experiments", "episode",
     "episodes", "eta_min", "pid", "host", "sweep_pid", "sweep_host"}]}`` (the ``--status --json``
     object); a stale result does not count as done, and running counts the trials not done whose
     lock (:mod:`.lock`) some process holds in ``runs_root`` (default ``ROOT/runs/reproduce``), each
     listed once with its progress (:func:`training_progress`), the process holding it and the
-    sweep's process it runs for (:func:`.lock.lock_holder`; None when it did not say)."""
+    sweep's process it runs for (:func:`.lock.lock_holder`; None when it did not say).  ``profiles``:
+    where the ETAs take their profiles (default: from ``plan``'s done trainings)."""
     from .lock import is_running, lock_holder
 
     runs_root = Path(root) / RUNS_SUBDIR if runs_root is None else Path(runs_root)
     out = {}
     running_now: dict[str, dict] = {}
-    profiles = PaceProfiles(plan, root)
+    profiles = profiles or PaceProfiles(plan, root)
     for name, ids in plan.by_experiment.items():
         done, stale = done_ids(root, plan, name)  # each trial's results read once
         here = [t for t in ids if t not in done and (t in running_now or is_running(runs_root, t))]
@@ -451,7 +452,8 @@ def shared_trials(plan: Plan) -> set[str]:
     return {tid for tid, trial in plan.trials.items() if len({u.experiment for u in trial.uses}) > 1}
 
 
-def missing_work(plan: Plan, root: Path, shared: set[str] | None = None) -> list[dict]:
+def missing_work(plan: Plan, root: Path, shared: set[str] | None = None,
+                 profiles: PaceProfiles | None = None) -> list[dict]:
     """One work item per trial that some experiment of the plan still needs (not done): the
     training spec and the experiments to evaluate it for.  Plain data (JSON-able), for Ray.
 
@@ -460,9 +462,10 @@ def missing_work(plan: Plan, root: Path, shared: set[str] | None = None) -> list
     with a few of them hides a sharing) marks the trials whose actors are kept
     with the results: another experiment evaluates the same training later, perhaps in a fresh
     clone where runs/ is empty (:func:`.trial.restore_committed`).  ``pace_profile_s``: the profile
-    of the trial's class (:class:`PaceProfiles`) for the ETA of its progress lines."""
+    of the trial's class (:class:`PaceProfiles`, default: from ``plan``'s done trainings) for the
+    ETA of its progress lines."""
     shared = shared_trials(plan) if shared is None else shared
-    profiles = PaceProfiles(plan, root)
+    profiles = profiles or PaceProfiles(plan, root)
     out = []
     for tid, trial in plan.trials.items():
         todo = [u for u in trial.uses if not plan_done(plan, root, u.experiment, tid)]
