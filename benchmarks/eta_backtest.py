@@ -19,8 +19,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src" / "hdrl_planner"))
 
-from hdrl_planner.reproduce.compute import rate_key  # noqa: E402
-from hdrl_planner.reproduce.plan import RESULTS_SUBDIR, episode_walls_s, eta_min, make_plan, plan_done  # noqa: E402
+from hdrl_planner.reproduce.plan import (  # noqa: E402
+    RESULTS_SUBDIR, episode_walls_s, eta_min, make_plan, plan_done, rate_key,
+)
 from hdrl_planner.reproduce.spec import load_experiments  # noqa: E402
 
 CUTS = (0.05, 0.1, 0.25, 0.5, 0.75)

@@ -1330,7 +1330,8 @@ def test_observed_rates_are_each_done_trial_s_own_time_per_episode_counted_once(
 
 
 def test_the_committed_rates_cover_every_planned_trial():
-    from hdrl_planner.reproduce.compute import RATES_PATH, load_rates, rate_key
+    from hdrl_planner.reproduce.compute import RATES_PATH, load_rates
+    from hdrl_planner.reproduce.plan import rate_key
 
     rates = load_rates(RATES_PATH)
     assert rates is not None, "run hdrl reproduce --calibrate"

@@ -27,20 +27,11 @@ from pathlib import Path
 import yaml
 
 from .. import PACKAGE_DIR
-from .plan import Plan, TrainSpec, preset_config
+from .plan import Plan, TrainSpec, rate_key
 
 RATES_PATH = PACKAGE_DIR / "reproduce" / "rates.yaml"
 CALIBRATION_EPISODES = 8
 REFERENCE_POLICIES_COST = ("greedy", "oracle")
-
-
-def hidden_of(spec: TrainSpec) -> int:
-    """The trial's hidden size: its preset's, or its ``--set agent.hidden_size`` override."""
-    return int(preset_config(spec.training_preset, tuple(spec.overrides)).agent.hidden_size)
-
-
-def rate_key(spec: TrainSpec) -> tuple[str, str, int]:
-    return (spec.training_preset, spec.algo, hidden_of(spec))
 
 
 def load_rates(path: Path = RATES_PATH) -> dict | None:

@@ -94,6 +94,17 @@ def preset_config(training_preset: str, overrides: tuple[str, ...] = ()):
     return load_config(None, preset_overrides(training_preset) + list(overrides))
 
 
+def hidden_of(spec: TrainSpec) -> int:
+    """The trial's hidden size: its preset's, or its ``--set agent.hidden_size`` override."""
+    return int(preset_config(spec.training_preset, tuple(spec.overrides)).agent.hidden_size)
+
+
+def rate_key(spec: TrainSpec) -> tuple[str, str, int]:
+    """The class of a training whose episodes take about equally long (``reproduce/rates.yaml``,
+    :class:`PaceProfiles`): training preset, algorithm, hidden size."""
+    return (spec.training_preset, spec.algo, hidden_of(spec))
+
+
 @functools.lru_cache(maxsize=None)
 def scenario_tag(scenario: str) -> str:
     """A built-in key as it is; a scenario file as ``<stem>.<6 hex of its content's SHA-256>``."""
@@ -391,7 +402,7 @@ def eta_min(walls: list[float], episodes: int, profile: list[float | None] | Non
 class PaceProfiles:
     """The profile of each class of trainings (:func:`eta_min`): per episode, the median over
     the done trainings of the plan of the same class (training preset, algorithm, hidden size:
-    :func:`.compute.rate_key`) and length of the seconds it took, from their committed
+    :func:`rate_key`) and length of the seconds it took, from their committed
     ``metrics.csv`` (at most ``limit`` trainings, by trial id; None where none is done, and an
     episode none of them timed is None: JSON-able, for the work items)."""
 
@@ -400,16 +411,12 @@ class PaceProfiles:
         self._by_class: dict[tuple, list[float | None] | None] = {}
 
     def of(self, spec: TrainSpec) -> list[float | None] | None:
-        from .compute import rate_key
-
         key = (rate_key(spec), spec.episodes)
         if key not in self._by_class:
             self._by_class[key] = self._median_curve(key)
         return self._by_class[key]
 
     def _median_curve(self, key: tuple) -> list[float | None] | None:
-        from .compute import rate_key
-
         curves = []
         for tid in sorted(self.plan.trials):
             trial = self.plan.trials[tid]
