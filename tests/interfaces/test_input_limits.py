@@ -400,13 +400,14 @@ def test_model_for_another_node_count(capsys, write_yaml, small_data):
     path = write_yaml(small_data, "small.yaml")
     want = (f"error: {default_model_path()}: the model does not fit scenario small: it was trained as tbh-ddpg for "
             "7 nodes and 4 slots per period, observation 67 upper / 47 lower inputs (planner+field+land / nodes+risk); scenario small "
-            "has 2 nodes\n")
+            "has 2 nodes. A model flies the node count and slots per period it was trained for: train one for this "
+            "scenario (hdrl train --scenario FILE), or fly a reference planner (policy oracle, field or greedy)\n")
     assert main(["episode", "--policy", "learned", "--scenario", str(path)]) == 2
     assert capsys.readouterr() == ("", want)
     assert main(["eval", "--scenario", str(path), "--episodes", "1"]) == 2
     assert capsys.readouterr() == ("", want)
     assert main(["episode", "--policy", "learned", "--set", "episode.slots_per_period=3"]) == 2
-    assert capsys.readouterr().err.endswith("scenario scenario-1 has 3 slots per period\n")
+    assert "; scenario scenario-1 has 3 slots per period. A model flies" in capsys.readouterr().err
 
 
 def test_bringup_refuses_bad_models_before_writing(capsys, tmp_path, write_yaml, small_data):

@@ -192,8 +192,13 @@ def fit_problem(source: str, meta: dict[str, Any], num_nodes: int, num_slots: in
         need.append(f"a {map_size} x {map_size} map (the model's maps are {(enc + 1) // 2} x {(enc + 1) // 2})")
     if not need:
         return None
-    return f"{source}: the model does not fit {where}: it was trained as {describe_actors(meta)}; {where} has " \
-           + ", ".join(need)
+    return (f"{source}: the model does not fit {where}: it was trained as {describe_actors(meta)}; {where} has "
+            + ", ".join(need) + f". {FIT_HINT}")
+
+
+#: What to do about a model that does not fit (the end of :func:`fit_problem`'s message).
+FIT_HINT = ("A model flies the node count and slots per period it was trained for: train one for this scenario "
+            "(hdrl train --scenario FILE), or fly a reference planner (policy oracle, field or greedy)")
 
 
 def check_actors_fit(path, scenario, config) -> None:
