@@ -154,9 +154,10 @@ def cmd_reproduce(args) -> int:
         if args.experiments_dir:
             shared |= shared_trials(make_plan(load_experiments(None), preset))
         # the ETAs of the progress lines learn from every experiment's done trainings
-        work = missing_work(plan, root, shared=shared, profiles=PaceProfiles(everything, root))
+        profiles = PaceProfiles(everything, root)  # each class's curves read once, here and in status
+        work = missing_work(plan, root, shared=shared, profiles=profiles)
         runs = _runs_root(root, args)
-        st = status(plan, root)["experiments"]
+        st = status(plan, root, profiles=profiles)["experiments"]
         done = ", ".join(f"{k} {v['done']}/{v['planned']}" for k, v in st.items())
         from .compute import estimate, load_rates
 
