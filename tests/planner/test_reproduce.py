@@ -1634,13 +1634,31 @@ def test_a_sigterm_to_a_ray_sweep_stops_its_training_at_an_episode_s_end_with_a_
     assert len(trained) == 1, err  # --max-concurrent 1: the second trial never trained
     stopped = len(planmod.episode_walls_s(trained[0]))
     assert 3 <= stopped < 200 and torch.load(trained[0] / "checkpoint.pt", weights_only=False)["episode"] == stopped
-    assert f"trial {trained[0].name}: stopped after episode {stopped} on SIGTERM, checkpoint written" in err, err
+    # printed once, by the driver (from the trial's last report): a worker's own stderr is forwarded
+    # by Ray asynchronously, and was still behind when the sweep exited (a CI run lost the line)
+    assert err.count(f"trial {trained[0].name}: stopped after episode {stopped} on SIGTERM, checkpoint written"
+                     ) == 1, err
     assert "stopped: 1 trial(s) stopped at the end of an episode with a checkpoint" in err, err
     assert "Traceback" not in err
     deadline = time.monotonic() + 30  # ray.shutdown() ends its processes; they may take a moment to go
     while _ray_processes() - before and time.monotonic() < deadline:
         time.sleep(0.5)
     assert not _ray_processes() - before
+
+
+def test_a_ray_trial_s_last_note_is_printed_by_the_driver(capsys):
+    # the stopper runs on the driver and sees every result: a trial's note (busy, stopped) is printed
+    # there, in order, and a result without one prints nothing
+    pytest.importorskip("ray")
+    from hdrl_planner.learning.stopping import StopFlag
+    from hdrl_planner.reproduce.sweep import BUSY, STOPPED, _polite_stop
+
+    stopper = _polite_stop(StopFlag(), board=None)
+    assert stopper("a", {"phase": "train", "note": ""}) is False
+    assert stopper("b", {"phase": BUSY, "note": "trial b: another process is running it"}) is False
+    assert stopper("a", {"phase": STOPPED, "note": "trial a: stopped after episode 7"}) is False
+    assert capsys.readouterr().err == "trial b: another process is running it\ntrial a: stopped after episode 7\n"
+    assert stopper.stopped() == 1 and stopper.stop_all() is False  # no SIGTERM: nothing posted, nothing stopped
 
 
 def _ray_processes() -> set[int]:

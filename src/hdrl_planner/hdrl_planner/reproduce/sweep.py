@@ -113,9 +113,11 @@ def _tune_trial(config: dict, works: dict, root: str, runs_root: str, sink, refe
     def report(metrics: dict) -> None:
         tune.report({k: v for k, v in metrics.items() if k != "trial_id"})
 
-    def the_end(phase: str, written: int = 0) -> None:
+    def the_end(phase: str, written: int = 0, note: str = "") -> None:
+        # ``note``: a line for the sweep's terminal, printed by the driver (PoliteStop): a worker's own
+        # stderr reaches the driver by Ray's log forwarding, which may still be behind when the sweep exits
         tune.report({"phase": phase, "episode": 0, "episodes": 0, "reward": float("nan"), "avg100": float("nan"),
-                     "ep_per_min": 0.0, "eta_min": 0.0, "written": written})
+                     "ep_per_min": 0.0, "eta_min": 0.0, "written": written, "note": note})
 
     asked = {"at": None, "stop": False}
 
@@ -133,12 +135,10 @@ def _tune_trial(config: dict, works: dict, root: str, runs_root: str, sink, refe
         out = run_trial(works[tid], root, runs_root, sink, report, ReferenceResults(references_store), stop_asked,
                         sweep=driver)
     except TrialBusy as exc:
-        print(f"trial {exc}", file=sys.stderr, flush=True)
-        the_end(BUSY)
+        the_end(BUSY, note=f"trial {exc}")
         return
     except StopRequested as exc:  # at an episode's end, with a checkpoint
-        print(f"trial {tid}: {exc}; the next --run resumes it", file=sys.stderr, flush=True)
-        the_end(STOPPED)
+        the_end(STOPPED, note=f"trial {tid}: {exc}; the next --run resumes it")
         return
     the_end(DONE, len(out["written"]))
 
@@ -151,7 +151,8 @@ DONE, BUSY, STOPPED, NOT_BEGUN = "done", "busy", "stopped", "not begun"
 def _polite_stop(flag, board):
     """A Tune stopper for the driver's SIGTERM (``flag``, :func:`~..learning.stopping.stop_on_sigterm`):
     it posts the stop on ``board`` for the trials, and stops the experiment once no trial is
-    still training (each of those ends at its episode's end, with a checkpoint)."""
+    still training (each of those ends at its episode's end, with a checkpoint).  It also prints
+    each trial's last note (why it is busy or stopped) on the driver's stderr."""
     from ray import tune
 
     class PoliteStop(tune.Stopper):
@@ -161,6 +162,8 @@ def _polite_stop(flag, board):
 
         def __call__(self, trial_id: str, result: dict) -> bool:
             self.phase[trial_id] = result.get("phase", "")
+            if result.get("note"):  # the trial's last word (busy, stopped), printed here on the driver
+                print(result["note"], file=sys.stderr, flush=True)
             return False
 
         def stop_all(self) -> bool:
