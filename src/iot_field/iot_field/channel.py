@@ -42,7 +42,7 @@ def jammer_gain(beamwidth_rad, horizontal_distance_m, altitude_m, isotropic_gain
 def sinr(signal_w, bandwidth_hz, interference_w, noise_psd_w_per_hz, noise_factor=1.0):
     """Eq. (4) (and its robustness form): P_i h_i / ((1 + a) b_i S_N + sum_j P_j G_j h_j)."""
     denom = noise_factor * np.asarray(bandwidth_hz, dtype=float) * noise_psd_w_per_hz + interference_w
-    with np.errstate(divide="ignore"):
+    with np.errstate(divide="ignore", over="ignore"):  # a vanishing noise and interference: an infinite SINR
         return np.divide(signal_w, denom)
 
 
