@@ -2,13 +2,13 @@
 """One planner over the generalisation layouts, beside greedy and the oracle on the same seeds.
 
     python scripts/layout_sweep.py (--model ACTORS | --policy NAME) [--split-model ACTORS]
-        [--layouts unseen|design|generator [--first-seed K] [--count N]] [--set KEY=VALUE ...]
+        [--layouts unseen|design|generator [--first-seed K] [--count N] [--nodes I]] [--set KEY=VALUE ...]
         [--episodes 5] [--seed 424242] [--limit N] [--json OUT]
 
 ``--layouts unseen`` (default) is ``hdrl_planner.layouts.unseen_layouts`` (the 36 layouts of the
 learner reports), ``design`` the 20 generator layouts the rules' constants were chosen on
 (``design_layouts``), ``generator`` the generator layouts of seeds K, K + 1, ... (``--first-seed``,
-``--count``; a seed range no one has looked at is a fresh held-out set).  ``--policy`` takes any reference policy (``field``, ``reach``, ...);
+``--count``; a seed range no one has looked at is a fresh held-out set; ``--nodes``: I IoT nodes each).  ``--policy`` takes any reference policy (``field``, ``reach``, ...);
 ``--set`` overrides the config for the planner and the references alike (e.g. the field-rule
 options ``agent.potential_horizons_slots=[4,8]``).  ``--split-model`` is the proxy used to tell the
 two levels apart without training: the options of the planner, the bandwidth split of those actors.
@@ -69,6 +69,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--layouts", choices=("unseen", "design", "generator"), default="unseen")
     p.add_argument("--first-seed", type=int, default=558_000, help="with --layouts generator")
     p.add_argument("--count", type=int, default=20, help="with --layouts generator")
+    p.add_argument("--nodes", type=int, default=7, help="with --layouts generator: IoT nodes per layout")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides")
     p.add_argument("--episodes", type=int, default=5)
     p.add_argument("--seed", type=int, default=424242)
@@ -95,7 +96,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"layout_sweep: {exc}", file=sys.stderr)
         return 2
     if a.layouts == "generator":
-        layouts = generator_layouts(a.first_seed, a.count, cfg)
+        layouts = generator_layouts(a.first_seed, a.count, cfg, num_nodes=a.nodes)
     else:
         layouts = unseen_layouts(ROOT, cfg) if a.layouts == "unseen" else design_layouts(cfg)
     if a.limit:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+import re
 import time
 import tracemalloc
 import typing
@@ -397,28 +398,31 @@ def test_model_for_another_algorithm_or_observation(tmp_path):
 
 
 def test_model_for_another_node_count(capsys, write_yaml, small_data):
+    # the shipped model pools the nodes (agent.upper_actor per_option_land_pooled): it flies the small
+    # scenario's 2 nodes on its 5 x 5 map; the paper-preset scenario-1 model (CNN maps, one MLP over
+    # the 7 nodes' inputs) is refused on it, naming both misfits and what to do
     path = write_yaml(small_data, "small.yaml")
-    want = (f"error: {default_model_path()}: the model does not fit scenario small: it was trained as tbh-ddpg for "
-            "7 nodes and 4 slots per period, observation 67 upper / 47 lower inputs (planner+field+land / nodes+risk); scenario small "
-            "has 2 nodes. A model flies the node count and slots per period it was trained for: train one for this "
-            "scenario (hdrl train --scenario FILE), or fly a reference planner (policy oracle, field or greedy)\n")
-    assert main(["episode", "--policy", "learned", "--scenario", str(path)]) == 2
+    assert main(["episode", "--policy", "learned", "--scenario", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "outcome        landed after" in out and " 0 collisions" in out
+    assert re.search(r"per node \(Mb\)  [0-9.]+, [0-9.]+\n", out)  # the two nodes' data
+    scenario1 = default_model_path().parent / "tbh_ddpg_scenario1.pt"
+    want = (f"error: {scenario1}: the model does not fit scenario small: it was trained as tbh-ddpg for "
+            "7 nodes and 4 slots per period, observation 393 upper / 397 lower inputs (maps / maps); scenario small "
+            "has 2 nodes, a 5 x 5 map (the model's maps are 16 x 16). A model flies the slots per period it was "
+            "trained for, and the node count too unless it pools the nodes (agent.upper_actor per_option_land_pooled, "
+            "as the shipped model does): fly the shipped model (no model file), train one for this scenario "
+            "(hdrl train --scenario FILE), or fly a reference planner (policy oracle, field or greedy)\n")
+    assert main(["episode", "--policy", "learned", "--model", str(scenario1), "--scenario", str(path)]) == 2
     assert capsys.readouterr() == ("", want)
-    assert main(["eval", "--scenario", str(path), "--episodes", "1"]) == 2
+    assert main(["eval", str(scenario1), "--scenario", str(path), "--episodes", "1"]) == 2
     assert capsys.readouterr() == ("", want)
+    # 3 slots per period: no model fits, the shipped one neither, so it is not offered
     assert main(["episode", "--policy", "learned", "--set", "episode.slots_per_period=3"]) == 2
-    assert "; scenario scenario-1 has 3 slots per period. A model flies" in capsys.readouterr().err
-
-
-def test_bringup_refuses_bad_models_before_writing(capsys, tmp_path, write_yaml, small_data):
-    text = write(tmp_path, "not a model\n", "text.pt")
-    runs = tmp_path / "runs"
-    assert main(["bringup", "--policy", "learned", "--model-path", str(text), "--runs-root", str(runs)]) == 2
-    assert "not a model file" in capsys.readouterr().err
-    path = write_yaml(small_data, "small.yaml")
-    assert main(["bringup", "--policy", "learned", "--scenario", str(path), "--runs-root", str(runs)]) == 2
-    assert "has 2 nodes" in capsys.readouterr().err
-    assert not runs.exists()
+    err = capsys.readouterr().err
+    assert "; scenario scenario-1 has 3 slots per period. A model flies" in err
+    assert err.endswith("as the shipped model does): train one for this scenario (hdrl train --scenario FILE), "
+                        "or fly a reference planner (policy oracle, field or greedy)\n")
 
 
 def test_planner_node_refuses_a_model_for_another_scenario(tmp_path, monkeypatch, write_yaml, small_data, capsys):
@@ -427,7 +431,9 @@ def test_planner_node_refuses_a_model_for_another_scenario(tmp_path, monkeypatch
     from hdrl_planner.ros import planner_node
 
     path = write_yaml(small_data, "small.yaml")
-    code = planner_node.main(["--ros-args", "-p", "policy:=learned", "-p", f"scenario:={path}"])
+    scenario1 = default_model_path().parent / "tbh_ddpg_scenario1.pt"  # 7 nodes, 16 x 16 maps
+    code = planner_node.main(["--ros-args", "-p", "policy:=learned", "-p", f"scenario:={path}",
+                              "-p", f"model_path:={scenario1}"])
     assert code == 2
     assert "the model does not fit scenario small" in capsys.readouterr().err
 

@@ -11,7 +11,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hdrl_planner.config import load_config
-from hdrl_planner.learning.features import lower_node_layout, upper_land_column, upper_option_layout
+from hdrl_planner.learning.features import (lower_node_layout, upper_land_column, upper_node_columns,
+                                            upper_option_layout)
 from hdrl_planner.learning.networks import GaussianActor, PerNodeActor, PerOptionActor, mlp_actor, numpy_forward
 from hdrl_planner.learning.presets import preset_overrides
 from hdrl_planner.learning.utils import make_adam
@@ -30,11 +31,13 @@ def _actors():
         ("per_node", PerNodeActor(*lower_node_layout("nodes+risk", 7, 4), 32), 47),
         ("per_option", PerOptionActor(moves, shared, 32), upper_dim),
         ("per_option_land", PerOptionActor(moves, shared, 32, land), upper_dim),
+        ("per_option_land_pooled", PerOptionActor(moves, shared, 32, land, upper_node_columns(inputs, 7)), upper_dim),
         ("gaussian", GaussianActor(47, 7, 32), 47),
     ]
 
 
-@pytest.mark.parametrize("kind", ["mlp", "per_node", "per_option", "per_option_land", "gaussian"])
+@pytest.mark.parametrize("kind", ["mlp", "per_node", "per_option", "per_option_land", "per_option_land_pooled",
+                                  "gaussian"])
 def test_the_numpy_forward_is_the_modules_function(kind):
     # one observation and a batch, inputs in [-2, 2] (ReLUs on both sides of zero); float32 both
     # ways, so they agree to rounding (1e-5 on scores of order 1)
@@ -135,7 +138,9 @@ def test_the_per_node_and_per_option_numpy_forward_hold_for_any_node_count(num_n
     torch.manual_seed(seed)
     for actor, dim, width in (
             (PerNodeActor(*lower, hidden), 1 + max(max(max(r) for r in lower[0]), max(lower[1])), num_nodes),
-            (PerOptionActor(moves, shared, hidden, land), 1 + max(max(max(r) for r in moves), max(shared), land), 6)):
+            (PerOptionActor(moves, shared, hidden, land), 1 + max(max(max(r) for r in moves), max(shared), land), 6),
+            (PerOptionActor(moves, shared, hidden, land, upper_node_columns(inputs, num_nodes)),
+             1 + max(max(max(r) for r in moves), max(shared), land), 6)):
         x = np.random.default_rng(seed).uniform(-2.0, 2.0, size=(batch, dim)).astype(np.float32)
         with torch.no_grad():
             ref = actor(torch.from_numpy(x)).numpy()

@@ -65,7 +65,7 @@ LOWER_EXPERT_SAVES = ("slot", "steady")
 FIELD_STAY_CHECKS = ("full_band", "band_split")
 LOWER_INPUTS = ("maps", "maps+nodes", "nodes", "nodes+risk")
 LOWER_ACTORS = ("mlp", "per_node")  # learning/networks.py
-UPPER_ACTORS = ("mlp", "per_option", "per_option_land")  # learning/networks.py
+UPPER_ACTORS = ("mlp", "per_option", "per_option_land", "per_option_land_pooled")  # learning/networks.py
 UPPER_CRITIC_INPUTS = ("scores", "softmax")  # learning/networks.make_action_transform
 
 
@@ -107,7 +107,8 @@ class AgentConfig:
     # mlp (paper) or per_option (networks.PerOptionActor: the moves scored with shared weights; planner
     # inputs only); the DDPG upper level of tbh-ddpg and tdma-ddpg (tbjn-ddpg's joint actor and
     # tbh-sac's keep the MLP, as lower_actor per_node applies to tbh-ddpg alone)
-    # (per_option_land: the land option's own inputs also hold the land-now flag, networks.PerOptionActor)
+    # (per_option_land: the land option's own inputs also hold the land-now flag, networks.PerOptionActor;
+    # per_option_land_pooled: and the per-node inputs are pooled over the nodes, so the model flies any node count)
     upper_actor: str = "mlp"
     # what the DDPG upper critic sees of an option (tbh-ddpg, tdma-ddpg): the actor's raw 6 scores
     # (MODEL.md 9, the paper) or softmax(scores), which bounds the critic's input (the raw scores of
@@ -476,8 +477,8 @@ def semantic_problems(cfg: Config) -> list[str]:
             "maps" in str(cfg.agent.upper_inputs).split("+") or "planner" not in str(cfg.agent.upper_inputs).split("+")):
         out.append(f"agent.upper_actor: {cfg.agent.upper_actor} needs the planner inputs without maps (agent.upper_inputs "
                    f"planner...), got {short(cfg.agent.upper_inputs)}")
-    elif cfg.agent.upper_actor == "per_option_land" and "land" not in str(cfg.agent.upper_inputs).split("+"):
-        out.append("agent.upper_actor: per_option_land needs the land-now flag (agent.upper_inputs ...+land), "
+    elif cfg.agent.upper_actor.startswith("per_option_land") and "land" not in str(cfg.agent.upper_inputs).split("+"):
+        out.append(f"agent.upper_actor: {cfg.agent.upper_actor} needs the land-now flag (agent.upper_inputs ...+land), "
                    f"got {short(cfg.agent.upper_inputs)}")
     if cfg.agent.lower_actor not in LOWER_ACTORS:
         out.append(f"agent.lower_actor: must be one of {', '.join(LOWER_ACTORS)}, got {short(cfg.agent.lower_actor)}")

@@ -315,10 +315,13 @@ DESIGN_LAYOUT_COUNT = 20
 
 
 def generator_layouts(first_seed: int, count: int, config: Config | None = None,
-                      label: str = "generator") -> list[tuple[str, Scenario]]:
+                      label: str = "generator", num_nodes: int = 7) -> list[tuple[str, Scenario]]:
     """(``"<label> <seed>"``, scenario) of the generator layouts of seeds first_seed, ..., first_seed +
-    count - 1 (:func:`random_scenario_dict`, validated, named ``random-<seed>``)."""
-    return [(f"{label} {seed}", scenario_from_dict(random_scenario_dict(seed), f"random-{seed}", config))
+    count - 1 (:func:`random_scenario_dict` with ``num_nodes`` nodes, validated, named
+    ``random-<seed>``, or ``random-<seed>-nodes<n>`` for another node count than 7)."""
+    tag = "" if num_nodes == 7 else f"-nodes{num_nodes}"
+    return [(f"{label} {seed}{tag}", scenario_from_dict(random_scenario_dict(seed, num_nodes=num_nodes),
+                                                       f"random-{seed}{tag}", config))
             for seed in range(first_seed, first_seed + count)]
 
 

@@ -173,15 +173,31 @@ def describe_actors(actors: dict[str, Any]) -> str:
             f"({actors.get('upper_inputs', 'maps')} / {actors.get('lower_inputs', 'maps')})")
 
 
+#: Upper actors (``agent.upper_actor``) none of whose weights depends on the node count.
+NODE_POOLED_UPPER_ACTORS = ("per_option_land_pooled",)
+
+
+def flies_any_node_count(meta: dict[str, Any]) -> bool:
+    """Whether no weight of the model depends on the node count, so that it flies a scenario with
+    any number of nodes: its upper actor pools the per-node inputs (``per_option_land_pooled``) and
+    its split, where it is learned, is a per-node actor (``per_node``, networks.PerNodeActor)."""
+    if str(meta.get("upper_actor_arch", "mlp")) not in NODE_POOLED_UPPER_ACTORS:
+        return False
+    algo = _algorithm(meta.get("algo"))
+    return not (algo and algo.has_lower_actor()) or str(meta.get("lower_actor_arch", "mlp")) == "per_node"
+
+
 def fit_problem(source: str, meta: dict[str, Any], num_nodes: int, num_slots: int, map_size: int,
                 where: str) -> str | None:
-    """Why a model with metadata ``meta`` cannot fly ``where`` (or None): node count, slots per
-    period, and the map size where a level sees the maps (the CNN input is 2Y - 1 wide)."""
+    """Why a model with metadata ``meta`` cannot fly ``where`` (or None): node count (unless
+    :func:`flies_any_node_count`), slots per period, and the map size where a level sees the maps
+    (the CNN input is 2Y - 1 wide)."""
     d = meta["dims"]
     need = []
-    if num_nodes != d["num_nodes"]:
+    if num_nodes != d["num_nodes"] and not flies_any_node_count(meta):
         need.append(f"{num_nodes} node{'s' if num_nodes != 1 else ''}")
-    if num_slots != d["num_slots"]:
+    slots_differ = num_slots != d["num_slots"]
+    if slots_differ:
         need.append(f"{num_slots} slots per period")
     algo = _algorithm(meta.get("algo"))
     has_lower = bool(algo and algo.has_lower_actor())
@@ -193,12 +209,22 @@ def fit_problem(source: str, meta: dict[str, Any], num_nodes: int, num_slots: in
     if not need:
         return None
     return (f"{source}: the model does not fit {where}: it was trained as {describe_actors(meta)}; {where} has "
-            + ", ".join(need) + f". {FIT_HINT}")
+            + ", ".join(need) + f". {fit_hint(slots_differ)}")
 
 
 #: What to do about a model that does not fit (the end of :func:`fit_problem`'s message).
-FIT_HINT = ("A model flies the node count and slots per period it was trained for: train one for this scenario "
-            "(hdrl train --scenario FILE), or fly a reference planner (policy oracle, field or greedy)")
+FIT_HINT = ("A model flies the slots per period it was trained for, and the node count too unless it pools the "
+            "nodes (agent.upper_actor per_option_land_pooled, as the shipped model does)")
+
+
+def fit_hint(slots_differ: bool) -> str:
+    """:data:`FIT_HINT` and what to do; the shipped model is among the choices unless the slots per
+    period differ (it flies 4)."""
+    choices = ["train one for this scenario (hdrl train --scenario FILE)",
+               "fly a reference planner (policy oracle, field or greedy)"]
+    if not slots_differ:
+        choices.insert(0, "fly the shipped model (no model file)")
+    return f"{FIT_HINT}: {', '.join(choices[:-1])}, or {choices[-1]}"
 
 
 def check_actors_fit(path, scenario, config) -> None:

@@ -118,6 +118,15 @@ def upper_option_layout(upper_inputs: str, num_nodes: int) -> tuple[list[list[in
     return moves, [c for c in range(width) if c not in taken]
 
 
+def upper_node_columns(upper_inputs: str, num_nodes: int) -> list[list[int]]:
+    """Columns of the upper planner inputs per IoT node (D_rem_i / D_max, dx_i / Y, dy_i / Y, LoS_i),
+    for ``agent.upper_actor: per_option_land_pooled`` (:class:`~.networks.PerOptionActor`)."""
+    if "planner" not in upper_inputs.split("+"):
+        raise ValueError(f"upper inputs {upper_inputs!r} hold no per-node planner columns")
+    first = 6 + 5 * len(MOVES)  # after the energy flags and the per-move columns (upper_planner_dim)
+    return [[first + 4 * i + k for k in range(4)] for i in range(num_nodes)]
+
+
 def upper_land_column(upper_inputs: str, num_nodes: int) -> int:
     """The column of the land-now flag in the upper inputs (the last one: ``land`` ends the layout of
     :meth:`StateEncoder.upper`), for ``agent.upper_actor: per_option_land``."""

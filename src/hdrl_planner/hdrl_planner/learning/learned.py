@@ -16,7 +16,8 @@ import numpy as np
 
 from hdrl_interfaces.config import AgentConfig, Config, ConfigError, LevelConfig
 from .. import PACKAGE_DIR
-from .actors_file import check_actors_fit, describe_actors, fit_problem, read_actors_meta
+from .actors_file import (check_actors_fit, describe_actors, fit_hint, fit_problem, flies_any_node_count,
+                          read_actors_meta)
 from .algorithms import Dims, make_agent
 from .features import FieldSettings, StateEncoder
 
@@ -88,21 +89,40 @@ class LearnedPolicy:
                           upper_actor=str(actors.get("upper_actor_arch", "mlp")),
                           **dataclasses.asdict(field))
         self.meta = {k: v for k, v in actors.items() if not k.endswith("_actor") and k != "encoder"}
-        self.dims = Dims(**actors["dims"])
-        self.agent = make_agent(actors["algo"], self.dims, cfg, seed=0)
-        self.agent.upper.actor.load_state_dict(actors["upper_actor"])
-        if self.agent.lower is not None:
-            self.agent.lower.actor.load_state_dict(actors["lower_actor"])
+        self.algo = actors["algo"]
+        self._actors, self._config, self._field = actors, cfg, field
         self.encoder = ObservationEncoder(**actors["encoder_args"])
         self.encoder.load_state_dict(actors["encoder"])
-        self.inputs = StateEncoder(self.encoder, cfg.upper_inputs, cfg.lower_inputs, self.dims.num_nodes,
-                                   self.dims.num_slots, field)
+        self._build(Dims(**actors["dims"]))
         lower_ok = self.agent.lower is None or self.inputs.lower_dim == self.dims.lower_in
         if self.inputs.upper_dim != self.dims.upper_in or not lower_ok:
             raise ValueError(f"model inputs do not match this version: it was trained with {self.dims.upper_in} "
                              f"upper / {self.dims.lower_in} lower inputs ({cfg.upper_inputs} / {cfg.lower_inputs}), "
                              f"this version computes {self.inputs.upper_dim} / {self.inputs.lower_dim}; retrain it")
-        self.algo = actors["algo"]
+
+    def _build(self, dims: Dims) -> None:
+        """The actors (the file's weights) and their inputs for ``dims``."""
+        cfg = self._config
+        self.dims = dims
+        self.agent = make_agent(self.algo, dims, cfg, seed=0)
+        self.agent.upper.actor.load_state_dict(self._actors["upper_actor"])
+        if self.agent.lower is not None:
+            self.agent.lower.actor.load_state_dict(self._actors["lower_actor"])
+        self.inputs = StateEncoder(self.encoder, cfg.upper_inputs, cfg.lower_inputs, dims.num_nodes,
+                                   dims.num_slots, self._field)
+
+    def fly_node_count(self, num_nodes: int) -> None:
+        """The same weights over the inputs of ``num_nodes`` nodes, for a model that
+        :func:`~.actors_file.flies_any_node_count` (its per-node networks are the same for every
+        node, and the nodes are pooled by a mean)."""
+        if num_nodes == self.dims.num_nodes:
+            return
+        if not flies_any_node_count(self.meta):
+            raise ConfigError([f"{self.source}: the model flies {self.dims.num_nodes} nodes, not {num_nodes}. "
+                               f"{fit_hint(False)}"])
+        c = self._config
+        inputs = StateEncoder(self.encoder, c.upper_inputs, c.lower_inputs, num_nodes, self.dims.num_slots, self._field)
+        self._build(Dims(inputs.upper_dim, inputs.lower_dim, num_nodes, self.dims.num_slots))
 
     @classmethod
     def load(cls, path, agent_config: AgentConfig | None = None) -> LearnedPolicy:
@@ -146,6 +166,7 @@ class LearnedPolicy:
 
     def reset(self, sim, seed: int) -> None:
         self.check_compatible(sim)
+        self.fly_node_count(sim.num_nodes)
 
     def option(self, sim) -> int:
         option, _ = self.agent.act_upper(self.inputs.upper(sim), explore=False)

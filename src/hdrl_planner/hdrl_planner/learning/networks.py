@@ -127,21 +127,45 @@ class PerOptionActor(nn.Module):
     first layer alike and the land score must come from its interaction with the kind one-hot (on
     generator layout 559017 the flag raised the land and hover scores by about as much, and the
     UAV hovered on L until the battery was empty).  In its own column it raises the land score alone.
+
+    ``node_index`` (``agent.upper_actor: per_option_land_pooled``): the per-node columns of the shared
+    inputs (node i's remaining data, offset to the UAV and LoS flag) are not read one column per node:
+    a Linear -> ReLU of each node's columns, the same for every node, is averaged over the nodes and
+    that mean (``hidden`` wide) takes their place among the shared inputs.  No weight then depends on
+    the node count, and with a per-node lower actor the model flies a scenario with any number of
+    nodes (:func:`~.actors_file.flies_any_node_count`).
     """
 
     KINDS = (0, 0, 0, 0, 1, 2)  # move, move, move, move, hover, land
 
     def __init__(self, move_index: list[list[int]], shared_index: list[int], hidden: int,
-                 land_index: int | None = None) -> None:
+                 land_index: int | None = None, node_index: list[list[int]] | None = None) -> None:
         super().__init__()
+        if node_index is not None:  # the shared columns without the per-node ones (those are pooled)
+            in_nodes = {c for cols in node_index for c in cols}
+            shared_index = [c for c in shared_index if c not in in_nodes]
         self.register_buffer("move_index", torch.as_tensor(move_index, dtype=torch.long), persistent=False)
         self.register_buffer("shared_index", torch.as_tensor(shared_index, dtype=torch.long), persistent=False)
         self.register_buffer("kinds", torch.eye(3)[list(self.KINDS)], persistent=False)  # [6, 3]
         self.land_index = land_index
         self.per_option = self.move_index.shape[1] + 3 + (land_index is not None)
-        self.embed = nn.Linear(self.per_option + len(shared_index), hidden)
+        self.node_embed = None
+        pooled = 0
+        if node_index is not None:
+            self.register_buffer("node_index", torch.as_tensor(node_index, dtype=torch.long), persistent=False)
+            self.node_embed = nn.Linear(self.node_index.shape[1], hidden)
+            pooled = hidden
+        self.embed = nn.Linear(self.per_option + len(shared_index) + pooled, hidden)
         self.mix = nn.Linear(2 * hidden, hidden)
         self.score = nn.Linear(hidden, 1)
+
+    def _shared(self, obs: torch.Tensor) -> torch.Tensor:
+        """The shared inputs g: the shared columns, then (pooled) the mean over the nodes of the node network."""
+        shared = obs[..., self.shared_index]
+        if self.node_embed is None:
+            return shared
+        pool = F.relu(self.node_embed(obs[..., self.node_index])).mean(dim=-2)  # [..., hidden]
+        return torch.cat([shared, pool], dim=-1)
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         moves = obs[..., self.move_index]  # [..., 4, f]
@@ -151,7 +175,7 @@ class PerOptionActor(nn.Module):
             flag = obs[..., self.land_index:self.land_index + 1].unsqueeze(-2)  # [..., 1, 1]
             columns.append(torch.cat([flag.new_zeros(flag.shape[:-2] + (len(self.KINDS) - 1, 1)), flag], dim=-2))
         options = torch.cat(columns, dim=-1)  # [..., 6, f + 3 (+ 1)]
-        shared = obs[..., self.shared_index]
+        shared = self._shared(obs)
         w, b = self.embed.weight, self.embed.bias  # the shared half once per sample (PerNodeActor.forward)
         h = F.relu(F.linear(options, w[:, :self.per_option]) + F.linear(shared, w[:, self.per_option:], b).unsqueeze(-2))
         hidden = h.shape[-1]
@@ -174,9 +198,17 @@ class PerOptionActor(nn.Module):
         w_own, w_pool, b_mix = _np(w[:, :hidden].T), _np(w[:, hidden:].T), _np(self.mix.bias)
         w_score, b_score = _np(self.score.weight[0]), _np(self.score.bias)
         land, num_moves, kinds = self.land_index, self.move_index.shape[0], np.array(self.KINDS)
+        shared_of = lambda obs: obs[..., shared_index]  # noqa: E731
+        if self.node_embed is not None:  # as _shared: the node network's mean over the nodes joins them
+            node_index = self.node_index.cpu().numpy()
+            w_node, b_node = _np(self.node_embed.weight.T), _np(self.node_embed.bias)
+
+            def shared_of(obs: np.ndarray) -> np.ndarray:
+                pool = np.maximum(obs[..., node_index] @ w_node + b_node, 0.0).mean(axis=-2)
+                return np.concatenate([obs[..., shared_index], pool], axis=-1)
 
         def forward(obs: np.ndarray) -> np.ndarray:
-            h = (w_kind[kinds] + b) + (obs[..., shared_index] @ w_shared)[..., None, :]  # [..., 6, h]
+            h = (w_kind[kinds] + b) + (shared_of(obs) @ w_shared)[..., None, :]  # [..., 6, h]
             h[..., :num_moves, :] += obs[..., move_index] @ w_move
             if land is not None:
                 h[..., -1, :] += obs[..., land:land + 1] * w_land

@@ -80,15 +80,19 @@ def upper_transform(config: AgentConfig) -> str:
     return "softmax" if config.upper_critic_input == "softmax" else "identity"
 
 
-def upper_layout(config: AgentConfig, dims) -> tuple[list[list[int]], list[int], int | None] | None:
-    """The per-option actor's column layout (``agent.upper_actor: per_option`` or ``per_option_land``):
-    (move columns, shared columns, the land-now flag's column for the land option or None), else None (MLP)."""
-    if config.upper_actor not in ("per_option", "per_option_land"):
+def upper_layout(config: AgentConfig, dims) -> tuple | None:
+    """The per-option actor's column layout (``agent.upper_actor: per_option``, ``per_option_land`` or
+    ``per_option_land_pooled``): (move columns, shared columns, the land-now flag's column for the
+    land option or None), and for ``per_option_land_pooled`` the per-node columns it pools; else
+    None (MLP)."""
+    if config.upper_actor not in ("per_option", "per_option_land", "per_option_land_pooled"):
         return None
-    from ..features import upper_land_column, upper_option_layout
+    from ..features import upper_land_column, upper_node_columns, upper_option_layout
 
     moves, shared = upper_option_layout(config.upper_inputs, dims.num_nodes)
-    land = upper_land_column(config.upper_inputs, dims.num_nodes) if config.upper_actor == "per_option_land" else None
+    land = upper_land_column(config.upper_inputs, dims.num_nodes) if config.upper_actor != "per_option" else None
+    if config.upper_actor == "per_option_land_pooled":
+        return moves, shared, land, upper_node_columns(config.upper_inputs, dims.num_nodes)
     return moves, shared, land
 
 
