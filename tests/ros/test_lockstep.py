@@ -171,6 +171,26 @@ def test_cli_episode_ros_json_equals_direct(lockstep_env):
     assert json.loads(ros.stdout)["scenario"] == "scenario-2"
 
 
+def test_the_shipped_planner_flies_another_node_count_through_the_nodes_as_directly(lockstep_env, tmp_path):
+    # the shipped model pools the nodes (models/README.md): on a 4-node generator layout it is
+    # retargeted at the episode's reset, and the lockstep nodes' mission equals the in-process one
+    import yaml
+
+    from hdrl_planner.layouts import random_scenario_dict
+
+    path = tmp_path / "four.yaml"
+    path.write_text(yaml.safe_dump(random_scenario_dict(563001, num_nodes=4)))
+    args = ["episode", "--scenario", str(path), "--policy", "learned", "--seed", "2", "--json"]
+    ros = subprocess.run([*HDRL, *args, "--backend", "ros"], capture_output=True, text=True, timeout=120,
+                         start_new_session=True)
+    direct = subprocess.run([*HDRL, *args, "--backend", "direct"], capture_output=True, text=True, timeout=60)
+    assert ros.returncode == 0, ros.stderr
+    assert direct.returncode == 0, direct.stderr
+    assert ros.stdout == direct.stdout
+    summary = json.loads(ros.stdout)
+    assert len(summary["per_node_collected_mb"]) == 4 and summary["landed"]
+
+
 # ---- the planner node ----------------------------------------------------------------------------
 def test_planner_node_flies_a_mission_and_exits_0(lockstep_env, tmp_path):
     """uav_sim, iot_field and planner as three processes, and a listener subscribed to every lockstep
