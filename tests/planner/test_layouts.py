@@ -15,6 +15,7 @@ from hdrl_planner.layouts import (
     NUM_SYMMETRIES,
     corner_block,
     design_layouts,
+    layout_seed,
     random_scenario_dict,
     scenario_yaml,
     training_layout,
@@ -253,8 +254,21 @@ def test_cli_writes_loadable_files(tmp_path, capsys):
         assert main(["validate", str(f)]) == 0
 
 
+def test_cli_writes_layouts_of_another_node_count(tmp_path, capsys):
+    # --nodes 12: the same generator with 12 nodes (the draws of random_scenario_dict(seed, num_nodes=12))
+    out = tmp_path / "layouts"
+    assert main(["layouts", "--seed", "7", "--count", "2", "--nodes", "12", "--out", str(out)]) == 0
+    assert capsys.readouterr().out.count("(12 nodes, 2 jammers)") == 2
+    for k, f in enumerate(sorted(out.glob("*.yaml"))):
+        sc = load_scenario(f, CFG)
+        want = scenario_from_dict(random_scenario_dict(layout_seed(7, k), num_nodes=12), "x", CFG)
+        assert sc.num_nodes == 12 and sc.node_cells == want.node_cells
+        assert "--nodes 12" in f.read_text()
+
+
 @pytest.mark.parametrize("argv, word", [(["--count", "0"], "--count"), (["--count", "-2"], "--count"),
-                                        (["--seed", "-1"], "--seed")])
+                                        (["--seed", "-1"], "--seed"), (["--nodes", "0"], "--nodes"),
+                                        (["--nodes", "33"], "--nodes")])
 def test_cli_bad_arguments_exit_2(tmp_path, capsys, argv, word):
     out = tmp_path / "never"
     assert main(["layouts", "--out", str(out), *argv]) == 2

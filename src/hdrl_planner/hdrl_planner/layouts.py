@@ -358,8 +358,10 @@ def scenario_yaml(data: dict, header: str = "") -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_layouts(out_dir: str | Path, seed: int, count: int, config: Config | None = None) -> list[Path]:
-    """Write ``count`` random layouts as ``random-<seed>-<k>.yaml`` in ``out_dir``; return the paths."""
+def write_layouts(out_dir: str | Path, seed: int, count: int, config: Config | None = None,
+                  num_nodes: int = 7) -> list[Path]:
+    """Write ``count`` random layouts of ``num_nodes`` nodes as ``random-<seed>-<k>.yaml`` in
+    ``out_dir``; return the paths."""
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
     if count <= 0:
@@ -369,10 +371,12 @@ def write_layouts(out_dir: str | Path, seed: int, count: int, config: Config | N
     paths = []
     for k in range(count):
         sub = layout_seed(seed, k)
-        data = random_scenario_dict(sub, config=config)
+        data = random_scenario_dict(sub, num_nodes=num_nodes, config=config)
         data["name"] = f"random-{seed}-{k}"
-        header = (f"Random layout {k} of `hdrl layouts --seed {seed}` (hdrl_planner.layouts):\n"
-                  f"random_scenario_dict({sub}) renamed; generator rules in the layouts module docstring.")
+        nodes = "" if num_nodes == 7 else f" --nodes {num_nodes}"
+        header = (f"Random layout {k} of `hdrl layouts --seed {seed}{nodes}` (hdrl_planner.layouts):\n"
+                  f"random_scenario_dict({sub}{', num_nodes=' + str(num_nodes) if nodes else ''}) renamed; "
+                  "generator rules in the layouts module docstring.")
         path = out / f"random-{seed}-{k}.yaml"
         path.write_text(scenario_yaml(data, header))
         paths.append(path)
