@@ -198,14 +198,16 @@ class PerOptionActor(nn.Module):
         w_own, w_pool, b_mix = _np(w[:, :hidden].T), _np(w[:, hidden:].T), _np(self.mix.bias)
         w_score, b_score = _np(self.score.weight[0]), _np(self.score.bias)
         land, num_moves, kinds = self.land_index, self.move_index.shape[0], np.array(self.KINDS)
-        shared_of = lambda obs: obs[..., shared_index]  # noqa: E731
-        if self.node_embed is not None:  # as _shared: the node network's mean over the nodes joins them
+        pooled = self.node_embed is not None
+        if pooled:
             node_index = self.node_index.cpu().numpy()
             w_node, b_node = _np(self.node_embed.weight.T), _np(self.node_embed.bias)
 
-            def shared_of(obs: np.ndarray) -> np.ndarray:
-                pool = np.maximum(obs[..., node_index] @ w_node + b_node, 0.0).mean(axis=-2)
-                return np.concatenate([obs[..., shared_index], pool], axis=-1)
+        def shared_of(obs: np.ndarray) -> np.ndarray:  # as _shared
+            if not pooled:
+                return obs[..., shared_index]
+            pool = np.maximum(obs[..., node_index] @ w_node + b_node, 0.0).mean(axis=-2)
+            return np.concatenate([obs[..., shared_index], pool], axis=-1)
 
         def forward(obs: np.ndarray) -> np.ndarray:
             h = (w_kind[kinds] + b) + (shared_of(obs) @ w_shared)[..., None, :]  # [..., 6, h]
