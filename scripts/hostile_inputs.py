@@ -33,6 +33,7 @@ import yaml
 REPO = Path(__file__).resolve().parents[1]
 PKG = REPO / "src" / "hdrl_planner" / "hdrl_planner"
 MODEL = PKG / "models" / "tbh_ddpg_default.pt"
+MODEL_7_NODES = PKG / "models" / "tbh_ddpg_scenario1.pt"  # a model that flies 7 nodes on 16 x 16 maps only
 SHARED = REPO / "src" / "hdrl_interfaces" / "hdrl_interfaces"  # default.yaml and the scenarios
 SC1 = SHARED / "scenarios" / "scenario_1.yaml"
 HDRL = [sys.executable, "-c", "import sys; from hdrl_planner.cli import main; sys.exit(main())"]
@@ -242,15 +243,19 @@ def cases() -> list[Case]:
     out.append(Case("episode-model:missing", ["episode", "--policy", "learned", "--model", "{d}/none.pt"]))
     out.append(Case("eval-model:missing", ["eval", "{d}/none.pt"]))
     small_text = ydump(SMALL)
-    out.append(Case("episode-model:other-node-count", ["episode", "--policy", "learned", "--scenario", "{d}/s.yaml"],
-                    {"s.yaml": small_text}))
-    out.append(Case("eval-model:other-node-count", ["eval", "--scenario", "{d}/s.yaml", "--episodes", "1"],
-                    {"s.yaml": small_text}))
+    # the shipped model flies any node count (a control); the paper-preset scenario-1 model only 7 nodes
+    out.append(Case("episode-model:shipped-any-node-count", ["episode", "--policy", "learned", "--scenario",
+                                                             "{d}/s.yaml", "--json"], {"s.yaml": small_text},
+                    good=True, timeout=30))
+    out.append(Case("episode-model:other-node-count", ["episode", "--policy", "learned", "--model", str(MODEL_7_NODES),
+                                                       "--scenario", "{d}/s.yaml"], {"s.yaml": small_text}))
+    out.append(Case("eval-model:other-node-count", ["eval", str(MODEL_7_NODES), "--scenario", "{d}/s.yaml",
+                                                    "--episodes", "1"], {"s.yaml": small_text}))
     out.append(Case("episode-model:other-slot-count", ["episode", "--policy", "learned", "--set",
                                                        "episode.slots_per_period=3"]))
     out.append(Case("eval-model:other-slot-count", ["eval", "--episodes", "1", "--set", "episode.slots_per_period=5"]))
     for name, extra in {"text": ["--model-path", "{d}/text.pt"], "folder": ["--model-path", "{d}"],
-                        "other-node-count": ["--scenario", "{d}/s.yaml"],
+                        "other-node-count": ["--model-path", str(MODEL_7_NODES), "--scenario", "{d}/s.yaml"],
                         "bad-set": ["--set", "channel.bandwidth_hz=[1"], "bad-config": ["--config", "{d}/text.pt"]}.items():
         out.append(Case(f"bringup-model:{name}", ["bringup", "--policy", "learned", "--runs-root", "{d}/runs", *extra],
                         {"text.pt": "not a model\n", "s.yaml": small_text}))
