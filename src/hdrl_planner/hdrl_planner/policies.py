@@ -245,7 +245,8 @@ def loads_model(name: str) -> bool:
 def load_policy(name: str, model_path: str = "", config: Config | None = None, scenario=None) -> Policy:
     """The policy called ``name`` (see the module docstring); ConfigError for a bad name or path.
     With ``scenario``, a policy that has ``check_scenario(scenario, config)`` (trained actors) is
-    checked against it at once: a model for another node count fails here, before any mission."""
+    checked against it at once: a model that cannot fly it (another node count, unless it pools
+    the nodes; another number of slots per period) fails here, before any mission."""
     config = config or Config()
     policy = _load_policy(name, model_path, config, scenario)
     check = getattr(policy, "check_scenario", None)
