@@ -162,13 +162,18 @@ def test_cli_episode_ros_json_equals_direct(lockstep_env):
     # that the CSI errors and residual interference are drawn in the node too
     args = ["episode", "--scenario", "2", "--policy", "greedy", "--seed", "5", "--json",
             "--set", "channel.delta_csi_db=2.0", "--set", "channel.delta_inf=0.5"]
+    assert _episode_json_through_the_nodes_and_directly(args)["scenario"] == "scenario-2"
+
+
+def _episode_json_through_the_nodes_and_directly(args: list[str]) -> dict:
+    """``hdrl <args> --backend ros`` and ``--backend direct``: both exit 0 and print the same JSON (returned)."""
     ros = subprocess.run([*HDRL, *args, "--backend", "ros"], capture_output=True, text=True, timeout=120,
                          start_new_session=True)
     direct = subprocess.run([*HDRL, *args, "--backend", "direct"], capture_output=True, text=True, timeout=60)
     assert ros.returncode == 0, ros.stderr
     assert direct.returncode == 0, direct.stderr
     assert ros.stdout == direct.stdout
-    assert json.loads(ros.stdout)["scenario"] == "scenario-2"
+    return json.loads(ros.stdout)
 
 
 def test_the_shipped_planner_flies_another_node_count_through_the_nodes_as_directly(lockstep_env, tmp_path):
@@ -180,14 +185,8 @@ def test_the_shipped_planner_flies_another_node_count_through_the_nodes_as_direc
 
     path = tmp_path / "four.yaml"
     path.write_text(yaml.safe_dump(random_scenario_dict(563001, num_nodes=4)))
-    args = ["episode", "--scenario", str(path), "--policy", "learned", "--seed", "2", "--json"]
-    ros = subprocess.run([*HDRL, *args, "--backend", "ros"], capture_output=True, text=True, timeout=120,
-                         start_new_session=True)
-    direct = subprocess.run([*HDRL, *args, "--backend", "direct"], capture_output=True, text=True, timeout=60)
-    assert ros.returncode == 0, ros.stderr
-    assert direct.returncode == 0, direct.stderr
-    assert ros.stdout == direct.stdout
-    summary = json.loads(ros.stdout)
+    summary = _episode_json_through_the_nodes_and_directly(
+        ["episode", "--scenario", str(path), "--policy", "learned", "--seed", "2", "--json"])
     assert len(summary["per_node_collected_mb"]) == 4 and summary["landed"]
 
 
