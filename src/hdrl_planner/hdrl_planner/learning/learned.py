@@ -100,16 +100,18 @@ class LearnedPolicy:
                              f"upper / {self.dims.lower_in} lower inputs ({cfg.upper_inputs} / {cfg.lower_inputs}), "
                              f"this version computes {self.inputs.upper_dim} / {self.inputs.lower_dim}; retrain it")
 
-    def _build(self, dims: Dims) -> None:
-        """The actors (the file's weights) and their inputs for ``dims``."""
-        cfg = self._config
+    def _inputs_for(self, num_nodes: int, num_slots: int) -> StateEncoder:
+        c = self._config
+        return StateEncoder(self.encoder, c.upper_inputs, c.lower_inputs, num_nodes, num_slots, self._field)
+
+    def _build(self, dims: Dims, inputs: StateEncoder | None = None) -> None:
+        """The actors (the file's weights) for ``dims``, and their inputs (``inputs``, else built here)."""
         self.dims = dims
-        self.agent = make_agent(self.algo, dims, cfg, seed=0)
+        self.agent = make_agent(self.algo, dims, self._config, seed=0)
         self.agent.upper.actor.load_state_dict(self._actors["upper_actor"])
         if self.agent.lower is not None:
             self.agent.lower.actor.load_state_dict(self._actors["lower_actor"])
-        self.inputs = StateEncoder(self.encoder, cfg.upper_inputs, cfg.lower_inputs, dims.num_nodes,
-                                   dims.num_slots, self._field)
+        self.inputs = inputs or self._inputs_for(dims.num_nodes, dims.num_slots)
 
     def fly_node_count(self, num_nodes: int) -> None:
         """The same weights over the inputs of ``num_nodes`` nodes, for a model that
@@ -120,9 +122,8 @@ class LearnedPolicy:
         if not flies_any_node_count(self.meta):
             raise ConfigError([f"{self.source}: the model flies {self.dims.num_nodes} nodes, not {num_nodes}. "
                                f"{fit_hint(False)}"])
-        c = self._config
-        inputs = StateEncoder(self.encoder, c.upper_inputs, c.lower_inputs, num_nodes, self.dims.num_slots, self._field)
-        self._build(Dims(inputs.upper_dim, inputs.lower_dim, num_nodes, self.dims.num_slots))
+        inputs = self._inputs_for(num_nodes, self.dims.num_slots)
+        self._build(Dims(inputs.upper_dim, inputs.lower_dim, num_nodes, self.dims.num_slots), inputs)
 
     @classmethod
     def load(cls, path, agent_config: AgentConfig | None = None) -> LearnedPolicy:
