@@ -4,9 +4,10 @@ retrained for each node count (the committed ``full`` trials of ``hdrl reproduce
 
     python scripts/shipped_on_node_sets.py [--model ACTORS] [--json docs/results/shipped_on_node_sets.json]
 
-Each node set is ``layouts.node_count_scenario_dict(scenario 1, n, plan.NODE_SET_SEED)``, as the
-trials train on; the shipped planner flies the trial's evaluation episodes and seed, so its reward
-stands beside the trial's learned, greedy and oracle rewards on the same episodes.
+The trials are the ``full`` plan's default-preset TBH-DDPG trials of Fig. 11 (``reproduce.plan``),
+and each node set is the scenario its trial trained on (``TrainSpec.scenario_ref``); the shipped
+planner flies the trial's evaluation episodes and seed, so its reward stands beside the trial's
+learned, greedy and oracle rewards on the same episodes.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-COUNTS = (3, 5, 7, 9, 11)
+COUNTS = None  # the node counts to fly (None: every one of Fig. 11's)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -30,26 +31,30 @@ def main(argv: list[str] | None = None) -> int:
 
     torch.set_num_threads(1)
     from hdrl_planner.config import load_config
-    from hdrl_planner.layouts import builtin_scenario_dict, node_count_scenario_dict
     from hdrl_planner.learning.evaluate import evaluate_policy
     from hdrl_planner.learning.learned import LearnedPolicy, default_model_path
-    from hdrl_planner.reproduce.plan import NODE_SET_SEED
-    from hdrl_planner.scenario import scenario_from_dict
+    from hdrl_planner.reproduce.plan import make_plan, results_dir
+    from hdrl_planner.reproduce.spec import load_experiments
+    from hdrl_planner.scenario import load_scenario
 
     cfg = load_config()
     model = Path(a.model) if a.model else default_model_path()
     policy = LearnedPolicy.load(model, cfg.agent)
+    trials = [(load_scenario(t.spec.scenario_ref(), cfg), t.trial_id)
+              for t in make_plan(load_experiments(), "full").trials.values()
+              if t.spec.training_preset == "default" and t.spec.algo == "tbh-ddpg"
+              and any(u.experiment == "fig11" for u in t.uses)]
     rows = []
-    for n in COUNTS:
-        trial = f"default-tbh-ddpg-s1{'' if n == 7 else f'n{n}'}-seed0-e1500"
-        path = ROOT / "docs" / "results" / "reproduce" / "fig11" / trial / "eval.json"
+    for scenario, trial in sorted(trials, key=lambda st: st[0].num_nodes):
+        n = scenario.num_nodes
+        if COUNTS is not None and n not in COUNTS:
+            continue
+        path = results_dir(ROOT, "fig11", trial) / "eval.json"
         if not path.is_file():
             print(f"shipped_on_node_sets: {path} is missing (hdrl reproduce --run --only fig11)", file=sys.stderr)
             return 1
         ev = json.loads(path.read_text())
         got = ev["settings"][0]
-        scenario = scenario_from_dict(node_count_scenario_dict(builtin_scenario_dict("1"), n, NODE_SET_SEED),
-                                      f"scenario-1-nodes{n}", cfg)
         r = evaluate_policy(policy, scenario, cfg, ev["eval_episodes"], ev["eval_seed"])
         row = {"nodes": n, "episodes": ev["eval_episodes"], "shipped_reward": r["reward"]["mean"],
                "shipped_landed_rate": r["landed_rate"], "shipped_collisions": r["collisions"]["mean"],
