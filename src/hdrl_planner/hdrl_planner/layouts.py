@@ -64,6 +64,7 @@ from hdrl_interfaces.scenario import BUILTIN, Scenario, resolve_scenario_path, s
 NUM_SYMMETRIES = 8
 OBSTACLE_CODES = ("C", "F", "B")
 DATA_CHOICES_MB = (10, 50)
+NUM_NODES = 7  # IoT nodes of a generated layout unless asked otherwise (the built-in scenarios' count)
 MIN_BLOCKS, MAX_BLOCKS = 4, 8
 MIN_SIDE, MAX_SIDE = 2, 3
 BLOCK_TRIES = 100  # draws per obstacle block before giving up on the layout
@@ -158,7 +159,7 @@ def _landing_reachable(world: GridMap, config: Config) -> bool:
     return True
 
 
-def random_scenario_dict(seed: int, size: int = 16, num_nodes: int = 7, num_jammers: int = 2,
+def random_scenario_dict(seed: int, size: int = 16, num_nodes: int = NUM_NODES, num_jammers: int = 2,
                          config: Config | None = None) -> dict:
     """A random valid scenario dict drawn by the rules of the module docstring from ``default_rng(seed)``."""
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
@@ -315,11 +316,11 @@ DESIGN_LAYOUT_COUNT = 20
 
 
 def generator_layouts(first_seed: int, count: int, config: Config | None = None,
-                      label: str = "generator", num_nodes: int = 7) -> list[tuple[str, Scenario]]:
+                      label: str = "generator", num_nodes: int = NUM_NODES) -> list[tuple[str, Scenario]]:
     """(``"<label> <seed>"``, scenario) of the generator layouts of seeds first_seed, ..., first_seed +
     count - 1 (:func:`random_scenario_dict` with ``num_nodes`` nodes, validated, named
-    ``random-<seed>``, or ``random-<seed>-nodes<n>`` for another node count than 7)."""
-    tag = "" if num_nodes == 7 else f"-nodes{num_nodes}"
+    ``random-<seed>``, or ``random-<seed>-nodes<n>`` for another node count than :data:`NUM_NODES`)."""
+    tag = "" if num_nodes == NUM_NODES else f"-nodes{num_nodes}"
     return [(f"{label} {seed}{tag}", scenario_from_dict(random_scenario_dict(seed, num_nodes=num_nodes),
                                                        f"random-{seed}{tag}", config))
             for seed in range(first_seed, first_seed + count)]
@@ -359,7 +360,7 @@ def scenario_yaml(data: dict, header: str = "") -> str:
 
 
 def write_layouts(out_dir: str | Path, seed: int, count: int, config: Config | None = None,
-                  num_nodes: int = 7) -> list[Path]:
+                  num_nodes: int = NUM_NODES) -> list[Path]:
     """Write ``count`` random layouts of ``num_nodes`` nodes as ``random-<seed>-<k>.yaml`` in
     ``out_dir``; return the paths."""
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
@@ -373,10 +374,10 @@ def write_layouts(out_dir: str | Path, seed: int, count: int, config: Config | N
         sub = layout_seed(seed, k)
         data = random_scenario_dict(sub, num_nodes=num_nodes, config=config)
         data["name"] = f"random-{seed}-{k}"
-        nodes = "" if num_nodes == 7 else f" --nodes {num_nodes}"
-        header = (f"Random layout {k} of `hdrl layouts --seed {seed}{nodes}` (hdrl_planner.layouts):\n"
-                  f"random_scenario_dict({sub}{', num_nodes=' + str(num_nodes) if nodes else ''}) renamed; "
-                  "generator rules in the layouts module docstring.")
+        other = num_nodes != NUM_NODES
+        header = (f"Random layout {k} of `hdrl layouts --seed {seed}{f' --nodes {num_nodes}' if other else ''}` "
+                  f"(hdrl_planner.layouts):\nrandom_scenario_dict({sub}{f', num_nodes={num_nodes}' if other else ''}) "
+                  "renamed; generator rules in the layouts module docstring.")
         path = out / f"random-{seed}-{k}.yaml"
         path.write_text(scenario_yaml(data, header))
         paths.append(path)

@@ -30,14 +30,17 @@ def cmd_layouts(args) -> int:
 
 def register(sub) -> None:
     """Add the ``layouts`` subcommand."""
+    from hdrl_interfaces.scenario import MAX_NODES
+    from .layouts import NUM_NODES
+
     p = sub.add_parser("layouts", help="write random valid scenario layouts (YAML) for training",
-                       description="Write COUNT random 16x16 layouts (7 nodes unless --nodes, 2 jammers) drawn "
+                       description=f"Write COUNT random 16x16 layouts ({NUM_NODES} nodes unless --nodes, 2 jammers) drawn "
                                    "from SEED as OUT/random-SEED-K.yaml; the generator rules are in "
                                    "hdrl_planner.layouts.")
     p.add_argument("--seed", type=int, default=0, help="layout seed, not negative (default 0)")
     p.add_argument("--count", type=int, default=8, help="number of files (default 8)")
-    p.add_argument("--nodes", type=int, default=7, help="IoT nodes per layout, 1 to 32 (default 7; the shipped "
-                   "planner flies any count)")
+    p.add_argument("--nodes", type=int, default=NUM_NODES, help=f"IoT nodes per layout, 1 to {MAX_NODES} (default "
+                   f"{NUM_NODES}; the shipped planner flies any count)")
     p.add_argument("--out", required=True, help="output directory (created if missing)")
     p.add_argument("--config", default=None, help="config the layouts must be valid for (energy, D_max)")
     p.set_defaults(func=cmd_layouts)
