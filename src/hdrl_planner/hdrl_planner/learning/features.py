@@ -54,8 +54,12 @@ from ..oracle import (POTENTIAL_MARGIN, REACH_MOVE_COST, REACH_RADIUS_MOVES, dra
 from ..policies import open_moves
 
 
+#: The first per-node column of the planner inputs: after the 6 energy flags and 5 columns per move.
+_FIRST_NODE_COLUMN = 6 + 5 * len(MOVES)
+
+
 def upper_planner_dim(num_nodes: int) -> int:
-    return 6 + 5 * len(MOVES) + 4 * num_nodes + 3
+    return _FIRST_NODE_COLUMN + 4 * num_nodes + 3
 
 
 def upper_gated_dim() -> int:
@@ -123,8 +127,7 @@ def upper_node_columns(upper_inputs: str, num_nodes: int) -> list[list[int]]:
     for ``agent.upper_actor: per_option_land_pooled`` (:class:`~.networks.PerOptionActor`)."""
     if "planner" not in upper_inputs.split("+"):
         raise ValueError(f"upper inputs {upper_inputs!r} hold no per-node planner columns")
-    first = 6 + 5 * len(MOVES)  # after the energy flags and the per-move columns (upper_planner_dim)
-    return [[first + 4 * i + k for k in range(4)] for i in range(num_nodes)]
+    return [[_FIRST_NODE_COLUMN + 4 * i + k for k in range(4)] for i in range(num_nodes)]
 
 
 def upper_land_column(upper_inputs: str, num_nodes: int) -> int:
