@@ -217,6 +217,9 @@ def test_range_boundaries(key):
         extra = {"agent": {"upper": {"buffer_size": 65_536}, "lower": {"buffer_size": 65_536}}}
     if key.endswith("buffer_size"):
         extra = {"agent": {"batch_size": 1}}
+    if key == "agent.random_layout_nodes":  # several counts need count-free actors (and their inputs)
+        extra = {"agent": {"upper_actor": "per_option_land_pooled", "upper_inputs": "planner+field+land",
+                           "lower_actor": "per_node", "lower_inputs": "nodes+risk"}}
 
     def ok(v):
         data = _nested(key, [v] if is_list else v)

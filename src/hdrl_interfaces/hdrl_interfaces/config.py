@@ -65,6 +65,7 @@ LOWER_EXPERT_SAVES = ("slot", "steady")
 FIELD_STAY_CHECKS = ("full_band", "band_split")
 LOWER_INPUTS = ("maps", "maps+nodes", "nodes", "nodes+risk")
 LOWER_ACTORS = ("mlp", "per_node")  # learning/networks.py
+IMAGE_NODES = 7  # the nodes of the built-in scenarios, whose images are half of the training layouts
 UPPER_ACTORS = ("mlp", "per_option", "per_option_land", "per_option_land_pooled")  # learning/networks.py
 UPPER_CRITIC_INPUTS = ("scores", "softmax")  # learning/networks.make_action_transform
 
@@ -142,8 +143,25 @@ class AgentConfig:
     # held its level once saved, D_max - margin ("steady"; iot_field.reward_split.reward_aware_split)
     lower_expert_save: str = "slot"
     expert_flies_upper: bool = False  # diagnostics: the upper expert flies every episode (trains the lower level alone)
+    # the node counts of the generator layouts of --scenario random (each episode draws one; the
+    # built-in images keep their 7): with a count other than 7 the per-node inputs are padded to the
+    # largest count and end with a node mask (node_mask), and the model must pool the nodes
+    # (upper_actor per_option_land_pooled, lower_actor per_node: learning/features.NodePadding)
+    random_layout_nodes: tuple[int, ...] = (7,)
     upper: LevelConfig = dc_field(default_factory=LevelConfig)
     lower: LevelConfig = dc_field(default_factory=_lower_default)
+
+    @property
+    def node_mask(self) -> bool:
+        """Whether the per-node inputs end with a node mask (1 per node present): the training
+        layouts have several node counts (``random_layout_nodes`` besides the images' 7), so their
+        inputs are padded to the largest count and the networks pool over the present nodes only."""
+        return set(self.random_layout_nodes) != {IMAGE_NODES}
+
+    @property
+    def max_layout_nodes(self) -> int:
+        """The largest node count of the training layouts (the images' and ``random_layout_nodes``)."""
+        return max(set(self.random_layout_nodes) | {IMAGE_NODES})
 
 
 UavConfig = UavParams  # the old names of the config's uav and field sections: the cores' classes
@@ -276,6 +294,7 @@ RANGES: dict[str, Range] = {
                                    "hover margin 0.001", lo_open=True),
     "agent.field_step_cap": Range(0, 1000, "", "0: the step term is not clipped"),
     "agent.lower_expert_margin_mb": Range(0, 1e6, "Mb", "0: the exact reward-aware split"),
+    "agent.random_layout_nodes": Range(1, 32, "nodes", "each; the generator's counts (hdrl layouts --nodes)"),
     **{f"agent.{level}.{k}": r for level in ("upper", "lower") for k, r in _LEVEL_RANGES.items()},
 }
 
@@ -369,8 +388,8 @@ def build_dataclass(cls: type, data: Any, where: str, problems: list[str]) -> An
                 problems.append(f"{path}: expected a non-empty list of at most {MAX_LIST_ITEMS} numbers, "
                                 f"got {short(value)}")
                 continue
-            rng = RANGES.get(path)
-            items = [_check_number(v, float, f"{path}[{i}]", False, problems, rng) for i, v in enumerate(value)]
+            rng, item = RANGES.get(path), typing.get_args(want)[0]  # float, or int (node counts)
+            items = [_check_number(v, item, f"{path}[{i}]", False, problems, rng) for i, v in enumerate(value)]
             if all(i is not None for i in items):
                 kwargs[name] = tuple(items)
         else:  # pragma: no cover - every field type is handled above
@@ -485,6 +504,11 @@ def semantic_problems(cfg: Config) -> list[str]:
     elif cfg.agent.lower_actor == "per_node" and "maps" in str(cfg.agent.lower_inputs).split("+"):
         out.append("agent.lower_actor: per_node needs per-node inputs only (agent.lower_inputs nodes or nodes+risk), "
                    f"got {short(cfg.agent.lower_inputs)}")
+    if cfg.agent.node_mask and (cfg.agent.upper_actor != "per_option_land_pooled" or cfg.agent.lower_actor != "per_node"):
+        counts = ", ".join(map(str, sorted(set(cfg.agent.random_layout_nodes) | {IMAGE_NODES})))
+        out.append(f"agent.random_layout_nodes: layouts of several node counts ({counts}) "
+                   "need networks none of whose weights depends on the count: agent.upper_actor per_option_land_pooled "
+                   f"and agent.lower_actor per_node, got {short(cfg.agent.upper_actor)} and {short(cfg.agent.lower_actor)}")
     return out
 
 

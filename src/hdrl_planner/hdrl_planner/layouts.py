@@ -58,13 +58,13 @@ import numpy as np
 from hdrl_interfaces.energy import move_cost
 from hdrl_interfaces.world import FREE, LANDING, TAKEOFF, Cell, GridMap
 
-from hdrl_interfaces.config import Config, read_yaml
+from hdrl_interfaces.config import IMAGE_NODES, Config, read_yaml
 from hdrl_interfaces.scenario import BUILTIN, Scenario, resolve_scenario_path, scenario_from_dict
 
 NUM_SYMMETRIES = 8
 OBSTACLE_CODES = ("C", "F", "B")
 DATA_CHOICES_MB = (10, 50)
-NUM_NODES = 7  # IoT nodes of a generated layout unless asked otherwise (the built-in scenarios' count)
+NUM_NODES = IMAGE_NODES  # IoT nodes of a generated layout unless asked otherwise (the built-in scenarios' 7)
 MIN_BLOCKS, MAX_BLOCKS = 4, 8
 MIN_SIDE, MAX_SIDE = 2, 3
 BLOCK_TRIES = 100  # draws per obstacle block before giving up on the layout
@@ -239,13 +239,18 @@ def builtin_scenario_dict(key: str) -> dict:
 
 
 def training_layout_dict(index: int, seed: int, config: Config | None = None) -> dict:
-    """The dict of :func:`training_layout` (index, seed): a symmetric built-in image or a random layout."""
+    """The dict of :func:`training_layout` (index, seed): a symmetric built-in image or a random
+    layout with a node count drawn from ``agent.random_layout_nodes`` (its default, 7 alone, draws
+    nothing: the stream every earlier model trained on)."""
     rng = np.random.default_rng([int(seed), int(index), 7])
     if rng.random() < 0.5:
         keys = sorted(BUILTIN)
         key = keys[int(rng.integers(len(keys)))]
         return transform_scenario_dict(builtin_scenario_dict(key), int(rng.integers(NUM_SYMMETRIES)))
-    return random_scenario_dict(int(rng.integers(2**31)), config=config)
+    layout_seed = int(rng.integers(2**31))
+    counts = (config or Config()).agent.random_layout_nodes
+    num_nodes = int(counts[int(rng.integers(len(counts)))]) if tuple(counts) != (NUM_NODES,) else NUM_NODES
+    return random_scenario_dict(layout_seed, num_nodes=num_nodes, config=config)
 
 
 def training_layout(index: int, seed: int, config: Config | None = None) -> Scenario:

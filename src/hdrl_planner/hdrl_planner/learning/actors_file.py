@@ -15,7 +15,7 @@ import zipfile
 from pathlib import Path
 from typing import Any
 
-from hdrl_interfaces.config import ConfigError
+from hdrl_interfaces.config import IMAGE_NODES, ConfigError
 from hdrl_interfaces.inputs import short
 from .algorithms import ALGORITHMS
 
@@ -168,7 +168,11 @@ def _first_weight_shape(state: Any) -> tuple[int, ...] | None:
 def describe_actors(actors: dict[str, Any]) -> str:
     """What a model was trained for, in words (for error messages)."""
     d = actors.get("dims") or {}
-    return (f"{actors.get('algo')} for {d.get('num_nodes')} nodes and {d.get('num_slots')} slots per period, "
+    nodes = f"{d.get('num_nodes')} nodes"
+    counts = actors.get("random_layout_nodes")
+    if isinstance(counts, list) and counts and all(type(n) is int for n in counts) and set(counts) != {IMAGE_NODES}:
+        nodes = f"layouts of {', '.join(map(str, sorted(set(counts) | {IMAGE_NODES})))} nodes (inputs for {nodes})"
+    return (f"{actors.get('algo')} for {nodes} and {d.get('num_slots')} slots per period, "
             f"observation {d.get('upper_in')} upper / {d.get('lower_in')} lower inputs "
             f"({actors.get('upper_inputs', 'maps')} / {actors.get('lower_inputs', 'maps')})")
 
@@ -180,11 +184,12 @@ NODE_POOLED_UPPER_ACTORS = ("per_option_land_pooled",)
 def flies_any_node_count(meta: dict[str, Any]) -> bool:
     """Whether no weight of the model depends on the node count, so that it flies a scenario with
     any number of nodes: its upper actor pools the per-node inputs (``per_option_land_pooled``) and
-    its split, where it is learned, is a per-node actor (``per_node``, networks.PerNodeActor)."""
-    if str(meta.get("upper_actor_arch", "mlp")) not in NODE_POOLED_UPPER_ACTORS:
-        return False
+    its split, where it is learned, is a per-node actor (``per_node``, networks.PerNodeActor).  Only
+    an algorithm whose actors these settings choose (``configurable_actors``: TBH-DDPG, TDMA-DDPG)."""
     algo = _algorithm(meta.get("algo"))
-    return not (algo and algo.has_lower_actor()) or str(meta.get("lower_actor_arch", "mlp")) == "per_node"
+    if not (algo and algo.configurable_actors) or str(meta.get("upper_actor_arch", "mlp")) not in NODE_POOLED_UPPER_ACTORS:
+        return False
+    return not algo.has_lower_actor() or str(meta.get("lower_actor_arch", "mlp")) == "per_node"
 
 
 def fit_problem(source: str, meta: dict[str, Any], num_nodes: int, num_slots: int, map_size: int,

@@ -48,10 +48,11 @@ class DDPGConfig:
     # the action's blocks for the imitation loss, each its own softmax (imitation_loss); () = one
     # block, the whole action.  TBJN-DDPG: (6, 7, 7, 7, 7), the option and each slot's split
     imitation_blocks: tuple[int, ...] = ()
-    # per-node actor (networks.PerNodeActor): the input columns of each node and the shared ones;
-    # None: the paper's MLP actor
-    node_layout: tuple[list[list[int]], list[int]] | None = None
-    option_layout: tuple | None = None  # PerOptionActor (upper_actor per_option[_land]): moves, shared, land column
+    # per-node actor (networks.PerNodeActor): the input columns of each node and the shared ones
+    # (and the node mask's, agent.node_mask); None: the paper's MLP actor
+    node_layout: tuple | None = None
+    # PerOptionActor (upper_actor per_option...): moves, shared, land column (and pooled node columns, node mask)
+    option_layout: tuple | None = None
     seed: int = 0
     device: str = "cpu"
     single_thread: bool = True  # torch.set_num_threads(1) on construction
@@ -104,7 +105,7 @@ class DDPGLearner(Learner):
         c = config
         with seeded(c.seed):
             if c.node_layout is not None:
-                self.actor = PerNodeActor(*c.node_layout, c.hidden).to(self.device)
+                self.actor = PerNodeActor(*c.node_layout[:2], c.hidden, *c.node_layout[2:]).to(self.device)
             elif c.option_layout is not None:
                 self.actor = PerOptionActor(*c.option_layout[:2], c.hidden, *c.option_layout[2:]).to(self.device)
             else:

@@ -140,6 +140,22 @@ def upper_land_column(upper_inputs: str, num_nodes: int) -> int:
     return shared[-1]
 
 
+def upper_mask_columns(upper_inputs: str, num_nodes: int) -> list[int]:
+    """The node mask's columns of the upper inputs (``agent.node_mask``): one per node, after every
+    part of :meth:`StateEncoder.upper`."""
+    moves, shared = upper_option_layout(upper_inputs, num_nodes)
+    width = sum(len(cols) for cols in moves) + len(shared)
+    return list(range(width, width + num_nodes))
+
+
+def lower_mask_columns(lower_inputs: str, num_nodes: int, num_slots: int) -> list[int]:
+    """The node mask's columns of the lower inputs (``agent.node_mask``): one per node, after every
+    part of :meth:`StateEncoder.lower`."""
+    width = lower_nodes_dim(num_nodes, num_slots) + (lower_risk_dim(num_nodes) if "risk" in lower_inputs.split("+")
+                                                      else 0)
+    return list(range(width, width + num_nodes))
+
+
 class _MapTables:
     """What depends only on the map and node cells: BFS moves to L, LoS from every cell (the LoS
     table of the channel model the collection potential already holds)."""
@@ -374,7 +390,11 @@ class StateEncoder:
     training, evaluation and the planner node): frozen CNN features and/or the features above."""
 
     def __init__(self, encoder, upper_inputs: str, lower_inputs: str, num_nodes: int, num_slots: int,
-                 field: FieldSettings = FieldSettings()) -> None:
+                 field: FieldSettings = FieldSettings(), node_mask: bool = False,
+                 features: PlannerFeatures | None = None) -> None:
+        """``node_mask`` (``agent.node_mask``): both inputs end with one 1 per node (the node mask;
+        :class:`NodePadding` sets it to 0 for the padded nodes).  ``features``: the planner features
+        to share (with their channel knowledge), else new ones with ``field``."""
         if upper_inputs not in UPPER_INPUTS or lower_inputs not in LOWER_INPUTS:
             raise ValueError(f"inputs must be one of {UPPER_INPUTS} / {LOWER_INPUTS}, "
                              f"got {upper_inputs!r} / {lower_inputs!r}")
@@ -382,7 +402,8 @@ class StateEncoder:
         self.upper_parts = upper_inputs.split("+")
         self.lower_parts = lower_inputs.split("+")
         self.num_slots = num_slots
-        self.features = PlannerFeatures(field)
+        self.features = features or PlannerFeatures(field)
+        self.mask = np.ones(num_nodes if node_mask else 0, dtype=np.float32)
         self.upper_dim = ((encoder.feature_dim if "maps" in self.upper_parts else 0)
                           + (upper_planner_dim(num_nodes) if "planner" in self.upper_parts else 0)
                           + (upper_gated_dim() if "gated" in self.upper_parts else 0)
@@ -393,6 +414,8 @@ class StateEncoder:
         self.lower_dim = ((encoder.lower_feature_dim(num_slots) if "maps" in self.lower_parts else 0)
                           + (lower_nodes_dim(num_nodes, num_slots) if "nodes" in self.lower_parts else 0)
                           + (lower_risk_dim(num_nodes) if "risk" in self.lower_parts else 0))
+        self.upper_dim += len(self.mask)
+        self.lower_dim += len(self.mask)
 
     def upper(self, sim) -> np.ndarray:
         parts = []
@@ -412,6 +435,8 @@ class StateEncoder:
                 parts.append(self.features.upper_field(sim, planner))
             if "land" in self.upper_parts:  # on an L cell with E <= 1 (policies.land_now): the one landing period
                 parts.append(np.array([planner[3] * planner[4]], dtype=np.float32))
+        if len(self.mask):
+            parts.append(self.mask)
         return parts[0] if len(parts) == 1 else np.concatenate(parts)
 
     def lower(self, sim, slot: int) -> np.ndarray:
@@ -425,4 +450,88 @@ class StateEncoder:
             parts.append(self.features.lower(sim, slot, q))
         if "risk" in self.lower_parts:
             parts.append(self.features.lower_risk(sim, q))
+        if len(self.mask):
+            parts.append(self.mask)
         return parts[0] if len(parts) == 1 else np.concatenate(parts)
+
+
+class NodePadding:
+    """The inputs of a layout with any number of nodes up to ``max_nodes``, in the columns of
+    ``max_nodes`` nodes (``agent.random_layout_nodes``: one replay buffer and one critic for every
+    count).  :class:`StateEncoder`'s ``upper`` / ``lower`` for the layout's own count, with the node
+    mask, are scattered: node i's columns (and its mask column) into node i's, every other column in
+    its order; the columns of the absent nodes are 0, their mask too, so the networks pool over the
+    present nodes alone (networks.PerOptionActor, PerNodeActor) and give the absent ones no band.
+    One :class:`PlannerFeatures` (its channel knowledge: the upper expert reads it) serves every count."""
+
+    def __init__(self, encoder, upper_inputs: str, lower_inputs: str, max_nodes: int, num_slots: int,
+                 field: FieldSettings = FieldSettings()) -> None:
+        self.max_nodes = max_nodes
+        self.features = PlannerFeatures(field)
+        self._args = (encoder, upper_inputs, lower_inputs, num_slots)
+        full = self._inputs(max_nodes)
+        self.upper_dim, self.lower_dim = full.upper_dim, full.lower_dim
+        self._full_columns = self._node_columns(max_nodes)
+        self._by_count: dict[int, tuple] = {max_nodes: (full, None, None)}
+
+    def _inputs(self, num_nodes: int) -> StateEncoder:
+        encoder, upper_inputs, lower_inputs, num_slots = self._args
+        return StateEncoder(encoder, upper_inputs, lower_inputs, num_nodes, num_slots, node_mask=True,
+                            features=self.features)
+
+    def _node_columns(self, num_nodes: int) -> tuple[list[list[int]], list[list[int]]]:
+        """Each node's upper and lower columns, its mask column last."""
+        _, upper_inputs, lower_inputs, num_slots = self._args
+        upper = zip(upper_node_columns(upper_inputs, num_nodes), upper_mask_columns(upper_inputs, num_nodes))
+        lower = zip(lower_node_layout(lower_inputs, num_nodes, num_slots)[0],
+                    lower_mask_columns(lower_inputs, num_nodes, num_slots))
+        return [cols + [m] for cols, m in upper], [cols + [m] for cols, m in lower]
+
+    def _for(self, num_nodes: int) -> tuple:
+        """(the count's StateEncoder, where its upper columns go, where its lower ones go; None: in place)."""
+        if num_nodes not in self._by_count:
+            if not 1 <= num_nodes <= self.max_nodes:
+                raise ValueError(f"a layout with {num_nodes} nodes: the inputs are padded to at most {self.max_nodes}")
+            inputs = self._inputs(num_nodes)
+            own = self._node_columns(num_nodes)
+            self._by_count[num_nodes] = (inputs, _padding_index(own[0], inputs.upper_dim, self._full_columns[0],
+                                                                self.upper_dim),
+                                         _padding_index(own[1], inputs.lower_dim, self._full_columns[1],
+                                                        self.lower_dim))
+        return self._by_count[num_nodes]
+
+    def upper(self, sim) -> np.ndarray:
+        inputs, where, _ = self._for(sim.num_nodes)
+        return _scatter(inputs.upper(sim), where, self.upper_dim)
+
+    def lower(self, sim, slot: int) -> np.ndarray:
+        inputs, _, where = self._for(sim.num_nodes)
+        return _scatter(inputs.lower(sim, slot), where, self.lower_dim)
+
+    def split(self, per_node: np.ndarray, fill: float = 0.0) -> np.ndarray:
+        """A per-node vector of the layout (a split, a label, scores) padded with ``fill`` to ``max_nodes``."""
+        out = np.full(self.max_nodes, fill, dtype=np.float32)
+        out[:len(per_node)] = per_node
+        return out
+
+
+def _padding_index(own: list[list[int]], width: int, full: list[list[int]], full_width: int) -> np.ndarray:
+    """Where each of ``width`` columns goes among ``full_width``: the columns of node i (``own[i]``)
+    to ``full[i]``, the others to the others, in order."""
+    where = np.empty(width, dtype=np.int64)
+    others = sorted(set(range(width)) - {c for cols in own for c in cols})
+    full_others = sorted(set(range(full_width)) - {c for cols in full for c in cols})
+    if len(others) != len(full_others):  # pragma: no cover - the layouts differ in their node columns alone
+        raise ValueError(f"NodePadding: {len(others)} shared columns against {len(full_others)}")
+    where[others] = full_others
+    for cols, full_cols in zip(own, full):
+        where[cols] = full_cols
+    return where
+
+
+def _scatter(x: np.ndarray, where: np.ndarray | None, width: int) -> np.ndarray:
+    if where is None:
+        return x
+    out = np.zeros(width, dtype=np.float32)
+    out[where] = x
+    return out

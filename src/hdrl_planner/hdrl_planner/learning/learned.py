@@ -87,6 +87,7 @@ class LearnedPolicy:
                           lower_inputs=str(actors.get("lower_inputs", "maps")),
                           lower_actor=_lower_actor_arch(actors),
                           upper_actor=str(actors.get("upper_actor_arch", "mlp")),
+                          random_layout_nodes=tuple(int(n) for n in actors.get("random_layout_nodes", (7,))),
                           **dataclasses.asdict(field))
         self.meta = {k: v for k, v in actors.items() if not k.endswith("_actor") and k != "encoder"}
         self.algo = actors["algo"]
@@ -102,7 +103,8 @@ class LearnedPolicy:
 
     def _inputs_for(self, num_nodes: int, num_slots: int) -> StateEncoder:
         c = self._config
-        return StateEncoder(self.encoder, c.upper_inputs, c.lower_inputs, num_nodes, num_slots, self._field)
+        return StateEncoder(self.encoder, c.upper_inputs, c.lower_inputs, num_nodes, num_slots, self._field,
+                            node_mask=c.node_mask)
 
     def _build(self, dims: Dims, inputs: StateEncoder | None = None) -> None:
         """The actors (the file's weights) for ``dims``, and their inputs (``inputs``, else built here)."""

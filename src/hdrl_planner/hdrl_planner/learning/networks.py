@@ -54,6 +54,18 @@ def _mlp_numpy(net: nn.Sequential) -> Callable[[np.ndarray], np.ndarray]:
     return forward
 
 
+#: The score of a node that is absent (a padded column, ``mask_index``): softmax gives it no band.
+ABSENT_NODE_SCORE = -1e9
+
+
+def _masked_mean(h, mask):
+    """The mean of ``h`` [..., I, h] over the nodes present (``mask`` [..., I] of 1 / 0; None: all),
+    torch or numpy: sum_i m_i h_i / max(sum_i m_i, 1)."""
+    if mask is None:
+        return h.mean(-2)
+    return (h * mask[..., None]).sum(-2) / (mask.sum(-1)[..., None]).clip(min=1.0)
+
+
 class PerNodeActor(nn.Module):
     """Lower actor that scores every IoT node with the same weights (``agent.lower_actor: per_node``).
 
@@ -63,12 +75,20 @@ class PerNodeActor(nn.Module):
     Linear -> ReLU; a third Linear gives node i's score.  Three Linear layers, as every network here,
     but the same for every node, so a node's band depends on its own state and the pool, never on
     its index in the scenario file (the flat MLP has to learn each node position separately).
+
+    ``mask_index`` (``agent.node_mask``: inputs padded to the largest node count of the training
+    layouts): node i is present where input ``mask_index[i]`` is 1; the mean is over the present
+    nodes and an absent node scores :data:`ABSENT_NODE_SCORE`.  With every node present (a layout
+    flown at its own count) it is the function without the mask.
     """
 
-    def __init__(self, node_index: list[list[int]], global_index: list[int], hidden: int) -> None:
+    def __init__(self, node_index: list[list[int]], global_index: list[int], hidden: int,
+                 mask_index: list[int] | None = None) -> None:
         super().__init__()
         self.register_buffer("node_index", torch.as_tensor(node_index, dtype=torch.long), persistent=False)
         self.register_buffer("global_index", torch.as_tensor(global_index, dtype=torch.long), persistent=False)
+        self.register_buffer("mask_index", None if mask_index is None else torch.as_tensor(mask_index, dtype=torch.long),
+                             persistent=False)
         per_node, shared = self.node_index.shape[1], len(global_index)
         self.embed = nn.Linear(per_node + shared, hidden)
         self.mix = nn.Linear(2 * hidden, hidden)
@@ -87,9 +107,11 @@ class PerNodeActor(nn.Module):
         h = F.relu(F.linear(nodes, w[:, :per_node]) + F.linear(shared, w[:, per_node:], b).unsqueeze(-2))
         hidden = h.shape[-1]
         w = self.mix.weight
-        pool = h.mean(dim=-2)  # [..., h]
+        mask = None if self.mask_index is None else obs[..., self.mask_index]  # [..., I]
+        pool = _masked_mean(h, mask)  # [..., h]
         h = F.relu(F.linear(h, w[:, :hidden]) + F.linear(pool, w[:, hidden:], self.mix.bias).unsqueeze(-2))
-        return self.score(h).squeeze(-1)  # [..., I] scores (softmax gives lambda_b)
+        scores = self.score(h).squeeze(-1)  # [..., I] scores (softmax gives lambda_b)
+        return scores if mask is None else scores.masked_fill(mask <= 0.0, ABSENT_NODE_SCORE)
 
     def numpy_forward(self) -> Callable[[np.ndarray], np.ndarray]:
         """:meth:`forward` on numpy arrays [..., obs_dim], on views of the weights (:func:`numpy_forward`)."""
@@ -100,11 +122,14 @@ class PerNodeActor(nn.Module):
         w = self.mix.weight
         w_own, w_pool, b_mix = _np(w[:, :hidden].T), _np(w[:, hidden:].T), _np(self.mix.bias)
         w_score, b_score = _np(self.score.weight[0]), _np(self.score.bias)
+        mask_index = None if self.mask_index is None else self.mask_index.cpu().numpy()
 
         def forward(obs: np.ndarray) -> np.ndarray:
             h = np.maximum(obs[..., node_index] @ w_node + (obs[..., global_index] @ w_shared + b)[..., None, :], 0.0)
-            h = np.maximum(h @ w_own + (h.mean(axis=-2) @ w_pool + b_mix)[..., None, :], 0.0)
-            return h @ w_score + b_score
+            mask = None if mask_index is None else obs[..., mask_index]
+            h = np.maximum(h @ w_own + (_masked_mean(h, mask) @ w_pool + b_mix)[..., None, :], 0.0)
+            scores = h @ w_score + b_score
+            return scores if mask is None else np.where(mask > 0.0, scores, np.float32(ABSENT_NODE_SCORE))
         return forward
 
 
@@ -133,13 +158,15 @@ class PerOptionActor(nn.Module):
     a Linear -> ReLU of each node's columns, the same for every node, is averaged over the nodes and
     that mean (``hidden`` wide) takes their place among the shared inputs.  No weight then depends on
     the node count, and with a per-node lower actor the model flies a scenario with any number of
-    nodes (:func:`~.actors_file.flies_any_node_count`).
+    nodes (:func:`~.actors_file.flies_any_node_count`).  ``mask_index`` (``agent.node_mask``): the
+    mean is over the nodes present, as in :class:`PerNodeActor`.
     """
 
     KINDS = (0, 0, 0, 0, 1, 2)  # move, move, move, move, hover, land
 
     def __init__(self, move_index: list[list[int]], shared_index: list[int], hidden: int,
-                 land_index: int | None = None, node_index: list[list[int]] | None = None) -> None:
+                 land_index: int | None = None, node_index: list[list[int]] | None = None,
+                 mask_index: list[int] | None = None) -> None:
         super().__init__()
         if node_index is not None:  # the shared columns without the per-node ones (those are pooled)
             in_nodes = {c for cols in node_index for c in cols}
@@ -155,6 +182,10 @@ class PerOptionActor(nn.Module):
             self.register_buffer("node_index", torch.as_tensor(node_index, dtype=torch.long), persistent=False)
             self.node_embed = nn.Linear(self.node_index.shape[1], hidden)
             pooled = hidden
+        if mask_index is not None and node_index is None:
+            raise ValueError("PerOptionActor: a node mask needs the pooled node columns (node_index)")
+        self.register_buffer("mask_index", None if mask_index is None else torch.as_tensor(mask_index, dtype=torch.long),
+                             persistent=False)
         self.embed = nn.Linear(self.per_option + len(shared_index) + pooled, hidden)
         self.mix = nn.Linear(2 * hidden, hidden)
         self.score = nn.Linear(hidden, 1)
@@ -164,7 +195,8 @@ class PerOptionActor(nn.Module):
         shared = obs[..., self.shared_index]
         if self.node_embed is None:
             return shared
-        pool = F.relu(self.node_embed(obs[..., self.node_index])).mean(dim=-2)  # [..., hidden]
+        mask = None if self.mask_index is None else obs[..., self.mask_index]
+        pool = _masked_mean(F.relu(self.node_embed(obs[..., self.node_index])), mask)  # [..., hidden]
         return torch.cat([shared, pool], dim=-1)
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
@@ -202,11 +234,13 @@ class PerOptionActor(nn.Module):
         if pooled:
             node_index = self.node_index.cpu().numpy()
             w_node, b_node = _np(self.node_embed.weight.T), _np(self.node_embed.bias)
+            mask_index = None if self.mask_index is None else self.mask_index.cpu().numpy()
 
         def shared_of(obs: np.ndarray) -> np.ndarray:  # as _shared
             if not pooled:
                 return obs[..., shared_index]
-            pool = np.maximum(obs[..., node_index] @ w_node + b_node, 0.0).mean(axis=-2)
+            mask = None if mask_index is None else obs[..., mask_index]
+            pool = _masked_mean(np.maximum(obs[..., node_index] @ w_node + b_node, 0.0), mask)
             return np.concatenate([obs[..., shared_index], pool], axis=-1)
 
         def forward(obs: np.ndarray) -> np.ndarray:

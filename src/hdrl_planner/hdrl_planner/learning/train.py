@@ -46,7 +46,9 @@ from .algorithms import Dims, algorithm_class, make_agent
 from .experts import make_upper_expert
 from .learned import LearnedPolicy
 from .encoder import ObservationEncoder
-from .features import FieldSettings, StateEncoder
+from .actors_file import flies_any_node_count
+from .features import FieldSettings, NodePadding, StateEncoder
+from .networks import ABSENT_NODE_SCORE
 from .stopping import StopRequested, stop_on_sigterm
 from .utils import set_single_thread
 
@@ -149,9 +151,16 @@ class Trainer:
         m = config.episode.slots_per_period
         self.num_slots = m
         a = config.agent
-        self.inputs = StateEncoder(self.encoder, a.upper_inputs, a.lower_inputs, self.scenario.num_nodes, m,
-                                   FieldSettings.of(a))
-        self.dims = Dims(self.inputs.upper_dim, self.inputs.lower_dim, self.scenario.num_nodes, m)
+        self.padding: NodePadding | None = None  # agent.random_layout_nodes: the inputs of every count
+        if a.node_mask:
+            self._check_node_counts()
+            self.inputs = self.padding = NodePadding(self.encoder, a.upper_inputs, a.lower_inputs, a.max_layout_nodes,
+                                                     m, FieldSettings.of(a))
+        else:
+            self.inputs = StateEncoder(self.encoder, a.upper_inputs, a.lower_inputs, self.scenario.num_nodes, m,
+                                       FieldSettings.of(a))
+        self.dims = Dims(self.inputs.upper_dim, self.inputs.lower_dim,
+                         self.padding.max_nodes if self.padding else self.scenario.num_nodes, m)
         self.agent = make_agent(args.algo, self.dims, config.agent, args.seed)
         self.experts = (a.expert_episodes > 0 or a.expert_flies_upper or self.agent.upper_expert
                         or self.agent.lower_expert)
@@ -164,6 +173,21 @@ class Trainer:
         self.best_eval = -float("inf")
         self.episode = 0  # next episode to run
         self.writer = None
+
+    def _check_node_counts(self) -> None:
+        """ValueError unless ``agent.random_layout_nodes`` can be trained: layouts drawn per episode
+        (--scenario random) and actors none of whose weights depends on the node count."""
+        a, algo = self.config.agent, self.args.algo
+        if not self.random_layouts:
+            raise ValueError(f"agent.random_layout_nodes is the node counts of --scenario random; this training "
+                             f"flies scenario {self.args.scenario} alone (drop the key, or train --scenario random)")
+        if not flies_any_node_count({"algo": algo, "upper_actor_arch": a.upper_actor, "lower_actor_arch": a.lower_actor}):
+            raise ValueError(f"agent.random_layout_nodes: {algo}'s actors depend on the node count "
+                             "(layouts of several counts train tbh-ddpg or tdma-ddpg)")
+
+    def _pad(self, per_node: np.ndarray, fill: float = 0.0) -> np.ndarray:
+        """A per-node vector of this episode's layout (a split, scores) at the agent's node count."""
+        return per_node if self.padding is None else self.padding.split(per_node, fill)
 
     def _layout(self, episode: int):
         from ..layouts import training_layout
@@ -279,9 +303,10 @@ class Trainer:
                     split_labels.append(lo_label)
                 if drive and lo_label and a_lo is not None:  # the expert flies its split
                     ratios = lo_label[0].astype(np.float64)
-                    a_lo = np.log(lo_label[0] + 1e-6).astype(np.float32)  # scores whose softmax is the split
-                _obs, r_lo, done, info = env.slot_step(ratios)
-                e_lo = lo_label[0] if lo_label else None
+                    # scores whose softmax is the split (a padded node: the score of an absent one)
+                    a_lo = self._pad(np.log(lo_label[0] + 1e-6), ABSENT_NODE_SCORE).astype(np.float32)
+                _obs, r_lo, done, info = env.slot_step(ratios[:sim.num_nodes])  # padded nodes: no band
+                e_lo = self._pad(lo_label[0]) if lo_label else None
                 slot += 1
                 if learn and a_lo is not None:
                     s_lo_next = self.inputs.lower(sim, slot % self.num_slots)

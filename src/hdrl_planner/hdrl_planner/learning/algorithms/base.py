@@ -83,17 +83,30 @@ def upper_transform(config: AgentConfig) -> str:
 def upper_layout(config: AgentConfig, dims) -> tuple | None:
     """The per-option actor's column layout (``agent.upper_actor: per_option``, ``per_option_land`` or
     ``per_option_land_pooled``): (move columns, shared columns, the land-now flag's column for the
-    land option or None), and for ``per_option_land_pooled`` the per-node columns it pools; else
-    None (MLP)."""
+    land option or None), and for ``per_option_land_pooled`` the per-node columns it pools and the
+    node mask's columns (``agent.node_mask``, else None); else None (MLP)."""
     if config.upper_actor not in ("per_option", "per_option_land", "per_option_land_pooled"):
         return None
-    from ..features import upper_land_column, upper_node_columns, upper_option_layout
+    from ..features import upper_land_column, upper_mask_columns, upper_node_columns, upper_option_layout
 
     moves, shared = upper_option_layout(config.upper_inputs, dims.num_nodes)
     land = upper_land_column(config.upper_inputs, dims.num_nodes) if config.upper_actor != "per_option" else None
     if config.upper_actor == "per_option_land_pooled":
-        return moves, shared, land, upper_node_columns(config.upper_inputs, dims.num_nodes)
+        mask = upper_mask_columns(config.upper_inputs, dims.num_nodes) if config.node_mask else None
+        return moves, shared, land, upper_node_columns(config.upper_inputs, dims.num_nodes), mask
     return moves, shared, land
+
+
+def lower_layout(config: AgentConfig, dims) -> tuple | None:
+    """The per-node actor's column layout (``agent.lower_actor: per_node``): the columns of each
+    node, the shared ones and the node mask's (``agent.node_mask``, else None); else None (MLP)."""
+    if config.lower_actor != "per_node":
+        return None
+    from ..features import lower_mask_columns, lower_node_layout
+
+    per_node, shared = lower_node_layout(config.lower_inputs, dims.num_nodes, dims.num_slots)
+    mask = lower_mask_columns(config.lower_inputs, dims.num_nodes, dims.num_slots) if config.node_mask else None
+    return per_node, shared, mask
 
 
 class HierarchicalAgent:
@@ -113,6 +126,9 @@ class HierarchicalAgent:
     #: whether the upper level's label also holds the period's M expert splits after the option's
     #: one-hot (TBJN-DDPG, whose one learner decides both): see :attr:`upper_label_dim`
     splits_in_upper_label: ClassVar[bool] = False
+    #: whether ``agent.upper_actor`` / ``agent.lower_actor`` choose the networks of its actors (its
+    #: learners are the DDPG upper and, where learned, lower level); the others keep MLPs
+    configurable_actors: ClassVar[bool] = False
 
     @classmethod
     def levels(cls, upper_in: int, lower_in: int, num_options: int = NUM_OPTIONS, num_nodes: int = 7,
@@ -264,6 +280,8 @@ class HierarchicalAgent:
                "upper_actor": self.upper.actor.state_dict(), "upper_mode": type(self.upper).__name__,
                "upper_inputs": self.config.upper_inputs, "lower_inputs": self.config.lower_inputs,
                "lower_actor_arch": self.config.lower_actor, "upper_actor_arch": self.config.upper_actor,
+               # the node counts it learned from; other than 7 alone, its inputs end with the node mask
+               "random_layout_nodes": list(self.config.random_layout_nodes),
                # the planner inputs' collection potential and field terms (PlannerFeatures)
                **FieldSettings.of(self.config).to_actors()}
         if self.lower is not None:

@@ -12,13 +12,13 @@ from __future__ import annotations
 
 from uav_sim.flight import NUM_OPTIONS
 
-from ..features import lower_node_layout
-from .base import HierarchicalAgent, LevelSpec, make_learner, upper_layout, upper_transform
+from .base import HierarchicalAgent, LevelSpec, lower_layout, make_learner, upper_layout, upper_transform
 
 
 class TbhDdpg(HierarchicalAgent):
     algo = "tbh-ddpg"
     expert_levels = frozenset({"upper", "lower"})
+    configurable_actors = True
 
     @classmethod
     def levels(cls, upper_in, lower_in, num_options=NUM_OPTIONS, num_nodes=7, num_slots=4):
@@ -27,6 +27,5 @@ class TbhDdpg(HierarchicalAgent):
 
     def build(self, upper, lower):
         c, d = self.config, self.dims
-        layout = lower_node_layout(c.lower_inputs, d.num_nodes, d.num_slots) if c.lower_actor == "per_node" else None
         return (make_learner(upper, c.upper, c, self.seed, upper_transform(c), option_layout=upper_layout(c, d)),
-                make_learner(lower, c.lower, c, self.seed + 1, "softmax", node_layout=layout))
+                make_learner(lower, c.lower, c, self.seed + 1, "softmax", node_layout=lower_layout(c, d)))

@@ -15,6 +15,7 @@ from .base import HierarchicalAgent, LevelSpec, make_learner, upper_layout, uppe
 class TdmaDdpg(HierarchicalAgent):
     algo = "tdma-ddpg"
     expert_levels = frozenset({"upper"})
+    configurable_actors = True
 
     @classmethod
     def levels(cls, upper_in, lower_in, num_options=NUM_OPTIONS, num_nodes=7, num_slots=4):
