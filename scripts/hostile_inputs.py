@@ -151,8 +151,16 @@ def cases() -> list[Case]:
         "empty-list": "channel.jammer_power_dbm_choices=[]", "nan": "uav.energy_max=.nan",
         "nested-too-deep": "uav.energy_max.x.y=1", "tag": "uav.energy_max=!!python/name:os.system",
         "bad-inputs-name": "agent.upper_inputs=pixels", "long-key": "k" * 5000 + "=1",
+        "node-counts-text": "agent.random_layout_nodes=many", "node-counts-fraction": "agent.random_layout_nodes=[2.5]",
+        "node-counts-40": "agent.random_layout_nodes=[3, 40]", "node-counts-mlp-actors": "agent.random_layout_nodes=[3, 9]",
     }.items():
         set_case(name, value)
+    # several node counts: only --scenario random, and only actors that pool the nodes (refused before training)
+    pooled = ["--preset", "default", "--set", "agent.upper_actor=per_option_land_pooled",
+              "--set", "agent.random_layout_nodes=[3, 9]", "--episodes", "1", "--no-tensorboard"]
+    out.append(Case("train:node-counts-one-scenario", ["train", "--scenario", "1", *pooled, "--out", "{d}/run"]))
+    out.append(Case("train:node-counts-sac", ["train", "--scenario", "random", "--backend", "direct", "--algo",
+                                              "tbh-sac", *pooled, "--out", "{d}/run"]))
     out.append(Case("episode-set:non-utf8-bytes", ["episode", "--set", os.fsdecode(b"uav.energy_max=\xff\xfe")]))
     out.append(Case("episode:seed-negative", ["episode", "--seed", "-1"]))
     out.append(Case("episode:seed-text", ["episode", "--seed", "abc"]))
@@ -233,7 +241,9 @@ def cases() -> list[Case]:
                    "list.pt": ("TORCH", [1, 2, 3]), "wrong-algo.pt": ("ACTORS", {"algo": "tbh-sac"}),
                    "unknown-algo.pt": ("ACTORS", {"algo": "dqn"}), "wrong-obs.pt": ("ACTORS", {"dims": "obs"}),
                    "missing-key.pt": ("ACTORS", {"del": "upper_actor"}), "wrong-format.pt": ("ACTORS", {"format": "v9"}),
-                   "bad-hidden.pt": ("ACTORS", {"hidden": "x"})}
+                   "bad-hidden.pt": ("ACTORS", {"hidden": "x"}),
+                   "bad-node-counts.pt": ("ACTORS", {"random_layout_nodes": "many"}),
+                   "huge-node-counts.pt": ("ACTORS", {"random_layout_nodes": [10**9]})}
     for fname, spec in model_files.items():
         files_ = {fname: spec if isinstance(spec, (str, bytes)) else spec}
         out.append(Case(f"episode-model:{fname}", ["episode", "--policy", "learned", "--model", "{d}/" + fname], files_))

@@ -127,9 +127,10 @@ def test_padded_inputs_give_the_scores_of_the_layouts_own_count():
 # ---- training and flying -------------------------------------------------------------------------
 def test_the_trainer_refuses_node_counts_it_cannot_train():
     cfg = _config("agent.random_layout_nodes=[3]")
-    with pytest.raises(ValueError, match="node counts of --scenario random; this training flies scenario 1 alone"):
-        Trainer(TrainArgs(scenario="1", backend="direct", tensorboard=False), cfg, "/nonexistent/run")
-    with pytest.raises(ValueError, match="tbh-sac's actors depend on the node count"):
+    with pytest.raises(ConfigError, match="node counts of --scenario random; this training flies scenario 1 alone"):
+        # the ROS backend (the default): refused before any node starts
+        Trainer(TrainArgs(scenario="1", tensorboard=False), cfg, "/nonexistent/run")
+    with pytest.raises(ConfigError, match="tbh-sac's actors depend on the node count"):
         Trainer(TrainArgs(algo="tbh-sac", scenario="random", backend="direct", tensorboard=False), cfg,
                 "/nonexistent/run")
 

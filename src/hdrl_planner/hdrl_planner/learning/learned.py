@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from hdrl_interfaces.config import AgentConfig, Config, ConfigError, LevelConfig
+from hdrl_interfaces.inputs import short
 from .. import PACKAGE_DIR
 from .actors_file import (check_actors_fit, describe_actors, fit_hint, fit_problem, flies_any_node_count,
                           read_actors_meta)
@@ -54,6 +55,14 @@ def _lower_actor_arch(actors: dict[str, Any]) -> str:
     return "per_node" if "embed.weight" in (actors.get("lower_actor") or {}) else "mlp"
 
 
+def _layout_node_counts(actors: dict[str, Any]) -> tuple[int, ...]:
+    """``agent.random_layout_nodes`` of an actors file (an older file: 7, as it was trained)."""
+    counts = actors.get("random_layout_nodes", [7])
+    if not isinstance(counts, list) or not counts or not all(type(n) is int and n >= 1 for n in counts):
+        raise ValueError(f"random_layout_nodes must be a list of node counts, got {short(counts)}")
+    return tuple(counts)
+
+
 def read_actors(path) -> dict[str, Any]:
     """The dict of an actors file (``HierarchicalAgent.export_actors``), or ConfigError saying what
     the file is (:func:`.actors_file.read_actors_meta` checks it without torch first)."""
@@ -87,7 +96,7 @@ class LearnedPolicy:
                           lower_inputs=str(actors.get("lower_inputs", "maps")),
                           lower_actor=_lower_actor_arch(actors),
                           upper_actor=str(actors.get("upper_actor_arch", "mlp")),
-                          random_layout_nodes=tuple(int(n) for n in actors.get("random_layout_nodes", (7,))),
+                          random_layout_nodes=_layout_node_counts(actors),
                           **dataclasses.asdict(field))
         self.meta = {k: v for k, v in actors.items() if not k.endswith("_actor") and k != "encoder"}
         self.algo = actors["algo"]

@@ -35,7 +35,7 @@ import yaml
 
 from uav_sim.flight import NUM_OPTIONS
 
-from hdrl_interfaces.config import Config, config_from_dict, config_to_dict
+from hdrl_interfaces.config import Config, ConfigError, config_from_dict, config_to_dict
 from ..envs import HierarchicalUavEnv
 from ..mission import MissionSim
 from ..policies import reward_split
@@ -145,6 +145,8 @@ class Trainer:
         self.random_layouts = args.scenario == RANDOM_LAYOUTS
         if self.random_layouts and args.backend != "direct":
             raise ValueError("--scenario random needs --backend direct (the ROS nodes hold one scenario)")
+        if config.agent.node_mask:
+            self._check_node_counts()  # before any node starts
         self.scenario = self._layout(0) if self.random_layouts else load_scenario(args.scenario, config)
         self.env = HierarchicalUavEnv(self.scenario, config, args.backend, **(backend_options or {}))
         self.encoder = ObservationEncoder(map_size=2 * self.scenario.world.size - 1, seed=args.encoder_seed)
@@ -153,7 +155,6 @@ class Trainer:
         a = config.agent
         self.padding: NodePadding | None = None  # agent.random_layout_nodes: the inputs of every count
         if a.node_mask:
-            self._check_node_counts()
             self.inputs = self.padding = NodePadding(self.encoder, a.upper_inputs, a.lower_inputs, a.max_layout_nodes,
                                                      m, FieldSettings.of(a))
         else:
@@ -175,15 +176,15 @@ class Trainer:
         self.writer = None
 
     def _check_node_counts(self) -> None:
-        """ValueError unless ``agent.random_layout_nodes`` can be trained: layouts drawn per episode
+        """ConfigError unless ``agent.random_layout_nodes`` can be trained: layouts drawn per episode
         (--scenario random) and actors none of whose weights depends on the node count."""
         a, algo = self.config.agent, self.args.algo
         if not self.random_layouts:
-            raise ValueError(f"agent.random_layout_nodes is the node counts of --scenario random; this training "
-                             f"flies scenario {self.args.scenario} alone (drop the key, or train --scenario random)")
+            raise ConfigError([f"agent.random_layout_nodes is the node counts of --scenario random; this training "
+                               f"flies scenario {self.args.scenario} alone (drop the key, or train --scenario random)"])
         if not flies_any_node_count({"algo": algo, "upper_actor_arch": a.upper_actor, "lower_actor_arch": a.lower_actor}):
-            raise ValueError(f"agent.random_layout_nodes: {algo}'s actors depend on the node count "
-                             "(layouts of several counts train tbh-ddpg or tdma-ddpg)")
+            raise ConfigError([f"agent.random_layout_nodes: {algo}'s actors depend on the node count "
+                               "(layouts of several counts train tbh-ddpg or tdma-ddpg)"])
 
     def _pad(self, per_node: np.ndarray, fill: float = 0.0) -> np.ndarray:
         """A per-node vector of this episode's layout (a split, scores) at the agent's node count."""
