@@ -211,6 +211,30 @@ def test_the_steady_decision_saves_at_the_cap_the_node_it_saves_just_below_by_ha
         reward_aware_split(s, 0.0, at_cap, B, N0, save_decision="always")
 
 
+def test_the_steady_decision_saves_what_the_band_can_hold_of_its_set_by_hand():
+    # Two weak nodes (s' = 3, as above) at the cap, D = 65, and the strong node 2 (s' = 1e4, D = 60);
+    # m = 0.1.  Decided as at 64.9 (need 0.1 + m = 0.2 Mb: b = 0.2 MHz each), saving both is best:
+    #   both: node 2 gets 0.2 MHz, q_2 = 0.05 log2(1 + 1e4 / 0.2) = 0.780, r = 1.5 (0.4 + 0.780) = 1.77;
+    #   one: q_2 = 0.1 log2(1 + 1e4 / 0.4) = 1.461, r = 1.5 (0.2 + 1.461) - 1 = 1.49;
+    #   none: r = 1.5 * 0.15 log2(1 + 10006 / 0.6) * 1e4 / 10006 - 2 = 1.15 (the weak shares are below xi).
+    # At the actual need (0.2 + m = 0.3 Mb) each weak node needs 0.381 MHz (above): with B = 0.6 MHz
+    # the band holds one of them, not both.  The label saves the cheaper (the first, a tie): node 0
+    # delivers 0.3 Mb and ends at 64.9, node 1 stays at the cap; node 2 gets the 0.219 MHz left
+    # (node 1 a sliver), q_2 = 0.25 * 0.219 log2(1 + 1e4 / 0.219) = 0.847, r = 1.5 (0.3 + 0.847) - 1
+    # = 0.721.  (Until 2026-12-25 the label then saved neither: the optimal split, both at the cap.)
+    s = np.array([3e-11, 3e-11, 1e-7])
+    d = np.array([65.0, 65.0, 60.0])
+    b = reward_aware_split(s, 0.0, d, 6e5, N0, save_margin_mb=0.1, save_decision="steady")
+    q = slot_data_mb(b, s, 0.0, N0)
+    assert q[0] == pytest.approx(0.3, abs=1e-7) and 65.0 - q[1] + GROWTH >= STORAGE
+    assert b[0] == pytest.approx(3.81004e5, rel=1e-5) and b.sum() == pytest.approx(6e5, rel=1e-12)
+    assert q[2] == pytest.approx(0.25 * 0.21893 * math.log2(1 + 1e4 / 0.21893), rel=1e-3)
+    assert _reward(b, s, 0.0, d) == pytest.approx(0.721, abs=1e-3)
+    # with B = 0.9 MHz the band holds both: each delivers 0.3 Mb
+    q = slot_data_mb(reward_aware_split(s, 0.0, d, 9e5, N0, save_margin_mb=0.1, save_decision="steady"), s, 0.0, N0)
+    assert q[:2] == pytest.approx([0.3, 0.3], abs=1e-7)
+
+
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(n=st.integers(2, 4), data=st.data(), interference=_interference, margin=st.sampled_from([0.0, 0.1, 0.5]))
 def test_the_steady_decision_is_a_split_and_the_slot_one_where_no_node_is_at_risk(n, data, interference, margin):

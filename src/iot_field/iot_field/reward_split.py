@@ -101,7 +101,9 @@ def reward_aware_split(signal_w, interference_w, remaining_mb, total_bandwidth_h
     ``save_decision``: ``"slot"`` (the default) chooses the nodes to save by this slot's r_lo.
     ``"steady"`` (a training label, ``agent.lower_expert_save``) chooses them as if each at-risk node
     held min(D_i, D_max - m), its level once saved, where keeping it below the cap costs d_inc per
-    slot. It then reserves each chosen node's actual need, as "slot" does, and keeps that choice even
+    slot. It then reserves each chosen node's actual need, as "slot" does (where the band cannot hold
+    every chosen node's actual need, the cheapest chosen nodes it can: until 2026-12-25 it then saved
+    none, and on 20-node layouts most at-risk nodes sat at the cap), and keeps that choice even
     where this slot's r_lo is lower. Deciding by the slot, a node at D_max costs 0.1 Mb more to save
     than one 0.1 Mb below it (d_inc = 0.2, m = 0.1), and the label flips between giving it up at the
     cap and saving it just below; a learned split then falls between the two (generator layout
@@ -164,7 +166,9 @@ def reward_aware_split(signal_w, interference_w, remaining_mb, total_bandwidth_h
         chosen = tuple(k for k, i in enumerate(nodes) if kept[i])
         if not chosen:
             return base
-        sets = iter([chosen])
+        # that set; where the band cannot save all of it at the actual needs (more nodes at risk than
+        # the band holds below the cap), its cheapest members that it can save
+        sets = (chosen[:k] for k in range(len(chosen), 0, -1))
     elif nodes.size <= _ENUMERATE_MAX:
         sets = itertools.chain.from_iterable(itertools.combinations(range(nodes.size), k)
                                              for k in range(1, nodes.size + 1))
@@ -209,8 +213,10 @@ def reward_aware_split(signal_w, interference_w, remaining_mb, total_bandwidth_h
                 break
         if b is None:
             continue
-        # step 3: the real r_lo ("steady": the one set, whatever its r_lo)
+        if save_decision == "steady":  # the one set (its largest part saved), whatever its r_lo
+            return b
+        # step 3: the real r_lo
         r = reward(b)
-        if r > best_reward or save_decision == "steady":
+        if r > best_reward:
             best, best_reward = b, r
     return best
