@@ -153,15 +153,13 @@ class Trainer:
         m = config.episode.slots_per_period
         self.num_slots = m
         a = config.agent
-        self.padding: NodePadding | None = None  # agent.random_layout_nodes: the inputs of every count
-        if a.node_mask:
-            self.inputs = self.padding = NodePadding(self.encoder, a.upper_inputs, a.lower_inputs, a.max_layout_nodes,
-                                                     m, FieldSettings.of(a))
-        else:
-            self.inputs = StateEncoder(self.encoder, a.upper_inputs, a.lower_inputs, self.scenario.num_nodes, m,
-                                       FieldSettings.of(a))
-        self.dims = Dims(self.inputs.upper_dim, self.inputs.lower_dim,
-                         self.padding.max_nodes if self.padding else self.scenario.num_nodes, m)
+        num_nodes = a.max_layout_nodes if a.node_mask else self.scenario.num_nodes
+        # agent.random_layout_nodes: the inputs of every count, padded to the largest
+        self.padding = (NodePadding(self.encoder, a.upper_inputs, a.lower_inputs, num_nodes, m, FieldSettings.of(a))
+                        if a.node_mask else None)
+        self.inputs = self.padding or StateEncoder(self.encoder, a.upper_inputs, a.lower_inputs, num_nodes, m,
+                                                   FieldSettings.of(a))
+        self.dims = Dims(self.inputs.upper_dim, self.inputs.lower_dim, num_nodes, m)
         self.agent = make_agent(args.algo, self.dims, config.agent, args.seed)
         self.experts = (a.expert_episodes > 0 or a.expert_flies_upper or self.agent.upper_expert
                         or self.agent.lower_expert)
