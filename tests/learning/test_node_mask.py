@@ -170,3 +170,18 @@ def test_a_training_over_several_counts_stores_padded_transitions_and_flies_ever
         # the data is conserved: what the nodes held and generated was collected, lost or remains
         assert s["collected_mb"] + s["lost_mb"] + s["remaining_mb"] == pytest.approx(s["initial_mb"] + s["generated_mb"],
                                                                                   rel=1e-9)
+
+
+def test_the_shipped_many_nodes_model_flies_fields_of_any_count():
+    from hdrl_planner.learning.learned import default_model_path
+
+    path = default_model_path().with_name("tbh_ddpg_many_nodes.pt")
+    cfg = load_config()
+    policy = LearnedPolicy.load(path, cfg.agent)
+    assert policy.meta["random_layout_nodes"] == [3, 5, 7, 10, 14, 20, 32] and policy.dims.num_nodes == 32
+    assert "layouts of 3, 5, 7, 10, 14, 20, 32 nodes (inputs for 32 nodes)" in describe_actors(policy.meta)
+    for n in (2, 20):
+        s = run_episode(_sim(n, seed=563_000, cfg=cfg), policy, 0)
+        assert s["landed"] and not s["crashed"] and s["collisions"] == 0 and policy.dims.num_nodes == n
+        assert s["collected_mb"] + s["lost_mb"] + s["remaining_mb"] == pytest.approx(s["initial_mb"] + s["generated_mb"],
+                                                                                  rel=1e-9)
