@@ -66,6 +66,13 @@ FIELD_STAY_CHECKS = ("full_band", "band_split")
 LOWER_INPUTS = ("maps", "maps+nodes", "nodes", "nodes+risk")
 LOWER_ACTORS = ("mlp", "per_node")  # learning/networks.py
 IMAGE_NODES = 7  # the nodes of the built-in scenarios, whose images are half of the training layouts
+MAX_IOT_NODES = 32  # the most IoT nodes a scenario may have (scenario.MAX_NODES; README "Valid ranges")
+
+
+def layout_node_counts(random_layout_nodes) -> tuple[int, ...]:
+    """The node counts of the training layouts, sorted: ``agent.random_layout_nodes`` and the images' 7."""
+    return tuple(sorted(set(random_layout_nodes) | {IMAGE_NODES}))
+
 UPPER_ACTORS = ("mlp", "per_option", "per_option_land", "per_option_land_pooled")  # learning/networks.py
 UPPER_CRITIC_INPUTS = ("scores", "softmax")  # learning/networks.make_action_transform
 
@@ -156,12 +163,12 @@ class AgentConfig:
         """Whether the per-node inputs end with a node mask (1 per node present): the training
         layouts have several node counts (``random_layout_nodes`` besides the images' 7), so their
         inputs are padded to the largest count and the networks pool over the present nodes only."""
-        return set(self.random_layout_nodes) != {IMAGE_NODES}
+        return layout_node_counts(self.random_layout_nodes) != (IMAGE_NODES,)
 
     @property
     def max_layout_nodes(self) -> int:
         """The largest node count of the training layouts (the images' and ``random_layout_nodes``)."""
-        return max(set(self.random_layout_nodes) | {IMAGE_NODES})
+        return layout_node_counts(self.random_layout_nodes)[-1]
 
 
 UavConfig = UavParams  # the old names of the config's uav and field sections: the cores' classes
@@ -294,7 +301,7 @@ RANGES: dict[str, Range] = {
                                    "hover margin 0.001", lo_open=True),
     "agent.field_step_cap": Range(0, 1000, "", "0: the step term is not clipped"),
     "agent.lower_expert_margin_mb": Range(0, 1e6, "Mb", "0: the exact reward-aware split"),
-    "agent.random_layout_nodes": Range(1, 32, "nodes", "each; the generator's counts (hdrl layouts --nodes)"),
+    "agent.random_layout_nodes": Range(1, MAX_IOT_NODES, "nodes", "each; the generator's counts (hdrl layouts --nodes)"),
     **{f"agent.{level}.{k}": r for level in ("upper", "lower") for k, r in _LEVEL_RANGES.items()},
 }
 
@@ -505,7 +512,7 @@ def semantic_problems(cfg: Config) -> list[str]:
         out.append("agent.lower_actor: per_node needs per-node inputs only (agent.lower_inputs nodes or nodes+risk), "
                    f"got {short(cfg.agent.lower_inputs)}")
     if cfg.agent.node_mask and (cfg.agent.upper_actor != "per_option_land_pooled" or cfg.agent.lower_actor != "per_node"):
-        counts = ", ".join(map(str, sorted(set(cfg.agent.random_layout_nodes) | {IMAGE_NODES})))
+        counts = ", ".join(map(str, layout_node_counts(cfg.agent.random_layout_nodes)))
         out.append(f"agent.random_layout_nodes: layouts of several node counts ({counts}) "
                    "need networks none of whose weights depends on the count: agent.upper_actor per_option_land_pooled "
                    f"and agent.lower_actor per_node, got {short(cfg.agent.upper_actor)} and {short(cfg.agent.lower_actor)}")

@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from . import PACKAGE_DIR
-from .config import Config, ConfigError, config_to_dict, read_yaml
+from .config import MAX_IOT_NODES, Config, ConfigError, config_to_dict, read_yaml
 from .energy import move_cost
 from .inputs import key_text, short
 from .world import CELL_CODES, FREE, Cell, GridMap
@@ -32,7 +32,7 @@ SCENARIO_KEYS = {"name", "description", "map", "iot_nodes", "jammers", "start"}
 # Size limits (issue 8; README "Valid ranges"): the LoS table costs cells x ground points x C/B
 # cells, ~2 s at the limits (32 x 32 mostly C/B, 32 nodes, 32 jammers) against 0.1 s for 16 x 16.
 MAX_MAP_SIZE = 32  # cells per side
-MAX_NODES = 32
+MAX_NODES = MAX_IOT_NODES
 MAX_JAMMERS = 32
 MAX_TEXT = 200  # name, description
 BUILTIN = {"1": "scenario_1.yaml", "2": "scenario_2.yaml", "3": "scenario_3.yaml"}

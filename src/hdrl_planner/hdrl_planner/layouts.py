@@ -240,16 +240,16 @@ def builtin_scenario_dict(key: str) -> dict:
 
 def training_layout_dict(index: int, seed: int, config: Config | None = None) -> dict:
     """The dict of :func:`training_layout` (index, seed): a symmetric built-in image or a random
-    layout with a node count drawn from ``agent.random_layout_nodes`` (its default, 7 alone, draws
-    nothing: the stream every earlier model trained on)."""
+    layout with a node count drawn from ``agent.random_layout_nodes`` (with its default, 7 alone,
+    the stream every earlier model trained on)."""
     rng = np.random.default_rng([int(seed), int(index), 7])
     if rng.random() < 0.5:
         keys = sorted(BUILTIN)
         key = keys[int(rng.integers(len(keys)))]
         return transform_scenario_dict(builtin_scenario_dict(key), int(rng.integers(NUM_SYMMETRIES)))
     layout_seed = int(rng.integers(2**31))
-    counts = (config or Config()).agent.random_layout_nodes
-    num_nodes = int(counts[int(rng.integers(len(counts)))]) if tuple(counts) != (NUM_NODES,) else NUM_NODES
+    counts = (config or Config()).agent.random_layout_nodes  # drawn after the layout's seed: (7,) changes nothing
+    num_nodes = int(counts[int(rng.integers(len(counts)))])
     return random_scenario_dict(layout_seed, num_nodes=num_nodes, config=config)
 
 

@@ -15,7 +15,7 @@ import zipfile
 from pathlib import Path
 from typing import Any
 
-from hdrl_interfaces.config import IMAGE_NODES, ConfigError
+from hdrl_interfaces.config import IMAGE_NODES, ConfigError, layout_node_counts
 from hdrl_interfaces.inputs import short
 from .algorithms import ALGORITHMS
 
@@ -170,8 +170,8 @@ def describe_actors(actors: dict[str, Any]) -> str:
     d = actors.get("dims") or {}
     nodes = f"{d.get('num_nodes')} nodes"
     counts = actors.get("random_layout_nodes")
-    if isinstance(counts, list) and counts and all(type(n) is int for n in counts) and set(counts) != {IMAGE_NODES}:
-        nodes = f"layouts of {', '.join(map(str, sorted(set(counts) | {IMAGE_NODES})))} nodes (inputs for {nodes})"
+    if isinstance(counts, list) and all(type(n) is int for n in counts) and layout_node_counts(counts) != (IMAGE_NODES,):
+        nodes = f"layouts of {', '.join(map(str, layout_node_counts(counts)))} nodes (inputs for {nodes})"
     return (f"{actors.get('algo')} for {nodes} and {d.get('num_slots')} slots per period, "
             f"observation {d.get('upper_in')} upper / {d.get('lower_in')} lower inputs "
             f"({actors.get('upper_inputs', 'maps')} / {actors.get('lower_inputs', 'maps')})")

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from hdrl_interfaces.config import AgentConfig, Config, ConfigError, LevelConfig
+from hdrl_interfaces.config import IMAGE_NODES, AgentConfig, Config, ConfigError, LevelConfig
 from hdrl_interfaces.inputs import short
 from .. import PACKAGE_DIR
 from .actors_file import (check_actors_fit, describe_actors, fit_hint, fit_problem, flies_any_node_count,
@@ -57,7 +57,7 @@ def _lower_actor_arch(actors: dict[str, Any]) -> str:
 
 def _layout_node_counts(actors: dict[str, Any]) -> tuple[int, ...]:
     """``agent.random_layout_nodes`` of an actors file (an older file: 7, as it was trained)."""
-    counts = actors.get("random_layout_nodes", [7])
+    counts = actors.get("random_layout_nodes", [IMAGE_NODES])
     if not isinstance(counts, list) or not counts or not all(type(n) is int and n >= 1 for n in counts):
         raise ValueError(f"random_layout_nodes must be a list of node counts, got {short(counts)}")
     return tuple(counts)
