@@ -3,6 +3,7 @@ registry (:func:`hdrl_planner.policies.load_policy`), the file checks, and the F
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from hdrl_interfaces.config import Config, ConfigError, load_config, read_yaml
@@ -25,6 +26,9 @@ def cmd_episode(args) -> int:
 
     scenario = load_scenario(args.scenario, cfg)
     policy = policy_from_args(args, cfg, scenario)  # a model that does not fit fails before the sim starts
+    note = getattr(policy, "node_count_note", lambda n: None)(scenario.num_nodes)  # trained actors only
+    if note:
+        print(f"note: {note}", file=sys.stderr)
     from .envs import make_sim
 
     sim = make_sim(scenario, cfg, getattr(args, "backend", "direct"))

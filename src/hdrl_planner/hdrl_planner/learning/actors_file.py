@@ -17,10 +17,13 @@ from typing import Any
 
 from hdrl_interfaces.config import IMAGE_NODES, ConfigError, layout_node_counts
 from hdrl_interfaces.inputs import short
+from .. import PACKAGE_DIR
 from .algorithms import ALGORITHMS
 
 MAX_MODEL_BYTES = 512 * 2**20  # an actors file is ~0.2-0.6 MB (hidden 128); the largest config's is < 200 MB
 FORMAT = "hdrl-actors-1"
+SHIPPED_MODELS_DIR = PACKAGE_DIR / "models"  # see its README.md
+SHIPPED_PREFIX = "tbh_ddpg_"
 
 
 class _TensorStub:
@@ -53,10 +56,26 @@ class _MetaUnpickler(pickle.Unpickler):
         return None
 
 
+def shipped_models() -> dict[str, Path]:
+    """The shipped models by name: ``default`` for models/tbh_ddpg_default.pt, ``many_nodes``, ..."""
+    return {p.stem.removeprefix(SHIPPED_PREFIX): p for p in sorted(SHIPPED_MODELS_DIR.glob("*.pt"))}
+
+
+def shipped_model(name: str) -> Path | None:
+    """The shipped model a bare name stands for (``many_nodes``, ``tbh_ddpg_many_nodes`` or
+    ``tbh_ddpg_many_nodes.pt``), else None."""
+    if not name or "/" in name or os.sep in name:
+        return None
+    return shipped_models().get(name.removesuffix(".pt").removeprefix(SHIPPED_PREFIX))
+
+
 def resolve_actors_path(path) -> Path:
-    """A run directory stands for its actors.pt; ConfigError for anything that is not a readable
-    regular file."""
+    """The actors file ``path`` stands for: the path itself, a run directory's actors.pt, or (where
+    no such path exists) the shipped model of that name (:func:`shipped_model`).  ConfigError for a
+    directory without actors.pt."""
     p = Path(path)
+    if not p.exists() and (shipped := shipped_model(str(path))) is not None:
+        return shipped
     if p.is_dir():
         if not (p / "actors.pt").is_file():
             raise ConfigError([f"{p}: is a directory, not a model file (a run directory must hold actors.pt)"])
@@ -77,7 +96,8 @@ def read_actors_meta(path) -> tuple[Path, dict[str, Any]]:
         with open(p, "rb") as f:
             head = f.read(64)
     except FileNotFoundError:
-        raise ConfigError([f"{p}: no such model file"]) from None
+        names = ", ".join(shipped_models()) or "none"
+        raise ConfigError([f"{p}: no such model file (the shipped models, by name: {names})"]) from None
     except OSError as exc:
         raise ConfigError([f"{p}: cannot read: {exc.strerror or exc}"]) from None
     if not head:
@@ -169,9 +189,9 @@ def describe_actors(actors: dict[str, Any]) -> str:
     """What a model was trained for, in words (for error messages)."""
     d = actors.get("dims") or {}
     nodes = f"{d.get('num_nodes')} nodes"
-    counts = actors.get("random_layout_nodes")
-    if isinstance(counts, list) and all(type(n) is int for n in counts) and layout_node_counts(counts) != (IMAGE_NODES,):
-        nodes = f"layouts of {', '.join(map(str, layout_node_counts(counts)))} nodes (inputs for {nodes})"
+    counts = learned_node_counts(actors)
+    if counts != (IMAGE_NODES,):
+        nodes = f"layouts of {', '.join(map(str, counts))} nodes (inputs for {nodes})"
     return (f"{actors.get('algo')} for {nodes} and {d.get('num_slots')} slots per period, "
             f"observation {d.get('upper_in')} upper / {d.get('lower_in')} lower inputs "
             f"({actors.get('upper_inputs', 'maps')} / {actors.get('lower_inputs', 'maps')})")
@@ -215,6 +235,38 @@ def fit_problem(source: str, meta: dict[str, Any], num_nodes: int, num_slots: in
         return None
     return (f"{source}: the model does not fit {where}: it was trained as {describe_actors(meta)}; {where} has "
             + ", ".join(need) + f". {fit_hint(slots_differ)}")
+
+
+def learned_node_counts(meta: dict[str, Any]) -> tuple[int, ...]:
+    """The node counts of a model's training layouts (:func:`~hdrl_interfaces.config.layout_node_counts`;
+    an older file, or one with a broken entry: the images' 7)."""
+    counts = meta.get("random_layout_nodes")
+    if not (isinstance(counts, list) and counts and all(type(n) is int for n in counts)):
+        counts = [IMAGE_NODES]
+    return layout_node_counts(counts)
+
+
+def node_count_note(meta: dict[str, Any], num_nodes: int) -> str | None:
+    """A caution (or None) where a model that flies any node count flies ``num_nodes`` outside the
+    range of counts it learned from: it flies them, but nothing measured it there.  Names the
+    shipped models whose range holds ``num_nodes``."""
+    counts = learned_node_counts(meta)
+    if not flies_any_node_count(meta) or counts[0] <= num_nodes <= counts[-1]:
+        return None
+    learned = str(counts[0]) if len(counts) == 1 else f"{counts[0]} to {counts[-1]}"
+    note = (f"the model learned from layouts of {learned} nodes and flies {num_nodes} here; outside those "
+            f"counts it can lose to greedy (compare with --policy greedy)")
+    others = []
+    for name, path in shipped_models().items():
+        try:
+            c = learned_node_counts(read_actors_meta(path)[1])
+        except ConfigError:  # pragma: no cover - a damaged install
+            continue
+        if c[0] <= num_nodes <= c[-1] and c != counts:
+            others.append(f"{name} learned from {c[0]} to {c[-1]} nodes")
+    if others:
+        note += f". The shipped model {' and '.join(others)} (models/README.md)"
+    return note
 
 
 #: What to do about a model that does not fit (the end of :func:`fit_problem`'s message).

@@ -68,17 +68,12 @@ def cmd_train(args) -> int:
 
 
 def resolve_model(ref: str | None) -> Path:
-    """A model path: an actors file, a run directory (its actors.pt), or None for the shipped default."""
+    """A model path: an actors file, a run directory (its actors.pt), a shipped model's name
+    (``many_nodes``), or None for the shipped default."""
+    from .actors_file import resolve_actors_path
     from .learned import default_model_path
 
-    if ref is None:
-        return default_model_path()
-    p = Path(ref)
-    if p.is_dir():
-        p = p / "actors.pt"
-    if not p.exists():
-        raise UsageError(f"{ref}: no such model file or run directory with actors.pt")
-    return p
+    return default_model_path() if ref is None else resolve_actors_path(ref)
 
 
 def cmd_eval(args) -> int:
@@ -145,7 +140,7 @@ def register(sub) -> None:
     p.set_defaults(func=cmd_train)
 
     p = sub.add_parser("eval", help="evaluate a trained model (default: the shipped TBH-DDPG planner)")
-    p.add_argument("model", nargs="?", default=None, help="actors file or run directory")
+    p.add_argument("model", nargs="?", default=None, help="actors file, run directory or a shipped model's name (default, many_nodes, scenario1)")
     add_common(p, policy=False)
     p.add_argument("--episodes", type=count(1), default=20)
     p.add_argument("--policy", default="", help="evaluate a reference policy instead (greedy, climb, reach, oracle, hover, random)")

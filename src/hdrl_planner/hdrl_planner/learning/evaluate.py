@@ -9,6 +9,7 @@ import numpy as np
 from ..bounds import reward_ceiling, with_ceiling
 from hdrl_interfaces.config import Config
 from ..runner import run_episode
+from .actors_file import learned_node_counts
 from .learned import LearnedPolicy
 
 EVAL_SEED_BASE = 1_000_000  # evaluation episodes never reuse training seeds (seed * 100_003 + e)
@@ -65,7 +66,10 @@ def evaluate(model: Path, scenario, config: Config, episodes: int, seed: int = 0
     policy.check_scenario(sc, config)  # before the sim (and its LoS table) is built
     out = evaluate_policy(policy, sc, config, episodes, seed, backend)
     out.update(model=str(model), algo=policy.algo, bandwidth_hz=config.channel.bandwidth_hz,
-               delta_csi_db=config.channel.delta_csi_db, delta_inf=config.channel.delta_inf)
+               delta_csi_db=config.channel.delta_csi_db, delta_inf=config.channel.delta_inf,
+               num_nodes=sc.num_nodes, learned_node_counts=list(learned_node_counts(policy.meta)))
+    note = policy.node_count_note(sc.num_nodes)
+    out["notes"] = [note] if note else []
     return out
 
 
@@ -84,4 +88,5 @@ def format_eval(r: dict) -> str:
               f"  landed         {100 * r['landed_rate']:.0f}% of episodes, crashed {100 * r['crashed_rate']:.0f}%"]
     if r.get("ceiling"):
         lines.append(f"  ceiling        {r['ceiling']:.2f} (mean reward = {100 * r['reward_fraction_of_ceiling']:.1f}% of it)")
+    lines += [f"  note           {note}" for note in r.get("notes", [])]
     return "\n".join(lines)

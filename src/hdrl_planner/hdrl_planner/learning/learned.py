@@ -18,6 +18,7 @@ from hdrl_interfaces.config import IMAGE_NODES, AgentConfig, Config, ConfigError
 from hdrl_interfaces.inputs import short
 from .. import PACKAGE_DIR
 from .actors_file import (check_actors_fit, describe_actors, fit_hint, fit_problem, flies_any_node_count,
+                          node_count_note,
                           read_actors_meta)
 from .algorithms import Dims, make_agent
 from .features import FieldSettings, StateEncoder
@@ -160,6 +161,11 @@ class LearnedPolicy:
     def fit_problem(self, num_nodes: int, num_slots: int, map_size: int, where: str) -> str | None:
         """Why these actors cannot fly ``where`` (or None), :func:`.actors_file.fit_problem`."""
         return fit_problem(self.source, self.meta, num_nodes, num_slots, map_size, where)
+
+    def node_count_note(self, num_nodes: int) -> str | None:
+        """A caution where ``num_nodes`` lies outside the node counts the model learned from
+        (:func:`.actors_file.node_count_note`)."""
+        return node_count_note(self.meta, num_nodes)
 
     def check_scenario(self, scenario, config) -> None:
         """ConfigError unless these actors can fly ``scenario`` under ``config`` (before a mission)."""

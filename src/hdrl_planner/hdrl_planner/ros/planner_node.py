@@ -55,8 +55,8 @@ class PlannerNode(Node):
         self.link = None  # the LockstepLink of the mission, once it runs (fly_mission)
         self.seed = int(declare(self, "seed", 0, "episode seed (jammer draw, shadowing, random policy)"))
         self.policy_name = declare(self, "policy", "greedy", "hover, random, greedy, learned or package.module:factory")
-        self.model_path = declare(self, "model_path", "", "trained actors file for policy 'learned' "
-                                  "('' = the shipped model)")
+        self.model_path = declare(self, "model_path", "", "trained actors file for policy 'learned', or a "
+                                  "shipped model's name (many_nodes); '' = the shipped default")
         # writable at runtime (checked and applied by node_common's on-set callback)
         self.real_time_factor = declare(self, "real_time_factor", 1.0,
                                         "sim time speed: 1 = wall clock, larger = faster, 0 = as fast as possible "
@@ -78,6 +78,9 @@ class PlannerNode(Node):
                               "nodes: field (default), none (nodes with their own models) or all",
                               check=mirror_problem)
         self.policy = load_policy(self.policy_name, self.model_path, self.setup.config, self.setup.scenario)
+        note = getattr(self.policy, "node_count_note", lambda n: None)(self.setup.scenario.num_nodes)
+        if note:
+            self.get_logger().warning(note)
 
     def _set_real_time_factor(self, value: float) -> None:
         self.real_time_factor = value

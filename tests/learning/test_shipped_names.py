@@ -1,0 +1,84 @@
+"""The shipped models by name (``hdrl eval many_nodes``, ``--model many_nodes``, the planner's
+``model_path:=many_nodes``), and the note where a model flies a node count outside the counts it
+learned from."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+import yaml
+
+from hdrl_interfaces.config import ConfigError
+from hdrl_planner.cli import main
+from hdrl_planner.layouts import random_scenario_dict
+from hdrl_planner.learning.actors_file import (SHIPPED_MODELS_DIR, learned_node_counts, node_count_note,
+                                               read_actors_meta, resolve_actors_path)
+
+MANY = SHIPPED_MODELS_DIR / "tbh_ddpg_many_nodes.pt"
+#: the metadata that decides the note: TBH-DDPG with the pooled upper and the per-node lower actor
+POOLED = {"algo": "tbh-ddpg", "upper_actor_arch": "per_option_land_pooled", "lower_actor_arch": "per_node"}
+
+
+def test_a_shipped_model_is_found_by_its_name(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    for name in ("many_nodes", "tbh_ddpg_many_nodes", "tbh_ddpg_many_nodes.pt"):
+        assert resolve_actors_path(name) == MANY
+    # a path that exists wins over the name; a name with a folder is a path, never a shipped model
+    Path("many_nodes").write_bytes(b"")
+    assert resolve_actors_path("many_nodes") == Path("many_nodes")
+    assert resolve_actors_path("sub/default") == Path("sub/default")
+    with pytest.raises(ConfigError, match=r"nosuch: no such model file \(the shipped models, by name: "
+                                          r"default, many_nodes, scenario1\)"):
+        read_actors_meta("nosuch")
+
+
+def test_the_shipped_models_learned_from_the_counts_models_readme_gives():
+    assert learned_node_counts(read_actors_meta("default")[1]) == (7,)
+    assert learned_node_counts(read_actors_meta(MANY)[1]) == (3, 5, 7, 10, 14, 20, 32)
+    assert learned_node_counts({"random_layout_nodes": "7"}) == (7,)  # a broken entry: the images' count
+
+
+def test_the_note_names_the_learned_counts_and_a_shipped_model_that_covers_the_count():
+    only_7 = dict(POOLED)  # no random_layout_nodes: an older file, trained on 7 nodes
+    assert node_count_note(only_7, 7) is None
+    note = node_count_note(only_7, 20)
+    assert note.startswith("the model learned from layouts of 7 nodes and flies 20 here")
+    assert note.endswith("The shipped model many_nodes learned from 3 to 32 nodes (models/README.md)")
+    # inside the range of a many-node model (12 is between its counts): no note; outside it (2
+    # nodes) a note that names no shipped model, since none learned from 2
+    wide = dict(POOLED, random_layout_nodes=[3, 32])
+    assert node_count_note(wide, 12) is None and node_count_note(wide, 3) is None
+    note = node_count_note(wide, 2)
+    assert "layouts of 3 to 32 nodes and flies 2 here" in note and "The shipped model" not in note
+    # a model that flies its own count only gets no note: it is refused on others (fit_problem)
+    assert node_count_note(dict(POOLED, upper_actor_arch="mlp"), 20) is None
+
+
+def _eval_json(capsys, *args) -> dict:
+    assert main(["eval", *args, "--episodes", "1", "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_eval_reports_the_note_and_flies_the_shipped_model_by_name(tmp_path, capsys):
+    layout = tmp_path / "nine.yaml"
+    layout.write_text(yaml.safe_dump(random_scenario_dict(5, num_nodes=9)))
+    default = _eval_json(capsys, "--scenario", str(layout))
+    assert (default["num_nodes"], default["learned_node_counts"]) == (9, [7])
+    assert default["notes"] == [node_count_note(read_actors_meta("default")[1], 9)]
+    many = _eval_json(capsys, "many_nodes", "--scenario", str(layout))
+    assert many["model"] == str(MANY) and many["notes"] == []
+    assert main(["eval", "--scenario", str(layout), "--episodes", "1"]) == 0
+    assert "\n  note           the model learned from layouts of 7 nodes and flies 9 here" in capsys.readouterr().out
+
+
+def test_an_episode_prints_the_note_on_stderr_and_keeps_stdout_one_json_object(tmp_path, capsys):
+    layout = tmp_path / "nine.yaml"
+    layout.write_text(yaml.safe_dump(random_scenario_dict(5, num_nodes=9)))
+    assert main(["episode", "--policy", "learned", "--scenario", str(layout), "--json"]) == 0
+    out, err = capsys.readouterr()
+    assert json.loads(out)["scenario"] == "random-5"  # the whole of stdout is the summary
+    assert err.startswith("note: the model learned from layouts of 7 nodes and flies 9 here")
+    assert main(["episode", "--policy", "learned", "--model", "many_nodes", "--scenario", str(layout)]) == 0
+    assert "note:" not in capsys.readouterr().err
