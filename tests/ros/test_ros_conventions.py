@@ -53,7 +53,9 @@ def test_launch_file_builds_the_graph_bringup_runs(tmp_path, monkeypatch):
         planner = described[-1]
         assert planner.parameters == {"scenario": "2", "seed": 7, "policy": "hover", "real_time_factor": 0.5,
                                       "extra_subscribers": 1 if record else 0}
-        assert described[0].parameters == {"scenario": "2"}
+        # every node waits for the recorder: the planner on the graph, the sims on their own topics
+        assert described[0].parameters == described[1].parameters == {"scenario": "2",
+                                                                       "extra_subscribers": 1 if record else 0}
         assert planner.params_file == PACKAGE_PARAMS["planner"]  # package data (no ament index here)
         # bringup starts exactly these nodes, with these names, files and parameters
         specs = [s for s in bringup_specs(bringup_values(args), tmp_path, record=record) if s.name != "recorder"]
@@ -64,7 +66,7 @@ def test_launch_file_builds_the_graph_bringup_runs(tmp_path, monkeypatch):
             f"--ros-args -r __node:=planner --params-file {PACKAGE_PARAMS['planner']} -p scenario:='2' -p seed:=7 "
             "-p policy:='hover' -p real_time_factor:=0.5 -p extra_subscribers:=" + ("1" if record else "0"))
     defaults = launch.describe({})
-    assert defaults[-1].parameters == {"extra_subscribers": 1} and defaults[0].parameters == {}
+    assert defaults[-1].parameters == defaults[0].parameters == {"extra_subscribers": 1}
     assert launch.describe({"params_dir": str(REPO / "ros2_ws" / "config")})[0].params_file == \
         REPO / "ros2_ws" / "config" / "uav_sim.yaml"
 
@@ -104,9 +106,10 @@ def _expected_parameters() -> dict[str, dict]:
     common = {"use_sim_time": (PT.PARAMETER_BOOL, False), "start_type_description_service": (PT.PARAMETER_BOOL, True),
               "scenario": (PT.PARAMETER_STRING, "1"), "config": (PT.PARAMETER_STRING, ""),
               "overrides": (PT.PARAMETER_STRING_ARRAY, [])}
-    uav = {**common, "viewer_rate_hz": (PT.PARAMETER_DOUBLE, files["uav_sim"]["viewer_rate_hz"]),
+    sims = {**common, "extra_subscribers": (PT.PARAMETER_INTEGER, 1)}  # bringup records: 1
+    uav = {**sims, "viewer_rate_hz": (PT.PARAMETER_DOUBLE, files["uav_sim"]["viewer_rate_hz"]),
            "path_rate_hz": (PT.PARAMETER_DOUBLE, 2.0)}
-    field = {**common, "marker_rate_hz": (PT.PARAMETER_DOUBLE, 2.0),
+    field = {**sims, "marker_rate_hz": (PT.PARAMETER_DOUBLE, 2.0),
              "sinr_grid_range_db": (PT.PARAMETER_DOUBLE_ARRAY, [-50.0, 70.0])}
     planner = {**common, "seed": (PT.PARAMETER_INTEGER, 0), "policy": (PT.PARAMETER_STRING, "hover"),
                "model_path": (PT.PARAMETER_STRING, ""), "real_time_factor": (PT.PARAMETER_DOUBLE, 1.0),
@@ -115,8 +118,8 @@ def _expected_parameters() -> dict[str, dict]:
                "mirror": (PT.PARAMETER_STRING, "field")}
     recorder = {k: common[k] for k in ("use_sim_time", "start_type_description_service")}  # no parameters of its own
     for label, want in (("uav_sim", uav), ("iot_field", field)):
-        for k, v in files[label].items():  # the files' values are what the nodes hold
-            assert want[k][1] == v, (label, k)
+        for k, v in files[label].items():  # the files' values are what the nodes hold (but what bringup sets)
+            assert want[k][1] == (1 if k == "extra_subscribers" else v), (label, k)
     return {"uav_sim": uav, "iot_field": field, "planner": planner, G.RECORDER_NAME: recorder}
 
 

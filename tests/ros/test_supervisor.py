@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import signal
@@ -241,8 +242,14 @@ def test_bringup_flies_one_mission_and_records_it(tmp_path, ros_env_vars):
     assert {p.name for p in (run / "logs").iterdir()} == {"recorder.log", "uav_sim.log", "iot_field.log",
                                                          "planner.log"}
     assert "mission summary" in (run / "logs" / "planner.log").read_text()
-    # Topics of uav_sim and iot_field (up, and seen by the recorder, before the planner starts) are
-    # in the bag.  The planner's own topics (commands, /clock, mission/summary) are only if the
-    # recorder matched the planner before the mission ended: a known race until the planner waits
-    # for the recorder's subscriptions (see hdrl_planner.bag.recorder), so not asserted here.
-    assert len(read_topic(run, "/uav/pose")) > 0 and len(read_topic(run, "/iot_field/slot")) > 0
+    # Every node waited for the recorder (extra_subscribers 1: the planner on the graph, uav_sim and
+    # iot_field on their own topics at the first reset), so the bag holds the whole mission: one
+    # uav/state per period and the reset's, one uav/pose each too, and iot_field/slot records
+    # (one per period with slots: the planner sends a period's splits in one command) holding every
+    # slot of the summary.
+    from hdrl_interfaces.records import read_record
+
+    (_, summary), = read_topic(run, "/mission/summary")
+    summary = json.loads(summary.data)
+    assert len(read_topic(run, "/uav/state")) == len(read_topic(run, "/uav/pose")) == summary["flight_periods"] + 1
+    assert sum(read_record(m)[1]["slots"] for _, m in read_topic(run, "/iot_field/slot")) == summary["slots"]

@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import json
 import sys
-from collections.abc import Iterator
+import time
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any, Callable
@@ -155,12 +156,25 @@ def declare_mission(node: Node) -> MissionSetup:
 
 
 # ---- lockstep server -----------------------------------------------------------------------------
+#: How long a node waits, at the first reset of a lockstep session, for the ``extra_subscribers`` of
+#: its topics (below the planner's default step_timeout_s, 5 s, which the reset's reply must meet).
+SUBSCRIBER_WAIT_S = 3.0
+
+
 class LockstepServer:
     """Server end of the protocol (:mod:`hdrl_interfaces.records`): session, seq, reply cache.
 
     Each command callback calls :meth:`accept` first; it returns False for a retransmitted command
     (answered again from the cache) and for a stale one.  A handler then either calls
     :meth:`reply` with its (publisher, message) pairs or :meth:`refuse` with an error text.
+
+    It declares the node's ``extra_subscribers`` parameter (default 0; ``hdrl bringup`` sets 1 when
+    it records): at the first reset of a session, before answering it, the node waits (at most
+    :data:`SUBSCRIBER_WAIT_S`) until each topic given to :meth:`watch` has that many subscribers
+    matched besides the planner, so that a bag recorder gets the mission from its first message.
+    The planner's own wait (``wait_for_graph``) sees the recorder in the graph from the planner's
+    side only: DDS matches each pair of processes on its own, so a simulator node may not have
+    matched the recorder yet when the planner starts.
     """
 
     def __init__(self, node: Node, name: str, error_topic) -> None:
@@ -171,6 +185,33 @@ class LockstepServer:
         self.episode_ready = False  # a reset of the current session has been processed
         self._cache: list[tuple[Any, Any]] = []
         self._error_pub = node.create_publisher(error_topic.msg_type, error_topic.name, error_topic.qos)
+        self.extra_subscribers = int(declare(node, "extra_subscribers", 0,  # one line: test_colcon greps it
+                                             "at a session's first reset, wait (at most 3 s) until each topic of "
+                                             "this node has this many subscribers besides the planner (1 with a "
+                                             "bag recorder: hdrl bringup sets it)", check=nonnegative))
+        self._watched: list[tuple[Any, int]] = []  # (publisher, subscribers it needs besides the extra ones)
+
+    def watch(self, replies: Sequence[Any] = (), views: Sequence[Any] = ()) -> None:
+        """The publishers :meth:`wait_for_subscribers` waits on: ``replies`` (the planner subscribes
+        to them: 1 + extra_subscribers) and ``views`` (extra_subscribers)."""
+        self._watched += [(pub, 1) for pub in replies] + [(pub, 0) for pub in views]
+
+    def wait_for_subscribers(self, timeout_s: float = SUBSCRIBER_WAIT_S) -> list[str]:
+        """Wait until every watched publisher has its subscribers matched (publisher side:
+        ``get_subscription_count``) or ``timeout_s`` passes; the topics still short, with a warning."""
+        n = self.extra_subscribers
+        deadline = time.monotonic() + timeout_s
+        while n > 0:
+            short = [pub.topic_name for pub, base in self._watched if pub.get_subscription_count() < base + n]
+            if not short:
+                break
+            if time.monotonic() >= deadline:
+                self.node.get_logger().warning(
+                    f"{len(short)} topic(s) without {n} subscriber(s) besides the planner after {timeout_s:g} s "
+                    f"(a bag may miss their first messages): {', '.join(short)}")
+                return short
+            time.sleep(0.005)  # DDS matches in its own threads: no spinning needed
+        return []
 
     def accept(self, msg, is_reset: bool = False) -> bool:
         session, seq = header_of(msg)
@@ -182,6 +223,7 @@ class LockstepServer:
                 return False
             self.session, self.last_seq, self.episode_ready, self._cache = session, -1, False, []
             self.node.get_logger().info(f"new lockstep session {session}")
+            self.wait_for_subscribers()
         if seq == self.last_seq:
             for pub, reply in self._cache:
                 pub.publish(reply)

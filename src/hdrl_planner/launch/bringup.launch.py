@@ -39,7 +39,7 @@ ARGUMENTS = {
     "policy": ("", "hover, random, greedy, learned or package.module:factory ('' = the parameter file's)"),
     "seed": ("", "episode seed ('' = the parameter file's)"),
     "real_time_factor": ("", "1 = wall clock, 0 = as fast as possible ('' = the parameter file's)"),
-    "record": ("true", "run the bag recorder (the planner then waits for it)"),
+    "record": ("true", "run the bag recorder (every node then waits for it)"),
     "run_dir": ("", "the recorder writes RUN_DIR/bag ('' = runs/<timestamp>)"),
     "params_dir": ("", "directory with <node>.yaml ('' = share/<pkg>/config of each package)"),
 }

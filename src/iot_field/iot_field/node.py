@@ -25,7 +25,9 @@ after every reset and slot; ``iot_field/jammer_map`` / ``sinr_map`` (OccupancyGr
 
 Parameters: ``scenario``, ``config``, ``overrides`` (must match the planner's; checked with a
 fingerprint at every reset), ``marker_rate_hz``, ``sinr_grid_range_db`` ([lo, hi] dB mapped to
-0..100 in ``sinr_map``), ``use_sim_time``.
+0..100 in ``sinr_map``), ``extra_subscribers`` (at a session's first reset, wait until each topic has
+this many subscribers besides the planner: a bag recorder; :class:`~hdrl_interfaces.runtime.LockstepServer`),
+``use_sim_time``.
 
 Run: ``hdrl run iot_field iot_field_node --ros-args -p scenario:=2`` (or ``python -m iot_field.node``).
 """
@@ -98,6 +100,9 @@ class IoTFieldNode(Node):
         self.sinr_map_pub = pub(OccupancyGrid, T.FIELD_SINR_MAP.name, T.FIELD_SINR_MAP.qos)
         self.sinr_db_pub = pub(T.FIELD_SINR_DB.msg_type, T.FIELD_SINR_DB.name, T.FIELD_SINR_DB.qos)
         self.markers_pub = pub(MarkerArray, T.FIELD_MARKERS.name, T.FIELD_MARKERS.qos)
+        self.server.watch(replies=[self.episode_pub, self.channel_pub, self.slot_pub],
+                          views=[self.remaining_pub, self.collected_pub, self.lost_pub, self.jammer_map_pub,
+                                 self.jammer_layer_pub, self.sinr_map_pub, self.sinr_db_pub, self.markers_pub])
         sub = self.create_subscription
         self.lockstep_subscriptions = [
             sub(T.FIELD_CMD_RESET.msg_type, T.FIELD_CMD_RESET.name, self.on_reset, T.FIELD_CMD_RESET.qos),

@@ -12,6 +12,8 @@ Parameters: ``scenario``, ``config``, ``overrides`` (must match the planner's; c
 fingerprint at every reset), ``viewer_rate_hz`` (re-publish pose and battery at this wall-clock
 rate for viewers; 0 = only on events), ``path_rate_hz`` (the growing path is published at most at
 this wall-clock rate, and always at reset, landing and empty battery), ``use_sim_time``;
+``extra_subscribers`` (at a session's first reset, wait until each topic has this many subscribers
+besides the planner: a bag recorder; :class:`~hdrl_interfaces.runtime.LockstepServer`);
 ``viewer_rate_hz`` and ``path_rate_hz`` are writable at runtime, the others read-only.  Message
 stamps are the sim time at which the pose/energy holds: the episode start after a reset, the end
 of the period after a flight (the fly command itself is stamped with the period's start).
@@ -71,6 +73,8 @@ class UavSimNode(Node):
         self.battery_pub = self.create_publisher(BatteryState, T.UAV_BATTERY.name, T.UAV_BATTERY.qos)
         self.path_pub = self.create_publisher(Path, T.UAV_PATH.name, T.UAV_PATH.qos)
         self.status_pub = self.create_publisher(String, T.UAV_STATUS.name, T.UAV_STATUS.qos)
+        self.server.watch(replies=[self.state_pub],
+                          views=[self.pose_pub, self.battery_pub, self.path_pub, self.status_pub])
         self.lockstep_subscriptions = [
             self.create_subscription(T.UAV_CMD_RESET.msg_type, T.UAV_CMD_RESET.name, self.on_reset,
                                      T.UAV_CMD_RESET.qos),

@@ -6,10 +6,11 @@ stage is up, waits for the planner to exit (mission done) or Ctrl-C (exit 130), 
 and prints where the run (bag, logs) is and the mission summary as recorded in the bag.
 
 Recording the whole mission: the recorder subscribes to every topic of the graph at start-up
-(``--preset hdrl``), and with it the planner gets ``extra_subscribers`` = 1 (0 with ``--no-record``):
-before its first message it waits until the recorder subscribes to every lockstep and mission topic,
-so that /clock, mission/*, uav/cmd/* and iot_field/cmd/* are recorded from the first message on
-(volatile messages published before a subscriber is matched are not delivered to it).  At the end
+(``--preset hdrl``), and with it every node gets ``extra_subscribers`` = 1 (0 with ``--no-record``):
+before its first message the planner waits until the recorder subscribes to every lockstep and
+mission topic, and each simulator node, at its first reset, until the recorder is matched to its
+own topics, so that every topic is recorded from the first message on (volatile messages published
+before a subscriber is matched are not delivered to it).  At the end
 the planner waits until mission/summary is acknowledged and then lingers ``linger_s`` (default 1 s)
 before it exits; the recorder is stopped last.
 
@@ -52,10 +53,8 @@ def bringup_specs(values: dict, run_dir: Path, *, record: bool = True, params_di
     """The supervised graph: recorder (stage 0, stopped last), then :func:`graph.graph_nodes`
     (sims stage 1, planner stage 2; the planner may exit).
 
-    With ``record``, the planner gets ``extra_subscribers`` = 1 (0 without, unless ``values`` sets
-    it): it waits until the recorder subscribes to every lockstep and mission topic before its first
-    message, so that the bag holds the whole mission, /clock, mission/*, uav/cmd/* and
-    iot_field/cmd/* included.
+    With ``record``, every node gets ``extra_subscribers`` = 1 (0 without, unless ``values`` sets
+    it, :func:`graph.graph_nodes`), so that the bag holds the whole mission from its first message.
     """
     specs = []
     if record:

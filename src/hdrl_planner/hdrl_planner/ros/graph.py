@@ -28,8 +28,8 @@ from typing import Any
 #: The nodes' own parameters are documented in their modules (uav_sim.node, iot_field.node,
 #: hdrl_planner.ros.planner_node); scenario/config/overrides must be equal for all three.
 GRAPH = {
-    "uav_sim": ("uav_sim", "uav_sim_node", "uav_sim", ("scenario", "config", "overrides")),
-    "iot_field": ("iot_field", "iot_field_node", "iot_field", ("scenario", "config", "overrides")),
+    "uav_sim": ("uav_sim", "uav_sim_node", "uav_sim", ("scenario", "config", "overrides", "extra_subscribers")),
+    "iot_field": ("iot_field", "iot_field_node", "iot_field", ("scenario", "config", "overrides", "extra_subscribers")),
     "planner": ("hdrl_planner", "planner", "planner",
                 ("scenario", "config", "overrides", "seed", "policy", "model_path", "real_time_factor",
                  "step_timeout_s", "startup_timeout_s", "extra_subscribers", "linger_s", "mirror")),
@@ -150,8 +150,9 @@ def graph_nodes(values: Mapping[str, Any], *, record: bool = True, params_dir: s
                 env: Mapping[str, str] | None = None) -> list[GraphNode]:
     """uav_sim, iot_field, planner (in start order) with their parameter files and parameters.
 
-    With ``record``, the planner gets ``extra_subscribers`` = 1 (0 without, unless ``values`` sets
-    it): it waits until the recorder subscribes to every lockstep and mission topic.
+    With ``record``, every node gets ``extra_subscribers`` = 1 (0 without, unless ``values`` sets
+    it): the planner waits until the recorder subscribes to every lockstep and mission topic, and
+    each simulator node, at its first reset, until its own topics are matched to the recorder.
     """
     if values.get("extra_subscribers") is None:
         values = {**values, "extra_subscribers": 1 if record else 0}

@@ -10,3 +10,9 @@ uav_sim:
     #                                               # files cannot give an empty list a type)
     viewer_rate_hz: 0.0    # re-publish pose and battery at this wall-clock rate (0 = only on events)
     path_rate_hz: 2.0      # publish uav/path at most this often (0 = every period)
+    # At a session's first reset, wait (at most 3 s) until each topic of this node has this many
+    # subscribers besides the planner (a bag recorder). `hdrl bringup` sets 1 (0 with --no-record).
+    extra_subscribers: 0
+    # At a session's first reset, wait (at most 3 s) until each topic of this node has this many
+    # subscribers besides the planner (a bag recorder). `hdrl bringup` sets 1 (0 with --no-record).
+    extra_subscribers: 0
