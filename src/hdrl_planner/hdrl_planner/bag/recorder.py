@@ -18,10 +18,11 @@ its type and QoS) are subscribed at start-up, before any publisher exists, so th
 that appears later is matched in its first discovery round instead of at the next graph poll
 (``hdrl bringup`` uses it).  Messages published before the match are still lost, and so is a
 latched message whose publisher exits before the match (DDS discovery of a new process can take
-seconds on a loaded machine): a publisher whose messages must all be in the bag -- the planner's
-commands, /clock and mission/summary -- has to wait, before publishing, until the recorder's
-subscription (node ``hdrl_recorder``) is matched, e.g. ``pub.get_subscription_count()`` or
-``node.get_subscriptions_info_by_topic(topic)`` listing it.
+seconds on a loaded machine): a publisher whose messages must all be in the bag has to wait,
+before publishing, until the recorder's subscription (node ``hdrl_recorder``) is matched to it,
+``pub.get_subscription_count()`` on the publisher's side.  The graph's nodes do so with
+``extra_subscribers`` = 1 (``hdrl bringup`` sets it): the planner for its commands, /clock and
+mission/*, uav_sim and iot_field for all their topics (``LockstepServer.wait_for_subscribers``).
 
 Timestamps (``--stamp``):
   receive  (default) the time the message was received (DDS reception timestamp, system clock,
