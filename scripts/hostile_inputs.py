@@ -252,6 +252,8 @@ def cases() -> list[Case]:
         out.append(Case(f"{where[0]}-model:folder", where))
     out.append(Case("episode-model:missing", ["episode", "--policy", "learned", "--model", "{d}/none.pt"]))
     out.append(Case("eval-model:missing", ["eval", "{d}/none.pt"]))
+    out.append(Case("eval-model:unknown-shipped-name", ["eval", "many_node"]))
+    out.append(Case("eval:unknown-reference", ["eval", "--references", "greedy,orcale"]))
     small_text = ydump(SMALL)
     # the shipped model flies any node count (a control); the paper-preset scenario-1 model only 7 nodes
     out.append(Case("episode-model:shipped-any-node-count", ["episode", "--policy", "learned", "--scenario",

@@ -83,7 +83,7 @@ def cmd_eval(args) -> int:
         from .actors_file import check_actors_fit
 
         check_actors_fit(resolve_model(args.model), load_scenario(args.scenario, cfg), cfg)
-    from .evaluate import evaluate, evaluate_policy, format_eval
+    from .evaluate import DEFAULT_REFERENCES, evaluate, evaluate_policy, format_eval, with_references
 
     if args.policy:
         if args.model:
@@ -95,6 +95,9 @@ def cmd_eval(args) -> int:
         result["algo"] = args.policy
     else:
         result = evaluate(resolve_model(args.model), args.scenario, cfg, args.episodes, args.seed, args.backend)
+    names = [n for n in (DEFAULT_REFERENCES if args.references is None else args.references) if n != args.policy]
+    if names:
+        result = with_references(result, args.scenario, cfg, names, args.episodes, args.seed)
     print(json_text(result) if args.json else format_eval(result))
     return 0
 
@@ -145,6 +148,9 @@ def register(sub) -> None:
     p.add_argument("--episodes", type=count(1), default=20)
     p.add_argument("--policy", default="", help="evaluate a reference policy instead (greedy, climb, reach, oracle, hover, random)")
     p.add_argument("--backend", default="direct", choices=("direct", "ros"))
+    p.add_argument("--references", type=reference_list, default=None, metavar="NAMES",
+                   help="reference policies flown on the same episodes, comma-separated (default greedy,oracle; "
+                        "'none' for none)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_eval)
 
@@ -152,6 +158,20 @@ def register(sub) -> None:
     p.add_argument("--paper-dims", action="store_true", help="use the paper's input sizes (1740/1744)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_cost_table)
+
+
+def reference_list(text: str) -> list[str]:
+    """``--references``: comma-separated reference policy names ('none' or '' for none)."""
+    import argparse
+
+    from ..policies import REFERENCE_POLICIES
+
+    names = [n.strip() for n in text.split(",") if n.strip() and n.strip() != "none"]
+    unknown = [n for n in names if n not in REFERENCE_POLICIES]
+    if unknown:
+        raise argparse.ArgumentTypeError(f"unknown reference policy {', '.join(unknown)} "
+                                         f"(known: {', '.join(REFERENCE_POLICIES)})")
+    return names
 
 
 def argparse_suppress():

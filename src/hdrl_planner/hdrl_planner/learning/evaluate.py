@@ -73,6 +73,28 @@ def evaluate(model: Path, scenario, config: Config, episodes: int, seed: int = 0
     return out
 
 
+#: The reference planners ``hdrl eval`` flies beside the evaluated one (README, References).
+DEFAULT_REFERENCES = ("greedy", "oracle")
+
+
+def with_references(result: dict, scenario, config: Config, names, episodes: int, seed: int = 0) -> dict:
+    """``result`` (of :func:`evaluate` or :func:`evaluate_policy`) with ``references``: per
+    reference policy in ``names``, its summary on the same evaluation episodes (the in-process
+    backend: the ROS one is the same bit for bit), the evaluated planner's mean reward minus the
+    reference's (``difference_mean``) and the episodes where the planner's reward is at least the
+    reference's (``at_least_episodes``)."""
+    from ..policies import load_policy
+
+    mine = result["per_episode_reward"]
+    refs = {}
+    for name in names:
+        r = evaluate_policy(load_policy(name, "", config), scenario, config, episodes, seed)
+        r["difference_mean"] = result["reward"]["mean"] - r["reward"]["mean"]
+        r["at_least_episodes"] = int(sum(m >= g for m, g in zip(mine, r["per_episode_reward"])))
+        refs[name] = r
+    return {**result, "references": refs}
+
+
 def format_eval(r: dict) -> str:
     def ms(key, unit=""):
         s = r[key]
@@ -88,5 +110,10 @@ def format_eval(r: dict) -> str:
               f"  landed         {100 * r['landed_rate']:.0f}% of episodes, crashed {100 * r['crashed_rate']:.0f}%"]
     if r.get("ceiling"):
         lines.append(f"  ceiling        {r['ceiling']:.2f} (mean reward = {100 * r['reward_fraction_of_ceiling']:.1f}% of it)")
+    planner = "the model" if "model" in r else r.get("algo", "the policy")
+    for name, ref in r.get("references", {}).items():
+        lines.append(f"  {name:<14} {ref['reward']['mean']:.2f} +- {ref['reward']['std']:.2f} on the same episodes: "
+                     f"{planner} {ref['difference_mean']:+.2f}, at least {name}'s reward in "
+                     f"{ref['at_least_episodes']} of {ref['episodes']}")
     lines += [f"  note           {note}" for note in r.get("notes", [])]
     return "\n".join(lines)
