@@ -24,7 +24,8 @@ def cmd_layouts(args) -> int:
         raise UsageError(str(exc)) from None
     for path in paths:
         sc = load_scenario(path, cfg)  # re-read: every written file is a valid scenario
-        print(f"wrote {path} ({sc.num_nodes} nodes, {len(sc.jammer_cells)} jammers)")
+        nodes, jammers = sc.num_nodes, len(sc.jammer_cells)
+        print(f"wrote {path} ({nodes} node{'s' * (nodes != 1)}, {jammers} jammer{'s' * (jammers != 1)})")
     return 0
 
 

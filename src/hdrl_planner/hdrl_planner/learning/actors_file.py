@@ -255,7 +255,7 @@ def node_count_note(meta: dict[str, Any], num_nodes: int) -> str | None:
         return None
     learned = str(counts[0]) if len(counts) == 1 else f"{counts[0]} to {counts[-1]}"
     note = (f"the model learned from layouts of {learned} nodes and flies {num_nodes} here; outside those "
-            f"counts it can lose to greedy (compare with --policy greedy)")
+            f"counts it can lose to greedy")
     others = []
     for name, path in shipped_models().items():
         try:
