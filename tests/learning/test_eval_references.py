@@ -4,6 +4,7 @@ evaluates (``--references``), and says by how much and in how many episodes the 
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 from hdrl_planner.cli import main
 from hdrl_planner.config import load_config
@@ -52,3 +53,68 @@ def test_an_unknown_reference_is_refused_naming_the_known_ones(capsys):
         main(["eval", "--references", "greedy,bogus"])
     assert exc.value.code == 2
     assert "--references: unknown reference policy bogus (known: hover, random, greedy" in capsys.readouterr().err
+
+
+def test_over_layouts_adds_up_each_layout_s_means():
+    from hdrl_planner.learning.evaluate import over_layouts
+
+    # planner 10 and 4 against greedy 9 and 6: means 7 and 7.5; at least greedy on the first only;
+    # a tie within TIE_TOLERANCE (1e-9) counts as at least
+    rows = [{"reward": {"mean": 10.0}, "references": {"greedy": {"reward": {"mean": 9.0}}}},
+            {"reward": {"mean": 4.0}, "references": {"greedy": {"reward": {"mean": 6.0}}}},
+            {"reward": {"mean": 5.0}, "references": {"greedy": {"reward": {"mean": 5.0 + 1e-12}}}}]
+    assert over_layouts(rows[:2]) == {"layouts": 2, "reward_mean": 7.0,
+                                      "references": {"greedy": {"reward_mean": 7.5, "at_least_layouts": 1}}}
+    assert over_layouts(rows)["references"]["greedy"]["at_least_layouts"] == 2
+
+
+def _layouts(folder, seeds_nodes):
+    import yaml
+
+    from hdrl_planner.layouts import random_scenario_dict
+
+    folder.mkdir()
+    for seed, nodes in seeds_nodes:
+        (folder / f"l{seed}.yaml").write_text(yaml.safe_dump(random_scenario_dict(seed, num_nodes=nodes)))
+    return folder
+
+
+def test_a_folder_of_layouts_is_evaluated_layout_by_layout(tmp_path, capsys):
+    folder = _layouts(tmp_path / "mine", [(11, 4), (12, 7)])
+    r = _eval(capsys, "--scenario", str(folder), "--episodes", "1", "--references", "greedy")
+    assert [row["file"] for row in r["layouts"]] == ["l11.yaml", "l12.yaml"]
+    # each row is what hdrl eval says of that file alone; the 4-node layout flies the many-node
+    # model, the 7-node one the 7-node model (the shipped planner picks by node count)
+    for row in r["layouts"]:
+        alone = _eval(capsys, "--scenario", str(folder / row["file"]), "--episodes", "1", "--references", "greedy")
+        assert row == {"file": row["file"], **alone}
+    assert [Path(row["model"]).name for row in r["layouts"]] == ["tbh_ddpg_many_nodes.pt", "tbh_ddpg_default.pt"]
+    assert r["summary"]["reward_mean"] == sum(row["reward"]["mean"] for row in r["layouts"]) / 2
+    assert main(["eval", "--scenario", str(folder), "--episodes", "1", "--references", "greedy"]) == 0
+    out, err = capsys.readouterr()
+    assert "over 2 layouts in" in out and "the planner's mean reward is at least greedy's on" in out
+    assert "layout 2/2 l12.yaml: reward" in err  # progress on stderr
+
+
+def test_a_broken_file_in_the_folder_stops_everything_before_anything_flies(tmp_path, capsys):
+    folder = _layouts(tmp_path / "mine", [(11, 4)])
+    (folder / "bad.yaml").write_text("name: bad\nmap: [\"TT\"]\n")
+    assert main(["eval", "--scenario", str(folder), "--episodes", "1"]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and "bad.yaml" in err and "layout 1/" not in err
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert main(["eval", "--scenario", str(empty)]) == 2
+    assert f"{empty}: no scenario files (*.yaml, *.yml) in this folder" in capsys.readouterr().err
+
+
+def test_a_model_that_fits_none_of_the_layouts_is_refused_once_per_layout_named(tmp_path, capsys):
+    from hdrl_planner.learning.actors_file import SHIPPED_MODELS_DIR
+
+    # the paper-preset model flies 7 nodes only: three 4-node layouts, the first two problems in
+    # full, the third by its file name
+    folder = _layouts(tmp_path / "mine", [(11, 4), (12, 4), (13, 4)])
+    assert main(["eval", str(SHIPPED_MODELS_DIR / "tbh_ddpg_scenario1.pt"), "--scenario", str(folder)]) == 2
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 3 and all("has 4 nodes" in line for line in lines[:2])
+    assert lines[2] == f"error: and 1 more layouts of {folder} the model does not fit: l13.yaml"

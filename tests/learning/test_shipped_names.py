@@ -15,6 +15,7 @@ from hdrl_planner.cli import main
 from hdrl_planner.layouts import random_scenario_dict
 from hdrl_planner.learning.actors_file import (SHIPPED_MODELS_DIR, learned_node_counts, node_count_note,
                                                read_actors_meta, resolve_actors_path)
+from hdrl_planner.learning.cli import resolve_model
 
 MANY = SHIPPED_MODELS_DIR / "tbh_ddpg_many_nodes.pt"
 #: the metadata that decides the note: TBH-DDPG with the pooled upper and the per-node lower actor
@@ -64,21 +65,34 @@ def _eval_json(capsys, *args) -> dict:
 def test_eval_reports_the_note_and_flies_the_shipped_model_by_name(tmp_path, capsys):
     layout = tmp_path / "nine.yaml"
     layout.write_text(yaml.safe_dump(random_scenario_dict(5, num_nodes=9)))
-    default = _eval_json(capsys, "--scenario", str(layout))
+    default = _eval_json(capsys, "default", "--scenario", str(layout))
     assert (default["num_nodes"], default["learned_node_counts"]) == (9, [7])
     assert default["notes"] == [node_count_note(read_actors_meta("default")[1], 9)]
     many = _eval_json(capsys, "many_nodes", "--scenario", str(layout))
     assert many["model"] == str(MANY) and many["notes"] == []
-    assert main(["eval", "--scenario", str(layout), "--episodes", "1"]) == 0
+    assert main(["eval", "default", "--scenario", str(layout), "--episodes", "1"]) == 0
     assert "\n  note           the model learned from layouts of 7 nodes and flies 9 here" in capsys.readouterr().out
+
+
+def test_with_no_model_the_shipped_planner_picks_the_model_by_node_count(tmp_path, capsys):
+    # 7 nodes: the 7-node model; any other count: the many-node one (above it at every other count
+    # measured), so that the default planner raises no note between 3 and 32 nodes
+    assert resolve_model(None) == resolve_model(None, 7) == SHIPPED_MODELS_DIR / "tbh_ddpg_default.pt"
+    assert resolve_model(None, 9) == resolve_model(None, 2) == MANY
+    layout = tmp_path / "nine.yaml"
+    layout.write_text(yaml.safe_dump(random_scenario_dict(5, num_nodes=9)))
+    r = _eval_json(capsys, "--scenario", str(layout))
+    assert (r["model"], r["learned_node_counts"], r["notes"]) == (str(MANY), [3, 5, 7, 10, 14, 20, 32], [])
+    assert _eval_json(capsys, "--scenario", "2")["model"] == str(SHIPPED_MODELS_DIR / "tbh_ddpg_default.pt")
 
 
 def test_an_episode_prints_the_note_on_stderr_and_keeps_stdout_one_json_object(tmp_path, capsys):
     layout = tmp_path / "nine.yaml"
     layout.write_text(yaml.safe_dump(random_scenario_dict(5, num_nodes=9)))
-    assert main(["episode", "--policy", "learned", "--scenario", str(layout), "--json"]) == 0
+    assert main(["episode", "--policy", "learned", "--model", "default", "--scenario", str(layout), "--json"]) == 0
     out, err = capsys.readouterr()
     assert json.loads(out)["scenario"] == "random-5"  # the whole of stdout is the summary
     assert err.startswith("note: the model learned from layouts of 7 nodes and flies 9 here")
-    assert main(["episode", "--policy", "learned", "--model", "many_nodes", "--scenario", str(layout)]) == 0
-    assert "note:" not in capsys.readouterr().err
+    for model in (["--model", "many_nodes"], []):  # by name, and as the shipped planner for 9 nodes
+        assert main(["episode", "--policy", "learned", *model, "--scenario", str(layout)]) == 0
+        assert "note:" not in capsys.readouterr().err

@@ -236,6 +236,25 @@ def load_scenario(ref: str | int | Path, config: Config | None = None) -> Scenar
     return scenario_from_dict(data, str(path), config)
 
 
+def load_scenario_folder(folder: str | Path, config: Config | None = None) -> list[tuple[Path, Scenario]]:
+    """(file, scenario) of every scenario file of ``folder`` (``*.yaml``, ``*.yml``; sorted by name),
+    each validated; one ConfigError with every file's problems, so nothing flies until all are
+    right.  A folder without scenario files is an error, not an empty set."""
+    folder = Path(folder)
+    files = sorted([*folder.glob("*.yaml"), *folder.glob("*.yml")])
+    if not files:
+        raise ConfigError([f"{folder}: no scenario files (*.yaml, *.yml) in this folder"])
+    out, problems = [], []
+    for path in files:
+        try:
+            out.append((path, load_scenario(path, config)))
+        except ConfigError as exc:
+            problems += exc.problems
+    if problems:
+        raise ConfigError(problems)
+    return out
+
+
 # ---- what a node must agree on ---------------------------------------------------------------------
 def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:
     """The scenario as the YAML mapping :func:`scenario_from_dict` reads."""

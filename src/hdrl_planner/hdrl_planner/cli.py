@@ -58,7 +58,7 @@ def add_common(p: argparse.ArgumentParser, policy: bool = True, seed: bool = Tru
                        help="hover, random, greedy, climb, reach, field, oracle (reference policies), learned (trained actors: "
                             "--model, default the shipped TBH-DDPG planner) or package.module:factory (default greedy)")
         p.add_argument("--model", default="", help="actors file for --policy learned, or a shipped model's name "
-                       "(many_nodes; default: the shipped default model)")
+                       "(many_nodes; default: the shipped planner for the scenario's node count)")
 
 
 def config_from_args(args) -> Config:

@@ -13,7 +13,7 @@ node and ``hdrl bringup``) knows these names:
   ``random``, ``greedy``, and the oracle planner with its climb, reach and field rules
   (:mod:`hdrl_planner.oracle`; they label the upper level's states in training, ``agent.upper_expert``);
 * ``learned`` (aliases ``model``, ``trained``): trained actors from ``model_path`` (default: the
-  shipped model), :func:`hdrl_planner.learning.learned.load`;
+  shipped planner for the scenario's node count), :func:`hdrl_planner.learning.learned.load`;
 * any name added with :func:`register_policy_loader`;
 * ``package.module:factory``: ``factory(model_path, config)`` returns the policy (plug-in hook).
 

@@ -67,38 +67,73 @@ def cmd_train(args) -> int:
     return 0
 
 
-def resolve_model(ref: str | None) -> Path:
+def resolve_model(ref: str | None, num_nodes: int | None = None) -> Path:
     """A model path: an actors file, a run directory (its actors.pt), a shipped model's name
-    (``many_nodes``), or None for the shipped default."""
+    (``many_nodes``), or None for the shipped planner of ``num_nodes`` nodes (:func:`default_model_path`)."""
     from .actors_file import resolve_actors_path
     from .learned import default_model_path
 
-    return default_model_path() if ref is None else resolve_actors_path(ref)
+    return default_model_path(num_nodes) if ref is None else resolve_actors_path(ref)
 
 
 def cmd_eval(args) -> int:
+    from hdrl_interfaces.config import ConfigError
+    from hdrl_interfaces.scenario import load_scenario, load_scenario_folder
+
     cfg = config_from_args(args)
+    if args.policy and args.model:
+        raise UsageError("eval: give a MODEL or --policy, not both")
+    folder = Path(args.scenario).is_dir()
+    scenarios = ([(p.name, sc) for p, sc in load_scenario_folder(args.scenario, cfg)] if folder
+                 else [("", load_scenario(args.scenario, cfg))])
+    models = [None if args.policy else resolve_model(args.model, sc.num_nodes) for _, sc in scenarios]
     if not args.policy:  # a file that is not a model, or a model for another scenario: refused before torch loads
-        from hdrl_interfaces.scenario import load_scenario
         from .actors_file import check_actors_fit
 
-        check_actors_fit(resolve_model(args.model), load_scenario(args.scenario, cfg), cfg)
-    from .evaluate import DEFAULT_REFERENCES, evaluate, evaluate_policy, format_eval, with_references
+        problems, unfit = [], []
+        for model, (label, sc) in zip(models, scenarios):
+            try:
+                check_actors_fit(model, sc, cfg)
+            except ConfigError as exc:
+                problems += [p for p in exc.problems if p not in problems]
+                unfit.append(label)
+        if len(unfit) > 2:  # a folder: the first two in full, then the other layouts by name
+            problems = problems[:2] + [f"and {len(unfit) - 2} more layouts of {args.scenario} the model does not "
+                                       f"fit: {', '.join(unfit[2:])}"]
+        if problems:
+            raise ConfigError(problems)
+    from .evaluate import (DEFAULT_REFERENCES, evaluate, evaluate_policy, format_eval, format_eval_layouts,
+                           over_layouts, with_references)
 
+    policy = None
     if args.policy:
-        if args.model:
-            raise UsageError("eval: give a MODEL or --policy, not both")
         from ..policies import load_policy  # the one policy registry
 
         policy = load_policy(args.policy, "", cfg)
-        result = evaluate_policy(policy, args.scenario, cfg, args.episodes, args.seed, args.backend)
-        result["algo"] = args.policy
-    else:
-        result = evaluate(resolve_model(args.model), args.scenario, cfg, args.episodes, args.seed, args.backend)
     names = [n for n in (DEFAULT_REFERENCES if args.references is None else args.references) if n != args.policy]
-    if names:
-        result = with_references(result, args.scenario, cfg, names, args.episodes, args.seed)
-    print(json_text(result) if args.json else format_eval(result))
+    results, t0 = [], time.monotonic()
+    for k, (model, (label, sc)) in enumerate(zip(models, scenarios)):
+        if policy is not None:
+            result = {**evaluate_policy(policy, sc, cfg, args.episodes, args.seed, args.backend),
+                      "algo": args.policy, "num_nodes": sc.num_nodes}
+        else:
+            result = evaluate(model, sc, cfg, args.episodes, args.seed, args.backend)
+        if names:
+            result = with_references(result, sc, cfg, names, args.episodes, args.seed)
+        if folder:
+            result = {"file": label, **result}
+            took = time.monotonic() - t0
+            print(f"layout {k + 1}/{len(scenarios)} {label}: reward {result['reward']['mean']:.2f} "
+                  f"({took:.0f} s, ETA {took / (k + 1) * (len(scenarios) - k - 1):.0f} s)", file=sys.stderr, flush=True)
+        results.append(result)
+    if not folder:
+        print(json_text(results[0]) if args.json else format_eval(results[0]))
+        return 0
+    summary = over_layouts(results)
+    if args.json:
+        print(json_text({"folder": args.scenario, "summary": summary, "layouts": results}))
+    else:
+        print(format_eval_layouts(args.scenario, results, summary))
     return 0
 
 
@@ -142,7 +177,8 @@ def register(sub) -> None:
                    help="with --resume RUN: write RUN/actors_latest.pt from its last checkpoint and stop")
     p.set_defaults(func=cmd_train)
 
-    p = sub.add_parser("eval", help="evaluate a trained model (default: the shipped TBH-DDPG planner)")
+    p = sub.add_parser("eval", help="evaluate a trained model (default: the shipped TBH-DDPG planner) on a scenario "
+                       "or a folder of them, beside greedy and the oracle")
     p.add_argument("model", nargs="?", default=None, help="actors file, run directory or a shipped model's name (default, many_nodes, scenario1)")
     add_common(p, policy=False)
     p.add_argument("--episodes", type=count(1), default=20)

@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from ..bounds import reward_ceiling, with_ceiling
+from ..layouts import TIE_TOLERANCE
 from hdrl_interfaces.config import Config
 from ..runner import run_episode
 from .actors_file import learned_node_counts
@@ -90,9 +91,56 @@ def with_references(result: dict, scenario, config: Config, names, episodes: int
     for name in names:
         r = evaluate_policy(load_policy(name, "", config), scenario, config, episodes, seed)
         r["difference_mean"] = result["reward"]["mean"] - r["reward"]["mean"]
-        r["at_least_episodes"] = int(sum(m >= g for m, g in zip(mine, r["per_episode_reward"])))
+        r["at_least_episodes"] = int(sum(m >= g - TIE_TOLERANCE for m, g in zip(mine, r["per_episode_reward"])))
         refs[name] = r
     return {**result, "references": refs}
+
+
+def over_layouts(results: list[dict]) -> dict:
+    """What a folder of layouts adds up to (``hdrl eval --scenario FOLDER``): the mean over the
+    layouts of each one's mean reward, and per reference its mean and the layouts where the
+    planner's mean reward is at least the reference's (``at_least_layouts``)."""
+    out = {"layouts": len(results), "reward_mean": float(np.mean([r["reward"]["mean"] for r in results]))}
+    refs = {}
+    for name in results[0].get("references", {}):
+        means = [(r["reward"]["mean"], r["references"][name]["reward"]["mean"]) for r in results]
+        refs[name] = {"reward_mean": float(np.mean([g for _, g in means])),
+                      "at_least_layouts": int(sum(m >= g - TIE_TOLERANCE for m, g in means))}
+    out["references"] = refs
+    return out
+
+
+def format_eval_layouts(folder: str, results: list[dict], summary: dict) -> str:
+    """The table of ``hdrl eval --scenario FOLDER``: a row per layout, the mean, the counts, the notes."""
+    first = results[0]
+
+    def nodes_of(model: str) -> str:  # the layouts' node counts a model flew (the default planner: two models)
+        counts = sorted({r["num_nodes"] for r in results if r.get("model") == model})
+        return f"the layouts of {', '.join(map(str, counts))} node{'s' * (counts != [1])}"
+
+    names = list(first.get("references", {}))
+    lines = [f"evaluation: {first.get('algo', 'policy')} over {len(results)} layouts in {folder}, "
+             f"{first['episodes']} episodes each, noise-free"]
+    models = list(dict.fromkeys(r["model"] for r in results if "model" in r))
+    lines += [f"  model          {m}" + (f" ({nodes_of(m)})" if len(models) > 1 else "") for m in models]
+    width = max(len("layout"), *(len(r["file"]) for r in results))
+    head = f"  {'layout':<{width}}  nodes  {'reward':>9}" + "".join(f"  {n:>9}" for n in names)
+    lines.append(head)
+    for r in results:
+        lines.append(f"  {r['file']:<{width}}  {r['num_nodes']:>5}  {r['reward']['mean']:>9.2f}"
+                     + "".join(f"  {r['references'][n]['reward']['mean']:>9.2f}" for n in names))
+    lines.append(f"  {'mean':<{width}}  {'':>5}  {summary['reward_mean']:>9.2f}"
+                 + "".join(f"  {summary['references'][n]['reward_mean']:>9.2f}" for n in names))
+    planner = ("the model" if len(models) == 1 else "the planner") if models else first.get("algo", "the policy")
+    if names:
+        counts = ", ".join(f"{n}'s on {summary['references'][n]['at_least_layouts']} of {len(results)}" for n in names)
+        lines.append(f"  {planner}'s mean reward is at least {counts} layouts")
+    notes = {}
+    for r in results:
+        for note in r.get("notes", []):
+            notes.setdefault(note, []).append(r["file"])
+    lines += [f"  note ({', '.join(files)}): {note}" for note, files in notes.items()]
+    return "\n".join(lines)
 
 
 def format_eval(r: dict) -> str:

@@ -24,12 +24,19 @@ from .algorithms import Dims, make_agent
 from .features import FieldSettings, StateEncoder
 
 #: The shipped default planner: TBH-DDPG actors (default preset) trained on randomised layouts
-#: (see models/README.md).
+#: of the images' 7 nodes (see models/README.md) ...
 DEFAULT_MODEL = "tbh_ddpg_default.pt"
+#: ... and the one trained over 3 to 32 nodes, which the default planner flies on any other count:
+#: it is above the 7-node model at every other count measured (3, 5, 10, 14, 20, 32 nodes) and 0.9
+#: below it on 7 (models/README.md, "tbh_ddpg_many_nodes.pt").
+MANY_NODES_MODEL = "tbh_ddpg_many_nodes.pt"
 
 
-def default_model_path() -> Path:
-    path = PACKAGE_DIR / "models" / DEFAULT_MODEL
+def default_model_path(num_nodes: int | None = None) -> Path:
+    """The shipped planner for a scenario of ``num_nodes`` nodes: :data:`DEFAULT_MODEL` for the
+    images' 7 (or no count given), :data:`MANY_NODES_MODEL` for any other."""
+    name = DEFAULT_MODEL if num_nodes in (None, IMAGE_NODES) else MANY_NODES_MODEL
+    path = PACKAGE_DIR / "models" / name
     if not path.exists():
         raise FileNotFoundError(f"the shipped model {path} is missing; train one with `hdrl train` "
                                 "or pass a model path")
@@ -38,9 +45,10 @@ def default_model_path() -> Path:
 
 def load(model_path: str, config: Config, scenario=None) -> LearnedPolicy:
     """The policy registry's loader of ``learned`` (aliases ``model``, ``trained``): the actors at
-    ``model_path`` (default: the shipped model).  With ``scenario``, a model that cannot fly it is
-    refused (ConfigError) before torch loads."""
-    path = model_path or default_model_path()
+    ``model_path`` (default: the shipped planner for the scenario's node count,
+    :func:`default_model_path`).  With ``scenario``, a model that cannot fly it is refused
+    (ConfigError) before torch loads."""
+    path = model_path or default_model_path(scenario.num_nodes if scenario is not None else None)
     if scenario is not None:
         check_actors_fit(path, scenario, config)
     else:

@@ -56,7 +56,7 @@ class PlannerNode(Node):
         self.seed = int(declare(self, "seed", 0, "episode seed (jammer draw, shadowing, random policy)"))
         self.policy_name = declare(self, "policy", "greedy", "hover, random, greedy, learned or package.module:factory")
         self.model_path = declare(self, "model_path", "", "trained actors file for policy 'learned', or a "
-                                  "shipped model's name (many_nodes); '' = the shipped default")
+                                  "shipped model's name (many_nodes); '' = the shipped planner for the scenario's node count")
         # writable at runtime (checked and applied by node_common's on-set callback)
         self.real_time_factor = declare(self, "real_time_factor", 1.0,
                                         "sim time speed: 1 = wall clock, larger = faster, 0 = as fast as possible "
