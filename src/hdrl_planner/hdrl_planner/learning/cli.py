@@ -76,8 +76,28 @@ def resolve_model(ref: str | None, num_nodes: int | None = None) -> Path:
     return default_model_path(num_nodes) if ref is None else resolve_actors_path(ref)
 
 
-def cmd_eval(args) -> int:
+def check_models_fit(models: list[Path], scenarios: list[tuple[str, object]], cfg, where: str) -> None:
+    """ConfigError unless each model can fly its scenario (a file that is not a model, or a model
+    for another node count: refused before torch loads); of a folder's layouts, the first two
+    problems in full, then the other layouts by name."""
     from hdrl_interfaces.config import ConfigError
+    from .actors_file import check_actors_fit
+
+    problems, unfit = [], []
+    for model, (label, sc) in zip(models, scenarios):
+        try:
+            check_actors_fit(model, sc, cfg)
+        except ConfigError as exc:
+            problems += [p for p in exc.problems if p not in problems]
+            unfit.append(label)
+    if len(unfit) > 2:
+        problems = problems[:2] + [f"and {len(unfit) - 2} more layouts of {where} the model does not "
+                                   f"fit: {', '.join(unfit[2:])}"]
+    if problems:
+        raise ConfigError(problems)
+
+
+def cmd_eval(args) -> int:
     from hdrl_interfaces.scenario import load_scenario, load_scenario_folder
 
     cfg = config_from_args(args)
@@ -87,21 +107,8 @@ def cmd_eval(args) -> int:
     scenarios = ([(p.name, sc) for p, sc in load_scenario_folder(args.scenario, cfg)] if folder
                  else [("", load_scenario(args.scenario, cfg))])
     models = [None if args.policy else resolve_model(args.model, sc.num_nodes) for _, sc in scenarios]
-    if not args.policy:  # a file that is not a model, or a model for another scenario: refused before torch loads
-        from .actors_file import check_actors_fit
-
-        problems, unfit = [], []
-        for model, (label, sc) in zip(models, scenarios):
-            try:
-                check_actors_fit(model, sc, cfg)
-            except ConfigError as exc:
-                problems += [p for p in exc.problems if p not in problems]
-                unfit.append(label)
-        if len(unfit) > 2:  # a folder: the first two in full, then the other layouts by name
-            problems = problems[:2] + [f"and {len(unfit) - 2} more layouts of {args.scenario} the model does not "
-                                       f"fit: {', '.join(unfit[2:])}"]
-        if problems:
-            raise ConfigError(problems)
+    if not args.policy:
+        check_models_fit(models, scenarios, cfg, args.scenario)
     from .evaluate import (DEFAULT_REFERENCES, evaluate, evaluate_policy, format_eval, format_eval_layouts,
                            over_layouts, with_references)
 
