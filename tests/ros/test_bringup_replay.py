@@ -303,6 +303,8 @@ def test_learned_policy_mission_through_the_graph_equals_direct(tmp_path, capsys
     replayed = capsys.readouterr()
     assert replayed.out == json.dumps(want) + "\n"  # the recomputed summary, bit for bit
     assert "matches the recorded mission/summary exactly" in replayed.err  # and the planner's own
+    # the planner's log names the model the shipped planner picked for scenario 1's 7 nodes
+    assert f"mission: scenario-1, policy learned ({MODEL}), seed 0" in (run / "logs" / "planner.log").read_text()
 
 
 # ---- several and aborted episodes in one bag -------------------------------------------------------

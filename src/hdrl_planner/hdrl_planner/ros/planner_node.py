@@ -101,8 +101,9 @@ def fly_mission(node: PlannerNode, executor) -> int:
                            real_time_factor=node.real_time_factor, mirror=node.mirror)
     node.link = sim.link  # runtime changes of real_time_factor / step_timeout_s now reach it
     sim.link.wait_for_graph(node.startup_timeout_s, extra_subscribers=node.extra_subscribers)
-    log.info(f"mission: {sc.name}, policy {node.policy_name}, seed {node.seed}, "
-             f"real_time_factor {node.real_time_factor:g}")
+    model = getattr(node.policy, "source", None)  # trained actors: which file (the shipped planner picks by count)
+    log.info(f"mission: {sc.name}, policy {node.policy_name}" + (f" ({model})" if model else "")
+             + f", seed {node.seed}, real_time_factor {node.real_time_factor:g}")
     summary = run_episode(sim, node.policy, node.seed)
     for line in format_summary(summary).splitlines():
         log.info(line)
