@@ -80,10 +80,10 @@ def _layouts(folder, seeds_nodes):
 
 
 def test_a_folder_of_layouts_is_evaluated_layout_by_layout(tmp_path, capsys):
-    folder = _layouts(tmp_path / "mine", [(11, 4), (12, 7)])
+    folder = _layouts(tmp_path / "mine", [(11, 10), (12, 7)])
     r = _eval(capsys, "--scenario", str(folder), "--episodes", "1", "--references", "greedy")
     assert [row["file"] for row in r["layouts"]] == ["l11.yaml", "l12.yaml"]
-    # each row is what hdrl eval says of that file alone; the 4-node layout flies the many-node
+    # each row is what hdrl eval says of that file alone; the 10-node layout flies the many-node
     # model, the 7-node one the 7-node model (the shipped planner picks by node count)
     for row in r["layouts"]:
         alone = _eval(capsys, "--scenario", str(folder / row["file"]), "--episodes", "1", "--references", "greedy")

@@ -246,26 +246,49 @@ def learned_node_counts(meta: dict[str, Any]) -> tuple[int, ...]:
     return layout_node_counts(counts)
 
 
-def node_count_note(meta: dict[str, Any], num_nodes: int) -> str | None:
+#: The shipped planner (no model file given) flies these: the 7-node model below
+#: :data:`MANY_NODES_FROM` nodes, the many-node one from there on (models/README.md: the two are
+#: within about 1 of each other at 3 to 6 nodes, the 7-node model is 5-10 above at 8 and 9, the
+#: many-node one 12 above at 10 and more beyond).
+SHIPPED_7_NODES, SHIPPED_MANY_NODES = "tbh_ddpg_default.pt", "tbh_ddpg_many_nodes.pt"
+MANY_NODES_FROM = 10
+
+
+def shipped_planner_model(num_nodes: int | None = None) -> Path:
+    """The shipped planner's model for a scenario of ``num_nodes`` nodes (None: the 7-node one)."""
+    many = num_nodes is not None and num_nodes >= MANY_NODES_FROM
+    return SHIPPED_MODELS_DIR / (SHIPPED_MANY_NODES if many else SHIPPED_7_NODES)
+
+
+def _same_file(a, b: Path) -> bool:
+    try:
+        return Path(resolve_actors_path(a)).resolve() == b.resolve()
+    except (ConfigError, OSError):
+        return False
+
+
+def node_count_note(meta: dict[str, Any], num_nodes: int, path=None) -> str | None:
     """A caution (or None) where a model that flies any node count flies ``num_nodes`` outside the
-    range of counts it learned from: it flies them, but nothing measured it there.  Names the
-    shipped models whose range holds ``num_nodes``."""
+    range of counts it learned from: it flies them, but nothing measured it there.  None for the
+    shipped planner's own model for that count (``path``: measured, models/README.md); else it
+    names the shipped planner's model for ``num_nodes`` where that one learned from the count."""
     counts = learned_node_counts(meta)
     if not flies_any_node_count(meta) or counts[0] <= num_nodes <= counts[-1]:
+        return None
+    choice = shipped_planner_model(num_nodes)
+    if path is not None and _same_file(path, choice):
         return None
     learned = str(counts[0]) if len(counts) == 1 else f"{counts[0]} to {counts[-1]}"
     note = (f"the model learned from layouts of {learned} nodes and flies {num_nodes} here; outside those "
             f"counts it can lose to greedy")
-    others = []
-    for name, path in shipped_models().items():
-        try:
-            c = learned_node_counts(read_actors_meta(path)[1])
-        except ConfigError:  # pragma: no cover - a damaged install
-            continue
-        if c[0] <= num_nodes <= c[-1] and c != counts:
-            others.append(f"{name} learned from {c[0]} to {c[-1]} nodes")
-    if others:
-        note += f". The shipped model {' and '.join(others)} (models/README.md)"
+    try:
+        c = learned_node_counts(read_actors_meta(choice)[1])
+    except ConfigError:  # pragma: no cover - a damaged install
+        return note
+    if c[0] <= num_nodes <= c[-1]:
+        name = choice.stem.removeprefix(SHIPPED_PREFIX)
+        note += (f". The shipped planner flies {name} on {num_nodes} nodes (learned from {c[0]} to {c[-1]}; "
+                 f"models/README.md)")
     return note
 
 

@@ -16,27 +16,20 @@ import numpy as np
 
 from hdrl_interfaces.config import IMAGE_NODES, AgentConfig, Config, ConfigError, LevelConfig
 from hdrl_interfaces.inputs import short
-from .. import PACKAGE_DIR
-from .actors_file import (check_actors_fit, describe_actors, fit_hint, fit_problem, flies_any_node_count,
-                          node_count_note,
-                          read_actors_meta)
+from .actors_file import (SHIPPED_7_NODES, check_actors_fit, describe_actors, fit_hint, fit_problem,
+                          flies_any_node_count, node_count_note, read_actors_meta, shipped_planner_model)
 from .algorithms import Dims, make_agent
 from .features import FieldSettings, StateEncoder
 
-#: The shipped default planner: TBH-DDPG actors (default preset) trained on randomised layouts
-#: of the images' 7 nodes (see models/README.md) ...
-DEFAULT_MODEL = "tbh_ddpg_default.pt"
-#: ... and the one trained over 3 to 32 nodes, which the default planner flies on any other count:
-#: it is above the 7-node model at every other count measured (3, 5, 10, 14, 20, 32 nodes) and 0.9
-#: below it on 7 (models/README.md, "tbh_ddpg_many_nodes.pt").
-MANY_NODES_MODEL = "tbh_ddpg_many_nodes.pt"
+#: The shipped 7-node model: TBH-DDPG actors (default preset) trained on randomised layouts (see
+#: models/README.md); the shipped planner flies it below MANY_NODES_FROM nodes, and
+#: ``tbh_ddpg_many_nodes.pt`` (trained over 3 to 32 nodes) from there on.
+DEFAULT_MODEL = SHIPPED_7_NODES
 
 
 def default_model_path(num_nodes: int | None = None) -> Path:
-    """The shipped planner for a scenario of ``num_nodes`` nodes: :data:`DEFAULT_MODEL` for the
-    images' 7 (or no count given), :data:`MANY_NODES_MODEL` for any other."""
-    name = DEFAULT_MODEL if num_nodes in (None, IMAGE_NODES) else MANY_NODES_MODEL
-    path = PACKAGE_DIR / "models" / name
+    """The shipped planner's model for a scenario of ``num_nodes`` nodes (:func:`.actors_file.shipped_planner_model`)."""
+    path = shipped_planner_model(num_nodes)
     if not path.exists():
         raise FileNotFoundError(f"the shipped model {path} is missing; train one with `hdrl train` "
                                 "or pass a model path")
@@ -173,7 +166,7 @@ class LearnedPolicy:
     def node_count_note(self, num_nodes: int) -> str | None:
         """A caution where ``num_nodes`` lies outside the node counts the model learned from
         (:func:`.actors_file.node_count_note`)."""
-        return node_count_note(self.meta, num_nodes)
+        return node_count_note(self.meta, num_nodes, self.source)
 
     def check_scenario(self, scenario, config) -> None:
         """ConfigError unless these actors can fly ``scenario`` under ``config`` (before a mission)."""
