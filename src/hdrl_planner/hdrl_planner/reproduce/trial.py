@@ -56,6 +56,41 @@ REPORT_EVERY_S = 5.0
 CHECKPOINT_EVERY = 50  # episodes between checkpoints (an interrupted trial loses at most these)
 
 
+#: Modules no trial runs (the ROS side: they need rclpy), left out of :func:`load_trial_code`.
+NOT_TRIAL_CODE = re.compile(r"\.(ros|bag|launch|node|runtime|fastwait|rosenv)(\.|$)|\.__main__$")
+TRIAL_PACKAGES = ("hdrl_interfaces", "uav_sim", "iot_field", "hdrl_planner")
+
+
+def load_trial_code() -> list[str]:
+    """Import every module a trial may run (all of :data:`TRIAL_PACKAGES` but :data:`NOT_TRIAL_CODE`),
+    so that a sweep runs the code it started with to the end.  A module imported lazily hours
+    later is read from the working tree as it is then: edited or checked out meanwhile, it can fail
+    against the modules already loaded (seen: two trials that trained 2500 episodes failed their
+    evaluation with an ImportError after an edit of learning/).  Returns the modules imported now."""
+    import importlib
+    import pkgutil
+
+    loaded = []
+
+    def walk(name: str) -> None:
+        try:
+            module = importlib.import_module(name)
+        except ImportError:  # an optional dependency this machine lacks: a trial that needs it fails as before
+            return
+        if not hasattr(module, "__path__"):
+            return
+        for info in pkgutil.iter_modules(module.__path__, name + "."):
+            if NOT_TRIAL_CODE.search(info.name):
+                continue
+            if info.name not in sys.modules:
+                loaded.append(info.name)
+            walk(info.name)
+
+    for package in TRIAL_PACKAGES:
+        walk(package)
+    return loaded
+
+
 class FileSink:
     """Writes results under a root directory (the serial path, and the Ray sink actor's body)."""
 
@@ -438,6 +473,7 @@ def run_trial(work: dict, root: str | Path, runs_root: str | Path, sink=None,
     :class:`~hdrl_planner.learning.stopping.StopRequested`, with a checkpoint).
     ``sweep``: the (process id, host) of the sweep's process, written into the lock where it is
     not this process (a Ray trial's driver: the one to signal, :mod:`.lock`)."""
+    load_trial_code()  # the first trial of a process loads it all; the others find it loaded
     with trial_lock(runs_root, work["trial_id"], sweep):
         work = not_done_yet(work, root)
         if not work["evals"]:
