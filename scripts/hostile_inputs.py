@@ -254,6 +254,13 @@ def cases() -> list[Case]:
     out.append(Case("eval-model:missing", ["eval", "{d}/none.pt"]))
     out.append(Case("eval-model:unknown-shipped-name", ["eval", "many_node"]))
     out.append(Case("eval:unknown-reference", ["eval", "--references", "greedy,orcale"]))
+    # a folder of layouts: one broken file stops it before anything flies; an empty folder; a good one
+    small = ydump(SMALL)
+    out.append(Case("eval-folder:one-broken-file", ["eval", "--scenario", "{d}/f", "--episodes", "1"],
+                    {"f/a.yaml": small, "f/b.yaml": "name: b\nmap: [TT]\n"}))
+    out.append(Case("eval-folder:empty", ["eval", "--scenario", "{d}/f"], {"f/readme.txt": "no layouts here"}))
+    out.append(Case("eval-folder:good", ["eval", "--policy", "greedy", "--scenario", "{d}/f", "--episodes", "1",
+                                         "--references", "none"], {"f/a.yaml": small}, good=True, timeout=30))
     small_text = ydump(SMALL)
     # the shipped model flies any node count (a control); the paper-preset scenario-1 model only 7 nodes
     out.append(Case("episode-model:shipped-any-node-count", ["episode", "--policy", "learned", "--scenario",
@@ -279,6 +286,7 @@ def materialise(case: Case, d: Path) -> None:
 
     for name, spec in case.files.items():
         p = d / name
+        p.parent.mkdir(parents=True, exist_ok=True)  # "f/a.yaml": a file in a folder of the case
         if spec == "FIFO":
             os.mkfifo(p)
         elif isinstance(spec, str):
