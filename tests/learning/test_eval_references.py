@@ -118,3 +118,18 @@ def test_a_model_that_fits_none_of_the_layouts_is_refused_once_per_layout_named(
     lines = capsys.readouterr().err.splitlines()
     assert len(lines) == 3 and all("has 4 nodes" in line for line in lines[:2])
     assert lines[2] == f"error: and 1 more layouts of {folder} the model does not fit: l13.yaml"
+
+
+def test_plot_draws_the_planner_beside_the_references(tmp_path, capsys):
+    from PIL import Image
+
+    folder = _layouts(tmp_path / "mine", [(11, 4), (12, 5), (13, 6)])
+    one, many = tmp_path / "one.png", tmp_path / "many.png"
+    assert main(["eval", "--policy", "hover", "--scenario", "2", "--episodes", "1", "--references", "greedy",
+                 "--plot", str(one)]) == 0
+    assert main(["eval", "--policy", "hover", "--scenario", str(folder), "--episodes", "1", "--references",
+                 "greedy", "--plot", str(many)]) == 0
+    assert f"wrote {many}" in capsys.readouterr().err
+    # a PNG each; the figure widens with the layouts (1.1 in per layout + 2 in, at least 5 in, 130 dpi)
+    w1, w3 = Image.open(one).size[0], Image.open(many).size[0]
+    assert (w1, w3) == (round(5.0 * 130), round((1.1 * 3 + 2) * 130))

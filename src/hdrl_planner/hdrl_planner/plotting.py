@@ -82,3 +82,37 @@ def plot_episode(world: GridMap, node_cells, jammer_cells, cells: np.ndarray, cu
     fig.savefig(out, dpi=110)
     plt.close(fig)
     return out
+
+
+def plot_eval(results: list[dict], out: str | Path, title: str = "") -> Path:
+    """``hdrl eval --plot``: per layout (``file``, else ``scenario``) the mean reward of the planner
+    and of each reference on the same episodes, with their standard deviations and the reward
+    ceiling (a tick above each group)."""
+    names = ["planner", *results[0].get("references", {})]
+    labels = [r.get("file") or r["scenario"] for r in results]
+
+    def stats(r: dict, name: str) -> tuple[float, float]:
+        s = r["reward"] if name == "planner" else r["references"][name]["reward"]
+        return s["mean"], s["std"]
+
+    width = 0.8 / len(names)
+    x = np.arange(len(results))
+    fig, ax = plt.subplots(figsize=(max(5.0, 1.1 * len(results) + 2), 3.6), dpi=130)
+    for k, name in enumerate(names):
+        means, stds = zip(*(stats(r, name) for r in results))
+        ax.bar(x + (k - (len(names) - 1) / 2) * width, means, width, yerr=stds, capsize=2,
+               label=results[0].get("algo", "planner") if name == "planner" else name)
+    ceilings = [r.get("ceiling") for r in results]
+    if all(c is not None for c in ceilings):
+        ax.hlines(ceilings, x - 0.4, x + 0.4, colors="k", linestyles="dashed", linewidth=1, label="ceiling")
+    ax.axhline(0, color="#888888", linewidth=0.6)
+    ax.set_xticks(x, labels, rotation=30 if len(results) > 4 else 0, ha="right" if len(results) > 4 else "center",
+                  fontsize=8)
+    ax.set_ylabel("mean reward per episode")
+    ax.set_title(title or f"{results[0]['episodes']} noise-free episodes per layout", fontsize=9)
+    ax.legend(fontsize=7, ncol=len(names) + 1, loc="lower left")
+    fig.tight_layout()
+    out = Path(out)
+    fig.savefig(out)
+    plt.close(fig)
+    return out

@@ -133,6 +133,13 @@ def cmd_eval(args) -> int:
             print(f"layout {k + 1}/{len(scenarios)} {label}: reward {result['reward']['mean']:.2f} "
                   f"({took:.0f} s, ETA {took / (k + 1) * (len(scenarios) - k - 1):.0f} s)", file=sys.stderr, flush=True)
         results.append(result)
+    if args.plot:
+        from ..plotting import plot_eval
+
+        where = f"{len(results)} layouts in {args.scenario}" if folder else results[0]["scenario"]
+        plot_eval(results, args.plot, f"{results[0].get('algo', 'planner')} on {where}, "
+                                      f"{args.episodes} noise-free episodes each")
+        print(f"wrote {args.plot}", file=sys.stderr)
     if not folder:
         print(json_text(results[0]) if args.json else format_eval(results[0]))
         return 0
@@ -194,6 +201,8 @@ def register(sub) -> None:
     p.add_argument("--references", type=reference_list, default=None, metavar="NAMES",
                    help="reference policies flown on the same episodes, comma-separated (default greedy,oracle; "
                         "'none' for none)")
+    p.add_argument("--plot", default="", metavar="PNG",
+                   help="also draw the mean rewards (per layout of a folder) beside the references and the ceiling")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_eval)
 
