@@ -165,7 +165,8 @@ def register(sub) -> None:
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="config override (repeatable)")
     p.add_argument("--policy", default=None, help="planner policy: hover, random, greedy, learned, pkg.mod:factory")
-    p.add_argument("--model-path", default=None, help="trained model for a learned policy")
+    p.add_argument("--model-path", default=None, help="trained model for a learned policy, or a shipped model's "
+                   "name (default, many_nodes); default: the shipped planner for the scenario's node count")
     p.add_argument("--real-time-factor", type=float, default=None,
                    help="0: as fast as possible (lockstep); 1: real time")
     p.add_argument("--step-timeout-s", type=float, default=None, help="planner: max wait for one step's answer")
