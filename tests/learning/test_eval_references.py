@@ -133,3 +133,10 @@ def test_plot_draws_the_planner_beside_the_references(tmp_path, capsys):
     # a PNG each; the figure widens with the layouts (1.1 in per layout + 2 in, at least 5 in, 130 dpi)
     w1, w3 = Image.open(one).size[0], Image.open(many).size[0]
     assert (w1, w3) == (round(5.0 * 130), round((1.1 * 3 + 2) * 130))
+
+
+def test_a_built_in_name_wins_over_a_folder_of_that_name(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    _layouts(tmp_path / "2", [(11, 4)])  # a folder named like scenario 2
+    r = _eval(capsys, "--policy", "hover", "--scenario", "2", "--episodes", "1", "--references", "none")
+    assert r["scenario"] == "scenario-2" and "layouts" not in r

@@ -98,12 +98,12 @@ def check_models_fit(models: list[Path], scenarios: list[tuple[str, object]], cf
 
 
 def cmd_eval(args) -> int:
-    from hdrl_interfaces.scenario import load_scenario, load_scenario_folder
+    from hdrl_interfaces.scenario import load_scenario, load_scenario_folder, resolve_scenario_path
 
     cfg = config_from_args(args)
     if args.policy and args.model:
         raise UsageError("eval: give a MODEL or --policy, not both")
-    folder = Path(args.scenario).is_dir()
+    folder = resolve_scenario_path(args.scenario).is_dir()  # a built-in name wins over a folder "1"
     scenarios = ([(p.name, sc) for p, sc in load_scenario_folder(args.scenario, cfg)] if folder
                  else [("", load_scenario(args.scenario, cfg))])
     models = [None if args.policy else resolve_model(args.model, sc.num_nodes) for _, sc in scenarios]
