@@ -104,6 +104,30 @@ def test_validate_bad_scenario_prints_each_problem(write_yaml, small_data):
     assert "Traceback" not in r.stderr
 
 
+def test_validate_a_folder_checks_each_file_by_its_kind(capsys, tmp_path, small_data):
+    import yaml
+
+    folder = tmp_path / "mine"
+    folder.mkdir()
+    (folder / "a.yaml").write_text(yaml.safe_dump(small_data))
+    (folder / "cfg.yml").write_text(yaml.safe_dump({"uav": {"energy_max": 80}}))
+    (folder / "notes.txt").write_text("not YAML: not looked at")
+    code, out, _ = run_main(capsys, "validate", str(folder))
+    assert code == 0 and out.strip() == "ok: 2 files"
+    bad = dict(small_data, iot_nodes=[{"cell": [2, 2], "data_mb": 1}])  # on the C cell
+    (folder / "b.yaml").write_text(yaml.safe_dump(bad))
+    (folder / "c.yaml").write_text("uav: {energy_max: -1}\n")
+    code, out, _ = run_main(capsys, "validate", str(folder))
+    lines = out.strip().splitlines()
+    assert code == 1 and len(lines) == 2
+    assert lines[0].startswith(f"{folder / 'b.yaml'}: iot_nodes[0].cell") and "not a free" in lines[0]
+    assert lines[1].startswith(f"{folder / 'c.yaml'}: uav.energy_max") and "negative" in lines[1]
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    code, out, _ = run_main(capsys, "validate", str(empty))
+    assert code == 1 and out.strip() == f"{empty}: no YAML files (*.yaml, *.yml) in this folder"
+
+
 def test_validate_bad_config(capsys, write_yaml):
     path = write_yaml({"uav": {"energy_max": -1, "typo": 2}}, "badcfg.yaml")
     code, out, _ = run_main(capsys, "validate", path)

@@ -43,14 +43,14 @@ def cmd_episode(args) -> int:
     return 0
 
 
-def cmd_validate(args) -> int:
+def validation_problems(path: Path, config_file: str | None) -> list[str]:
+    """The problems of one scenario, config or experiment file (by what it holds); [] when it is right."""
     from hdrl_interfaces.scenario import scenario_from_dict
 
-    path = Path(args.file)
     try:
         data = read_yaml(path)
         if isinstance(data, dict) and "map" in data:
-            cfg = load_config(args.config) if args.config else Config()
+            cfg = load_config(config_file) if config_file else Config()
             scenario_from_dict(data, str(path), cfg)
         elif isinstance(data, dict) and "experiment" in data:  # an experiment file of hdrl reproduce
             from .reproduce.spec import experiment_from_dict
@@ -61,10 +61,25 @@ def cmd_validate(args) -> int:
 
             config_from_dict(data, str(path))
     except ConfigError as exc:
-        for p in exc.problems:
-            print(p)
+        return list(exc.problems)
+    return []
+
+
+def cmd_validate(args) -> int:
+    path = Path(args.file)
+    if path.is_dir():  # a folder: each of its YAML files
+        files = sorted([*path.glob("*.yaml"), *path.glob("*.yml")])
+        if not files:
+            print(f"{path}: no YAML files (*.yaml, *.yml) in this folder")
+            return 1
+    else:
+        files = [path]
+    problems = [p for f in files for p in validation_problems(f, args.config)]
+    for p in problems:
+        print(p)
+    if problems:
         return 1
-    print("ok")
+    print("ok" if not path.is_dir() else f"ok: {len(files)} file{'s' * (len(files) != 1)}")
     return 0
 
 
@@ -94,8 +109,9 @@ def register(sub) -> None:
     p.add_argument("--json", action="store_true", help="print exactly one JSON object")
     p.set_defaults(func=cmd_episode)
 
-    p = sub.add_parser("validate", help="check a scenario, config or experiment (hdrl reproduce) YAML file")
-    p.add_argument("file")
+    p = sub.add_parser("validate", help="check a scenario, config or experiment (hdrl reproduce) YAML file, "
+                       "or every YAML file of a folder")
+    p.add_argument("file", help="a YAML file or a folder of them")
     p.add_argument("--config", default=None, help="config to validate a scenario against (energy, D_max)")
     p.set_defaults(func=cmd_validate)
 
