@@ -108,3 +108,11 @@ def test_an_episode_prints_the_note_on_stderr_and_keeps_stdout_one_json_object(t
     for model in (["--model", "many_nodes"], []):  # by name, and as the shipped planner for 12 nodes
         assert main(["episode", "--policy", "learned", *model, "--scenario", str(layout)]) == 0
         assert "note:" not in capsys.readouterr().err
+
+
+def test_eval_policy_learned_is_the_shipped_planner_for_the_layout_s_count(tmp_path, capsys):
+    layout = tmp_path / "twelve.yaml"
+    layout.write_text(yaml.safe_dump(random_scenario_dict(5, num_nodes=12)))
+    as_policy = _eval_json(capsys, "--policy", "learned", "--scenario", str(layout), "--references", "none")
+    as_model = _eval_json(capsys, "many_nodes", "--scenario", str(layout), "--references", "none")
+    assert as_policy["per_episode_reward"] == as_model["per_episode_reward"]

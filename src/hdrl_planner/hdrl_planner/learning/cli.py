@@ -112,15 +112,13 @@ def cmd_eval(args) -> int:
     from .evaluate import (DEFAULT_REFERENCES, evaluate, evaluate_policy, format_eval, format_eval_layouts,
                            over_layouts, with_references)
 
-    policy = None
-    if args.policy:
-        from ..policies import load_policy  # the one policy registry
+    from ..policies import load_policy  # the one policy registry
 
-        policy = load_policy(args.policy, "", cfg)
     names = [n for n in (DEFAULT_REFERENCES if args.references is None else args.references) if n != args.policy]
     results, t0 = [], time.monotonic()
     for k, (model, (label, sc)) in enumerate(zip(models, scenarios)):
-        if policy is not None:
+        if args.policy:  # per layout: "learned" is the shipped planner for the layout's node count
+            policy = load_policy(args.policy, "", cfg, sc)
             result = {**evaluate_policy(policy, sc, cfg, args.episodes, args.seed, args.backend),
                       "algo": args.policy, "num_nodes": sc.num_nodes}
         else:
