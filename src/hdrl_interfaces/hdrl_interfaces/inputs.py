@@ -208,6 +208,13 @@ def read_text_file(path: str | Path, limit: int = MAX_FILE_BYTES) -> str:
                           f"(line {line})"]) from None
 
 
+def yaml_files_in(folder: str | Path) -> list[Path]:
+    """The YAML files of a folder (``*.yaml`` and ``*.yml``, sorted by path): what the commands that
+    take a folder read (``hdrl eval --scenario``, ``hdrl validate``, the experiment files)."""
+    folder = Path(folder)
+    return sorted([*folder.glob("*.yaml"), *folder.glob("*.yml")])
+
+
 def read_yaml_file(path: str | Path, *, allow_empty: bool = False) -> Any:
     """Read and parse a user YAML file; an empty file (no document) is an error unless allowed."""
     text = read_text_file(path)

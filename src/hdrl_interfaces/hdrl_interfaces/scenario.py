@@ -25,7 +25,7 @@ from typing import Any
 from . import PACKAGE_DIR
 from .config import MAX_IOT_NODES, Config, ConfigError, config_to_dict, read_yaml
 from .energy import move_cost
-from .inputs import key_text, short
+from .inputs import key_text, short, yaml_files_in
 from .world import CELL_CODES, FREE, Cell, GridMap
 
 SCENARIO_KEYS = {"name", "description", "map", "iot_nodes", "jammers", "start"}
@@ -240,8 +240,7 @@ def load_scenario_folder(folder: str | Path, config: Config | None = None) -> li
     """(file, scenario) of every scenario file of ``folder`` (``*.yaml``, ``*.yml``; sorted by name),
     each validated; one ConfigError with every file's problems, so nothing flies until all are
     right.  A folder without scenario files is an error, not an empty set."""
-    folder = Path(folder)
-    files = sorted([*folder.glob("*.yaml"), *folder.glob("*.yml")])
+    files = yaml_files_in(folder)
     if not files:
         raise ConfigError([f"{folder}: no scenario files (*.yaml, *.yml) in this folder"])
     out, problems = [], []

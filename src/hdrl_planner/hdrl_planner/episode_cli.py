@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from hdrl_interfaces.config import Config, ConfigError, load_config, read_yaml
+from hdrl_interfaces.inputs import yaml_files_in
 from .cli import add_common, config_from_args, json_text, sim_from_args
 from .runner import format_summary
 
@@ -68,7 +69,7 @@ def validation_problems(path: Path, config_file: str | None) -> list[str]:
 def cmd_validate(args) -> int:
     path = Path(args.file)
     if path.is_dir():  # a folder: each of its YAML files
-        files = sorted([*path.glob("*.yaml"), *path.glob("*.yml")])
+        files = yaml_files_in(path)
         if not files:
             print(f"{path}: no YAML files (*.yaml, *.yml) in this folder")
             return 1

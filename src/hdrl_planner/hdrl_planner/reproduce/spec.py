@@ -50,7 +50,7 @@ from pathlib import Path
 from typing import Any, Union
 
 from hdrl_interfaces.config import parse_override
-from hdrl_interfaces.inputs import ConfigError, check_known_keys, key_text, read_yaml_file, short
+from hdrl_interfaces.inputs import ConfigError, check_known_keys, key_text, read_yaml_file, short, yaml_files_in
 
 from .. import PACKAGE_DIR
 
@@ -528,7 +528,7 @@ def load_experiments(directory: str | Path | None = None, only: list[str] | None
     directory = Path(directory) if directory is not None else EXPERIMENTS_DIR
     if not directory.is_dir():
         raise ConfigError([f"{directory}: no such directory (the experiment files, one <experiment>.yaml each)"])
-    files = sorted([*directory.glob("*.yaml"), *directory.glob("*.yml")])
+    files = yaml_files_in(directory)
     if not files:
         raise ConfigError([f"{directory}: no experiment files (*.yaml) in it"])
     stems = [f.stem for f in files]
