@@ -27,7 +27,9 @@ def cmd_episode(args) -> int:
 
     scenario = load_scenario(args.scenario, cfg)
     policy = policy_from_args(args, cfg, scenario)  # a model that does not fit fails before the sim starts
-    note = getattr(policy, "node_count_note", lambda n: None)(scenario.num_nodes)  # trained actors only
+    from .policies import scenario_note
+
+    note = scenario_note(policy, scenario)
     if note:
         print(f"note: {note}", file=sys.stderr)
     from .envs import make_sim

@@ -255,6 +255,14 @@ def load_policy(name: str, model_path: str = "", config: Config | None = None, s
     return policy
 
 
+def scenario_note(policy: Policy, scenario) -> str | None:
+    """A caution about flying ``policy`` on ``scenario`` from a policy that has
+    ``node_count_note(num_nodes)`` (trained actors: a node count outside the ones it learned from),
+    else None; ``hdrl episode`` prints it, the planner node logs it."""
+    note = getattr(policy, "node_count_note", None)
+    return note(scenario.num_nodes) if note is not None else None
+
+
 def _load_policy(name: str, model_path: str, config: Config, scenario) -> Policy:
     if name in REFERENCE_POLICIES:
         if model_path:

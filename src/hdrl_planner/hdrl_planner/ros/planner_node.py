@@ -40,7 +40,7 @@ from hdrl_interfaces import topics as T
 from .lockstep import make_ros_mission
 from hdrl_interfaces.fastwait import shutdown_ends
 from hdrl_interfaces.runtime import declare, declare_mission, node_session, nonnegative, positive, print_problems
-from ..policies import load_policy
+from ..policies import load_policy, scenario_note
 from .graph import mirror_problem
 from .proxies import LockstepError
 
@@ -78,7 +78,7 @@ class PlannerNode(Node):
                               "nodes: field (default), none (nodes with their own models) or all",
                               check=mirror_problem)
         self.policy = load_policy(self.policy_name, self.model_path, self.setup.config, self.setup.scenario)
-        note = getattr(self.policy, "node_count_note", lambda n: None)(self.setup.scenario.num_nodes)
+        note = scenario_note(self.policy, self.setup.scenario)
         if note:
             self.get_logger().warning(note)
 
