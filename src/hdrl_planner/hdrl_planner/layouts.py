@@ -259,6 +259,45 @@ def training_layout(index: int, seed: int, config: Config | None = None) -> Scen
     return scenario_from_dict(data, f"<layout seed {seed} index {index}>", config)
 
 
+class FolderLayouts:
+    """The training stream of ``hdrl train --scenario FOLDER``: the user's layouts, every scenario
+    file of the folder, validated together (one error lists every file's problems).  Episode
+    ``index`` of seed ``seed`` flies one file, uniformly, under one of the 8 symmetries, uniformly
+    (k = 0 is the file as written), drawn from ``default_rng([seed, index, 11])`` only: as the
+    built-in images of :func:`training_layout`, the symmetries show the learner every orientation
+    of the field, which the planner inputs do not fix."""
+
+    def __init__(self, folder, config: Config | None = None) -> None:
+        from hdrl_interfaces.scenario import load_scenario_folder, scenario_to_dict
+
+        self.folder, self.config = Path(folder), config
+        loaded = load_scenario_folder(folder, config)
+        self.files = [path for path, _ in loaded]
+        self.scenarios = [scenario for _, scenario in loaded]  # as written (the evaluation layouts)
+        self._dicts = [scenario_to_dict(s) for s in self.scenarios]
+
+    @property
+    def node_counts(self) -> tuple[int, ...]:
+        """The node counts of the folder's layouts, sorted, each once."""
+        return tuple(sorted({s.num_nodes for s in self.scenarios}))
+
+    @property
+    def map_sizes(self) -> dict[int, list[str]]:
+        """The file names of each map size (Y of a Y x Y map)."""
+        out: dict[int, list[str]] = {}
+        for path, s in zip(self.files, self.scenarios):
+            out.setdefault(s.world.size, []).append(path.name)
+        return out
+
+    def layout(self, index: int, seed: int) -> Scenario:
+        """Layout ``index`` of the stream with ``seed`` (deterministic in (index, seed))."""
+        rng = np.random.default_rng([int(seed), int(index), 11])
+        k = int(rng.integers(len(self._dicts)))
+        symmetry = int(rng.integers(NUM_SYMMETRIES))
+        source = f"{self.files[k]} (symmetry {symmetry})"
+        return scenario_from_dict(transform_scenario_dict(self._dicts[k], symmetry), source, self.config)
+
+
 # ---- the generalisation set ----------------------------------------------------------------------
 #: Generator seeds of the unseen layouts in the learner reports (the training stream draws its
 #: layout seeds from ``default_rng([seed, index, 7])`` and the validation set from 31_337_000 + k).

@@ -190,7 +190,7 @@ def describe_actors(actors: dict[str, Any]) -> str:
     d = actors.get("dims") or {}
     nodes = f"{d.get('num_nodes')} nodes"
     counts = learned_node_counts(actors)
-    if counts != (IMAGE_NODES,):
+    if counts not in ((IMAGE_NODES,), (d.get("num_nodes"),)):  # learned from other counts than it flies
         nodes = f"layouts of {', '.join(map(str, counts))} nodes (inputs for {nodes})"
     return (f"{actors.get('algo')} for {nodes} and {d.get('num_slots')} slots per period, "
             f"observation {d.get('upper_in')} upper / {d.get('lower_in')} lower inputs "
@@ -238,12 +238,19 @@ def fit_problem(source: str, meta: dict[str, Any], num_nodes: int, num_slots: in
 
 
 def learned_node_counts(meta: dict[str, Any]) -> tuple[int, ...]:
-    """The node counts of a model's training layouts (:func:`~hdrl_interfaces.config.layout_node_counts`;
-    an older file, or one with a broken entry: the images' 7)."""
-    counts = meta.get("random_layout_nodes")
-    if not (isinstance(counts, list) and counts and all(type(n) is int for n in counts)):
-        counts = [IMAGE_NODES]
-    return layout_node_counts(counts)
+    """The node counts of a model's training layouts: its ``learned_node_counts`` (written since
+    2026-12-25: a folder's layouts, or one scenario's count), else those of its
+    ``random_layout_nodes`` (:func:`~hdrl_interfaces.config.layout_node_counts`); an older file, or
+    one with a broken entry: the images' 7."""
+    def counts_of(key: str):
+        counts = meta.get(key)
+        ok = isinstance(counts, list) and counts and all(type(n) is int and n >= 1 for n in counts)
+        return counts if ok else None
+
+    learned = counts_of("learned_node_counts")
+    if learned is not None:
+        return tuple(sorted(set(learned)))
+    return layout_node_counts(counts_of("random_layout_nodes") or [IMAGE_NODES])
 
 
 #: The shipped planner (no model file given) flies these: the 7-node model below

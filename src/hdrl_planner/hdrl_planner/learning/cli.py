@@ -7,12 +7,12 @@ import sys
 import time
 from pathlib import Path
 
-from ..cli import UsageError, add_common, config_from_args, count, json_text
+from ..cli import SCENARIO_HELP, UsageError, add_common, config_from_args, count, json_text
 
 
 def cmd_train(args) -> int:
     from .stopping import EXIT_SIGTERM, StopRequested
-    from .train import TrainArgs, Trainer
+    from .train import RANDOM_LAYOUTS, TrainArgs, Trainer, is_layout_folder
 
     if args.resume:
         run_dir = Path(args.resume)
@@ -28,9 +28,11 @@ def cmd_train(args) -> int:
                           seed=args.seed, backend=args.backend, checkpoint_every=args.checkpoint_every,
                           tensorboard=not args.no_tensorboard, preset=args.preset,
                           eval_every=args.eval_every, eval_episodes=args.eval_episodes)
-        if targs.scenario == "random" and targs.backend != "direct":
-            raise UsageError("--scenario random trains on a new layout every episode; the ROS nodes hold one "
-                             "scenario, so it needs --backend direct")
+        if (targs.scenario == RANDOM_LAYOUTS or is_layout_folder(targs.scenario)) and targs.backend != "direct":
+            what = "random trains on a new layout" if targs.scenario == "random" else \
+                f"{targs.scenario} (a folder) trains on one of its layouts"
+            raise UsageError(f"--scenario {what} every episode; the ROS nodes hold one scenario, so it needs "
+                             "--backend direct")
         stamp = time.strftime("%Y%m%d-%H%M%S")
         run_dir = Path(args.out) if args.out else Path("runs") / "train" / f"{targs.algo}-s{Path(targs.scenario).stem}-seed{targs.seed}-{stamp}"
         if (run_dir / "config.yaml").exists():
@@ -45,7 +47,7 @@ def cmd_train(args) -> int:
         trainer.close()
         return 0
     try:
-        print(f"training {targs.algo} on scenario {targs.scenario} ({targs.backend} backend), "
+        print(f"training {targs.algo} on {trainer.layouts_text} ({targs.backend} backend), "
               f"{targs.episodes} episodes, seed {targs.seed} -> {run_dir}", flush=True)
         trainer.train(resume=bool(args.resume), stop_after=args.stop_after)
     except StopRequested as exc:  # SIGTERM (a scheduler, docker stop): stopped at an episode's end
@@ -170,7 +172,9 @@ def register(sub) -> None:
     from .algorithms import ALGOS
 
     p = sub.add_parser("train", help="train an algorithm (Algorithm 1), resumable")
-    add_common(p, policy=False)
+    add_common(p, policy=False, scenario_help="1, 2, 3 (built-in), a scenario YAML path, or a layout per episode "
+               "(--backend direct): a folder of scenario files (one of them under one of the 8 symmetries) or "
+               "random (the built-in images and generator layouts); default 1")
     p.add_argument("--algo", default="tbh-ddpg", choices=ALGOS)
     p.add_argument("--episodes", type=count(1), default=None, help="total episodes (default 1500)")
     p.add_argument("--backend", default="ros", choices=("ros", "direct"),
@@ -192,7 +196,8 @@ def register(sub) -> None:
     p = sub.add_parser("eval", help="evaluate a trained model (default: the shipped TBH-DDPG planner) on a scenario "
                        "or a folder of them, beside greedy and the oracle")
     p.add_argument("model", nargs="?", default=None, help="actors file, run directory or a shipped model's name (default, many_nodes, scenario1)")
-    add_common(p, policy=False)
+    add_common(p, policy=False, scenario_help=SCENARIO_HELP.replace(" (default 1)", ", or a folder of them (each "
+                                                                   "evaluated in turn; default 1)"))
     p.add_argument("--episodes", type=count(1), default=20)
     p.add_argument("--policy", default="", help="evaluate a reference policy instead (greedy, climb, reach, oracle, hover, random)")
     p.add_argument("--backend", default="direct", choices=("direct", "ros"))

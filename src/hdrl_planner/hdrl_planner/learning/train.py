@@ -23,9 +23,10 @@ from __future__ import annotations
 import csv
 import json
 import os
+import shutil
 import sys
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any, Callable
 
@@ -35,13 +36,13 @@ import yaml
 
 from uav_sim.flight import NUM_OPTIONS
 
-from hdrl_interfaces.config import Config, ConfigError, config_from_dict, config_to_dict
+from hdrl_interfaces.config import Config, ConfigError, config_from_dict, config_to_dict, layout_node_counts
 from ..envs import HierarchicalUavEnv
 from ..mission import MissionSim
 from ..policies import reward_split
 from ..oracle import ClimbPolicy
 from ..runner import run_episode
-from hdrl_interfaces.scenario import load_scenario
+from hdrl_interfaces.scenario import BUILTIN, load_scenario
 from .algorithms import Dims, algorithm_class, make_agent
 from .experts import make_upper_expert
 from .learned import LearnedPolicy
@@ -58,6 +59,19 @@ METRIC_FIELDS = ["episode", "reward", "collected_mb", "lost_mb", "remaining_mb",
 
 RANDOM_LAYOUTS = "random"  # --scenario random: a new layout every episode (hdrl_planner.layouts.training_layout)
 VALIDATION_LAYOUT_SEED = 31_337_000  # generator seeds of the model-selection layouts (test layouts use others)
+LAYOUTS_DIR = "layouts"  # --scenario FOLDER: the run's copy of the folder's scenario files
+
+
+def is_layout_folder(scenario: str) -> bool:
+    """Whether ``--scenario`` names a folder of scenario files (a built-in name wins over a folder
+    of that name, as for ``hdrl eval``)."""
+    return scenario not in (RANDOM_LAYOUTS, *BUILTIN) and Path(scenario).is_dir()
+
+
+def _counts_text(counts) -> str:
+    """(5, 7, 12) -> "5, 7 and 12"."""
+    words = [str(n) for n in counts]
+    return words[0] if len(words) == 1 else ", ".join(words[:-1]) + " and " + words[-1]
 
 
 @dataclass
@@ -143,16 +157,16 @@ class Trainer:
         set_single_thread()
         self.args, self.config, self.run_dir = args, config, Path(run_dir)
         self.random_layouts = args.scenario == RANDOM_LAYOUTS
-        if self.random_layouts and args.backend != "direct":
-            raise ValueError("--scenario random needs --backend direct (the ROS nodes hold one scenario)")
-        if config.agent.node_mask:
-            self._check_node_counts()  # before any node starts
-        self.scenario = self._layout(0) if self.random_layouts else load_scenario(args.scenario, config)
+        self.folder = self._folder_layouts()  # --scenario FOLDER: the user's layouts (else None)
+        self.layout_stream = self.random_layouts or self.folder is not None  # a new layout every episode
+        if self.layout_stream and args.backend != "direct":
+            raise ValueError(f"--scenario {args.scenario} needs --backend direct (the ROS nodes hold one scenario)")
+        a = self._agent_config()  # before any node starts
+        self.scenario = self._layout(0) if self.layout_stream else load_scenario(args.scenario, config)
         self.env = HierarchicalUavEnv(self.scenario, config, args.backend, **(backend_options or {}))
         self.encoder = ObservationEncoder(map_size=2 * self.scenario.world.size - 1, seed=args.encoder_seed)
         m = config.episode.slots_per_period
         self.num_slots = m
-        a = config.agent
         num_nodes = a.max_layout_nodes if a.node_mask else self.scenario.num_nodes
         # agent.random_layout_nodes: the inputs of every count, padded to the largest
         self.padding = (NodePadding(self.encoder, a.upper_inputs, a.lower_inputs, num_nodes, m, FieldSettings.of(a))
@@ -160,7 +174,7 @@ class Trainer:
         self.inputs = self.padding or StateEncoder(self.encoder, a.upper_inputs, a.lower_inputs, num_nodes, m,
                                                    FieldSettings.of(a))
         self.dims = Dims(self.inputs.upper_dim, self.inputs.lower_dim, num_nodes, m)
-        self.agent = make_agent(args.algo, self.dims, config.agent, args.seed)
+        self.agent = make_agent(args.algo, self.dims, a, args.seed)
         self.experts = (a.expert_episodes > 0 or a.expert_flies_upper or self.agent.upper_expert
                         or self.agent.lower_expert)
         self.oracle = None  # the upper level's expert (learning/experts.py)
@@ -173,16 +187,67 @@ class Trainer:
         self.episode = 0  # next episode to run
         self.writer = None
 
-    def _check_node_counts(self) -> None:
-        """ConfigError unless ``agent.random_layout_nodes`` can be trained: layouts drawn per episode
-        (--scenario random) and actors none of whose weights depends on the node count."""
+    def _folder_layouts(self):
+        """The layouts of ``--scenario FOLDER`` (:class:`~hdrl_planner.layouts.FolderLayouts`), else
+        None.  A run reads them from its own copy, ``RUN/layouts/`` (:meth:`write_run_config`), so a
+        resumed run flies what it began with, whatever became of the folder since."""
+        from ..layouts import FolderLayouts
+
+        copy = self.run_dir / LAYOUTS_DIR
+        if not (copy.is_dir() or is_layout_folder(self.args.scenario)):
+            return None
+        layouts = FolderLayouts(copy if copy.is_dir() else self.args.scenario, self.config)
+        sizes = layouts.map_sizes
+        a = self.config.agent
+        if len(sizes) > 1 and "maps" in f"{a.upper_inputs} {a.lower_inputs}":
+            raise ConfigError([f"{self.args.scenario}: the layouts have maps of several sizes ("
+                               + "; ".join(f"{y} x {y}: {', '.join(names)}" for y, names in sorted(sizes.items()))
+                               + f"), and agent.upper_inputs {a.upper_inputs} / agent.lower_inputs {a.lower_inputs} "
+                               "see the maps, whose size fixes the network inputs: train each map size on its own, "
+                               "or with inputs without maps (the default preset's)"])
+        return layouts
+
+    def _agent_config(self):
+        """``config.agent``, checked against the node counts of the training layouts.  Several
+        counts (``agent.random_layout_nodes`` of --scenario random, or a folder's layouts) pad the
+        inputs to the largest and need actors none of whose weights depends on the count; for a
+        folder the counts are its layouts' (``random_layout_nodes`` stays for --scenario random)."""
         a, algo = self.config.agent, self.args.algo
-        if not self.random_layouts:
-            raise ConfigError([f"agent.random_layout_nodes is the node counts of --scenario random; this training "
-                               f"flies scenario {self.args.scenario} alone (drop the key, or train --scenario random)"])
-        if not flies_any_node_count({"algo": algo, "upper_actor_arch": a.upper_actor, "lower_actor_arch": a.lower_actor}):
-            raise ConfigError([f"agent.random_layout_nodes: {algo}'s actors depend on the node count "
-                               "(layouts of several counts train tbh-ddpg or tdma-ddpg)"])
+        if a.node_mask and not self.random_layouts:
+            where = (f"the layouts of {self.args.scenario} bring their own ({_counts_text(self.folder.node_counts)} "
+                     "nodes): drop the key" if self.folder is not None else
+                     f"this training flies scenario {self.args.scenario} alone (drop the key, or train --scenario random)")
+            raise ConfigError([f"agent.random_layout_nodes is the node counts of --scenario random; {where}"])
+        if self.folder is not None and len(self.folder.node_counts) > 1:
+            a = replace(a, random_layout_nodes=self.folder.node_counts)
+        if a.node_mask and not flies_any_node_count({"algo": algo, "upper_actor_arch": a.upper_actor,
+                                                     "lower_actor_arch": a.lower_actor}):
+            what = (f"the layouts of {self.args.scenario} have {_counts_text(self.folder.node_counts)} nodes"
+                    if self.folder is not None else "agent.random_layout_nodes")
+            raise ConfigError([f"{what}: {algo}'s actors depend on the node count (layouts of several counts train "
+                               "tbh-ddpg or tdma-ddpg with actors that pool the nodes: --set "
+                               "agent.upper_actor=per_option_land_pooled --set agent.lower_actor=per_node)"])
+        return a
+
+    @property
+    def layouts_text(self) -> str:
+        """What the training flies, in words (``hdrl train``'s first line)."""
+        if self.folder is not None:
+            n = len(self.folder.files)
+            return (f"the {n} layout{'s' if n != 1 else ''} of {self.args.scenario} "
+                    f"({_counts_text(self.folder.node_counts)} nodes; one per episode, under the 8 symmetries)")
+        if self.random_layouts:
+            return "random layouts (the built-in images and generator layouts)"
+        return f"scenario {self.args.scenario}"
+
+    @property
+    def node_counts(self) -> tuple[int, ...]:
+        """The node counts of the training layouts (in the actors file: ``learned_node_counts``)."""
+        if self.folder is not None:
+            return self.folder.node_counts
+        if self.random_layouts:
+            return layout_node_counts(self.config.agent.random_layout_nodes)
+        return (self.scenario.num_nodes,)
 
     def _pad(self, per_node: np.ndarray, fill: float = 0.0) -> np.ndarray:
         """A per-node vector of this episode's layout (a split, scores) at the agent's node count."""
@@ -191,6 +256,8 @@ class Trainer:
     def _layout(self, episode: int):
         from ..layouts import training_layout
 
+        if self.folder is not None:
+            return self.folder.layout(episode, self.args.seed)
         return training_layout(episode, self.args.seed, self.config)
 
     # ---- run directory ----------------------------------------------------------------------------
@@ -199,6 +266,11 @@ class Trainer:
         meta = {"train": asdict(self.args), "config": config_to_dict(self.config),
                 "dims": asdict(self.dims), "torch": str(torch.__version__)}
         (self.run_dir / "config.yaml").write_text(yaml.safe_dump(meta, sort_keys=False))
+        copy = self.run_dir / LAYOUTS_DIR
+        if self.folder is not None and self.folder.folder != copy:  # the run's own copy (_folder_layouts)
+            copy.mkdir(exist_ok=True)
+            for path in self.folder.files:
+                shutil.copyfile(path, copy / path.name)
 
     @staticmethod
     def read_run_config(run_dir: Path) -> tuple[TrainArgs, Config]:
@@ -250,7 +322,7 @@ class Trainer:
         during the first ``expert_episodes`` episodes the experts also fly (their actions are
         stored), afterwards the learner flies and the experts only label (DAgger-style)."""
         env, agent, sim = self.env, self.agent, self.env.sim
-        if self.random_layouts and learn:
+        if self.layout_stream and learn:
             self.scenario = self._layout(episode)
             env.sim = sim = MissionSim(self.scenario, self.config)
         agent.set_episode(episode)
@@ -347,13 +419,16 @@ class Trainer:
     def evaluate_now(self) -> float:
         """Noise-free mean reward of the current actors on the evaluation layouts (for random-layout
         training: scenarios 1-3 and three generator layouts of the validation seed
-        ``VALIDATION_LAYOUT_SEED``; else the training scenario), ``eval_episodes`` episodes each."""
+        ``VALIDATION_LAYOUT_SEED``; for a folder: its layouts as written; else the training
+        scenario), ``eval_episodes`` episodes each."""
         from ..layouts import random_scenario_dict
         from hdrl_interfaces.scenario import scenario_from_dict
         from .evaluate import EVAL_SEED_BASE
 
         scenarios = [self.scenario]
-        if self.random_layouts:
+        if self.folder is not None:
+            scenarios = self.folder.scenarios
+        elif self.random_layouts:
             scenarios = [load_scenario(k, self.config) for k in ("1", "2", "3")]
             scenarios += [scenario_from_dict(random_scenario_dict(VALIDATION_LAYOUT_SEED + k), f"validation-{k}",
                                              self.config) for k in range(3)]
@@ -431,8 +506,10 @@ class Trainer:
         path = path or self.run_dir / "actors.pt"
         path.parent.mkdir(parents=True, exist_ok=True)
         extra = {"episodes": self.episode, "seed": self.args.seed, "config_overrides_note":
-                 "trained with the config in config.yaml next to this file"}
-        save_atomically(self.agent.export_actors(self.encoder, self.scenario.name, extra), path)
+                 "trained with the config in config.yaml next to this file",
+                 "learned_node_counts": list(self.node_counts)}  # actors_file.learned_node_counts
+        name = Path(self.args.scenario).name if self.folder is not None else self.scenario.name
+        save_atomically(self.agent.export_actors(self.encoder, name, extra), path)
         return path
 
     def close(self) -> None:
