@@ -261,6 +261,21 @@ def cases() -> list[Case]:
     out.append(Case("eval-folder:empty", ["eval", "--scenario", "{d}/f"], {"f/readme.txt": "no layouts here"}))
     out.append(Case("eval-folder:good", ["eval", "--policy", "greedy", "--scenario", "{d}/f", "--episodes", "1",
                                          "--references", "none"], {"f/a.yaml": small}, good=True, timeout=30))
+    # training on a folder of layouts: refused before a run directory exists (and one good control)
+    one_node = ydump(dict(SMALL, name="one", iot_nodes=SMALL["iot_nodes"][:1]))
+    big = ydump(dict(SMALL, name="big", map=[row + "." for row in SMALL["map"]] + ["......"]))
+    train = ["train", "--scenario", "{d}/f", "--backend", "direct", "--episodes", "1", "--no-tensorboard",
+             "--out", "{d}/run"]
+    for name, files_, extra in (("one-broken-file", {"f/a.yaml": small, "f/b.yaml": "name: b\nmap: [TT]\n"}, []),
+                                ("empty", {"f/readme.txt": "no layouts here"}, []),
+                                ("node-counts-mlp-actors", {"f/a.yaml": small, "f/b.yaml": one_node}, []),
+                                ("node-counts-key", {"f/a.yaml": small}, ["--set", "agent.upper_actor=per_option_land_pooled",
+                                                                         "--set", "agent.random_layout_nodes=[3, 9]"]),
+                                ("map-sizes-with-maps", {"f/a.yaml": small, "f/b.yaml": big}, ["--preset", "paper"]),
+                                ("ros-backend", {"f/a.yaml": small}, ["--backend", "ros"])):
+        out.append(Case(f"train-folder:{name}", train + extra, files_))
+    out.append(Case("train-folder:good", train + ["--set", "agent.expert_episodes=1"], {"f/a.yaml": small, "f/b.yaml": big},
+                    good=True, timeout=60))
     small_text = ydump(SMALL)
     # the shipped model flies any node count (a control); the paper-preset scenario-1 model only 7 nodes
     out.append(Case("episode-model:shipped-any-node-count", ["episode", "--policy", "learned", "--scenario",

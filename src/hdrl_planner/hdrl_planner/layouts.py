@@ -42,7 +42,8 @@ blocks, or too few free cells for the nodes and jammers) a ValueError says so.
 
 :func:`training_layout` is the stream the trainer draws from: with probability 1/2 a built-in
 scenario (1, 2 or 3, uniformly) under a uniform one of the 8 symmetries, else a random layout;
-deterministic in (index, seed).  :func:`write_layouts` writes random layouts as scenario YAML
+deterministic in (index, seed); :class:`FolderLayouts` the stream of a folder of the user's layouts
+(``hdrl train --scenario FOLDER``).  :func:`write_layouts` writes random layouts as scenario YAML
 files (``hdrl layouts``).
 """
 
