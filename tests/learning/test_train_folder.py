@@ -151,3 +151,41 @@ def test_what_a_folder_training_refuses_is_said_and_writes_nothing(tmp_path, cap
     assert "bad.yaml" in err and "Traceback" not in err and not run.exists()
     assert main(args[:3] + ["--episodes", "1", "--out", str(run)]) == 2  # the ROS backend, the default
     assert "(a folder) trains on one of its layouts every episode" in capsys.readouterr().err and not run.exists()
+
+
+# ---- --eval-scenario: the layouts that pick actors_best.pt ------------------------------------------
+@pytest.mark.slow
+def test_the_evaluations_fly_the_eval_scenario_from_the_run_s_copy(tmp_path):
+    from hdrl_planner.learning.evaluate import EVAL_SEED_BASE
+    from hdrl_planner.learning.learned import LearnedPolicy
+    from hdrl_planner.mission import MissionSim
+    from hdrl_planner.runner import run_episode
+    from hdrl_interfaces.scenario import load_scenario
+
+    train, held = _folder(tmp_path / "train", [(71, 7)]), _folder(tmp_path / "held", [(72, 7), (73, 7)])
+    cfg = _config(*SMALL)
+    t = _trainer(train, tmp_path / "run", cfg, episodes=2, eval_every=2, eval_episodes=2, eval_scenario=str(held))
+    t.train(progress=False)
+    t.close()
+    assert sorted(p.name for p in (tmp_path / "run" / "eval_layouts").iterdir()) == ["l72.yaml", "l73.yaml"]
+    # the evaluation after the last episode flew the final actors: their mean over the two held-out
+    # layouts and the two evaluation seeds, flown here on their own
+    policy = LearnedPolicy.load(tmp_path / "run" / "actors.pt", cfg.agent)
+    rewards = [run_episode(MissionSim(load_scenario(str(held / f"l{s}.yaml"), cfg), cfg), policy,
+                           EVAL_SEED_BASE + 999_000 + k)["reward"] for s in (72, 73) for k in range(2)]
+    assert float(_rows(tmp_path / "run")[-1]["eval_reward"]) == pytest.approx(np.mean(rewards), rel=1e-12)
+    # a resume reads the copy, not the folder
+    shutil.rmtree(held)
+    targs, cfg2 = Trainer.read_run_config(tmp_path / "run")
+    assert len(Trainer(targs, cfg2, tmp_path / "run").eval_layouts) == 2
+
+
+def test_eval_layouts_the_actors_cannot_fly_are_refused(tmp_path, capsys):
+    train, other = _folder(tmp_path / "train", [(81, 7)]), _folder(tmp_path / "other", [(82, 9)])
+    with pytest.raises(ConfigError, match=r"--eval-scenario .*other: the model does not fit layout random-82: .*"
+                                          r"layout random-82 has 9 nodes"):
+        _trainer(train, tmp_path / "run", _config(), eval_every=2, eval_scenario=str(other))
+    assert not (tmp_path / "run").exists()
+    assert main(["train", "--scenario", str(train), "--backend", "direct", "--eval-scenario", str(other),
+                 "--out", str(tmp_path / "run")]) == 2
+    assert "--eval-scenario picks the layouts of the evaluations of --eval-every N" in capsys.readouterr().err

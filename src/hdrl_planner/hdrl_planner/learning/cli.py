@@ -27,7 +27,10 @@ def cmd_train(args) -> int:
         targs = TrainArgs(algo=args.algo, scenario=str(args.scenario), episodes=args.episodes or 1500,
                           seed=args.seed, backend=args.backend, checkpoint_every=args.checkpoint_every,
                           tensorboard=not args.no_tensorboard, preset=args.preset,
-                          eval_every=args.eval_every, eval_episodes=args.eval_episodes)
+                          eval_every=args.eval_every, eval_episodes=args.eval_episodes,
+                          eval_scenario=args.eval_scenario or "")
+        if targs.eval_scenario and targs.eval_every == 0:
+            raise UsageError("--eval-scenario picks the layouts of the evaluations of --eval-every N; give N")
         if (targs.scenario == RANDOM_LAYOUTS or is_layout_folder(targs.scenario)) and targs.backend != "direct":
             what = "random trains on a new layout" if targs.scenario == "random" else \
                 f"{targs.scenario} (a folder) trains on one of its layouts"
@@ -185,6 +188,10 @@ def register(sub) -> None:
     p.add_argument("--eval-every", type=count(0), default=0,
                    help="noise-free evaluation every N episodes; the best actors go to RUN/actors_best.pt")
     p.add_argument("--eval-episodes", type=count(1), default=3, help="episodes per evaluation layout (default 3)")
+    p.add_argument("--eval-scenario", default=None, metavar="SCENARIO",
+                   help="the layouts of those evaluations: 1, 2, 3, a scenario YAML path or a folder of them, e.g. "
+                        "layouts the training never flies (default: the training layouts; for random, scenarios "
+                        "1-3 and three validation layouts)")
     p.add_argument("--out", default=None, help="run directory (default runs/train/<algo>-s<scenario>-seed<k>-<time>)")
     p.add_argument("--resume", default=None, metavar="RUN", help="continue RUN exactly from its last checkpoint")
     p.add_argument("--stop-after", type=int, default=None, help=argparse_suppress())

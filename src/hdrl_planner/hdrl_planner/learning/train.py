@@ -60,6 +60,7 @@ METRIC_FIELDS = ["episode", "reward", "collected_mb", "lost_mb", "remaining_mb",
 RANDOM_LAYOUTS = "random"  # --scenario random: a new layout every episode (hdrl_planner.layouts.training_layout)
 VALIDATION_LAYOUT_SEED = 31_337_000  # generator seeds of the model-selection layouts (test layouts use others)
 LAYOUTS_DIR = "layouts"  # --scenario FOLDER: the run's copy of the folder's scenario files
+EVAL_LAYOUTS_DIR = "eval_layouts"  # --eval-scenario FILE or FOLDER: the run's copy of its files
 
 
 def is_layout_folder(scenario: str) -> bool:
@@ -87,6 +88,9 @@ class TrainArgs:
     preset: str = "paper"
     eval_every: int = 0  # noise-free evaluation every N episodes; the best actors go to actors_best.pt
     eval_episodes: int = 3
+    # the layouts of those evaluations: a built-in name, a scenario file or a folder ("": the
+    # training layouts, for --scenario random scenarios 1-3 and three validation layouts)
+    eval_scenario: str = ""
 
 
 class DiskWriteError(OSError):
@@ -183,6 +187,7 @@ class Trainer:
             if isinstance(self.oracle, ClimbPolicy):
                 # the rule's potential is the inputs' (same config horizons): one computation per period
                 self.oracle.knowledge = self.inputs.features.knowledge
+        self.eval_layouts = self._eval_layouts()  # --eval-scenario (else None: evaluate_now's defaults)
         self.best_eval = -float("inf")
         self.episode = 0  # next episode to run
         self.writer = None
@@ -206,6 +211,34 @@ class Trainer:
                                "see the maps, whose size fixes the network inputs: train each map size on its own, "
                                "or with inputs without maps (the default preset's)"])
         return layouts
+
+    def _eval_layouts(self):
+        """The scenarios of ``--eval-scenario`` (a built-in name, a scenario file or a folder), else
+        None; from the run's copy ``RUN/eval_layouts/`` once it has one.  Each must fit the actors
+        (:func:`~.actors_file.fit_problem`: the node count unless they pool the nodes, the slots,
+        the map size where they see the maps)."""
+        from ..layouts import FolderLayouts
+        from .actors_file import fit_problem
+
+        ref, copy = self.args.eval_scenario, self.run_dir / EVAL_LAYOUTS_DIR
+        self._eval_files: list[Path] = []  # what write_run_config copies
+        if copy.is_dir():
+            scenarios = FolderLayouts(copy, self.config).scenarios
+        elif not ref:
+            return None
+        elif is_layout_folder(ref):
+            layouts = FolderLayouts(ref, self.config)
+            scenarios, self._eval_files = layouts.scenarios, layouts.files
+        else:
+            scenarios = [load_scenario(ref, self.config)]
+            self._eval_files = [] if ref in BUILTIN else [Path(ref)]
+        meta = self.agent.export_actors(self.encoder, "")
+        problems = [problem for sc in scenarios
+                    if (problem := fit_problem(f"--eval-scenario {ref}", meta, sc.num_nodes, self.num_slots,
+                                               sc.world.size, f"layout {sc.name}"))]
+        if problems:
+            raise ConfigError(problems)
+        return scenarios
 
     def _agent_config(self):
         """``config.agent``, checked against the node counts of the training layouts.  Several
@@ -266,11 +299,14 @@ class Trainer:
         meta = {"train": asdict(self.args), "config": config_to_dict(self.config),
                 "dims": asdict(self.dims), "torch": str(torch.__version__)}
         (self.run_dir / "config.yaml").write_text(yaml.safe_dump(meta, sort_keys=False))
-        copy = self.run_dir / LAYOUTS_DIR
-        if self.folder is not None and self.folder.folder != copy:  # the run's own copy (_folder_layouts)
-            copy.mkdir(exist_ok=True)
-            for path in self.folder.files:
-                shutil.copyfile(path, copy / path.name)
+        # the run's own copies of the layouts it trains and evaluates on (_folder_layouts, _eval_layouts)
+        for name, files in ((LAYOUTS_DIR, self.folder.files if self.folder is not None else []),
+                            (EVAL_LAYOUTS_DIR, self._eval_files)):
+            copy = self.run_dir / name
+            for path in files:
+                if path.parent != copy:
+                    copy.mkdir(exist_ok=True)
+                    shutil.copyfile(path, copy / path.name)
 
     @staticmethod
     def read_run_config(run_dir: Path) -> tuple[TrainArgs, Config]:
@@ -420,13 +456,15 @@ class Trainer:
         """Noise-free mean reward of the current actors on the evaluation layouts (for random-layout
         training: scenarios 1-3 and three generator layouts of the validation seed
         ``VALIDATION_LAYOUT_SEED``; for a folder: its layouts as written; else the training
-        scenario), ``eval_episodes`` episodes each."""
+        scenario; ``--eval-scenario``'s where given), ``eval_episodes`` episodes each."""
         from ..layouts import random_scenario_dict
         from hdrl_interfaces.scenario import scenario_from_dict
         from .evaluate import EVAL_SEED_BASE
 
         scenarios = [self.scenario]
-        if self.folder is not None:
+        if self.eval_layouts is not None:
+            scenarios = self.eval_layouts
+        elif self.folder is not None:
             scenarios = self.folder.scenarios
         elif self.random_layouts:
             scenarios = [load_scenario(k, self.config) for k in ("1", "2", "3")]
