@@ -360,6 +360,55 @@ def test_an_experiment_on_a_user_s_scenario_file_trains_evaluates_and_reports(tm
     assert len(changed) == 1 and changed != list(plan.trials) and changed[0].startswith("default-tbh-ddpg-smy_field.")
 
 
+def test_an_experiment_on_a_user_s_folder_trains_on_its_layouts_and_evaluates_on_all_of_them(tmp_path):
+    # a user's experiment over a folder of layouts: each training episode flies one of its files
+    # (hdrl train --scenario FOLDER), and the evaluation flies every file with the same seeds, pooled
+    import hashlib
+
+    from hdrl_interfaces.config import load_config
+    from hdrl_interfaces.scenario import load_scenario
+    from hdrl_planner.bounds import reward_ceiling
+    from hdrl_planner.learning.agents import LearnedPolicy
+    from hdrl_planner.learning.evaluate import evaluate_policy
+    from hdrl_planner.learning.presets import preset_overrides
+
+    d = tiny_experiments(tmp_path, names=("fig9",), eval_episodes=1)
+    folder = d / "layouts" / "mine"
+    folder.mkdir(parents=True)
+    for name in ("hand_a.yaml", "hand_b.yaml"):
+        shutil.copy(ROOT / "tests" / "data" / "layouts" / name, folder / name)
+    data = yaml.safe_load((d / "fig9.yaml").read_text())
+    data["train"]["scenarios"] = ["layouts/mine"]
+    _write(d, "fig9", data)
+    exps = load_experiments(d)
+    plan = make_plan(exps, "quick")
+    digest = hashlib.sha256()  # the files' names and contents, in name order
+    for name in ("hand_a.yaml", "hand_b.yaml"):
+        digest.update(name.encode() + b"\0" + (folder / name).read_bytes() + b"\0")
+    assert list(plan.trials) == [f"default-tbh-ddpg-smine.{digest.hexdigest()[:6]}-seed0-e2"]
+    work = missing_work(plan, tmp_path)
+    assert trial.run_trial(work[0], tmp_path, tmp_path / "runs", report=None)["training"] == "trained"
+    run = tmp_path / "runs" / work[0]["trial_id"]
+    assert sorted(p.name for p in (run / "layouts").iterdir()) == ["hand_a.yaml", "hand_b.yaml"]
+    doc = json.loads((planmod.results_dir(tmp_path, "fig9", work[0]["trial_id"]) / "eval.json").read_text())
+    got = doc["settings"][0]
+    cfg = load_config(None, preset_overrides("default"))
+    layouts = [load_scenario(str(folder / n), cfg) for n in ("hand_a.yaml", "hand_b.yaml")]
+    assert got["learned"]["scenario"] == "hand-a, hand-b" and got["learned"]["episodes"] == 2
+    # the pooled episodes are each layout's own evaluation, one after the other
+    policy = LearnedPolicy.load(run / "actors.pt", cfg.agent)
+    alone = [evaluate_policy(policy, sc, cfg, 1, doc["eval_seed"])["per_episode_reward"][0] for sc in layouts]
+    assert got["learned"]["per_episode_reward"] == pytest.approx(alone, abs=1e-4)  # eval.json rounds to 4 decimals
+    assert got["ceiling"] == pytest.approx(np.mean([reward_ceiling(sc, cfg, sc.start_cell).reward for sc in layouts]))
+    md = report.write_report(tmp_path, exps)[0].read_text()
+    assert "| default | TBH-DDPG | mine | as trained | 1 |" in md
+    data["train"]["backend"] = "ros"  # the ROS nodes hold one scenario
+    path = _write(d, "fig9", data)
+    with pytest.raises(ConfigError, match=r"train.scenarios\[0\]: the folder 'layouts/mine' trains on one of its "
+                                          r"layouts every episode; .* needs train.backend: direct"):
+        load_experiment(path)
+
+
 def test_a_scenario_file_is_checked_under_the_experiment_s_own_configuration(tmp_path):
     # a node holding 70 Mb exceeds the default D_max of 65 Mb: refused, unless the experiment's
     # train.overrides raise D_max (then every trial trains with that configuration)
@@ -381,7 +430,7 @@ def test_a_scenario_file_is_checked_under_the_experiment_s_own_configuration(tmp
 
 @pytest.mark.parametrize("scenario, message", [
     ("layouts/missing.yaml", "no such scenario file"),
-    ("four", "must be one of 1, 2, 3 or a scenario file (.yaml), got 'four'"),
+    ("four", "must be one of 1, 2, 3, a scenario file (.yaml) or a folder of them, got 'four'"),
     ("layouts/bad.yaml", "bad.yaml: map: "),
 ])
 def test_a_bad_scenario_in_an_experiment_is_refused_naming_both_files(tmp_path, scenario, message):

@@ -39,23 +39,27 @@ def summarise(summaries: list[dict]) -> dict:
 def evaluate_policy(policy, scenario, config: Config, episodes: int, seed: int = 0, backend: str = "direct",
                     on_episode=None) -> dict:
     """``episodes`` noise-free episodes of ``policy`` on the evaluation seeds of ``seed``, summarised;
-    ``on_episode(k, summary)``, if given, after each (progress)."""
+    ``on_episode(k, summary)``, if given, after each (progress).  ``scenario`` may be a list of
+    layouts (a folder's, ``reproduce`` trials): the same episodes on each, summarised together."""
     from ..envs import make_sim
 
-    sim = make_sim(scenario, config, backend)
-    try:
-        summaries = []
-        for k in range(episodes):
-            s = run_episode(sim, policy, EVAL_SEED_BASE + seed * 10_007 + k)
-            summaries.append(with_ceiling(s, reward_ceiling(sim.scenario, config, sim.start_cell).reward))
-            if on_episode is not None:
-                on_episode(k, summaries[-1])
-    finally:
-        close = getattr(sim, "close", None)
-        if close:
-            close()
+    layouts = list(scenario) if isinstance(scenario, (list, tuple)) else [scenario]
+    summaries, names = [], []
+    for layout in layouts:
+        sim = make_sim(layout, config, backend)
+        try:
+            for k in range(episodes):
+                s = run_episode(sim, policy, EVAL_SEED_BASE + seed * 10_007 + k)
+                summaries.append(with_ceiling(s, reward_ceiling(sim.scenario, config, sim.start_cell).reward))
+                if on_episode is not None:
+                    on_episode(len(summaries) - 1, summaries[-1])
+        finally:
+            close = getattr(sim, "close", None)
+            if close:
+                close()
+        names.append(sim.scenario.name)
     out = summarise(summaries)
-    out["scenario"] = sim.scenario.name
+    out["scenario"] = ", ".join(names)
     return out
 
 

@@ -8,7 +8,9 @@ scenario, node count, ``--set`` overrides, seed, episodes).  Its id is readable 
 (``paper-tbh-ddpg-s1-seed0-e2500``; with overrides a 6-hex hash of the whole spec follows, so two
 specs never share an id).  A scenario file of the user's is named by its stem and the first 6 hex
 of its content's SHA-256 (``default-tbh-ddpg-smy_field.3fa2c1-seed0-e1500``): the same on every
-machine, and new trials when the file changes.  Experiments whose trials have the same spec share them: the training
+machine, and new trials when the file changes; a folder of scenario files likewise, by its name and
+the hash of its files' names and contents (its trials train on a layout of it per episode and are
+evaluated on all of them, :func:`trial_layouts`).  Experiments whose trials have the same spec share them: the training
 runs once, in ``runs/reproduce/<trial_id>/``, and each experiment evaluates it for itself.
 
 An experiment's planned trials are ``training presets x algorithms x scenarios x variants x
@@ -33,6 +35,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from hdrl_interfaces.config import parse_override
+from hdrl_interfaces.inputs import yaml_files_in
 
 from .. import PACKAGE_DIR
 from .spec import SCENARIO_KEYS, Experiment
@@ -107,17 +110,37 @@ def rate_key(spec: TrainSpec) -> tuple[str, str, int]:
 
 @functools.lru_cache(maxsize=None)
 def scenario_tag(scenario: str) -> str:
-    """A built-in key as it is; a scenario file as ``<stem>.<6 hex of its content's SHA-256>``."""
+    """A built-in key as it is; a scenario file as ``<stem>.<6 hex of its content's SHA-256>``; a
+    folder of them as ``<name>.<6 hex>`` of the SHA-256 of its files' names and contents."""
     if scenario in SCENARIO_KEYS:
         return scenario
     path = Path(scenario)
     stem = re.sub(r"[^A-Za-z0-9]+", "_", path.stem).strip("_")[:24] or "scenario"
-    return f"{stem}.{hashlib.sha256(path.read_bytes()).hexdigest()[:6]}"
+    digest = hashlib.sha256()
+    if path.is_dir():
+        for file in yaml_files_in(path):
+            digest.update(file.name.encode() + b"\0" + file.read_bytes() + b"\0")
+    else:
+        digest.update(path.read_bytes())
+    return f"{stem}.{digest.hexdigest()[:6]}"
 
 
 def scenario_name(scenario: str) -> str:
-    """How tables and figures name a scenario: the built-in key, or a file's stem."""
+    """How tables and figures name a scenario: the built-in key, or a file's (a folder's) stem."""
     return scenario if scenario in SCENARIO_KEYS else Path(scenario).stem
+
+
+def trial_layouts(scenario_ref: str, config=None) -> list:
+    """The layouts a trial of ``scenario_ref`` is evaluated on: a built-in key or a scenario file
+    alone, or every file of a folder as written (its training flies one per episode under the 8
+    symmetries: ``hdrl train --scenario FOLDER``, layouts.FolderLayouts)."""
+    from hdrl_interfaces.scenario import load_scenario
+
+    from ..layouts import FolderLayouts
+
+    if scenario_ref not in SCENARIO_KEYS and Path(scenario_ref).is_dir():
+        return FolderLayouts(scenario_ref, config).scenarios
+    return [load_scenario(scenario_ref, config)]
 
 
 def _slug(text: str) -> str:

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from .plan import (Plan, RESULTS_SUBDIR, TrainSpec, done_counts, is_done, is_stale, make_plan, preset_config,
-                   read_eval_json, results_dir, scenario_name)
+                   read_eval_json, results_dir, scenario_name, trial_layouts)
 from .convergence import TOLERANCE, WINDOW, convergence_episode, moving_average
 from .fmt import fmt as _fmt
 from .fmt import pct as _pct
@@ -83,12 +83,12 @@ def training_ceiling(spec: TrainSpec) -> float:
 
 @functools.lru_cache(maxsize=None)
 def _ceiling(scenario_ref: str, training_preset: str, overrides: tuple[str, ...]) -> float:
-    from hdrl_interfaces.scenario import load_scenario
-
+    """The ceiling of the scenario; of a folder, the mean over its layouts (as in its eval.json)."""
     from ..bounds import reward_ceiling
 
     cfg = preset_config(training_preset, overrides)
-    return float(reward_ceiling(load_scenario(scenario_ref, cfg), cfg).reward)
+    layouts = trial_layouts(scenario_ref, cfg)
+    return float(np.mean([reward_ceiling(sc, cfg).reward for sc in layouts]))
 
 
 def read_metrics_csv(path: Path, episodes: int | None = None) -> tuple[np.ndarray, int]:
@@ -521,8 +521,6 @@ def fig_curves(exp: Experiment, results: list[TrialResult], rows: list[Row], out
 
 
 def fig_trajectories(exp: Experiment, results: list[TrialResult], out: Path) -> list[Path]:
-    from hdrl_interfaces.scenario import load_scenario
-
     from ..plotting import draw_map
 
     plt = _plt()
@@ -536,7 +534,7 @@ def fig_trajectories(exp: Experiment, results: list[TrialResult], out: Path) -> 
                                  gridspec_kw={"width_ratios": [1, 1.3, 1.4]})
         for row_axes, res in zip(axes, mine):
             tr = res.eval["trace"]
-            sc = load_scenario(res.spec.scenario_ref())
+            sc = trial_layouts(res.spec.scenario_ref())[0]  # a folder's trace flies its first layout
             draw_map(row_axes[0], sc.world, sc.node_cells, sc.jammer_cells, np.asarray(tr["cells"]))
             row_axes[0].set_title(f"{ALGO_NAMES[res.spec.algo]}, scenario {scenario_name(res.spec.scenario)}: trajectory",
                                   fontsize=9)
@@ -988,7 +986,6 @@ def shown_presets(root: Path, plans: dict[str, Plan], exp: Experiment, want: str
 def _node_bound(exp: Experiment, plan: Plan):
     """Fig. 11's data bound (the ceiling's collectable data) per (training preset, node count)."""
     from hdrl_interfaces.config import load_config
-    from hdrl_interfaces.scenario import load_scenario
 
     from ..bounds import reward_ceiling
 
@@ -1003,8 +1000,8 @@ def _node_bound(exp: Experiment, plan: Plan):
                 cache[key] = None
             else:
                 cfg = load_config(None, spec.config_overrides())
-                sc = load_scenario(spec.scenario_ref(), cfg)
-                cache[key] = reward_ceiling(sc, cfg, sc.start_cell).data_bound_land_mb
+                cache[key] = float(np.mean([reward_ceiling(sc, cfg, sc.start_cell).data_bound_land_mb
+                                            for sc in trial_layouts(spec.scenario_ref(), cfg)]))
         return cache[key]
 
     return bound

@@ -17,7 +17,7 @@ Layout of a file (``experiments/fig6.yaml`` is a complete example)::
     description: ...
     train:
       algorithms: [tbh-ddpg, ...]
-      scenarios: ["1"]            # 1, 2, 3 or a scenario file (relative to this file); a variant's
+      scenarios: ["1"]            # 1, 2, 3, a scenario file or a folder of them (relative to this file); a variant's
                                   # ``nodes`` replaces a built-in one by a generated node set
       training_presets: [paper, default]
       backend: direct
@@ -369,17 +369,21 @@ def semantic_problems(exp: Experiment, stem: str, source: str | Path = "") -> li
     for i, s in enumerate(t.scenarios):
         if s in SCENARIO_KEYS:
             continue
-        if not s.endswith(SCENARIO_SUFFIXES):
-            out.append(f"train.scenarios[{i}]: must be one of {', '.join(SCENARIO_KEYS)} or a scenario file "
-                       f"(.yaml), got {short(s)}")
+        folder = scenario_path(s, source).is_dir()
+        if not (folder or s.endswith(SCENARIO_SUFFIXES)):
+            out.append(f"train.scenarios[{i}]: must be one of {', '.join(SCENARIO_KEYS)}, a scenario file "
+                       f"(.yaml) or a folder of them, got {short(s)}")
             continue
         problem = scenario_file_problem(scenario_path(s, source), t.training_presets, t.overrides)
         if problem:
             out.append(f"train.scenarios[{i}]: {problem}")
+        if folder and t.backend != "direct":
+            out.append(f"train.scenarios[{i}]: the folder {short(s)} trains on one of its layouts every episode; "
+                       f"the ROS nodes hold one scenario, so it needs train.backend: direct")
         for k, v in enumerate(t.variants):
             if v.nodes:
                 out.append(f"train.variants[{k}].nodes: node sets are generated for the built-in scenarios only, "
-                           f"not for the file {short(s)}")
+                           f"not for the {'folder' if folder else 'file'} {short(s)}")
     for i, p in enumerate(t.training_presets):
         if p not in TRAINING_PRESETS:
             out.append(f"train.training_presets[{i}]: must be one of {', '.join(TRAINING_PRESETS)}, got {short(p)}")
@@ -473,23 +477,25 @@ def scenario_path(ref: str, source: str | Path) -> Path:
 
 
 def scenario_file_problem(path: Path, training_presets: tuple[str, ...] = (), overrides: tuple[str, ...] = ()) -> str:
-    """Why the scenario file cannot be trained on ('' when it can): missing, or invalid under the
-    configuration of a training preset with the experiment's ``train.overrides`` (its own problems,
-    each naming the file and the field; a bad override is reported as such, not here)."""
+    """Why the scenario file (or folder of them) cannot be trained on ('' when it can): missing, or
+    invalid under the configuration of a training preset with the experiment's ``train.overrides``
+    (its own problems, each naming the file and the field; a bad override is reported as such, not
+    here)."""
     from hdrl_interfaces.config import load_config
-    from hdrl_interfaces.scenario import load_scenario
+    from hdrl_interfaces.scenario import load_scenario, load_scenario_folder
 
     from ..learning.presets import preset_overrides
 
-    if not path.is_file():
+    if not (path.is_file() or path.is_dir()):
         return f"{path}: no such scenario file"
+    load = load_scenario_folder if path.is_dir() else (lambda p, c: load_scenario(str(p), c))
     for preset in [p for p in training_presets if p in TRAINING_PRESETS] or [None]:
         try:
             cfg = load_config(None, (preset_overrides(preset) if preset else []) + list(overrides))
         except ConfigError:
             continue  # the overrides' own problem (train.overrides)
         try:
-            load_scenario(str(path), cfg)
+            load(path, cfg)
         except ConfigError as exc:
             return "; ".join(exc.problems)
     return ""

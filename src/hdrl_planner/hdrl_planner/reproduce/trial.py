@@ -383,13 +383,14 @@ class ReferenceResults:
         from ..learning.evaluate import evaluate_policy
         from ..policies import make_policy
 
-        key = (name, canonical_json(scenario, cfg), int(episodes), int(seed))
+        layouts = scenario if isinstance(scenario, list) else [scenario]  # a folder's (plan.trial_layouts)
+        key = (name, tuple(canonical_json(sc, cfg) for sc in layouts), int(episodes), int(seed))
         if key not in self._results and self._store is not None:
             found = _call(self._store.get, key)
             if found is not None:
                 self._results[key] = found
         if key in self._results:
-            progress.advance(f"{name} (shared with an earlier trial)", episodes,
+            progress.advance(f"{name} (shared with an earlier trial)", episodes * len(layouts),
                              float(self._results[key]["reward"]["mean"]))
         else:
             self._results[key] = evaluate_policy(make_policy(name), scenario, cfg, episodes, seed,
@@ -413,22 +414,26 @@ def evaluate(spec: TrainSpec, actors: Path, ev: dict, report: Callable[[dict], N
     """One experiment's evaluation of the trial (the module docstring, 2); the reference results
     come through ``references`` (shared with whatever else it serves)."""
     from hdrl_interfaces.config import load_config
-    from hdrl_interfaces.scenario import load_scenario
 
     from ..learning.agents import LearnedPolicy
     from ..learning.evaluate import EVAL_SEED_BASE, evaluate_policy
+    from .plan import trial_layouts
 
     out: dict[str, Any] = {"settings": []}
     n = int(ev["episodes"])
-    # progress over every evaluation episode of this experiment: settings x (learned + references)
-    progress = _EvalProgress(len(ev["settings"]) * n * (1 + len(ev["references"])), report, trial_id,
-                             ev["experiment"])
+    # progress over every evaluation episode of this experiment: settings x (learned + references) x layouts
+    num_layouts = len(trial_layouts(spec.scenario_ref()))
+    progress = _EvalProgress(len(ev["settings"]) * n * (1 + len(ev["references"])) * num_layouts, report,
+                             trial_id, ev["experiment"])
 
     for k, setting in enumerate(ev["settings"]):
         cfg = load_config(None, spec.config_overrides() + list(setting["overrides"]))
-        scenario = load_scenario(spec.scenario_ref(), cfg)
+        layouts = trial_layouts(spec.scenario_ref(), cfg)
+        # a scenario alone, or a folder's layouts (each episode seed on each layout, pooled)
+        scenario = layouts[0] if len(layouts) == 1 else layouts
         policy = LearnedPolicy.load(actors, cfg.agent)
-        policy.check_scenario(scenario, cfg)
+        for layout in layouts:
+            policy.check_scenario(layout, cfg)
         row: dict[str, Any] = {"label": setting["label"], "overrides": list(setting["overrides"]),
                                "x": setting.get("x"), "group": setting.get("group", "")}
         if n > 0:
@@ -437,7 +442,7 @@ def evaluate(spec: TrainSpec, actors: Path, ev: dict, report: Callable[[dict], N
                 row[name] = references.evaluate(name, scenario, cfg, n, ev["seed"], progress)
             row["ceiling"] = row["learned"].get("ceiling")
         if ev.get("trace") and k == 0:
-            out["trace"] = trace_episode(policy, scenario, cfg, EVAL_SEED_BASE + ev["seed"] * 10_007)
+            out["trace"] = trace_episode(policy, layouts[0], cfg, EVAL_SEED_BASE + ev["seed"] * 10_007)
         out["settings"].append(row)
     return out
 
