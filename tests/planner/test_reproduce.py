@@ -409,6 +409,30 @@ def test_an_experiment_on_a_user_s_folder_trains_on_its_layouts_and_evaluates_on
         load_experiment(path)
 
 
+def test_a_folder_of_several_node_counts_needs_actors_that_pool_the_nodes(tmp_path):
+    d = tiny_experiments(tmp_path, names=("fig9",))
+    folder = d / "layouts" / "mixed"
+    folder.mkdir(parents=True)
+    shutil.copy(ROOT / "tests" / "data" / "layouts" / "hand_a.yaml", folder / "seven.yaml")
+    five = yaml.safe_load((ROOT / "tests" / "data" / "layouts" / "hand_b.yaml").read_text())
+    five["iot_nodes"] = five["iot_nodes"][:5]
+    (folder / "five.yaml").write_text(yaml.safe_dump(five))
+    data = yaml.safe_load((d / "fig9.yaml").read_text())
+    data["train"]["scenarios"] = ["layouts/mixed"]
+    data["train"]["algorithms"] = ["tbh-ddpg"]
+    data["train"]["training_presets"] = ["default"]
+    for rp in data["reproduction"].values():
+        rp.pop("only", None)
+    data["paper"] = {}  # its values and claims name the other algorithms
+    path = _write(d, "fig9", data)
+    with pytest.raises(ConfigError) as exc:
+        load_experiment(path)
+    assert [p for p in exc.value.problems if "mixed has layouts of 5, 7 nodes, and tbh-ddpg with the default preset "
+            "has actors that depend on the node count" in p], exc.value.problems
+    data["train"]["overrides"] = ["agent.upper_actor=per_option_land_pooled"]  # the preset's split is per node
+    assert load_experiment(_write(d, "fig9", data)).train.scenarios == (str(folder.resolve()),)
+
+
 def test_a_scenario_file_is_checked_under_the_experiment_s_own_configuration(tmp_path):
     # a node holding 70 Mb exceeds the default D_max of 65 Mb: refused, unless the experiment's
     # train.overrides raise D_max (then every trial trains with that configuration)

@@ -377,6 +377,8 @@ def semantic_problems(exp: Experiment, stem: str, source: str | Path = "") -> li
         problem = scenario_file_problem(scenario_path(s, source), t.training_presets, t.overrides)
         if problem:
             out.append(f"train.scenarios[{i}]: {problem}")
+        if folder and not problem:
+            out += [f"train.scenarios[{i}]: {p}" for p in folder_actor_problems(scenario_path(s, source), t)]
         if folder and t.backend != "direct":
             out.append(f"train.scenarios[{i}]: the folder {short(s)} trains on one of its layouts every episode; "
                        f"the ROS nodes hold one scenario, so it needs train.backend: direct")
@@ -499,6 +501,38 @@ def scenario_file_problem(path: Path, training_presets: tuple[str, ...] = (), ov
         except ConfigError as exc:
             return "; ".join(exc.problems)
     return ""
+
+
+def folder_actor_problems(path: Path, t: Train) -> list[str]:
+    """Where a folder's layouts have several node counts, the trainings whose actors cannot fly them
+    all (``hdrl train --scenario FOLDER`` refuses those: the actors must pool the nodes), one line
+    per algorithm, training preset and variant; else []."""
+    from hdrl_interfaces.config import load_config
+    from hdrl_interfaces.scenario import load_scenario_folder
+
+    from ..learning.actors_file import flies_any_node_count
+    from ..learning.presets import preset_overrides
+
+    out: list[str] = []
+    for preset in [p for p in t.training_presets if p in TRAINING_PRESETS]:
+        for v in t.variants:
+            try:
+                cfg = load_config(None, preset_overrides(preset) + list(t.overrides) + list(v.overrides))
+            except ConfigError:
+                continue  # the overrides' own problem (reported as such)
+            counts = sorted({sc.num_nodes for _, sc in load_scenario_folder(path, cfg)})
+            if len(counts) < 2:
+                return []
+            a = cfg.agent
+            for algo in t.algorithms:
+                if not flies_any_node_count({"algo": algo, "upper_actor_arch": a.upper_actor,
+                                             "lower_actor_arch": a.lower_actor}):
+                    out.append(f"{path.name} has layouts of {', '.join(map(str, counts))} nodes, and {algo} with the "
+                               f"{preset} preset{'' if v.tag == 'base' else f' and variant {v.tag}'} has actors that "
+                               "depend on the node count (several counts need tbh-ddpg or tdma-ddpg with "
+                               "agent.upper_actor=per_option_land_pooled and agent.lower_actor=per_node in "
+                               "train.overrides)")
+    return out
 
 
 def _resolve_scenarios(exp: Experiment, source: str) -> Experiment:
