@@ -182,8 +182,8 @@ def test_the_evaluations_fly_the_eval_scenario_from_the_run_s_copy(tmp_path):
 
 def test_eval_layouts_the_actors_cannot_fly_are_refused(tmp_path, capsys):
     train, other = _folder(tmp_path / "train", [(81, 7)]), _folder(tmp_path / "other", [(82, 9)])
-    with pytest.raises(ConfigError, match=r"--eval-scenario .*other: the model does not fit layout random-82: .*"
-                                          r"layout random-82 has 9 nodes"):
+    with pytest.raises(ConfigError, match=r"--eval-scenario .*other: the actors of this training cannot fly 1 of "
+                                          r"its 1 layouts \(random-82\): they are tbh-ddpg for 7 nodes"):
         _trainer(train, tmp_path / "run", _config(), eval_every=2, eval_scenario=str(other))
     assert not (tmp_path / "run").exists()
     assert main(["train", "--scenario", str(train), "--backend", "direct", "--eval-scenario", str(other),

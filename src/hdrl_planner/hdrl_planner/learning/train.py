@@ -218,7 +218,7 @@ class Trainer:
         (:func:`~.actors_file.fit_problem`: the node count unless they pool the nodes, the slots,
         the map size where they see the maps)."""
         from ..layouts import FolderLayouts
-        from .actors_file import fit_problem
+        from .actors_file import describe_actors, fit_problem
 
         ref, copy = self.args.eval_scenario, self.run_dir / EVAL_LAYOUTS_DIR
         self._eval_files: list[Path] = []  # what write_run_config copies
@@ -233,11 +233,15 @@ class Trainer:
             scenarios = [load_scenario(ref, self.config)]
             self._eval_files = [] if ref in BUILTIN else [Path(ref)]
         meta = self.agent.export_actors(self.encoder, "")
-        problems = [problem for sc in scenarios
-                    if (problem := fit_problem(f"--eval-scenario {ref}", meta, sc.num_nodes, self.num_slots,
-                                               sc.world.size, f"layout {sc.name}"))]
-        if problems:
-            raise ConfigError(problems)
+        unfit = [sc.name for sc in scenarios
+                 if fit_problem("", meta, sc.num_nodes, self.num_slots, sc.world.size, "")]
+        if unfit:
+            names = ", ".join(unfit[:3]) + (f" and {len(unfit) - 3} more" if len(unfit) > 3 else "")
+            raise ConfigError([f"--eval-scenario {ref}: the actors of this training cannot fly {len(unfit)} of its "
+                               f"{len(scenarios)} layouts ({names}): they are {describe_actors(meta)}. Evaluation "
+                               "layouts need the training's node count (unless the actors pool the nodes: --set "
+                               "agent.upper_actor=per_option_land_pooled) and, where the inputs see the maps, its "
+                               "map size"])
         return scenarios
 
     def _agent_config(self):
