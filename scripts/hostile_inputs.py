@@ -274,6 +274,15 @@ def cases() -> list[Case]:
                                 ("map-sizes-with-maps", {"f/a.yaml": small, "f/b.yaml": big}, ["--preset", "paper"]),
                                 ("ros-backend", {"f/a.yaml": small}, ["--backend", "ros"])):
         out.append(Case(f"train-folder:{name}", train + extra, files_))
+    # a 5 x 5 map: smaller than the CNN encoder takes; trains with the default preset's inputs (no maps)
+    tiny = ["train", "--scenario", "{d}/s.yaml", "--backend", "direct", "--episodes", "1", "--no-tensorboard",
+            "--out", "{d}/run"]
+    out.append(Case("train-small-map:paper-preset-maps", tiny + ["--preset", "paper"], {"s.yaml": small}))
+    out.append(Case("train-small-map:default-preset", tiny + ["--set", "agent.expert_episodes=1"], {"s.yaml": small},
+                    good=True, timeout=60))
+    for name, extra in (("without-eval-every", ["--eval-scenario", "{d}/g"]),
+                        ("other-node-count", ["--eval-every", "1", "--eval-scenario", "{d}/g"])):
+        out.append(Case(f"train-eval-scenario:{name}", train + extra, {"f/a.yaml": small, "g/b.yaml": one_node}))
     out.append(Case("train-folder:good", train + ["--set", "agent.expert_episodes=1"], {"f/a.yaml": small, "f/b.yaml": big},
                     good=True, timeout=60))
     small_text = ydump(SMALL)

@@ -189,3 +189,20 @@ def test_eval_layouts_the_actors_cannot_fly_are_refused(tmp_path, capsys):
     assert main(["train", "--scenario", str(train), "--backend", "direct", "--eval-scenario", str(other),
                  "--out", str(tmp_path / "run")]) == 2
     assert "--eval-scenario picks the layouts of the evaluations of --eval-every N" in capsys.readouterr().err
+
+
+# ---- maps smaller than the CNN encoder -----------------------------------------------------------------
+def test_a_map_smaller_than_the_encoder_trains_without_maps_and_is_refused_with_them(tmp_path):
+    # 5 x 5: 2Y - 1 = 9 cannot hold the encoder's 11 x 11 local crop
+    small = tmp_path / "small.yaml"
+    small.write_text(yaml.safe_dump({"name": "small", "map": ["...L.", ".....", "..C..", ".F...", "T...."],
+                                     "iot_nodes": [{"cell": [2, 0], "data_mb": 10}, {"cell": [4, 3], "data_mb": 20}],
+                                     "jammers": [{"cell": [4, 0]}]}))
+    args = TrainArgs(scenario=str(small), episodes=1, backend="direct", tensorboard=False)
+    t = Trainer(args, _config(*SMALL), tmp_path / "run")  # the default preset's inputs see no maps
+    assert t.encoder.map_size == 11  # built at the smallest size, 6 x 6, and never used
+    assert t.run_episode(0)["flight_periods"] > 0
+    t.close()
+    with pytest.raises(ConfigError, match=r"the map of small is 5 x 5; the inputs maps / maps see the maps through "
+                                          r"the CNN encoder, which needs maps of at least 6 x 6"):
+        Trainer(args, _config(preset="paper"), tmp_path / "run2")

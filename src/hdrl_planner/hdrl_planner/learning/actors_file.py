@@ -212,6 +212,14 @@ def flies_any_node_count(meta: dict[str, Any]) -> bool:
     return not algo.has_lower_actor() or str(meta.get("lower_actor_arch", "mlp")) == "per_node"
 
 
+def inputs_see_maps(algo: Any, upper_inputs: Any, lower_inputs: Any) -> bool:
+    """Whether a level of ``algo`` reads the CNN map features (``agent.upper_inputs`` or, where the
+    algorithm learns a split, ``agent.lower_inputs`` with ``maps``): their size is then fixed by the
+    map size (2Y - 1)."""
+    a = _algorithm(algo)
+    return "maps" in str(upper_inputs) or (bool(a and a.has_lower_actor()) and "maps" in str(lower_inputs))
+
+
 def fit_problem(source: str, meta: dict[str, Any], num_nodes: int, num_slots: int, map_size: int,
                 where: str) -> str | None:
     """Why a model with metadata ``meta`` cannot fly ``where`` (or None): node count (unless
@@ -224,10 +232,7 @@ def fit_problem(source: str, meta: dict[str, Any], num_nodes: int, num_slots: in
     slots_differ = num_slots != d["num_slots"]
     if slots_differ:
         need.append(f"{num_slots} slots per period")
-    algo = _algorithm(meta.get("algo"))
-    has_lower = bool(algo and algo.has_lower_actor())
-    uses_maps = "maps" in str(meta.get("upper_inputs", "maps")) or (
-        has_lower and "maps" in str(meta.get("lower_inputs", "maps")))
+    uses_maps = inputs_see_maps(meta.get("algo"), meta.get("upper_inputs", "maps"), meta.get("lower_inputs", "maps"))
     enc = (meta.get("encoder_args") or {}).get("map_size")
     if uses_maps and isinstance(enc, int) and 2 * map_size - 1 != enc:
         need.append(f"a {map_size} x {map_size} map (the model's maps are {(enc + 1) // 2} x {(enc + 1) // 2})")

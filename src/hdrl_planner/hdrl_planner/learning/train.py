@@ -47,7 +47,7 @@ from .algorithms import Dims, algorithm_class, make_agent
 from .experts import make_upper_expert
 from .learned import LearnedPolicy
 from .encoder import ObservationEncoder
-from .actors_file import flies_any_node_count
+from .actors_file import flies_any_node_count, inputs_see_maps
 from .features import FieldSettings, NodePadding, StateEncoder
 from .networks import ABSENT_NODE_SCORE
 from .stopping import StopRequested, stop_on_sigterm
@@ -59,6 +59,9 @@ METRIC_FIELDS = ["episode", "reward", "collected_mb", "lost_mb", "remaining_mb",
 
 RANDOM_LAYOUTS = "random"  # --scenario random: a new layout every episode (hdrl_planner.layouts.training_layout)
 VALIDATION_LAYOUT_SEED = 31_337_000  # generator seeds of the model-selection layouts (test layouts use others)
+#: The smallest map (cells per side) the CNN encoder takes: 2Y - 1 = 11 holds the 11 x 11 local crop
+#: and pools to the 5 x 5 global view (encoder.ObservationEncoder).
+MIN_ENCODER_MAP_CELLS = 6
 LAYOUTS_DIR = "layouts"  # --scenario FOLDER: the run's copy of the folder's scenario files
 EVAL_LAYOUTS_DIR = "eval_layouts"  # --eval-scenario FILE or FOLDER: the run's copy of its files
 
@@ -168,7 +171,7 @@ class Trainer:
         a = self._agent_config()  # before any node starts
         self.scenario = self._layout(0) if self.layout_stream else load_scenario(args.scenario, config)
         self.env = HierarchicalUavEnv(self.scenario, config, args.backend, **(backend_options or {}))
-        self.encoder = ObservationEncoder(map_size=2 * self.scenario.world.size - 1, seed=args.encoder_seed)
+        self.encoder = ObservationEncoder(map_size=self._encoder_map_size(a), seed=args.encoder_seed)
         m = config.episode.slots_per_period
         self.num_slots = m
         num_nodes = a.max_layout_nodes if a.node_mask else self.scenario.num_nodes
@@ -204,7 +207,7 @@ class Trainer:
         layouts = FolderLayouts(copy if copy.is_dir() else self.args.scenario, self.config)
         sizes = layouts.map_sizes
         a = self.config.agent
-        if len(sizes) > 1 and "maps" in f"{a.upper_inputs} {a.lower_inputs}":
+        if len(sizes) > 1 and inputs_see_maps(self.args.algo, a.upper_inputs, a.lower_inputs):
             raise ConfigError([f"{self.args.scenario}: the layouts have maps of several sizes ("
                                + "; ".join(f"{y} x {y}: {', '.join(names)}" for y, names in sorted(sizes.items()))
                                + f"), and agent.upper_inputs {a.upper_inputs} / agent.lower_inputs {a.lower_inputs} "
@@ -243,6 +246,21 @@ class Trainer:
                                "agent.upper_actor=per_option_land_pooled) and, where the inputs see the maps, its "
                                "map size"])
         return scenarios
+
+    def _encoder_map_size(self, a) -> int:
+        """The CNN encoder's input size, 2Y - 1 for the Y x Y map (eq. 14's maps, UAV-centred).  A map
+        smaller than :data:`MIN_ENCODER_MAP_CELLS` is refused where the inputs see the maps (the
+        11 x 11 local crop and the 5 x 5 pooled view do not fit); inputs without maps never use the
+        encoder, which is then built at that smallest size."""
+        size = self.scenario.world.size
+        if size >= MIN_ENCODER_MAP_CELLS:
+            return 2 * size - 1
+        if inputs_see_maps(self.args.algo, a.upper_inputs, a.lower_inputs):
+            raise ConfigError([f"{self.args.scenario}: the map of {self.scenario.name} is {size} x {size}; the inputs "
+                               f"{a.upper_inputs} / {a.lower_inputs} see the maps through the CNN encoder, which "
+                               f"needs maps of at least {MIN_ENCODER_MAP_CELLS} x {MIN_ENCODER_MAP_CELLS}: train "
+                               "with inputs without maps (the default preset's)"])
+        return 2 * MIN_ENCODER_MAP_CELLS - 1
 
     def _agent_config(self):
         """``config.agent``, checked against the node counts of the training layouts.  Several
