@@ -222,6 +222,12 @@ def test_unreadable_and_invalid_yaml(tmp_path, write_yaml):
     # a file that is not there lists the built-in names too
     assert exc.value.problems == [f"{missing}: cannot read: No such file or directory (a scenario is a YAML file "
                                   "or a built-in one: 1, 2, 3, or scenario-1, scenario-2, scenario-3)"]
+    # a folder where one scenario is wanted says which commands take a folder
+    with pytest.raises(ConfigError) as exc:
+        load_scenario(tmp_path)
+    assert exc.value.problems == [f"{tmp_path}: cannot read: is a directory, not a file: this takes one scenario "
+                                  "(name one of its files); hdrl eval, hdrl train and hdrl validate also take a "
+                                  "folder of them"]
     bad = write_yaml("map: [unclosed\n", "broken.yaml")
     with pytest.raises(ConfigError) as exc:
         load_scenario(bad)

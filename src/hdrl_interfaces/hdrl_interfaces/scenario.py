@@ -229,6 +229,9 @@ def load_scenario(ref: str | int | Path, config: Config | None = None) -> Scenar
     try:
         data = read_yaml(path)
     except ConfigError as exc:
+        if path.is_dir():  # a folder of layouts where one scenario is wanted
+            raise ConfigError([f"{exc.problems[0]}: this takes one scenario (name one of its files); "
+                               "hdrl eval, hdrl train and hdrl validate also take a folder of them"]) from None
         if path.exists():
             raise
         raise ConfigError([f"{exc.problems[0]} (a scenario is a YAML file or a built-in one: "
