@@ -5,6 +5,7 @@ folder, with the node counts of the files deciding the padding."""
 from __future__ import annotations
 
 import csv
+import json
 import shutil
 
 import numpy as np
@@ -206,3 +207,29 @@ def test_a_map_smaller_than_the_encoder_trains_without_maps_and_is_refused_with_
     with pytest.raises(ConfigError, match=r"the map of small is 5 x 5; the inputs maps / maps see the maps through "
                                           r"the CNN encoder, which needs maps of at least 6 x 6"):
         Trainer(args, _config(preset="paper"), tmp_path / "run2")
+
+
+# ---- hdrl eval RUN: by default the layouts the run trained on ------------------------------------------
+def test_eval_of_a_run_flies_what_it_trained_on_unless_told_otherwise(tmp_path, capsys):
+    from hdrl_planner.learning.cli import trained_scenario
+
+    folder = _folder(tmp_path / "mine", [(91, 6), (92, 6)])
+    small = sum((["--set", s] for s in SMALL), [])
+    for run, scenario in ((tmp_path / "f", str(folder)), (tmp_path / "s2", "2")):
+        assert main(["train", "--scenario", scenario, "--backend", "direct", "--episodes", "1", "--no-tensorboard",
+                     "--out", str(run), *small]) == 0
+    capsys.readouterr()
+    assert trained_scenario(str(tmp_path / "f")) == str(tmp_path / "f" / "layouts")  # the run's copy
+    assert trained_scenario(str(tmp_path / "f" / "actors.pt")) == str(tmp_path / "f" / "layouts")
+    assert trained_scenario(str(tmp_path / "s2")) == "2"
+    assert trained_scenario("default") is None and trained_scenario(None) is None  # a shipped model, none
+    assert main(["eval", str(tmp_path / "f"), "--episodes", "1", "--references", "none", "--json"]) == 0
+    out, err = capsys.readouterr()
+    assert [r["file"] for r in json.loads(out)["layouts"]] == ["l91.yaml", "l92.yaml"]
+    assert f"scenario: {tmp_path / 'f' / 'layouts'} (what the run trained on; --scenario picks another)" in err
+    assert main(["eval", str(tmp_path / "s2"), "--episodes", "1", "--references", "none", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["scenario"] == "scenario-2"
+    # --scenario wins; a shipped model (no run) flies scenario 1 as before
+    assert main(["eval", str(tmp_path / "s2"), "--scenario", "3", "--episodes", "1", "--references", "none",
+                 "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["scenario"] == "scenario-3"

@@ -50,8 +50,8 @@ SCENARIO_HELP = "1, 2, 3 (built-in) or a scenario YAML path (default 1)"
 
 
 def add_common(p: argparse.ArgumentParser, policy: bool = True, seed: bool = True,
-               scenario_help: str = SCENARIO_HELP) -> None:
-    p.add_argument("--scenario", default="1", help=scenario_help)
+               scenario_help: str = SCENARIO_HELP, scenario_default: str | None = "1") -> None:
+    p.add_argument("--scenario", default=scenario_default, help=scenario_help)
     p.add_argument("--config", default=None, help="config YAML (default: the packaged default.yaml)")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a config value, e.g. --set channel.bandwidth_hz=350000 (repeatable)")

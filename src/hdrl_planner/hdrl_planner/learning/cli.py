@@ -72,6 +72,31 @@ def cmd_train(args) -> int:
     return 0
 
 
+def trained_scenario(model: str | None) -> str | None:
+    """What the training of a run directory ``model`` (or of an actors file in one) flew, as an
+    ``hdrl eval --scenario``: the run's copy of its layout folder (``RUN/layouts``), else its
+    scenario where that still names one from here; None for ``--scenario random``, for a model
+    outside a run directory, and for a scenario file no longer there."""
+    import yaml
+
+    from hdrl_interfaces.scenario import BUILTIN
+
+    from .train import LAYOUTS_DIR, RANDOM_LAYOUTS
+
+    if not model or not Path(model).exists():  # None, or a shipped model's name
+        return None
+    run = Path(model) if Path(model).is_dir() else Path(model).parent
+    if (run / LAYOUTS_DIR).is_dir():
+        return str(run / LAYOUTS_DIR)
+    try:
+        scenario = str(yaml.safe_load((run / "config.yaml").read_text())["train"]["scenario"])
+    except (OSError, yaml.YAMLError, KeyError, TypeError):
+        return None
+    if scenario == RANDOM_LAYOUTS or not (scenario in BUILTIN or Path(scenario).is_file()):
+        return None
+    return scenario
+
+
 def resolve_model(ref: str | None, num_nodes: int | None = None) -> Path:
     """A model path: an actors file, a run directory (its actors.pt), a shipped model's name
     (``many_nodes``), or None for the shipped planner of ``num_nodes`` nodes (:func:`default_model_path`)."""
@@ -108,6 +133,11 @@ def cmd_eval(args) -> int:
     cfg = config_from_args(args)
     if args.policy and args.model:
         raise UsageError("eval: give a MODEL or --policy, not both")
+    if args.scenario is None:
+        trained = None if args.policy else trained_scenario(args.model)
+        args.scenario = trained or "1"
+        if trained:
+            print(f"scenario: {trained} (what the run trained on; --scenario picks another)", file=sys.stderr)
     folder = resolve_scenario_path(args.scenario).is_dir()  # a built-in name wins over a folder "1"
     scenarios = ([(p.name, sc) for p, sc in load_scenario_folder(args.scenario, cfg)] if folder
                  else [("", load_scenario(args.scenario, cfg))])
@@ -204,7 +234,9 @@ def register(sub) -> None:
                        "or a folder of them, beside greedy and the oracle")
     p.add_argument("model", nargs="?", default=None, help="actors file, run directory or a shipped model's name (default, many_nodes, scenario1)")
     add_common(p, policy=False, scenario_help=SCENARIO_HELP.replace(" (default 1)", ", or a folder of them (each "
-                                                                   "evaluated in turn; default 1)"))
+                                                                   "evaluated in turn). Default: what a run directory "
+                                                                   "MODEL (or its actors file) trained on, else 1"),
+               scenario_default=None)
     p.add_argument("--episodes", type=count(1), default=20)
     p.add_argument("--policy", default="", help="evaluate a reference policy instead (greedy, climb, reach, oracle, hover, random)")
     p.add_argument("--backend", default="direct", choices=("direct", "ros"))
