@@ -8,7 +8,8 @@ and the oracle's means.
 
 Every file must be an evaluation of a folder (``{"folder", "summary", "layouts"}``) with the greedy
 and oracle references (the default of ``hdrl eval``); files of one folder should share
-``--episodes`` and ``--seed``, so that every model flew the same episodes.
+``--episodes`` and ``--seed``, so that every model flew the same episodes.  Needs the packages
+importable (the venv).
 """
 
 from __future__ import annotations
@@ -17,10 +18,7 @@ import json
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "src" / "hdrl_planner"))
-
-from hdrl_planner.layouts import generalisation_misses  # noqa: E402
+from hdrl_planner.layouts import generalisation_misses
 
 
 def row(name: str, path: Path) -> str:
