@@ -7,7 +7,7 @@ import sys
 import time
 from pathlib import Path
 
-from ..cli import SCENARIO_HELP, UsageError, add_common, config_from_args, count, json_text
+from ..cli import UsageError, add_common, config_from_args, count, json_text
 
 
 def cmd_train(args) -> int:
@@ -233,9 +233,8 @@ def register(sub) -> None:
     p = sub.add_parser("eval", help="evaluate a trained model (default: the shipped TBH-DDPG planner) on a scenario "
                        "or a folder of them, beside greedy and the oracle")
     p.add_argument("model", nargs="?", default=None, help="actors file, run directory or a shipped model's name (default, many_nodes, scenario1)")
-    add_common(p, policy=False, scenario_help=SCENARIO_HELP.replace(" (default 1)", ", or a folder of them (each "
-                                                                   "evaluated in turn). Default: what a run directory "
-                                                                   "MODEL (or its actors file) trained on, else 1"),
+    add_common(p, policy=False, scenario_help="1, 2, 3 (built-in), a scenario YAML path or a folder of them (each "
+               "evaluated in turn); default: what a run directory MODEL (or its actors file) trained on, else 1",
                scenario_default=None)
     p.add_argument("--episodes", type=count(1), default=20)
     p.add_argument("--policy", default="", help="evaluate a reference policy instead (greedy, climb, reach, oracle, hover, random)")
