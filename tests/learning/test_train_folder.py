@@ -223,6 +223,12 @@ def test_eval_of_a_run_flies_what_it_trained_on_unless_told_otherwise(tmp_path, 
     assert trained_scenario(str(tmp_path / "f" / "actors.pt")) == str(tmp_path / "f" / "layouts")
     assert trained_scenario(str(tmp_path / "s2")) == "2"
     assert trained_scenario("default") is None and trained_scenario(None) is None  # a shipped model, none
+    capsys.readouterr()
+    moved = tmp_path / "moved"  # a run whose scenario file is not there from here: said, then scenario 1
+    moved.mkdir()
+    (moved / "config.yaml").write_text(yaml.safe_dump({"train": {"scenario": "gone/field.yaml"}}))
+    assert trained_scenario(str(moved)) is None
+    assert "trained on gone/field.yaml, which is not there from here; flying scenario 1" in capsys.readouterr().err
     assert main(["eval", str(tmp_path / "f"), "--episodes", "1", "--references", "none", "--json"]) == 0
     out, err = capsys.readouterr()
     assert [r["file"] for r in json.loads(out)["layouts"]] == ["l91.yaml", "l92.yaml"]

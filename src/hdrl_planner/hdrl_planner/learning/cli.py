@@ -92,7 +92,11 @@ def trained_scenario(model: str | None) -> str | None:
         scenario = str(yaml.safe_load((run / "config.yaml").read_text())["train"]["scenario"])
     except (OSError, yaml.YAMLError, KeyError, TypeError):
         return None
-    if scenario == RANDOM_LAYOUTS or not (scenario in BUILTIN or Path(scenario).is_file()):
+    if scenario == RANDOM_LAYOUTS:
+        return None
+    if not (scenario in BUILTIN or Path(scenario).is_file()):
+        print(f"note: {run} trained on {scenario}, which is not there from here; flying scenario 1 "
+              "(--scenario picks another)", file=sys.stderr)
         return None
     return scenario
 
