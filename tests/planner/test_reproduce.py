@@ -450,6 +450,11 @@ def test_a_scenario_file_is_checked_under_the_experiment_s_own_configuration(tmp
     data["train"]["overrides"] = ["field.storage_mb=80"]
     path = _write(d, "fig9", data)
     assert load_experiment(path).train.overrides == ("field.storage_mb=80",)
+    # ... and the trial trains and is evaluated under it (the layout is read with that configuration)
+    work = missing_work(make_plan(load_experiments(d), "quick"), tmp_path)
+    assert trial.run_trial(work[0], tmp_path, tmp_path / "runs", report=None)["training"] == "trained"
+    doc = json.loads((planmod.results_dir(tmp_path, "fig9", work[0]["trial_id"]) / "eval.json").read_text())
+    assert doc["settings"][0]["learned"]["episodes"] == 1
 
 
 @pytest.mark.parametrize("scenario, message", [

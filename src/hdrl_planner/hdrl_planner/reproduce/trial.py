@@ -421,14 +421,14 @@ def evaluate(spec: TrainSpec, actors: Path, ev: dict, report: Callable[[dict], N
 
     out: dict[str, Any] = {"settings": []}
     n = int(ev["episodes"])
-    # progress over every evaluation episode of this experiment: settings x (learned + references) x layouts
-    num_layouts = len(trial_layouts(spec.scenario_ref()))
-    progress = _EvalProgress(len(ev["settings"]) * n * (1 + len(ev["references"])) * num_layouts, report,
-                             trial_id, ev["experiment"])
+    # each setting's configuration and layouts, read under that configuration
+    configs = [load_config(None, spec.config_overrides() + list(setting["overrides"])) for setting in ev["settings"]]
+    layouts_of = [trial_layouts(spec.scenario_ref(), cfg) for cfg in configs]
+    # progress over every evaluation episode of this experiment: settings x layouts x (learned + references)
+    progress = _EvalProgress(sum(len(layouts) for layouts in layouts_of) * n * (1 + len(ev["references"])),
+                             report, trial_id, ev["experiment"])
 
-    for k, setting in enumerate(ev["settings"]):
-        cfg = load_config(None, spec.config_overrides() + list(setting["overrides"]))
-        layouts = trial_layouts(spec.scenario_ref(), cfg)
+    for k, (setting, cfg, layouts) in enumerate(zip(ev["settings"], configs, layouts_of)):
         # a scenario alone, or a folder's layouts (each episode seed on each layout, pooled)
         scenario = layouts[0] if len(layouts) == 1 else layouts
         policy = LearnedPolicy.load(actors, cfg.agent)
