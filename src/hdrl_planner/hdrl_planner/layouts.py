@@ -260,6 +260,15 @@ def training_layout(index: int, seed: int, config: Config | None = None) -> Scen
     return scenario_from_dict(data, f"<layout seed {seed} index {index}>", config)
 
 
+RANDOM_LAYOUTS = "random"  # hdrl train --scenario random: a new layout every episode (training_layout)
+
+
+def is_layout_folder(scenario: str) -> bool:
+    """Whether a ``--scenario`` of ``hdrl train`` names a folder of scenario files (:class:`FolderLayouts`;
+    a built-in name, or ``random``, wins over a folder of that name, as for ``hdrl eval``)."""
+    return scenario not in (RANDOM_LAYOUTS, *BUILTIN) and Path(scenario).is_dir()
+
+
 class FolderLayouts:
     """The training stream of ``hdrl train --scenario FOLDER``: the user's layouts, every scenario
     file of the folder, validated together (one error lists every file's problems).  Episode

@@ -212,6 +212,13 @@ def flies_any_node_count(meta: dict[str, Any]) -> bool:
     return not algo.has_lower_actor() or str(meta.get("lower_actor_arch", "mlp")) == "per_node"
 
 
+def agent_flies_any_node_count(algo: str, agent) -> bool:
+    """:func:`flies_any_node_count` of the actors that ``algo`` trains with the agent config ``agent``
+    (its ``upper_actor`` and ``lower_actor``): whether layouts of several node counts can train them."""
+    return flies_any_node_count({"algo": algo, "upper_actor_arch": agent.upper_actor,
+                                 "lower_actor_arch": agent.lower_actor})
+
+
 def inputs_see_maps(algo: Any, upper_inputs: Any, lower_inputs: Any) -> bool:
     """Whether a level of ``algo`` reads the CNN map features (``agent.upper_inputs`` or, where the
     algorithm learns a split, ``agent.lower_inputs`` with ``maps``): their size is then fixed by the

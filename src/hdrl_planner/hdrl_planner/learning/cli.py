@@ -12,7 +12,7 @@ from ..cli import UsageError, add_common, config_from_args, count, json_text
 
 def cmd_train(args) -> int:
     from .stopping import EXIT_SIGTERM, StopRequested
-    from .train import RANDOM_LAYOUTS, TrainArgs, Trainer, is_layout_folder
+    from .train import TrainArgs, Trainer
 
     if args.resume:
         run_dir = Path(args.resume)
@@ -31,11 +31,6 @@ def cmd_train(args) -> int:
                           eval_scenario=args.eval_scenario or "")
         if targs.eval_scenario and targs.eval_every == 0:
             raise UsageError("--eval-scenario picks the layouts of the evaluations of --eval-every N; give N")
-        if (targs.scenario == RANDOM_LAYOUTS or is_layout_folder(targs.scenario)) and targs.backend != "direct":
-            what = "random trains on a new layout" if targs.scenario == "random" else \
-                f"{targs.scenario} (a folder) trains on one of its layouts"
-            raise UsageError(f"--scenario {what} every episode; the ROS nodes hold one scenario, so it needs "
-                             "--backend direct")
         stamp = time.strftime("%Y%m%d-%H%M%S")
         run_dir = Path(args.out) if args.out else Path("runs") / "train" / f"{targs.algo}-s{Path(targs.scenario).stem}-seed{targs.seed}-{stamp}"
         if (run_dir / "config.yaml").exists():
@@ -81,14 +76,15 @@ def trained_scenario(model: str | None) -> str | None:
 
     from hdrl_interfaces.scenario import BUILTIN
 
-    from .train import LAYOUTS_DIR, RANDOM_LAYOUTS
+    from ..layouts import RANDOM_LAYOUTS
+    from .train import LAYOUTS_DIR
 
     if not model or not Path(model).exists():  # None, or a shipped model's name
         return None
     run = Path(model) if Path(model).is_dir() else Path(model).parent
     if (run / LAYOUTS_DIR).is_dir():
         return str(run / LAYOUTS_DIR)
-    try:
+    try:  # the train section alone (Trainer.read_run_config would also need today's config keys)
         scenario = str(yaml.safe_load((run / "config.yaml").read_text())["train"]["scenario"])
     except (OSError, yaml.YAMLError, KeyError, TypeError):
         return None

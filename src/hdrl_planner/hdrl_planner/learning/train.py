@@ -41,13 +41,14 @@ from ..envs import HierarchicalUavEnv
 from ..mission import MissionSim
 from ..policies import reward_split
 from ..oracle import ClimbPolicy
+from ..layouts import RANDOM_LAYOUTS, FolderLayouts, is_layout_folder
 from ..runner import run_episode
 from hdrl_interfaces.scenario import BUILTIN, load_scenario
 from .algorithms import Dims, algorithm_class, make_agent
 from .experts import make_upper_expert
 from .learned import LearnedPolicy
 from .encoder import ObservationEncoder
-from .actors_file import flies_any_node_count, inputs_see_maps
+from .actors_file import agent_flies_any_node_count, inputs_see_maps
 from .features import FieldSettings, NodePadding, StateEncoder
 from .networks import ABSENT_NODE_SCORE
 from .stopping import StopRequested, stop_on_sigterm
@@ -57,19 +58,12 @@ METRIC_FIELDS = ["episode", "reward", "collected_mb", "lost_mb", "remaining_mb",
                  "crashed", "flight_periods", "upper_updates", "lower_updates", "critic_loss_upper",
                  "critic_loss_lower", "expert_driven", "scenario", "eval_reward", "wall_s"]
 
-RANDOM_LAYOUTS = "random"  # --scenario random: a new layout every episode (hdrl_planner.layouts.training_layout)
 VALIDATION_LAYOUT_SEED = 31_337_000  # generator seeds of the model-selection layouts (test layouts use others)
 #: The smallest map (cells per side) the CNN encoder takes: 2Y - 1 = 11 holds the 11 x 11 local crop
 #: and pools to the 5 x 5 global view (encoder.ObservationEncoder).
 MIN_ENCODER_MAP_CELLS = 6
 LAYOUTS_DIR = "layouts"  # --scenario FOLDER: the run's copy of the folder's scenario files
 EVAL_LAYOUTS_DIR = "eval_layouts"  # --eval-scenario FILE or FOLDER: the run's copy of its files
-
-
-def is_layout_folder(scenario: str) -> bool:
-    """Whether ``--scenario`` names a folder of scenario files (a built-in name wins over a folder
-    of that name, as for ``hdrl eval``)."""
-    return scenario not in (RANDOM_LAYOUTS, *BUILTIN) and Path(scenario).is_dir()
 
 
 def _counts_text(counts) -> str:
@@ -164,10 +158,14 @@ class Trainer:
         set_single_thread()
         self.args, self.config, self.run_dir = args, config, Path(run_dir)
         self.random_layouts = args.scenario == RANDOM_LAYOUTS
-        self.folder = self._folder_layouts()  # --scenario FOLDER: the user's layouts (else None)
-        self.layout_stream = self.random_layouts or self.folder is not None  # a new layout every episode
-        if self.layout_stream and args.backend != "direct":
-            raise ValueError(f"--scenario {args.scenario} needs --backend direct (the ROS nodes hold one scenario)")
+        folder = self._layout_folder()  # --scenario FOLDER (else None)
+        self.layout_stream = self.random_layouts or folder is not None  # a new layout every episode
+        if self.layout_stream and args.backend != "direct":  # before the folder's files are read
+            what = ("random trains on a new layout" if self.random_layouts else
+                    f"{args.scenario} (a folder) trains on one of its layouts")
+            raise ConfigError([f"--scenario {what} every episode; the ROS nodes hold one scenario, so it needs "
+                               "--backend direct"])
+        self.folder = self._folder_layouts(folder) if folder is not None else None  # the user's layouts
         a = self._agent_config()  # before any node starts
         self.scenario = self._layout(0) if self.layout_stream else load_scenario(args.scenario, config)
         self.env = HierarchicalUavEnv(self.scenario, config, args.backend, **(backend_options or {}))
@@ -195,16 +193,19 @@ class Trainer:
         self.episode = 0  # next episode to run
         self.writer = None
 
-    def _folder_layouts(self):
-        """The layouts of ``--scenario FOLDER`` (:class:`~hdrl_planner.layouts.FolderLayouts`), else
-        None.  A run reads them from its own copy, ``RUN/layouts/`` (:meth:`write_run_config`), so a
-        resumed run flies what it began with, whatever became of the folder since."""
-        from ..layouts import FolderLayouts
-
+    def _layout_folder(self) -> Path | None:
+        """The folder of ``--scenario FOLDER``, else None: the run's own copy, ``RUN/layouts/``, once
+        it has one (:meth:`write_run_config`), so a resumed run flies what it began with, whatever
+        became of the folder since."""
         copy = self.run_dir / LAYOUTS_DIR
-        if not (copy.is_dir() or is_layout_folder(self.args.scenario)):
-            return None
-        layouts = FolderLayouts(copy if copy.is_dir() else self.args.scenario, self.config)
+        if copy.is_dir():
+            return copy
+        return Path(self.args.scenario) if is_layout_folder(self.args.scenario) else None
+
+    def _folder_layouts(self, folder: Path) -> FolderLayouts:
+        """The layouts of ``folder`` (:class:`~hdrl_planner.layouts.FolderLayouts`), checked against
+        the inputs: maps of several sizes only where the inputs see no maps."""
+        layouts = FolderLayouts(folder, self.config)
         sizes = layouts.map_sizes
         a = self.config.agent
         if len(sizes) > 1 and inputs_see_maps(self.args.algo, a.upper_inputs, a.lower_inputs):
@@ -220,7 +221,6 @@ class Trainer:
         None; from the run's copy ``RUN/eval_layouts/`` once it has one.  Each must fit the actors
         (:func:`~.actors_file.fit_problem`: the node count unless they pool the nodes, the slots,
         the map size where they see the maps)."""
-        from ..layouts import FolderLayouts
         from .actors_file import describe_actors, fit_problem
 
         ref, copy = self.args.eval_scenario, self.run_dir / EVAL_LAYOUTS_DIR
@@ -275,8 +275,7 @@ class Trainer:
             raise ConfigError([f"agent.random_layout_nodes is the node counts of --scenario random; {where}"])
         if self.folder is not None and len(self.folder.node_counts) > 1:
             a = replace(a, random_layout_nodes=self.folder.node_counts)
-        if a.node_mask and not flies_any_node_count({"algo": algo, "upper_actor_arch": a.upper_actor,
-                                                     "lower_actor_arch": a.lower_actor}):
+        if a.node_mask and not agent_flies_any_node_count(algo, a):
             what = (f"the layouts of {self.args.scenario} have {_counts_text(self.folder.node_counts)} nodes"
                     if self.folder is not None else "agent.random_layout_nodes")
             raise ConfigError([f"{what}: {algo}'s actors depend on the node count (layouts of several counts train "

@@ -136,9 +136,9 @@ def trial_layouts(scenario_ref: str, config=None) -> list:
     symmetries: ``hdrl train --scenario FOLDER``, layouts.FolderLayouts)."""
     from hdrl_interfaces.scenario import load_scenario
 
-    from ..layouts import FolderLayouts
+    from ..layouts import FolderLayouts, is_layout_folder
 
-    if scenario_ref not in SCENARIO_KEYS and Path(scenario_ref).is_dir():
+    if is_layout_folder(scenario_ref):
         return FolderLayouts(scenario_ref, config).scenarios
     return [load_scenario(scenario_ref, config)]
 

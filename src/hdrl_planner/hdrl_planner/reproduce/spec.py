@@ -510,29 +510,29 @@ def folder_actor_problems(path: Path, t: Train) -> list[str]:
     from hdrl_interfaces.config import load_config
     from hdrl_interfaces.scenario import load_scenario_folder
 
-    from ..learning.actors_file import flies_any_node_count
+    from ..learning.actors_file import agent_flies_any_node_count
     from ..learning.presets import preset_overrides
 
-    out: list[str] = []
+    trainings = []  # (preset, variant, config) of every training whose overrides load
     for preset in [p for p in t.training_presets if p in TRAINING_PRESETS]:
         for v in t.variants:
             try:
-                cfg = load_config(None, preset_overrides(preset) + list(t.overrides) + list(v.overrides))
+                trainings.append((preset, v, load_config(None, preset_overrides(preset) + list(t.overrides)
+                                                         + list(v.overrides))))
             except ConfigError:
                 continue  # the overrides' own problem (reported as such)
-            counts = sorted({sc.num_nodes for _, sc in load_scenario_folder(path, cfg)})
-            if len(counts) < 2:
-                return []
-            a = cfg.agent
-            for algo in t.algorithms:
-                if not flies_any_node_count({"algo": algo, "upper_actor_arch": a.upper_actor,
-                                             "lower_actor_arch": a.lower_actor}):
-                    out.append(f"{path.name} has layouts of {', '.join(map(str, counts))} nodes, and {algo} with the "
-                               f"{preset} preset{'' if v.tag == 'base' else f' and variant {v.tag}'} has actors that "
-                               "depend on the node count (several counts need tbh-ddpg or tdma-ddpg with "
-                               "agent.upper_actor=per_option_land_pooled and agent.lower_actor=per_node in "
-                               "train.overrides)")
-    return out
+    if not trainings:
+        return []
+    # the node counts are the files' own: read once (valid under these configs: scenario_file_problem)
+    counts = sorted({sc.num_nodes for _, sc in load_scenario_folder(path, trainings[0][2])})
+    if len(counts) < 2:
+        return []
+    return [f"{path.name} has layouts of {', '.join(map(str, counts))} nodes, and {algo} with the {preset} preset"
+            f"{'' if v.tag == 'base' else f' and variant {v.tag}'} has actors that depend on the node count "
+            "(several counts need tbh-ddpg or tdma-ddpg with agent.upper_actor=per_option_land_pooled and "
+            "agent.lower_actor=per_node in train.overrides)"
+            for preset, v, cfg in trainings for algo in t.algorithms
+            if not agent_flies_any_node_count(algo, cfg.agent)]
 
 
 def _resolve_scenarios(exp: Experiment, source: str) -> Experiment:
