@@ -240,6 +240,30 @@ def test_sigterm_stops_at_an_episode_end_with_a_checkpoint_and_resume_matches(tm
             assert torch.equal(a[key][name], b[key][name]), (key, name)
 
 
+def test_resume_refuses_a_flag_that_would_change_the_run_and_accepts_the_original_command_line(tmp_path, capsys):
+    # --resume RUN continues RUN with its config.yaml; a flag beside it used to be dropped silently
+    from hdrl_planner.cli import main
+
+    run = tmp_path / "run"
+    cmd = _train_cmd(run, 1, checkpoint_every=1)[len(HDRL):]
+    assert main(cmd) == 0
+    before = {p.name: p.read_bytes() for p in run.iterdir() if p.is_file()}
+    capsys.readouterr()
+    assert main(["train", "--resume", str(run), "--episodes", "2", "--algo", "tbh-sac", "--seed", "3",
+                 "--set", "channel.bandwidth_hz=350000", "--out", str(tmp_path / "other")]) == 2
+    err = capsys.readouterr().err
+    # the run trained tbh-ddpg, seed 0, at the default 0.5 MHz (default.yaml channel.bandwidth_hz)
+    assert err.startswith(f"error: --resume {run} continues the run with its own settings ({run / 'config.yaml'}), "
+                          "but these flags would change them: --algo tbh-sac (the run has tbh-ddpg); --seed 3 (the run "
+                          "has 0); --out ") and "--set channel.bandwidth_hz=350000.0 (the run has 500000.0)" in err
+    assert "Traceback" not in err
+    assert {p.name: p.read_bytes() for p in run.iterdir() if p.is_file()} == before  # nothing changed
+    assert not (tmp_path / "other").exists()
+    # the command line that started the run, with --resume added and a larger total: accepted
+    assert main(_train_cmd(run, 2, checkpoint_every=1)[len(HDRL):] + ["--resume", str(run)]) == 0
+    assert len(_metrics(run)) == 2
+
+
 def test_a_callers_stop_request_ends_the_training_after_its_episode_with_a_checkpoint(tmp_path):
     # a Ray trial trains outside the main thread, where no SIGTERM handler can be set: its sweep asks
     # through Trainer.stop_asked instead, polled once after each episode (episode = episodes done)

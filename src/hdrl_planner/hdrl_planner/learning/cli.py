@@ -17,14 +17,18 @@ def cmd_train(args) -> int:
     if args.resume:
         run_dir = Path(args.resume)
         targs, cfg = Trainer.read_run_config(run_dir)
+        refuse_resume_changes(args, targs, cfg, run_dir)
         if args.episodes is not None:
             targs.episodes = args.episodes
     else:
         from hdrl_interfaces.config import load_config
         from .presets import preset_overrides
 
+        for dest, value in TRAIN_DEFAULTS.items():
+            if getattr(args, dest) is None:
+                setattr(args, dest, value)
         cfg = load_config(args.config, preset_overrides(args.preset) + list(args.overrides))
-        targs = TrainArgs(algo=args.algo, scenario=str(args.scenario), episodes=args.episodes or 1500,
+        targs = TrainArgs(algo=args.algo, scenario=str(args.scenario), episodes=args.episodes,
                           seed=args.seed, backend=args.backend, checkpoint_every=args.checkpoint_every,
                           tensorboard=not args.no_tensorboard, preset=args.preset,
                           eval_every=args.eval_every, eval_episodes=args.eval_episodes,
@@ -65,6 +69,51 @@ def cmd_train(args) -> int:
         trainer.close()
     print(f"run directory: {run_dir}")
     return 0
+
+
+# ``hdrl train``'s flags that define a run, and their defaults for a new run.  The parser leaves
+# them None, so that ``--resume`` can tell a flag that was given from one that was not.
+TRAIN_DEFAULTS = {"algo": "tbh-ddpg", "scenario": "1", "episodes": 1500, "seed": 0, "backend": "ros",
+                  "checkpoint_every": 50, "preset": "default", "eval_every": 0, "eval_episodes": 3}
+
+
+def refuse_resume_changes(args, targs, cfg, run_dir: Path) -> None:
+    """``--resume RUN`` continues RUN with its own settings (RUN/config.yaml).  A flag given beside
+    it that would change them is refused, naming each (the same value as the run's is fine, so the
+    original command line with ``--resume RUN`` added works); ``--episodes`` extends the run."""
+    from hdrl_interfaces.config import apply_overrides, config_from_dict, config_to_dict, load_config
+
+    from .presets import as_overrides, preset_overrides
+
+    changed: list[str] = []
+    for dest in TRAIN_DEFAULTS:
+        value = getattr(args, dest)
+        if dest == "episodes" or value is None:
+            continue
+        run_value = getattr(targs, dest)
+        if str(value) != str(run_value):
+            changed.append(f"--{dest.replace('_', '-')} {value} (the run has {run_value})")
+    if args.eval_scenario is not None and args.eval_scenario != targs.eval_scenario:
+        changed.append(f"--eval-scenario {args.eval_scenario} (the run has {targs.eval_scenario or 'the training layouts'})")
+    if args.out is not None and Path(args.out).resolve() != Path(run_dir).resolve():
+        changed.append(f"--out {args.out} (the run is {run_dir})")
+    if args.no_tensorboard and targs.tensorboard:
+        changed.append("--no-tensorboard (the run writes TensorBoard logs)")
+    if args.config is not None or args.overrides:
+        # a --config file defines the whole config (as it did for the run); --set alone changes the run's
+        given_cfg = load_config(args.config, preset_overrides(targs.preset) + list(args.overrides)) if args.config \
+            else config_from_dict(apply_overrides(config_to_dict(cfg), list(args.overrides)), "--set")
+        given = dict(o.split("=", 1) for o in as_overrides(config_to_dict(given_cfg)))
+        run = dict(o.split("=", 1) for o in as_overrides(config_to_dict(cfg)))
+        keys = sorted(k for k, v in given.items() if run.get(k) != v)
+        if keys:
+            shown = ", ".join(f"{k}={given[k]} (the run has {run.get(k)})" for k in keys[:4])
+            more = f" and {len(keys) - 4} more" if len(keys) > 4 else ""
+            changed.append(f"{'--config/--set' if args.config else '--set'} {shown}{more}")
+    if changed:
+        raise UsageError(f"--resume {run_dir} continues the run with its own settings ({run_dir / 'config.yaml'}), "
+                         f"but these flags would change them: {'; '.join(changed)}. Drop them, or start a new run "
+                         f"(--out NEW_DIR) with them; only --episodes N changes a resumed run (its total episodes)")
 
 
 def trained_scenario(model: str | None) -> str | None:
@@ -205,25 +254,30 @@ def register(sub) -> None:
     from .algorithms import ALGOS
 
     p = sub.add_parser("train", help="train an algorithm (Algorithm 1), resumable")
-    add_common(p, policy=False, scenario_help="1, 2, 3 (built-in), a scenario YAML path, or a layout per episode "
+    # the flags of TRAIN_DEFAULTS default to None here (see refuse_resume_changes)
+    add_common(p, policy=False, seed=False, scenario_default=None,
+               scenario_help="1, 2, 3 (built-in), a scenario YAML path, or a layout per episode "
                "(--backend direct): a folder of scenario files (one of them under one of the 8 symmetries) or "
                "random (the built-in images and generator layouts); default 1")
-    p.add_argument("--algo", default="tbh-ddpg", choices=ALGOS)
+    p.add_argument("--seed", type=count(0), default=None, help="training seed, not negative (default 0)")
+    p.add_argument("--algo", default=None, choices=ALGOS, help="default tbh-ddpg")
     p.add_argument("--episodes", type=count(1), default=None, help="total episodes (default 1500)")
-    p.add_argument("--backend", default="ros", choices=("ros", "direct"),
+    p.add_argument("--backend", default=None, choices=("ros", "direct"),
                    help="ros: drive the uav_sim and iot_field nodes in lockstep (default); direct: in-process")
-    p.add_argument("--checkpoint-every", type=count(1), default=50)
-    p.add_argument("--preset", default="default", choices=("default", "paper"),
-                   help="default: our best measured settings; paper: Table 4 and Algorithm 1 exactly")
-    p.add_argument("--eval-every", type=count(0), default=0,
-                   help="noise-free evaluation every N episodes; the best actors go to RUN/actors_best.pt")
-    p.add_argument("--eval-episodes", type=count(1), default=3, help="episodes per evaluation layout (default 3)")
+    p.add_argument("--checkpoint-every", type=count(1), default=None, help="episodes between checkpoints (default 50)")
+    p.add_argument("--preset", default=None, choices=("default", "paper"),
+                   help="default (the default): our best measured settings; paper: Table 4 and Algorithm 1 exactly")
+    p.add_argument("--eval-every", type=count(0), default=None,
+                   help="noise-free evaluation every N episodes; the best actors go to RUN/actors_best.pt (default 0: none)")
+    p.add_argument("--eval-episodes", type=count(1), default=None, help="episodes per evaluation layout (default 3)")
     p.add_argument("--eval-scenario", default=None, metavar="SCENARIO",
                    help="the layouts of those evaluations: 1, 2, 3, a scenario YAML path or a folder of them, e.g. "
                         "layouts the training never flies (default: the training layouts; for random, scenarios "
                         "1-3 and three validation layouts)")
     p.add_argument("--out", default=None, help="run directory (default runs/train/<algo>-s<scenario>-seed<k>-<time>)")
-    p.add_argument("--resume", default=None, metavar="RUN", help="continue RUN exactly from its last checkpoint")
+    p.add_argument("--resume", default=None, metavar="RUN",
+                   help="continue RUN exactly from its last checkpoint, with its own settings (a flag that would "
+                        "change them is refused; --episodes N sets its total)")
     p.add_argument("--stop-after", type=int, default=None, help=argparse_suppress())
     p.add_argument("--no-tensorboard", action="store_true")
     p.add_argument("--export-latest", action="store_true",

@@ -23,10 +23,15 @@ def _flatten(prefix: str, value, out: list[str]) -> None:
         out.append(f"{prefix}={json.dumps(value)}")  # JSON is YAML: the override parser reads it back
 
 
+def as_overrides(data: dict) -> list[str]:
+    """A nested mapping as ``KEY=VALUE`` overrides: ``{"a": {"b": 1}}`` -> ``["a.b=1"]``."""
+    out: list[str] = []
+    _flatten("", data, out)
+    return out
+
+
 def preset_overrides(name: str) -> list[str]:
     """The preset as ``KEY=VALUE`` overrides."""
     if name not in PRESETS:
         raise ConfigError([f"--preset {name}: unknown preset; choose one of {', '.join(PRESETS)}"])
-    out: list[str] = []
-    _flatten("", read_yaml(preset_path(name), allow_empty=True) or {}, out)
-    return [o for o in out if not o.endswith("={}")]
+    return [o for o in as_overrides(read_yaml(preset_path(name), allow_empty=True) or {}) if not o.endswith("={}")]
