@@ -302,7 +302,35 @@ def cases() -> list[Case]:
                         "bad-set": ["--set", "channel.bandwidth_hz=[1"], "bad-config": ["--config", "{d}/text.pt"]}.items():
         out.append(Case(f"bringup-model:{name}", ["bringup", "--policy", "learned", "--runs-root", "{d}/runs", *extra],
                         {"text.pt": "not a model\n", "s.yaml": small_text}))
+    # --resume on a damaged run directory (its config.yaml, its checkpoint) and with a flag that would
+    # change the run: refused, and the run left as it was
+    run_config = ydump(run_config_yaml())
+    resume = ["train", "--resume", "{d}/run", "--episodes", "2"]
+    for name, files_, extra in (
+            ("config-not-a-mapping", {"run/config.yaml": "hello\n"}, []),
+            ("config-empty", {"run/config.yaml": ""}, []),
+            ("config-bad-values", {"run/config.yaml": "train: {seed: -1, episodes: x}\nconfig: {}\n"}, []),
+            ("config-unknown-algo", {"run/config.yaml": "train: {algo: dqn}\nconfig: {}\n"}, []),
+            ("config-unknown-key", {"run/config.yaml": "train: {algo: tbh-ddpg, bogus: 1}\nconfig: {}\n"}, []),
+            ("config-bad-config", {"run/config.yaml": "train: {}\nconfig: {uav: {energy_max: -3}}\n"}, []),
+            ("checkpoint-text", {"run/config.yaml": run_config, "run/checkpoint.pt": "not a checkpoint\n"}, []),
+            ("checkpoint-truncated", {"run/config.yaml": run_config, "run/checkpoint.pt": ("MODEL", 5000)}, []),
+            ("checkpoint-other-torch", {"run/config.yaml": run_config, "run/checkpoint.pt": ("TORCH", {"a": 1})}, []),
+            ("changing-flags", {"run/config.yaml": run_config}, ["--algo", "tbh-sac", "--set", "uav.energy_max=80"])):
+        out.append(Case(f"train-resume:{name}", resume + extra, files_))
     return out
+
+
+def run_config_yaml() -> dict:
+    """A ``config.yaml`` as ``hdrl train --backend direct`` writes it (default preset)."""
+    from dataclasses import asdict
+
+    from hdrl_interfaces.config import config_to_dict, load_config
+    from hdrl_planner.learning.presets import preset_overrides
+    from hdrl_planner.learning.train import TrainArgs
+
+    return {"train": asdict(TrainArgs(backend="direct", preset="default", tensorboard=False)),
+            "config": config_to_dict(load_config(None, preset_overrides("default")))}
 
 
 def materialise(case: Case, d: Path) -> None:

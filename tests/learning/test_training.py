@@ -264,6 +264,38 @@ def test_resume_refuses_a_flag_that_would_change_the_run_and_accepts_the_origina
     assert len(_metrics(run)) == 2
 
 
+def test_resume_names_a_damaged_config_or_checkpoint_and_changes_nothing(tmp_path, capsys):
+    import shutil
+
+    from hdrl_planner.cli import main
+
+    run = tmp_path / "run"
+    assert main(_train_cmd(run, 1, checkpoint_every=1)[len(HDRL):]) == 0
+    good_config = (run / "config.yaml").read_text()
+    cases = {  # what is written into the copy, and the start of the one error line expected
+        "config.yaml": ("train: {algo: dqn, seed: -1}\nconfig: {}\n",
+                        "config.yaml: train.seed: must not be negative, got -1"),
+        "checkpoint.pt": (b"not a checkpoint\n", "checkpoint.pt: not a checkpoint this run can continue from ("),
+    }
+    for name, (content, expected) in cases.items():
+        copy = tmp_path / f"damaged-{name}"
+        shutil.copytree(run, copy)
+        (copy / name).write_bytes(content.encode() if isinstance(content, str) else content)
+        before = {p.name: p.read_bytes() for p in copy.iterdir() if p.is_file()}
+        capsys.readouterr()
+        assert main(["train", "--resume", str(copy), "--episodes", "2"]) == 2
+        err = capsys.readouterr().err
+        assert f"error: {copy / expected}" in err and "Traceback" not in err, err
+        assert {p.name: p.read_bytes() for p in copy.iterdir() if p.is_file()} == before
+    # metrics.csv lost: the training resumes from the checkpoint and says which episodes are missing
+    (run / "metrics.csv").unlink()
+    assert main(["train", "--resume", str(run), "--episodes", "2"]) == 0
+    assert f"note: {run / 'metrics.csv'} holds 0 episodes but the checkpoint is at episode 1; episode 1 is " \
+           "missing from the curve" in capsys.readouterr().err
+    assert [r["episode"] for r in _metrics(run)] == ["1"]  # the second episode (the column counts from 0)
+    assert (run / "config.yaml").read_text() == good_config
+
+
 def test_a_callers_stop_request_ends_the_training_after_its_episode_with_a_checkpoint(tmp_path):
     # a Ray trial trains outside the main thread, where no SIGTERM handler can be set: its sweep asks
     # through Trainer.stop_asked instead, polled once after each episode (episode = episodes done)

@@ -36,7 +36,8 @@ import yaml
 
 from uav_sim.flight import NUM_OPTIONS
 
-from hdrl_interfaces.config import Config, ConfigError, config_from_dict, config_to_dict, layout_node_counts
+from hdrl_interfaces.config import (Config, ConfigError, build_dataclass, config_from_dict, config_to_dict,
+                                    layout_node_counts, read_yaml)
 from ..envs import HierarchicalUavEnv
 from ..mission import MissionSim
 from ..policies import reward_split
@@ -334,17 +335,37 @@ class Trainer:
         path = Path(run_dir) / "config.yaml"
         if not path.exists():
             raise FileNotFoundError(f"{run_dir}: not a training run (no config.yaml)")
-        meta = yaml.safe_load(path.read_text())
-        return TrainArgs(**meta["train"]), config_from_dict(meta["config"], str(path))
+        from .algorithms import ALGOS
+        from .presets import PRESETS
+
+        # a damaged or hand-edited config.yaml: every problem named, not a traceback
+        meta = read_yaml(path)
+        problems: list[str] = []
+        if not isinstance(meta, dict) or not {"train", "config"} <= set(meta):
+            raise ConfigError([f"{path}: not a training run's config.yaml (expected the mappings train: and "
+                               f"config: that hdrl train writes)"])
+        targs = build_dataclass(TrainArgs, meta["train"], "train", problems)
+        for name, choices in (("algo", ALGOS), ("backend", ("ros", "direct")), ("preset", PRESETS)):
+            if not problems and getattr(targs, name) not in choices:
+                problems.append(f"train.{name}: unknown {name} {getattr(targs, name)!r}; one of {', '.join(choices)}")
+        if problems:
+            raise ConfigError([f"{path}: {p}" for p in problems])
+        return targs, config_from_dict(meta["config"], f"{path}: config")
 
     def _open_metrics(self, keep_rows: int) -> None:
         path = self.run_dir / "metrics.csv"
         rows: list[dict] = []
-        if path.exists() and keep_rows > 0:
-            with path.open() as f:
-                rows = list(csv.DictReader(f))[:keep_rows]
+        if keep_rows > 0:
+            if path.exists():
+                with path.open(errors="replace") as f:
+                    rows = [r for r in csv.DictReader(f) if r.get("episode")][:keep_rows]
+            if len(rows) < keep_rows:  # a metrics.csv lost, cut short or edited: the curve has a gap, said once
+                gap = f"episode {keep_rows} is" if len(rows) + 1 == keep_rows else f"episodes {len(rows) + 1}-{keep_rows} are"
+                print(f"note: {path} holds {len(rows)} episodes but the checkpoint is at episode {keep_rows}; "
+                      f"{gap} missing from the curve", file=sys.stderr)
         self._metrics_file = path.open("w", newline="")
-        self._metrics = csv.DictWriter(self._metrics_file, fieldnames=METRIC_FIELDS)
+        # extrasaction: a column this version does not write (an edited file) is dropped, not an error
+        self._metrics = csv.DictWriter(self._metrics_file, fieldnames=METRIC_FIELDS, extrasaction="ignore")
         self._metrics.writeheader()
         for r in rows:
             self._metrics.writerow(r)
@@ -365,11 +386,17 @@ class Trainer:
         if not path.exists():
             self.episode = 0
             return
-        state = torch.load(path, map_location="cpu", weights_only=False)
-        self.agent.load_state_dict(state["agent"])
-        torch.set_rng_state(state["torch_rng"])
-        self.episode = int(state["episode"])
-        self.best_eval = float(state.get("best_eval", -float("inf")))
+        try:  # a damaged checkpoint (a copy cut short, another file under its name): named, not a traceback
+            state = torch.load(path, map_location="cpu", weights_only=False)
+            self.agent.load_state_dict(state["agent"])
+            torch.set_rng_state(state["torch_rng"])
+            self.episode = int(state["episode"])
+            self.best_eval = float(state.get("best_eval", -float("inf")))
+        except Exception as exc:  # noqa: BLE001 - torch.load and load_state_dict raise many kinds
+            raise ConfigError([f"{path}: not a checkpoint this run can continue from ({type(exc).__name__}: "
+                               f"{str(exc).splitlines()[0][:200] if str(exc) else 'no detail'}); the run's "
+                               f"metrics and actors are as they were. Restore the file, or delete it to train "
+                               f"the run again from episode 0"]) from None
 
     # ---- one episode --------------------------------------------------------------------------------
     def run_episode(self, episode: int, explore: bool = True, learn: bool = True) -> dict[str, Any]:
