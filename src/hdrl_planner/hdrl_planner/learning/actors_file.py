@@ -228,10 +228,10 @@ def inputs_see_maps(algo: Any, upper_inputs: Any, lower_inputs: Any) -> bool:
 
 
 def fit_problem(source: str, meta: dict[str, Any], num_nodes: int, num_slots: int, map_size: int,
-                where: str) -> str | None:
+                where: str, hint: str | None = None) -> str | None:
     """Why a model with metadata ``meta`` cannot fly ``where`` (or None): node count (unless
     :func:`flies_any_node_count`), slots per period, and the map size where a level sees the maps
-    (the CNN input is 2Y - 1 wide)."""
+    (the CNN input is 2Y - 1 wide); the message ends with ``hint`` (default :func:`fit_hint`)."""
     d = meta["dims"]
     need = []
     if num_nodes != d["num_nodes"] and not flies_any_node_count(meta):
@@ -246,7 +246,7 @@ def fit_problem(source: str, meta: dict[str, Any], num_nodes: int, num_slots: in
     if not need:
         return None
     return (f"{source}: the model does not fit {where}: it was trained as {describe_actors(meta)}; {where} has "
-            + ", ".join(need) + f". {fit_hint(slots_differ)}")
+            + ", ".join(need) + f". {fit_hint(slots_differ) if hint is None else hint}")
 
 
 def learned_node_counts(meta: dict[str, Any]) -> tuple[int, ...]:

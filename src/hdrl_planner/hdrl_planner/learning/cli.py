@@ -24,11 +24,14 @@ def cmd_train(args) -> int:
         from hdrl_interfaces.config import load_config
         from .presets import preset_overrides
 
+        init_meta = model_settings_given(args) if args.init_from else None
         for dest, value in TRAIN_DEFAULTS.items():
             if getattr(args, dest) is None:
                 setattr(args, dest, value)
         cfg = load_config(args.config, preset_overrides(args.preset) + list(args.overrides))
-        targs = TrainArgs(algo=args.algo, scenario=str(args.scenario), episodes=args.episodes,
+        if init_meta is not None:
+            refuse_model_setting_changes(args, cfg, init_meta)
+        targs = TrainArgs(algo=args.algo, scenario=str(args.scenario), episodes=args.episodes, init_from=args.init_from,
                           seed=args.seed, backend=args.backend, checkpoint_every=args.checkpoint_every,
                           tensorboard=not args.no_tensorboard, preset=args.preset,
                           eval_every=args.eval_every, eval_episodes=args.eval_episodes,
@@ -49,7 +52,8 @@ def cmd_train(args) -> int:
         trainer.close()
         return 0
     try:
-        print(f"training {targs.algo} on {trainer.layouts_text} ({targs.backend} backend), "
+        start = f" from {trainer.init_path}" if trainer.init_path is not None else ""
+        print(f"training {targs.algo}{start} on {trainer.layouts_text} ({targs.backend} backend), "
               f"{targs.episodes} episodes, seed {targs.seed} -> {run_dir}", flush=True)
         trainer.train(resume=bool(args.resume), stop_after=args.stop_after)
     except StopRequested as exc:  # SIGTERM (a scheduler, docker stop): stopped at an episode's end
@@ -74,7 +78,33 @@ def cmd_train(args) -> int:
 # ``hdrl train``'s flags that define a run, and their defaults for a new run.  The parser leaves
 # them None, so that ``--resume`` can tell a flag that was given from one that was not.
 TRAIN_DEFAULTS = {"algo": "tbh-ddpg", "scenario": "1", "episodes": 1500, "seed": 0, "backend": "ros",
-                  "checkpoint_every": 50, "preset": "default", "eval_every": 0, "eval_episodes": 3}
+                  "checkpoint_every": 50, "preset": "default", "eval_every": 0, "eval_episodes": 3, "init_from": ""}
+
+
+def model_settings_given(args) -> dict:
+    """``--init-from MODEL``: the model's metadata (:func:`.actors_file.read_actors_meta`, no torch);
+    without ``--algo`` the training takes the model's algorithm."""
+    from .actors_file import read_actors_meta
+
+    _, meta = read_actors_meta(args.init_from)
+    if args.algo is None:
+        args.algo = str(meta.get("algo"))
+    return meta
+
+
+def refuse_model_setting_changes(args, cfg, meta: dict) -> None:
+    """``--init-from MODEL`` trains with the model's network and input settings
+    (:func:`.learned.trained_agent_settings`); a ``--set`` (or ``--config``) of one to another value
+    is refused, naming the model's value (the preset's own values simply give way to the model's)."""
+    from .learned import trained_agent_settings
+
+    given = {o.split("=", 1)[0].strip() for o in args.overrides}
+    model = trained_agent_settings(meta)
+    clashes = [f"agent.{k} (the model has {model[k]}, this training {getattr(cfg.agent, k)})"
+               for k in model if f"agent.{k}" in given and getattr(cfg.agent, k) != model[k]]
+    if clashes:
+        raise UsageError(f"--init-from {args.init_from} trains with the model's network and input settings, but "
+                         f"--set changes {', '.join(clashes)}: drop those --set flags, or train from scratch")
 
 
 def refuse_resume_changes(args, targs, cfg, run_dir: Path) -> None:
@@ -274,6 +304,10 @@ def register(sub) -> None:
                    help="the layouts of those evaluations: 1, 2, 3, a scenario YAML path or a folder of them, e.g. "
                         "layouts the training never flies (default: the training layouts; for random, scenarios "
                         "1-3 and three validation layouts)")
+    p.add_argument("--init-from", default=None, metavar="MODEL",
+                   help="fine-tune: the actors start from MODEL (an actors file, a run directory or a shipped "
+                        "model's name: default, many_nodes), trained with its network and input settings; the "
+                        "critics start afresh (default: from scratch)")
     p.add_argument("--out", default=None, help="run directory (default runs/train/<algo>-s<scenario>-seed<k>-<time>)")
     p.add_argument("--resume", default=None, metavar="RUN",
                    help="continue RUN exactly from its last checkpoint, with its own settings (a flag that would "

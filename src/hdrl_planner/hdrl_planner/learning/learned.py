@@ -65,6 +65,18 @@ def _layout_node_counts(actors: dict[str, Any]) -> tuple[int, ...]:
     return tuple(counts)
 
 
+def trained_agent_settings(actors: dict[str, Any]) -> dict[str, Any]:
+    """The ``agent.`` settings an actors file was trained with that fix its networks and what their
+    inputs mean: hidden size, input sets, actor kinds, SAC's lower action scale and the field terms
+    (:class:`.features.FieldSettings`).  A planner flies with them (:class:`LearnedPolicy`) and a
+    fine-tuning (``hdrl train --init-from``) trains with them."""
+    return {"hidden_size": int(actors["hidden"]), "sac_lower_action_scale": float(actors["sac_lower_action_scale"]),
+            "upper_inputs": str(actors.get("upper_inputs", "maps")),
+            "lower_inputs": str(actors.get("lower_inputs", "maps")),
+            "lower_actor": _lower_actor_arch(actors), "upper_actor": str(actors.get("upper_actor_arch", "mlp")),
+            **dataclasses.asdict(FieldSettings.from_actors(actors))}
+
+
 def read_actors(path) -> dict[str, Any]:
     """The dict of an actors file (``HierarchicalAgent.export_actors``), or ConfigError saying what
     the file is (:func:`.actors_file.read_actors_meta` checks it without torch first)."""
@@ -92,14 +104,8 @@ class LearnedPolicy:
         cfg = agent_config or AgentConfig()
         acting_only = LevelConfig(buffer_size=cfg.batch_size)  # a policy keeps no replay memory
         field = FieldSettings.from_actors(actors)  # the potential and field terms it was trained with
-        cfg = AgentConfig(batch_size=cfg.batch_size, hidden_size=int(actors["hidden"]), upper=acting_only,
-                          lower=acting_only, sac_lower_action_scale=float(actors["sac_lower_action_scale"]),
-                          upper_inputs=str(actors.get("upper_inputs", "maps")),
-                          lower_inputs=str(actors.get("lower_inputs", "maps")),
-                          lower_actor=_lower_actor_arch(actors),
-                          upper_actor=str(actors.get("upper_actor_arch", "mlp")),
-                          random_layout_nodes=_layout_node_counts(actors),
-                          **dataclasses.asdict(field))
+        cfg = AgentConfig(batch_size=cfg.batch_size, upper=acting_only, lower=acting_only,
+                          random_layout_nodes=_layout_node_counts(actors), **trained_agent_settings(actors))
         self.meta = {k: v for k, v in actors.items() if not k.endswith("_actor") and k != "encoder"}
         self.algo = actors["algo"]
         self._actors, self._config, self._field = actors, cfg, field

@@ -36,8 +36,8 @@ import yaml
 
 from uav_sim.flight import NUM_OPTIONS
 
-from hdrl_interfaces.config import (Config, ConfigError, build_dataclass, config_from_dict, config_to_dict,
-                                    layout_node_counts, read_yaml)
+from hdrl_interfaces.config import (IMAGE_NODES, Config, ConfigError, build_dataclass, config_from_dict,
+                                    config_to_dict, layout_node_counts, read_yaml)
 from ..envs import HierarchicalUavEnv
 from ..mission import MissionSim
 from ..policies import reward_split
@@ -47,7 +47,7 @@ from ..runner import run_episode
 from hdrl_interfaces.scenario import BUILTIN, load_scenario
 from .algorithms import Dims, algorithm_class, make_agent
 from .experts import make_upper_expert
-from .learned import LearnedPolicy
+from .learned import LearnedPolicy, trained_agent_settings
 from .encoder import ObservationEncoder
 from .actors_file import agent_flies_any_node_count, inputs_see_maps
 from .features import FieldSettings, NodePadding, StateEncoder
@@ -65,6 +65,7 @@ VALIDATION_LAYOUT_SEED = 31_337_000  # generator seeds of the model-selection la
 MIN_ENCODER_MAP_CELLS = 6
 LAYOUTS_DIR = "layouts"  # --scenario FOLDER: the run's copy of the folder's scenario files
 EVAL_LAYOUTS_DIR = "eval_layouts"  # --eval-scenario FILE or FOLDER: the run's copy of its files
+INIT_ACTORS_FILE = "init_actors.pt"  # --init-from MODEL: the run's copy of the model
 
 
 def _counts_text(counts) -> str:
@@ -89,6 +90,9 @@ class TrainArgs:
     # the layouts of those evaluations: a built-in name, a scenario file or a folder ("": the
     # training layouts, for --scenario random scenarios 1-3 and three validation layouts)
     eval_scenario: str = ""
+    # hdrl train --init-from: the actors file (a path, a run directory or a shipped model's name) the
+    # actors start from, trained with its settings ("": from scratch)
+    init_from: str = ""
 
 
 class DiskWriteError(OSError):
@@ -166,9 +170,12 @@ class Trainer:
                     f"{args.scenario} (a folder) trains on one of its layouts")
             raise ConfigError([f"--scenario {what} every episode; the ROS nodes hold one scenario, so it needs "
                                "--backend direct"])
+        self.init_path, self.init_meta = self._init_actors()  # --init-from MODEL (else None, None)
+        if self.init_meta is not None:  # the model's networks and inputs: trained with its settings
+            self.config = config = replace(config, agent=replace(config.agent, **trained_agent_settings(self.init_meta)))
         self.folder = self._folder_layouts(folder) if folder is not None else None  # the user's layouts
-        a = self._agent_config()  # before any node starts
         self.scenario = self._layout(0) if self.layout_stream else load_scenario(args.scenario, config)
+        a = self._agent_config()  # before any node starts
         self.env = HierarchicalUavEnv(self.scenario, config, args.backend, **(backend_options or {}))
         self.encoder = ObservationEncoder(map_size=self._encoder_map_size(a), seed=args.encoder_seed)
         m = config.episode.slots_per_period
@@ -193,6 +200,21 @@ class Trainer:
         self.best_eval = -float("inf")
         self.episode = 0  # next episode to run
         self.writer = None
+
+    def _init_actors(self) -> tuple[Path | None, dict | None]:
+        """The actors file of ``--init-from`` and its metadata (:func:`~.actors_file.read_actors_meta`),
+        else (None, None): the run's own copy (``RUN/init_actors.pt``) once it has one, so a resumed
+        run needs nothing outside its directory.  A model of another algorithm is refused."""
+        from .actors_file import read_actors_meta
+
+        copy = self.run_dir / INIT_ACTORS_FILE
+        if not copy.is_file() and not self.args.init_from:
+            return None, None
+        path, meta = read_actors_meta(copy if copy.is_file() else self.args.init_from)
+        if meta.get("algo") != self.args.algo:
+            raise ConfigError([f"--init-from {self.args.init_from}: {path} holds {meta.get('algo')} actors, not "
+                               f"{self.args.algo}'s (give --algo {meta.get('algo')}, or leave --algo out)"])
+        return path, meta
 
     def _layout_folder(self) -> Path | None:
         """The folder of ``--scenario FOLDER``, else None: the run's own copy, ``RUN/layouts/``, once
@@ -276,6 +298,8 @@ class Trainer:
             raise ConfigError([f"agent.random_layout_nodes is the node counts of --scenario random; {where}"])
         if self.folder is not None and len(self.folder.node_counts) > 1:
             a = replace(a, random_layout_nodes=self.folder.node_counts)
+        if self.init_meta is not None:  # the model's actors: its checks (its settings cannot change)
+            return self._init_node_mask(a)
         if a.node_mask and not agent_flies_any_node_count(algo, a):
             what = (f"the layouts of {self.args.scenario} have {_counts_text(self.folder.node_counts)} nodes"
                     if self.folder is not None else "agent.random_layout_nodes")
@@ -283,6 +307,46 @@ class Trainer:
                                "tbh-ddpg or tdma-ddpg with actors that pool the nodes: --set "
                                "agent.upper_actor=per_option_land_pooled --set agent.lower_actor=per_node)"])
         return a
+
+    def _init_node_mask(self, a):
+        """``--init-from``: the training's inputs end with the node mask exactly where the model's do
+        (a model that learned several node counts has one more input per node); and every training
+        layout must fit the model (:func:`~.actors_file.fit_problem`)."""
+        from .actors_file import fit_problem
+
+        meta, source = self.init_meta, f"--init-from {self.args.init_from}"
+        model_mask = layout_node_counts(tuple(meta.get("random_layout_nodes") or [IMAGE_NODES])) != (IMAGE_NODES,)
+        if model_mask and not a.node_mask:  # the model's mask over this training's own counts
+            a = replace(a, random_layout_nodes=self.node_counts)
+        if model_mask != a.node_mask:
+            why = ("it learned several node counts, and its inputs end with a node mask that a training of 7 "
+                   "nodes alone has not: fine-tune the 7-node model (default) instead" if model_mask else
+                   "it learned one node count, without the node mask that layouts of several counts need: "
+                   "fine-tune a model that learned several (many_nodes), or train from scratch")
+            raise ConfigError([f"{source}: {self.init_path} cannot start this training: {why}"])
+        layouts = self.folder.scenarios if self.folder is not None else [] if self.random_layouts else [self.scenario]
+        for sc in layouts:
+            problem = fit_problem(source, meta, sc.num_nodes, self.config.episode.slots_per_period, sc.world.size,
+                                  f"the training layout {sc.name}", hint="Fine-tune a model that fits these layouts "
+                                  "(default and many_nodes pool the nodes and see no maps), or train from scratch")
+            if problem:
+                raise ConfigError([problem])
+        return a
+
+    def start_from_init_actors(self) -> None:
+        """``--init-from``: the actors (and the DDPG target actors) take the model's weights, and the
+        frozen CNN encoder its weights where the inputs see the maps; the critics start as built."""
+        from .learned import read_actors
+
+        actors = read_actors(self.init_path)
+        try:
+            self.agent.load_actors(actors)
+            if inputs_see_maps(self.args.algo, self.config.agent.upper_inputs, self.config.agent.lower_inputs):
+                self.encoder.load_state_dict(actors["encoder"])
+        except (KeyError, RuntimeError) as exc:
+            reason = str(exc).strip().splitlines()[0][:300] if str(exc).strip() else type(exc).__name__
+            raise ConfigError([f"--init-from {self.args.init_from}: the actors of {self.init_path} do not fit this "
+                               f"training's networks: {reason}"]) from None
 
     @property
     def layouts_text(self) -> str:
@@ -329,6 +393,8 @@ class Trainer:
                 if path.parent != copy:
                     copy.mkdir(exist_ok=True)
                     shutil.copyfile(path, copy / path.name)
+        if self.init_path is not None and self.init_path != self.run_dir / INIT_ACTORS_FILE:
+            shutil.copyfile(self.init_path, self.run_dir / INIT_ACTORS_FILE)
 
     @staticmethod
     def read_run_config(run_dir: Path) -> tuple[TrainArgs, Config]:
@@ -533,6 +599,8 @@ class Trainer:
         if resume:
             self.load_checkpoint()
         else:
+            if self.init_meta is not None:
+                self.start_from_init_actors()
             self.write_run_config()
         self._open_metrics(self.episode)
         bar = Progress(self.args.episodes, self.episode) if progress else None

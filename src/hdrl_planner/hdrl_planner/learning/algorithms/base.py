@@ -267,6 +267,17 @@ class HierarchicalAgent:
             if self.lower_buffer is not None:
                 self.lower_buffer.load_state_dict(state["lower_buffer"])
 
+    def load_actors(self, actors: dict[str, Any]) -> None:
+        """Start from the actors of an actors file (:meth:`export_actors`): each level's actor and,
+        for DDPG, its target actor take the file's weights; the critics stay as built."""
+        for learner, key in ((self.upper, "upper_actor"), (self.lower, "lower_actor")):
+            if learner is None:
+                continue
+            learner.actor.load_state_dict(actors[key])
+            target = getattr(learner, "actor_target", None)  # SAC has none
+            if target is not None:
+                target.load_state_dict(actors[key])
+
     def export_actors(self, encoder: ObservationEncoder, scenario: str, extra: dict | None = None) -> dict[str, Any]:
         """What a planner needs to fly: the actors (no critics, no buffers) and the frozen encoder's
         weights (stored, so a later change of the encoder's initialisation cannot break a model)."""
