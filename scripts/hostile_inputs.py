@@ -318,6 +318,19 @@ def cases() -> list[Case]:
             ("checkpoint-other-torch", {"run/config.yaml": run_config, "run/checkpoint.pt": ("TORCH", {"a": 1})}, []),
             ("changing-flags", {"run/config.yaml": run_config}, ["--algo", "tbh-sac", "--set", "uav.energy_max=80"])):
         out.append(Case(f"train-resume:{name}", resume + extra, files_))
+    # --init-from a file that is no model, or a model that cannot start the training
+    init = ["train", "--backend", "direct", "--episodes", "1", "--no-tensorboard", "--out", "{d}/run", "--init-from"]
+    for name, extra, files_ in (("text", ["{d}/text.pt"], {"text.pt": "not a model\n"}),
+                                ("truncated", ["{d}/m.pt"], {"m.pt": ("MODEL", 60_000)}),
+                                ("missing", ["{d}/none.pt"], {}),
+                                ("folder", ["{d}"], {}),
+                                ("other-algo", ["default", "--algo", "tbh-sac"], {}),
+                                ("mask-on-7-nodes", ["many_nodes"], {}),
+                                ("mask-missing", ["default", "--scenario", "{d}/f"],
+                                 {"f/a.yaml": small, "f/b.yaml": one_node}),
+                                ("model-too-small", [str(MODEL_7_NODES), "--scenario", "{d}/s.yaml"], {"s.yaml": small}),
+                                ("set-clash", ["default", "--set", "agent.hidden_size=64"], {})):
+        out.append(Case(f"train-init-from:{name}", init + extra, files_))
     return out
 
 

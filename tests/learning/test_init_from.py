@@ -112,3 +112,14 @@ def test_a_model_that_cannot_start_the_training_is_refused_before_a_run_exists(t
     err = capsys.readouterr().err
     assert expected in err and err.startswith("error: ") and "Traceback" not in err, err
     assert not run.exists()
+
+
+def test_random_layouts_of_several_counts_fine_tune_a_pooled_model_without_further_flags(tmp_path):
+    # the config's own check (several counts need pooled actors) sees the model's actors, not the
+    # default preset's unpooled upper actor
+    run = tmp_path / "run"
+    assert main(_train(run, "--scenario", "random", "--episodes", "1", "--init-from", "many_nodes",
+                       "--set", "agent.random_layout_nodes=[5, 12]", *NO_UPDATES)) == 0
+    exported = torch.load(run / "actors.pt", weights_only=True)
+    assert exported["upper_actor_arch"] == "per_option_land_pooled" and exported["random_layout_nodes"] == [5, 12]
+    assert _same_actors(exported, read_actors(MANY))

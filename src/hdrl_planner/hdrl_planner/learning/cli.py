@@ -28,7 +28,9 @@ def cmd_train(args) -> int:
         for dest, value in TRAIN_DEFAULTS.items():
             if getattr(args, dest) is None:
                 setattr(args, dest, value)
-        cfg = load_config(args.config, preset_overrides(args.preset) + list(args.overrides))
+        # --init-from: the model's settings come before the user's --set, so that the config's checks
+        # see the actors it will train (the Trainer adopts them too; here a --set of one is refused)
+        cfg = load_config(args.config, preset_overrides(args.preset) + model_overrides(init_meta) + list(args.overrides))
         if init_meta is not None:
             refuse_model_setting_changes(args, cfg, init_meta)
         targs = TrainArgs(algo=args.algo, scenario=str(args.scenario), episodes=args.episodes, init_from=args.init_from,
@@ -90,6 +92,15 @@ def model_settings_given(args) -> dict:
     if args.algo is None:
         args.algo = str(meta.get("algo"))
     return meta
+
+
+def model_overrides(meta: dict | None) -> list[str]:
+    """The settings a model was trained with (:func:`.learned.trained_agent_settings`) as ``--set``
+    overrides; none without a model."""
+    from .learned import trained_agent_settings
+    from .presets import as_overrides
+
+    return as_overrides({"agent": trained_agent_settings(meta)}) if meta is not None else []
 
 
 def refuse_model_setting_changes(args, cfg, meta: dict) -> None:
