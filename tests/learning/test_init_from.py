@@ -96,8 +96,10 @@ def test_a_resumed_fine_tuning_reads_its_own_copy_of_the_model(tmp_path):
     (["--scenario", "1", "--init-from", "default", "--algo", "tbh-sac"],
      "holds tbh-ddpg actors, not tbh-sac's (give --algo tbh-ddpg, or leave --algo out)"),
     (["--scenario", "1", "--init-from", "default", "--set", "agent.hidden_size=64"],
-     "--init-from default trains with the model's network and input settings, but --set changes agent.hidden_size "
-     "(the model has 128, this training 64)"),
+     "--init-from default trains with the model's network and input settings, but --set agent.hidden_size "
+     "(the model has 128, this training 64) would change them"),
+    (["--scenario", "1", "--init-from", "default", "--config", "CONFIG"],
+     "agent.hidden_size (the model has 128, the file 256) would change them"),
     (["--scenario", "FOLDER", "--init-from", "scenario1"],  # an MLP model of 7 nodes alone
      "cannot start this training: it learned one node count, without the node mask"),
     (["--scenario", "TWELVE", "--init-from", "scenario1"],
@@ -105,7 +107,9 @@ def test_a_resumed_fine_tuning_reads_its_own_copy_of_the_model(tmp_path):
      "for 7 nodes and 4 slots per period"),
 ])
 def test_a_model_that_cannot_start_the_training_is_refused_before_a_run_exists(tmp_path, capsys, extra, expected):
-    folders = {"FOLDER": _folder(tmp_path / "mixed", [(1, 5), (2, 9)]), "TWELVE": _folder(tmp_path / "twelve", [(3, 12)])}
+    folders = {"FOLDER": _folder(tmp_path / "mixed", [(1, 5), (2, 9)]), "TWELVE": _folder(tmp_path / "twelve", [(3, 12)]),
+               "CONFIG": tmp_path / "mine.yaml"}
+    folders["CONFIG"].write_text("agent: {hidden_size: 256}\n")
     run = tmp_path / "run"
     args = [str(folders.get(a, a)) for a in extra]
     assert main(_train(run, "--episodes", "1", *args)) == 2

@@ -105,17 +105,29 @@ def model_overrides(meta: dict | None) -> list[str]:
 
 def refuse_model_setting_changes(args, cfg, meta: dict) -> None:
     """``--init-from MODEL`` trains with the model's network and input settings
-    (:func:`.learned.trained_agent_settings`); a ``--set`` (or ``--config``) of one to another value
-    is refused, naming the model's value (the preset's own values simply give way to the model's)."""
+    (:func:`.learned.trained_agent_settings`); a ``--set``, or a ``--config`` file's ``agent:`` entry,
+    setting one to another value is refused, naming the model's value (the preset's own values
+    simply give way to the model's)."""
+    from hdrl_interfaces.config import load_config, read_yaml
+
     from .learned import trained_agent_settings
 
-    given = {o.split("=", 1)[0].strip() for o in args.overrides}
     model = trained_agent_settings(meta)
-    clashes = [f"agent.{k} (the model has {model[k]}, this training {getattr(cfg.agent, k)})"
-               for k in model if f"agent.{k}" in given and getattr(cfg.agent, k) != model[k]]
+    clashes = []
+    set_keys = {o.split("=", 1)[0].strip() for o in args.overrides}
+    file_data = read_yaml(args.config) if args.config else {}
+    file_agent = file_data.get("agent") if isinstance(file_data, dict) else None
+    file_cfg = load_config(args.config) if isinstance(file_agent, dict) else None
+    packaged = load_config().agent  # a file's entry equal to the packaged default is no choice (a copy of default.yaml)
+    for k in model:
+        if f"agent.{k}" in set_keys and getattr(cfg.agent, k) != model[k]:
+            clashes.append(f"--set agent.{k} (the model has {model[k]}, this training {getattr(cfg.agent, k)})")
+        elif (file_cfg is not None and k in file_agent and getattr(file_cfg.agent, k) != model[k]
+              and getattr(file_cfg.agent, k) != getattr(packaged, k)):
+            clashes.append(f"{args.config}: agent.{k} (the model has {model[k]}, the file {getattr(file_cfg.agent, k)})")
     if clashes:
         raise UsageError(f"--init-from {args.init_from} trains with the model's network and input settings, but "
-                         f"--set changes {', '.join(clashes)}: drop those --set flags, or train from scratch")
+                         f"{', '.join(clashes)} would change them: drop those settings, or train from scratch")
 
 
 def refuse_resume_changes(args, targs, cfg, run_dir: Path) -> None:
