@@ -6,10 +6,11 @@ and the oracle's means.
 
     python scripts/folder_eval_table.py NAME=FILE.json [NAME=FILE.json ...]
 
-Every file must be an evaluation of a folder (``{"folder", "summary", "layouts"}``) with the greedy
-and oracle references (the default of ``hdrl eval``); files of one folder should share
-``--episodes`` and ``--seed``, so that every model flew the same episodes.  Needs the packages
-importable (the venv).
+Every file must be an evaluation of a folder (``{"folder", "summary", "layouts"}``); one flown with
+``--references none`` takes the greedy and oracle references of the first file before it of the
+same folder and layout files that has them (the default of ``hdrl eval``).  Files of one folder
+should share ``--episodes`` and ``--seed``, so that every model flew the same episodes.  Needs the
+packages importable (the venv).
 """
 
 from __future__ import annotations
@@ -21,8 +22,22 @@ from pathlib import Path
 from hdrl_planner.layouts import generalisation_misses
 
 
-def row(name: str, path: Path) -> str:
-    data = json.loads(path.read_text())
+def with_references(data: dict, earlier: list[dict], path: Path) -> dict:
+    """``data`` with each layout's references: its own, else those of the first of ``earlier`` (the
+    files before it) of the same folder and layout files that has them."""
+    if all(r.get("references") for r in data["layouts"]):
+        return data
+    files = [r["file"] for r in data["layouts"]]
+    for other in earlier:
+        if other["folder"] == data["folder"] and [r.get("file") for r in other["layouts"]] == files \
+                and all(r.get("references") for r in other["layouts"]):
+            layouts = [dict(r, references=o["references"]) for r, o in zip(data["layouts"], other["layouts"])]
+            return dict(data, layouts=layouts)
+    raise SystemExit(f"error: {path}: no greedy and oracle references, and no file before it of the folder "
+                     f"{data['folder']} has them (list one evaluated with references first)")
+
+
+def row(name: str, data: dict) -> str:
     layouts = data["layouts"]
     n = len(layouts)
     mean = {key: sum(r["references"][key]["reward"]["mean"] for r in layouts) / n for key in ("greedy", "oracle")}
@@ -42,9 +57,12 @@ def main(argv: list[str]) -> int:
         return 2
     print("| model | layouts | n | mean reward | >= greedy | >= 95% oracle | no crash | greedy | oracle |")
     print("|---|---|---|---|---|---|---|---|---|")
+    earlier: list[dict] = []
     for arg in argv:
         name, path = arg.split("=", 1)
-        print(row(name, Path(path)))
+        data = with_references(json.loads(Path(path).read_text()), earlier, Path(path))
+        earlier.append(data)
+        print(row(name, data))
     return 0
 
 
