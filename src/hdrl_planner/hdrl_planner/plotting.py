@@ -3,6 +3,7 @@ slot, and bandwidth ratio per node averaged over every 12 slots."""
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import matplotlib
@@ -88,28 +89,33 @@ def plot_eval(results: list[dict], out: str | Path, title: str = "") -> Path:
     """``hdrl eval --plot``: per layout (``file``, else ``scenario``) the mean reward of the planner
     and of each reference on the same episodes, with their standard deviations and the reward
     ceiling (a tick above each group)."""
-    names = ["planner", *results[0].get("references", {})]
-    labels = [r.get("file") or r["scenario"] for r in results]
+    series = {results[0].get("algo", "planner"): [r["reward"] for r in results]}
+    for name in results[0].get("references", {}):
+        series[name] = [r["references"][name]["reward"] for r in results]
+    return plot_rewards([r.get("file") or r["scenario"] for r in results], series,
+                        [r.get("ceiling") for r in results], out,
+                        title or f"{results[0]['episodes']} noise-free episodes per layout")
 
-    def stats(r: dict, name: str) -> tuple[float, float]:
-        s = r["reward"] if name == "planner" else r["references"][name]["reward"]
-        return s["mean"], s["std"]
 
+def plot_rewards(labels: list[str], series: dict[str, list[dict]], ceilings: list, out: str | Path,
+                 title: str) -> Path:
+    """Grouped bars: per layout (``labels``) each planner's mean reward (``series``: name -> one
+    ``{"mean", "std"}`` per layout) with its standard deviation, and the reward ceiling of each
+    layout as a dashed tick (where every one is known)."""
+    names = list(series)
     width = 0.8 / len(names)
-    x = np.arange(len(results))
-    fig, ax = plt.subplots(figsize=(max(5.0, 1.1 * len(results) + 2), 3.6), dpi=130)
+    x = np.arange(len(labels))
+    fig, ax = plt.subplots(figsize=(max(5.0, 1.1 * len(labels) + 2), 3.6), dpi=130)
     for k, name in enumerate(names):
-        means, stds = zip(*(stats(r, name) for r in results))
-        ax.bar(x + (k - (len(names) - 1) / 2) * width, means, width, yerr=stds, capsize=2,
-               label=results[0].get("algo", "planner") if name == "planner" else name)
-    ceilings = [r.get("ceiling") for r in results]
+        ax.bar(x + (k - (len(names) - 1) / 2) * width, [s["mean"] for s in series[name]], width,
+               yerr=[s["std"] for s in series[name]], capsize=2, label=name)
     if all(c is not None for c in ceilings):
         ax.hlines(ceilings, x - 0.4, x + 0.4, colors="k", linestyles="dashed", linewidth=1, label="ceiling")
     ax.axhline(0, color="#888888", linewidth=0.6)
-    ax.set_xticks(x, labels, rotation=30 if len(results) > 4 else 0, ha="right" if len(results) > 4 else "center",
-                  fontsize=8)
+    slanted = len(labels) > 4 or max(len(label) for label in labels) > 12  # long names would overlap
+    ax.set_xticks(x, labels, rotation=30 if slanted else 0, ha="right" if slanted else "center", fontsize=8)
     ax.set_ylabel("mean reward per episode")
-    ax.set_title(title or f"{results[0]['episodes']} noise-free episodes per layout", fontsize=9)
+    ax.set_title(textwrap.fill(title, 90), fontsize=9)
     ax.legend(fontsize=7, ncol=len(names) + 1, loc="lower left")
     fig.tight_layout()
     out = Path(out)

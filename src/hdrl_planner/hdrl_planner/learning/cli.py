@@ -235,6 +235,9 @@ def cmd_eval(args) -> int:
     cfg = config_from_args(args)
     if args.policy and args.model:
         raise UsageError("eval: give a MODEL or --policy, not both")
+    if len(args.model) > 1:
+        return compare_models(args, cfg)
+    args.model = args.model[0] if args.model else None
     if args.scenario is None:
         trained = None if args.policy else trained_scenario(args.model)
         args.scenario = trained or "1"
@@ -283,6 +286,61 @@ def cmd_eval(args) -> int:
         print(json_text({"folder": args.scenario, "summary": summary, "layouts": results}))
     else:
         print(format_eval_layouts(args.scenario, results, summary))
+    return 0
+
+
+def compare_models(args, cfg) -> int:
+    """``hdrl eval MODEL MODEL ...``: every model on the same episodes of each layout, the references
+    flown once per layout; one table (or JSON) and, with ``--plot``, one chart."""
+    from hdrl_interfaces.scenario import load_scenario, load_scenario_folder, resolve_scenario_path
+
+    from .evaluate import (DEFAULT_REFERENCES, compared, evaluate, format_comparison, over_layouts,
+                           reference_results)
+
+    labels = [ref if args.model.index(ref) == k else f"{ref} ({k + 1})" for k, ref in enumerate(args.model)]
+    if args.scenario is None:  # what the runs trained on, where they all trained on the same
+        trained = {trained_scenario(ref) for ref in args.model}
+        same = len(trained) == 1 and None not in trained
+        args.scenario = next(iter(trained)) if same else "1"
+        if trained != {None}:
+            print(f"scenario: {args.scenario} ({'what the runs trained on' if same else 'the models trained on other layouts'}"
+                  "; --scenario picks another)", file=sys.stderr)
+    folder = resolve_scenario_path(args.scenario).is_dir()
+    scenarios = ([(p.name, sc) for p, sc in load_scenario_folder(args.scenario, cfg)] if folder
+                 else [("", load_scenario(args.scenario, cfg))])
+    paths = {label: [resolve_model(ref, sc.num_nodes) for _, sc in scenarios] for label, ref in zip(labels, args.model)}
+    for label in labels:  # every model checked before anything flies
+        check_models_fit(paths[label], scenarios, cfg, args.scenario)
+    names = list(DEFAULT_REFERENCES if args.references is None else args.references)
+    rows, t0 = [], time.monotonic()
+    for k, (file, sc) in enumerate(scenarios):
+        refs = reference_results(sc, cfg, names, args.episodes, args.seed) if names else {}
+        results = {label: compared(evaluate(paths[label][k], sc, cfg, args.episodes, args.seed, args.backend), refs)
+                   for label in labels}
+        rows.append({**({"file": file} if folder else {}), "scenario": sc.name, "num_nodes": sc.num_nodes,
+                     "results": results})
+        took = time.monotonic() - t0
+        print(f"layout {k + 1}/{len(scenarios)} {file or sc.name}: "
+              + ", ".join(f"{label} {results[label]['reward']['mean']:.2f}" for label in labels)
+              + f" ({took:.0f} s, ETA {took / (k + 1) * (len(scenarios) - k - 1):.0f} s)", file=sys.stderr, flush=True)
+    summary = {label: over_layouts([r["results"][label] for r in rows]) for label in labels}
+    where = f"over {len(rows)} layouts in {args.scenario}" if folder else f"on {rows[0]['scenario']}"
+    if args.plot:
+        from ..plotting import plot_rewards
+
+        first = [r["results"][labels[0]] for r in rows]
+        series = {label: [r["results"][label]["reward"] for r in rows] for label in labels}
+        series.update({n: [res["references"][n]["reward"] for res in first] for n in names})
+        plot_rewards([r.get("file") or r["scenario"] for r in rows], series, [res.get("ceiling") for res in first],
+                     args.plot, f"{len(labels)} models {where.replace(args.scenario, Path(args.scenario).name)}, "
+                                f"{args.episodes} noise-free episodes each")
+        print(f"wrote {args.plot}", file=sys.stderr)
+    if args.json:
+        print(json_text({"models": labels, ("folder" if folder else "scenario"): args.scenario,
+                         "summary": summary, "layouts": rows}))
+    else:
+        shown = {label: ", ".join(dict.fromkeys(str(p) for p in paths[label])) for label in labels}
+        print(format_comparison(where, labels, shown, rows, summary))
     return 0
 
 
@@ -343,7 +401,9 @@ def register(sub) -> None:
 
     p = sub.add_parser("eval", help="evaluate a trained model (default: the shipped TBH-DDPG planner) on a scenario "
                        "or a folder of them, beside greedy and the oracle")
-    p.add_argument("model", nargs="?", default=None, help="actors file, run directory or a shipped model's name (default, many_nodes, scenario1)")
+    p.add_argument("model", nargs="*", default=[],
+                   help="actors file, run directory or a shipped model's name (default, many_nodes, scenario1); "
+                        "several: compared on the same episodes, in one table")
     add_common(p, policy=False, scenario_help="1, 2, 3 (built-in), a scenario YAML path or a folder of them (each "
                "evaluated in turn); default: what a run directory MODEL (or its actors file) trained on, else 1",
                scenario_default=None)

@@ -82,22 +82,30 @@ def evaluate(model: Path, scenario, config: Config, episodes: int, seed: int = 0
 DEFAULT_REFERENCES = ("greedy", "oracle")
 
 
-def with_references(result: dict, scenario, config: Config, names, episodes: int, seed: int = 0) -> dict:
-    """``result`` (of :func:`evaluate` or :func:`evaluate_policy`) with ``references``: per
-    reference policy in ``names``, its summary on the same evaluation episodes (the in-process
-    backend: the ROS one is the same bit for bit), the evaluated planner's mean reward minus the
-    reference's (``difference_mean``) and the episodes where the planner's reward is at least the
-    reference's (``at_least_episodes``)."""
+def reference_results(scenario, config: Config, names, episodes: int, seed: int = 0) -> dict[str, dict]:
+    """Per reference policy in ``names``, its summary on the evaluation episodes of ``seed`` (the
+    in-process backend: the ROS one is the same bit for bit)."""
     from ..policies import load_policy
 
+    return {name: evaluate_policy(load_policy(name, "", config), scenario, config, episodes, seed) for name in names}
+
+
+def compared(result: dict, refs: dict[str, dict]) -> dict:
+    """``result`` (of :func:`evaluate` or :func:`evaluate_policy`) with ``references``: each of
+    ``refs`` (:func:`reference_results` of the same episodes), with the evaluated planner's mean
+    reward minus the reference's (``difference_mean``) and the episodes where the planner's reward
+    is at least the reference's (``at_least_episodes``)."""
     mine = result["per_episode_reward"]
-    refs = {}
-    for name in names:
-        r = evaluate_policy(load_policy(name, "", config), scenario, config, episodes, seed)
-        r["difference_mean"] = result["reward"]["mean"] - r["reward"]["mean"]
-        r["at_least_episodes"] = int(sum(m >= g - TIE_TOLERANCE for m, g in zip(mine, r["per_episode_reward"])))
-        refs[name] = r
-    return {**result, "references": refs}
+    out = {}
+    for name, r in refs.items():
+        out[name] = {**r, "difference_mean": result["reward"]["mean"] - r["reward"]["mean"],
+                     "at_least_episodes": int(sum(m >= g - TIE_TOLERANCE for m, g in zip(mine, r["per_episode_reward"])))}
+    return {**result, "references": out}
+
+
+def with_references(result: dict, scenario, config: Config, names, episodes: int, seed: int = 0) -> dict:
+    """``result`` beside the reference policies ``names`` on the same episodes (:func:`compared`)."""
+    return compared(result, reference_results(scenario, config, names, episodes, seed))
 
 
 def over_layouts(results: list[dict]) -> dict:
@@ -168,4 +176,52 @@ def format_eval(r: dict) -> str:
                      f"{planner} {ref['difference_mean']:+.2f}, at least {name}'s reward in "
                      f"{ref['at_least_episodes']} of {ref['episodes']}")
     lines += [f"  note           {note}" for note in r.get("notes", [])]
+    return "\n".join(lines)
+
+
+def format_comparison(where: str, labels: list[str], paths: dict[str, str], rows: list[dict], summary: dict) -> str:
+    """The table of ``hdrl eval MODEL MODEL ...``: a row per layout with each model's mean reward and
+    the references', the means, and per model the layouts where it is at least each reference and
+    where it is the best of the models."""
+    first = rows[0]["results"][labels[0]]
+    names = list(first.get("references", {}))
+    lines = [f"comparison: {len(labels)} models {where}, {first['episodes']} episodes each, noise-free, the same "
+             "episodes for every planner"]
+    width = max(len("layout"), *(len(r.get("file") or r["scenario"]) for r in rows))
+    col = max(9, *(len(label) for label in labels))
+    lines += [f"  {label:<{col}}  {paths[label]}" for label in labels]
+    lines.append(f"  {'layout':<{width}}  nodes" + "".join(f"  {c:>{col}}" for c in labels + names) + "    ceiling")
+    for r in rows:
+        res = r["results"]
+        cells = [res[label]["reward"]["mean"] for label in labels] + \
+                [res[labels[0]]["references"][n]["reward"]["mean"] for n in names]
+        ceiling = res[labels[0]].get("ceiling")
+        lines.append(f"  {r.get('file') or r['scenario']:<{width}}  {r['num_nodes']:>5}"
+                     + "".join(f"  {c:>{col}.2f}" for c in cells) + (f"  {ceiling:>9.2f}" if ceiling else ""))
+    if len(rows) > 1:
+        means = [summary[label]["reward_mean"] for label in labels] + \
+                [summary[labels[0]]["references"][n]["reward_mean"] for n in names]
+        lines.append(f"  {'mean':<{width}}  {'':>5}" + "".join(f"  {c:>{col}.2f}" for c in means))
+    for n in names:
+        if len(rows) > 1:
+            counts = ", ".join(f"{label} on {summary[label]['references'][n]['at_least_layouts']}" for label in labels)
+            lines.append(f"  mean reward at least {n}'s, of {len(rows)} layouts: {counts}")
+        else:
+            counts = ", ".join(f"{label} in {rows[0]['results'][label]['references'][n]['at_least_episodes']}"
+                               for label in labels)
+            lines.append(f"  reward at least {n}'s, of {first['episodes']} episodes: {counts}")
+    if len(rows) > 1:
+        best = {label: 0 for label in labels}
+        for r in rows:
+            top = max(r["results"][label]["reward"]["mean"] for label in labels)
+            for label in labels:
+                best[label] += r["results"][label]["reward"]["mean"] >= top - TIE_TOLERANCE
+        lines.append(f"  the best (or tied) model, of {len(rows)} layouts: "
+                     + ", ".join(f"{label} on {best[label]}" for label in labels))
+    notes = {}
+    for r in rows:
+        for label in labels:
+            for note in r["results"][label].get("notes", []):
+                notes.setdefault((label, note), []).append(r.get("file") or r["scenario"])
+    lines += [f"  note ({label}; {', '.join(files)}): {note}" for (label, note), files in notes.items()]
     return "\n".join(lines)
