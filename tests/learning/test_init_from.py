@@ -84,6 +84,11 @@ def test_a_resumed_fine_tuning_reads_its_own_copy_of_the_model(tmp_path):
     assert main(["train", "--resume", str(run), "--init-from", str(model)]) == 0  # the same flag: accepted
     assert _same_actors(read_actors(run / "actors.pt"), read_actors(DEFAULT))
     assert len((run / "metrics.csv").read_text().splitlines()) == 1 + 3
+    # a run stopped before its first checkpoint starts again from the model, not from scratch
+    (run / "checkpoint.pt").unlink()
+    (run / "actors.pt").unlink()
+    assert main(["train", "--resume", str(run)]) == 0
+    assert _same_actors(read_actors(run / "actors.pt"), read_actors(DEFAULT))
 
 
 @pytest.mark.parametrize("extra, expected", [

@@ -598,9 +598,9 @@ class Trainer:
         A SIGTERM stops it at the end of an episode with a checkpoint (:mod:`.stopping`)."""
         if resume:
             self.load_checkpoint()
-        else:
-            if self.init_meta is not None:
-                self.start_from_init_actors()
+        if self.episode == 0 and self.init_meta is not None:  # a new run, or one stopped before its first checkpoint
+            self.start_from_init_actors()
+        if not resume:
             self.write_run_config()
         self._open_metrics(self.episode)
         bar = Progress(self.args.episodes, self.episode) if progress else None
