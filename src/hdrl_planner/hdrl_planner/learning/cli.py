@@ -303,7 +303,7 @@ def compare_models(args, cfg) -> int:
         same = len(trained) == 1 and None not in trained
         args.scenario = next(iter(trained)) if same else "1"
         if trained != {None}:
-            print(f"scenario: {args.scenario} ({'what the runs trained on' if same else 'the models trained on other layouts'}"
+            print(f"scenario: {args.scenario} ({'what the runs trained on' if same else 'the models did not all train on the same layouts'}"
                   "; --scenario picks another)", file=sys.stderr)
     folder = resolve_scenario_path(args.scenario).is_dir()
     scenarios = ([(p.name, sc) for p, sc in load_scenario_folder(args.scenario, cfg)] if folder
