@@ -357,6 +357,16 @@ def test_model_files_that_are_not_models(tmp_path):
     assert line.startswith(f"{flipped}: not a readable model file: damaged: ") and "fails its CRC check" in line
     assert problems_of(LearnedPolicy.load, tmp_path) == [
         f"{tmp_path}: is a directory, not a model file (a run directory must hold actors.pt)"]
+    run = tmp_path / "run"  # a training not finished yet: its config.yaml, no actors.pt
+    run.mkdir()
+    (run / "config.yaml").write_text("train: {}\n")
+    assert problems_of(LearnedPolicy.load, run) == [
+        f"{run}: a training run without actors.pt yet (it writes them at its last episode): write "
+        f"{run / 'actors_latest.pt'} from its last checkpoint with `hdrl train --resume {run} --export-latest`"]
+    (run / "actors_best.pt").write_bytes(b"")  # with --eval-every: the best actors so far, named first
+    assert problems_of(LearnedPolicy.load, run)[0].startswith(
+        f"{run}: a training run without actors.pt yet (it writes them at its last episode): name "
+        f"{run / 'actors_best.pt'}, or write")
     other = tmp_path / "other.pt"
     torch.save({"weights": torch.zeros(3)}, other)
     assert problems_of(LearnedPolicy.load, other) == [

@@ -78,6 +78,12 @@ def resolve_actors_path(path) -> Path:
         return shipped
     if p.is_dir():
         if not (p / "actors.pt").is_file():
+            if (p / "config.yaml").is_file():  # a training not finished (or stopped) yet
+                others = [f.name for f in (p / "actors_best.pt", p / "actors_latest.pt") if f.is_file()]
+                name = f"name {p / others[0]}, or " if others else ""
+                raise ConfigError([f"{p}: a training run without actors.pt yet (it writes them at its last episode): "
+                                   f"{name}write {p / 'actors_latest.pt'} from its last checkpoint with `hdrl train "
+                                   f"--resume {p} --export-latest`"])
             raise ConfigError([f"{p}: is a directory, not a model file (a run directory must hold actors.pt)"])
         p = p / "actors.pt"
     return p
