@@ -68,3 +68,19 @@ def test_a_model_that_cannot_fly_a_layout_is_refused_before_anything_flies(tmp_p
     assert f"{shipped_model('scenario1')}: the model does not fit" in captured.err and "12 nodes" in captured.err
     assert main(["eval", "default", "scenario1", "--policy", "greedy"]) == 2
     assert "give a MODEL or --policy, not both" in capsys.readouterr().err
+
+
+def test_without_a_scenario_a_comparison_flies_the_layouts_the_run_trained_on(tmp_path, capsys):
+    # a shipped model has no say: `hdrl eval many_nodes RUN` compares the two on RUN's own layouts
+    folder = tmp_path / "mine"
+    folder.mkdir()
+    (folder / "l6.yaml").write_text(yaml.safe_dump(random_scenario_dict(6, size=16, num_nodes=9)))
+    run = tmp_path / "run"
+    assert main(["train", "--scenario", str(folder), "--backend", "direct", "--episodes", "1", "--no-tensorboard",
+                 "--init-from", "many_nodes", "--out", str(run)]) == 0
+    capsys.readouterr()
+    assert main(["eval", "many_nodes", str(run), "--episodes", "1", "--references", "none", "--json"]) == 0
+    captured = capsys.readouterr()
+    data = json.loads(captured.out)
+    assert data["folder"] == str(run / "layouts") and [r["file"] for r in data["layouts"]] == ["l6.yaml"]
+    assert f"scenario: {run / 'layouts'} (what the runs trained on; --scenario picks another)" in captured.err

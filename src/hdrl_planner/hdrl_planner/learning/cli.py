@@ -298,12 +298,11 @@ def compare_models(args, cfg) -> int:
                            reference_results)
 
     labels = [ref if args.model.index(ref) == k else f"{ref} ({k + 1})" for k, ref in enumerate(args.model)]
-    if args.scenario is None:  # what the runs trained on, where they all trained on the same
-        trained = {trained_scenario(ref) for ref in args.model}
-        same = len(trained) == 1 and None not in trained
-        args.scenario = next(iter(trained)) if same else "1"
-        if trained != {None}:
-            print(f"scenario: {args.scenario} ({'what the runs trained on' if same else 'the models did not all train on the same layouts'}"
+    if args.scenario is None:  # what the run directories trained on, where they all trained on the same
+        trained = {t for t in map(trained_scenario, args.model) if t is not None}  # shipped models: no say
+        args.scenario = next(iter(trained)) if len(trained) == 1 else "1"
+        if trained:
+            print(f"scenario: {args.scenario} ({'what the runs trained on' if len(trained) == 1 else 'the runs did not all train on the same layouts'}"
                   "; --scenario picks another)", file=sys.stderr)
     folder = resolve_scenario_path(args.scenario).is_dir()
     scenarios = ([(p.name, sc) for p, sc in load_scenario_folder(args.scenario, cfg)] if folder
