@@ -318,6 +318,12 @@ def cases() -> list[Case]:
             ("checkpoint-other-torch", {"run/config.yaml": run_config, "run/checkpoint.pt": ("TORCH", {"a": 1})}, []),
             ("changing-flags", {"run/config.yaml": run_config}, ["--algo", "tbh-sac", "--set", "uav.energy_max=80"])):
         out.append(Case(f"train-resume:{name}", resume + extra, files_))
+    # several models compared: one that is no model, or one that cannot fly the layout, stops it all
+    out.append(Case("eval-compare:one-text-model", ["eval", "default", "{d}/text.pt", "--episodes", "1"],
+                    {"text.pt": "not a model\n"}))
+    out.append(Case("eval-compare:one-model-too-small", ["eval", "default", str(MODEL_7_NODES), "--scenario",
+                                                         "{d}/s.yaml", "--episodes", "1"], {"s.yaml": small}))
+    out.append(Case("eval-compare:with-policy", ["eval", "default", "many_nodes", "--policy", "greedy"]))
     # --init-from a file that is no model, or a model that cannot start the training
     init = ["train", "--backend", "direct", "--episodes", "1", "--no-tensorboard", "--out", "{d}/run", "--init-from"]
     for name, extra, files_ in (("text", ["{d}/text.pt"], {"text.pt": "not a model\n"}),
