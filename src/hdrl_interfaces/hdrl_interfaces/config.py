@@ -77,6 +77,12 @@ UPPER_ACTORS = ("mlp", "per_option", "per_option_land", "per_option_land_pooled"
 UPPER_CRITIC_INPUTS = ("scores", "softmax")  # learning/networks.make_action_transform
 
 
+def has_node_mask(random_layout_nodes) -> bool:
+    """Whether inputs trained over these node counts end with a node mask: any count besides the
+    images' 7 (:attr:`AgentConfig.node_mask`, also of a trained model's ``random_layout_nodes``)."""
+    return layout_node_counts(random_layout_nodes) != (IMAGE_NODES,)
+
+
 @dataclass(frozen=True)
 class LevelConfig:
     """One DDPG/SAC level (Table 4)."""
@@ -163,7 +169,7 @@ class AgentConfig:
         """Whether the per-node inputs end with a node mask (1 per node present): the training
         layouts have several node counts (``random_layout_nodes`` besides the images' 7), so their
         inputs are padded to the largest count and the networks pool over the present nodes only."""
-        return layout_node_counts(self.random_layout_nodes) != (IMAGE_NODES,)
+        return has_node_mask(self.random_layout_nodes)
 
     @property
     def max_layout_nodes(self) -> int:

@@ -57,7 +57,7 @@ def _lower_actor_arch(actors: dict[str, Any]) -> str:
     return "per_node" if "embed.weight" in (actors.get("lower_actor") or {}) else "mlp"
 
 
-def _layout_node_counts(actors: dict[str, Any]) -> tuple[int, ...]:
+def trained_layout_nodes(actors: dict[str, Any]) -> tuple[int, ...]:
     """``agent.random_layout_nodes`` of an actors file (an older file: 7, as it was trained)."""
     counts = actors.get("random_layout_nodes", [IMAGE_NODES])
     if not isinstance(counts, list) or not counts or not all(type(n) is int and n >= 1 for n in counts):
@@ -105,7 +105,7 @@ class LearnedPolicy:
         acting_only = LevelConfig(buffer_size=cfg.batch_size)  # a policy keeps no replay memory
         field = FieldSettings.from_actors(actors)  # the potential and field terms it was trained with
         cfg = AgentConfig(batch_size=cfg.batch_size, upper=acting_only, lower=acting_only,
-                          random_layout_nodes=_layout_node_counts(actors), **trained_agent_settings(actors))
+                          random_layout_nodes=trained_layout_nodes(actors), **trained_agent_settings(actors))
         self.meta = {k: v for k, v in actors.items() if not k.endswith("_actor") and k != "encoder"}
         self.algo = actors["algo"]
         self._actors, self._config, self._field = actors, cfg, field

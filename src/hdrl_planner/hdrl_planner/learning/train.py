@@ -36,8 +36,8 @@ import yaml
 
 from uav_sim.flight import NUM_OPTIONS
 
-from hdrl_interfaces.config import (IMAGE_NODES, Config, ConfigError, build_dataclass, config_from_dict,
-                                    config_to_dict, layout_node_counts, read_yaml)
+from hdrl_interfaces.config import (Config, ConfigError, build_dataclass, config_from_dict, config_to_dict,
+                                    has_node_mask, layout_node_counts, read_yaml)
 from ..envs import HierarchicalUavEnv
 from ..mission import MissionSim
 from ..policies import reward_split
@@ -47,7 +47,7 @@ from ..runner import run_episode
 from hdrl_interfaces.scenario import BUILTIN, load_scenario
 from .algorithms import Dims, algorithm_class, make_agent
 from .experts import make_upper_expert
-from .learned import LearnedPolicy, trained_agent_settings
+from .learned import LearnedPolicy, trained_agent_settings, trained_layout_nodes
 from .encoder import ObservationEncoder
 from .actors_file import agent_flies_any_node_count, inputs_see_maps
 from .features import FieldSettings, NodePadding, StateEncoder
@@ -315,7 +315,7 @@ class Trainer:
         from .actors_file import fit_problem
 
         meta, source = self.init_meta, f"--init-from {self.args.init_from}"
-        model_mask = layout_node_counts(tuple(meta.get("random_layout_nodes") or [IMAGE_NODES])) != (IMAGE_NODES,)
+        model_mask = has_node_mask(trained_layout_nodes(meta))  # as LearnedPolicy flies it
         if model_mask and not a.node_mask:  # the model's mask over this training's own counts
             a = replace(a, random_layout_nodes=self.node_counts)
         if model_mask != a.node_mask:
