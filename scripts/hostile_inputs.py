@@ -328,6 +328,8 @@ def cases() -> list[Case]:
     init = ["train", "--backend", "direct", "--episodes", "1", "--no-tensorboard", "--out", "{d}/run", "--init-from"]
     for name, extra, files_ in (("text", ["{d}/text.pt"], {"text.pt": "not a model\n"}),
                                 ("truncated", ["{d}/m.pt"], {"m.pt": ("MODEL", 60_000)}),
+                                ("bad-node-counts", ["{d}/m.pt"], {"m.pt": ("ACTORS", {"random_layout_nodes": "many"})}),
+                                ("bad-hidden", ["{d}/m.pt"], {"m.pt": ("ACTORS", {"hidden": "x"})}),
                                 ("missing", ["{d}/none.pt"], {}),
                                 ("folder", ["{d}"], {}),
                                 ("other-algo", ["default", "--algo", "tbh-sac"], {}),

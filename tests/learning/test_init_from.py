@@ -107,6 +107,8 @@ def test_a_resumed_fine_tuning_reads_its_own_copy_of_the_model(tmp_path):
      "agent.hidden_size (the model has 128, the file 256) would change them"),
     (["--scenario", "FOLDER", "--init-from", "scenario1"],  # an MLP model of 7 nodes alone
      "cannot start this training: it learned one node count, without the node mask"),
+    (["--scenario", "1", "--init-from", "BADCOUNTS"],  # a model whose node counts entry is damaged
+     "damaged or incompatible actors file (tbh-ddpg for 7 nodes and 4 slots per period"),
     (["--scenario", "TWELVE", "--init-from", "scenario1"],
      "error: --init-from scenario1: the model does not fit the training layout random-3: it was trained as tbh-ddpg "
      "for 7 nodes and 4 slots per period"),
@@ -115,6 +117,8 @@ def test_a_model_that_cannot_start_the_training_is_refused_before_a_run_exists(t
     folders = {"FOLDER": _folder(tmp_path / "mixed", [(1, 5), (2, 9)]), "TWELVE": _folder(tmp_path / "twelve", [(3, 12)]),
                "CONFIG": tmp_path / "mine.yaml"}
     folders["CONFIG"].write_text("agent: {hidden_size: 256}\n")
+    folders["BADCOUNTS"] = tmp_path / "badcounts.pt"
+    torch.save(dict(read_actors(DEFAULT), random_layout_nodes="many"), folders["BADCOUNTS"])
     run = tmp_path / "run"
     args = [str(folders.get(a, a)) for a in extra]
     assert main(_train(run, "--episodes", "1", *args)) == 2

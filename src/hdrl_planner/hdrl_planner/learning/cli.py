@@ -24,15 +24,15 @@ def cmd_train(args) -> int:
         from hdrl_interfaces.config import load_config
         from .presets import preset_overrides
 
-        init_meta = model_settings_given(args) if args.init_from else None
+        model = model_settings_given(args) if args.init_from else None
         for dest, value in TRAIN_DEFAULTS.items():
             if getattr(args, dest) is None:
                 setattr(args, dest, value)
         # --init-from: the model's settings come before the user's --set, so that the config's checks
         # see the actors it will train (the Trainer adopts them too; here a --set of one is refused)
-        cfg = load_config(args.config, preset_overrides(args.preset) + model_overrides(init_meta) + list(args.overrides))
-        if init_meta is not None:
-            refuse_model_setting_changes(args, cfg, init_meta)
+        cfg = load_config(args.config, preset_overrides(args.preset) + model_overrides(model) + list(args.overrides))
+        if model is not None:
+            refuse_model_setting_changes(args, cfg, model)
         targs = TrainArgs(algo=args.algo, scenario=str(args.scenario), episodes=args.episodes, init_from=args.init_from,
                           seed=args.seed, backend=args.backend, checkpoint_every=args.checkpoint_every,
                           tensorboard=not args.no_tensorboard, preset=args.preset,
@@ -84,40 +84,36 @@ TRAIN_DEFAULTS = {"algo": "tbh-ddpg", "scenario": "1", "episodes": 1500, "seed":
 
 
 def model_settings_given(args) -> dict:
-    """``--init-from MODEL``: the model's metadata (:func:`.actors_file.read_actors_meta`, no torch);
-    without ``--algo`` the training takes the model's algorithm."""
-    from .actors_file import read_actors_meta
+    """``--init-from MODEL``: the settings the model was trained with (:func:`.learned.read_model_settings`,
+    no torch); without ``--algo`` the training takes the model's algorithm."""
+    from .learned import read_model_settings
 
-    _, meta = read_actors_meta(args.init_from)
+    _, meta, settings = read_model_settings(args.init_from)
     if args.algo is None:
         args.algo = str(meta.get("algo"))
-    return meta
+    return settings
 
 
-def model_overrides(meta: dict | None) -> list[str]:
+def model_overrides(model: dict | None) -> list[str]:
     """The settings a model was trained with (:func:`.learned.trained_agent_settings`) as ``--set``
     overrides; none without a model."""
-    from .learned import trained_agent_settings
     from .presets import as_overrides
 
-    return as_overrides({"agent": trained_agent_settings(meta)}) if meta is not None else []
+    return as_overrides({"agent": model}) if model is not None else []
 
 
-def refuse_model_setting_changes(args, cfg, meta: dict) -> None:
+def refuse_model_setting_changes(args, cfg, model: dict) -> None:
     """``--init-from MODEL`` trains with the model's network and input settings
     (:func:`.learned.trained_agent_settings`); a ``--set``, or a ``--config`` file's ``agent:`` entry,
     setting one to another value is refused, naming the model's value (the preset's own values
     simply give way to the model's)."""
-    from hdrl_interfaces.config import load_config, read_yaml
+    from hdrl_interfaces.config import config_from_dict, load_config, read_yaml
 
-    from .learned import trained_agent_settings
-
-    model = trained_agent_settings(meta)
     clashes = []
     set_keys = {o.split("=", 1)[0].strip() for o in args.overrides}
     file_data = read_yaml(args.config) if args.config else {}
     file_agent = file_data.get("agent") if isinstance(file_data, dict) else None
-    file_cfg = load_config(args.config) if isinstance(file_agent, dict) else None
+    file_cfg = config_from_dict(file_data, str(args.config)) if isinstance(file_agent, dict) else None
     packaged = load_config().agent  # a file's entry equal to the packaged default is no choice (a copy of default.yaml)
     for k in model:
         if f"agent.{k}" in set_keys and getattr(cfg.agent, k) != model[k]:

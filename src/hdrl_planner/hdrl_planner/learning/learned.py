@@ -77,6 +77,20 @@ def trained_agent_settings(actors: dict[str, Any]) -> dict[str, Any]:
             **dataclasses.asdict(FieldSettings.from_actors(actors))}
 
 
+def read_model_settings(path) -> tuple[Path, dict[str, Any], dict[str, Any]]:
+    """(the file, its metadata, :func:`trained_agent_settings`) of the actors file at ``path``, its
+    node counts checked too (:func:`trained_layout_nodes`): what a fine-tuning (``hdrl train
+    --init-from``) trains with, read without torch; ConfigError naming the file for a damaged entry."""
+    p, meta = read_actors_meta(path)
+    try:
+        settings = trained_agent_settings(meta)
+        trained_layout_nodes(meta)
+    except (KeyError, TypeError, ValueError) as exc:
+        reason = f"missing entry {exc}" if isinstance(exc, KeyError) else str(exc)
+        raise ConfigError([f"{p}: damaged or incompatible actors file ({describe_actors(meta)}): {reason[:300]}"]) from None
+    return p, meta, settings
+
+
 def read_actors(path) -> dict[str, Any]:
     """The dict of an actors file (``HierarchicalAgent.export_actors``), or ConfigError saying what
     the file is (:func:`.actors_file.read_actors_meta` checks it without torch first)."""

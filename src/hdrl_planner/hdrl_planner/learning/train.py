@@ -47,7 +47,7 @@ from ..runner import run_episode
 from hdrl_interfaces.scenario import BUILTIN, load_scenario
 from .algorithms import Dims, algorithm_class, make_agent
 from .experts import make_upper_expert
-from .learned import LearnedPolicy, trained_agent_settings, trained_layout_nodes
+from .learned import LearnedPolicy, read_model_settings, trained_layout_nodes
 from .encoder import ObservationEncoder
 from .actors_file import agent_flies_any_node_count, inputs_see_maps
 from .features import FieldSettings, NodePadding, StateEncoder
@@ -170,9 +170,9 @@ class Trainer:
                     f"{args.scenario} (a folder) trains on one of its layouts")
             raise ConfigError([f"--scenario {what} every episode; the ROS nodes hold one scenario, so it needs "
                                "--backend direct"])
-        self.init_path, self.init_meta = self._init_actors()  # --init-from MODEL (else None, None)
-        if self.init_meta is not None:  # the model's networks and inputs: trained with its settings
-            self.config = config = replace(config, agent=replace(config.agent, **trained_agent_settings(self.init_meta)))
+        self.init_path, self.init_meta, settings = self._init_actors()  # --init-from MODEL (else None x 3)
+        if settings is not None:  # the model's networks and inputs: trained with its settings
+            self.config = config = replace(config, agent=replace(config.agent, **settings))
         self.folder = self._folder_layouts(folder) if folder is not None else None  # the user's layouts
         self.scenario = self._layout(0) if self.layout_stream else load_scenario(args.scenario, config)
         a = self._agent_config()  # before any node starts
@@ -201,20 +201,19 @@ class Trainer:
         self.episode = 0  # next episode to run
         self.writer = None
 
-    def _init_actors(self) -> tuple[Path | None, dict | None]:
-        """The actors file of ``--init-from`` and its metadata (:func:`~.actors_file.read_actors_meta`),
-        else (None, None): the run's own copy (``RUN/init_actors.pt``) once it has one, so a resumed
-        run needs nothing outside its directory.  A model of another algorithm is refused."""
-        from .actors_file import read_actors_meta
-
+    def _init_actors(self) -> tuple[Path | None, dict | None, dict | None]:
+        """The actors file of ``--init-from``, its metadata and the settings it was trained with
+        (:func:`~.learned.read_model_settings`), else (None, None, None): the run's own copy
+        (``RUN/init_actors.pt``) once it has one, so a resumed run needs nothing outside its
+        directory.  A model of another algorithm is refused."""
         copy = self.run_dir / INIT_ACTORS_FILE
         if not copy.is_file() and not self.args.init_from:
-            return None, None
-        path, meta = read_actors_meta(copy if copy.is_file() else self.args.init_from)
+            return None, None, None
+        path, meta, settings = read_model_settings(copy if copy.is_file() else self.args.init_from)
         if meta.get("algo") != self.args.algo:
             raise ConfigError([f"--init-from {self.args.init_from}: {path} holds {meta.get('algo')} actors, not "
                                f"{self.args.algo}'s (give --algo {meta.get('algo')}, or leave --algo out)"])
-        return path, meta
+        return path, meta, settings
 
     def _layout_folder(self) -> Path | None:
         """The folder of ``--scenario FOLDER``, else None: the run's own copy, ``RUN/layouts/``, once
